@@ -1,0 +1,42 @@
+cmake_minimum_required(VERSION 3.25)
+project(alight VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ALIGHT_BUILD_TESTS "Build the unit and integration tests" ON)
+option(ALIGHT_BUILD_BENCH "Build the benchmarks in tests/bench" ON)
+option(ALIGHT_BUILD_FUZZ "Build the libFuzzer targets with clang (ExternalProject)" ON)
+option(ALIGHT_BUILD_GROUND "Build ground_station (needs a host toolchain)" ON)
+set(ALIGHT_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs under ctest")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+add_library(alight_warnings INTERFACE)
+target_compile_options(alight_warnings INTERFACE -Wall -Wextra -Wpedantic)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Boost 1.74 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+
+add_subdirectory(common)
+add_subdirectory(protocol)
+add_subdirectory(drone_app)
+if(ALIGHT_BUILD_GROUND)
+  add_subdirectory(ground_station)
+endif()
+
+if(ALIGHT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,16 @@
+add_library(alight_common
+  cli.cpp
+  clock.cpp
+  config.cpp
+  fixed_rate_loop.cpp
+  histogram.cpp
+  logging.cpp
+  quaternion.cpp
+)
+add_library(alight::common ALIAS alight_common)
+target_include_directories(alight_common PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(alight_common
+  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog CLI11::CLI11
+  PRIVATE alight_warnings)
+target_compile_definitions(alight_common PUBLIC ALIGHT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
+                                                ALIGHT_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,14 @@
+#include "common/cli.hpp"
+
+namespace alight::common {
+
+void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_config) {
+  o.config_file = default_config;
+  app.add_option("-c,--config", o.config_file, "configuration file (YAML)")->capture_default_str();
+  app.add_option("--set", o.overrides, "override one configuration value: section.key=value (repeatable)");
+  app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error, critical or off")
+      ->capture_default_str();
+  app.add_option("--log-file", o.log_file, "also write the log to this file");
+}
+
+}  // namespace alight::common

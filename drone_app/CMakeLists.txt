@@ -1,0 +1,10 @@
+add_library(alight_drone
+  drone_params.cpp
+)
+target_link_libraries(alight_drone
+  PUBLIC alight::common
+  PRIVATE alight_warnings)
+
+add_executable(drone_app main.cpp)
+target_link_libraries(drone_app PRIVATE alight_drone alight::link alight_warnings)
+set_target_properties(drone_app PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

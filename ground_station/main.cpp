@@ -1,0 +1,129 @@
+// ground_station: the TCP server drones connect to; answers each camera frame with a target
+// state.
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <map>
+
+#include "common/cli.hpp"
+#include "common/config.hpp"
+#include "common/histogram.hpp"
+#include "common/logging.hpp"
+#include "ground_station/frame_handler.hpp"
+#include "protocol/link/link_server.hpp"
+
+namespace {
+
+using namespace alight;
+namespace asio = boost::asio;
+
+int serve(const common::CommonOptions& opts) {
+  auto cfg = common::Config::from_file(opts.config_file);
+  cfg.add_overrides(opts.overrides);
+  const auto link_params = cfg.get(protocol::server_param_table());
+  cfg.check_all_used();
+
+  common::SteadyClock clock;
+  asio::io_context io;
+  ground_station::FrameHandler handler(clock);
+  std::map<protocol::SessionId, std::string> drones;
+  uint64_t answered_in_second = 0;
+  common::DurationHistogram handle_time;
+
+  protocol::Hello hello;
+  hello.role = protocol::Role::kGroundStation;
+  hello.software = std::string("ground_station ") + ALIGHT_VERSION;
+
+  protocol::LinkServer* server_ptr = nullptr;
+  protocol::LinkServer::Handlers h;
+  h.on_connected = [&](protocol::SessionId id, const protocol::Hello& peer) {
+    drones[id] = peer.drone_id.empty() ? "?" : peer.drone_id;
+    spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", peer.drone_id, id,
+                 peer.camera_model_id, peer.software);
+  };
+  h.on_message = [&](protocol::SessionId id, protocol::Message&& m) {
+    if (const auto* frame = std::get_if<protocol::ImageFrame>(&m)) {
+      const auto answer = handler.handle(*frame);
+      handle_time.add(answer.total_ns);
+      server_ptr->send(id, answer);
+      ++answered_in_second;
+    } else if (const auto* t = std::get_if<protocol::Telemetry>(&m)) {
+      spdlog::debug("drone {}: phase {} ({})", drones[id], t->phase_name, t->last_transition);
+    } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m)) {
+      spdlog::info("drone {}: command {} {}: {}", drones[id], ack->command_id,
+                   ack->accepted ? "accepted" : "refused", ack->reason);
+    }
+  };
+  h.on_disconnected = [&](protocol::SessionId id, const std::string& reason) {
+    if (drones.erase(id)) spdlog::warn("drone session {} lost: {}", id, reason);
+  };
+
+  protocol::LinkServer server(io, link_params, clock, hello, h);
+  server_ptr = &server;
+  if (const auto ec = server.start()) {
+    spdlog::critical("cannot listen on {}:{}: {}", link_params.bind_address, link_params.port, ec.message());
+    return 1;
+  }
+
+  asio::steady_timer status(io);
+  std::function<void()> tick = [&] {
+    status.expires_after(std::chrono::seconds(1));
+    status.async_wait([&](const boost::system::error_code& ec) {
+      if (ec) return;
+      spdlog::info("status: {} drone(s), {} frames/s answered, handling p50 {:.2f} ms p99 {:.2f} ms, {} undecodable",
+                   drones.size(), answered_in_second, handle_time.quantile(0.5) / 1e6,
+                   handle_time.quantile(0.99) / 1e6, handler.undecodable());
+      answered_in_second = 0;
+      tick();
+    });
+  };
+  tick();
+
+  asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code& ec, int sig) {
+    if (ec) return;
+    spdlog::info("signal {}: stopping", sig);
+    status.cancel();
+    server.stop();
+    io.stop();
+  });
+  io.run();
+  spdlog::info("stopped after {} frames", handler.frames());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"alight ground station: answers drones' camera frames with target states over TCP"};
+  app.set_version_flag("--version", ALIGHT_VERSION);
+  common::CommonOptions opts;
+  common::add_common_options(app, opts, std::string(ALIGHT_CONFIG_DIR) + "/ground_station.yaml");
+  bool help_params = false;
+  app.add_flag("--help-params", help_params, "list every configuration key with its default, unit and range");
+  auto* serve_cmd = app.add_subcommand("serve", "run the server (the default command)");
+  (void)serve_cmd;
+  app.require_subcommand(0, 1);
+  CLI11_PARSE(app, argc, argv);
+
+  try {
+    common::setup_logging("ground", opts.log_level, opts.log_file);
+    if (help_params) {
+      std::printf("%s", protocol::server_param_table().describe().c_str());
+      return 0;
+    }
+    return serve(opts);
+  } catch (const common::ConfigError& e) {
+    spdlog::critical("configuration error: {}", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
+  }
+}

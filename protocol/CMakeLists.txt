@@ -1,0 +1,15 @@
+add_library(alight_protocol
+  clock_sync.cpp
+  codec.cpp
+  errors.cpp
+  frame.cpp
+  image_codec.cpp
+  messages.cpp
+  wire.cpp
+)
+add_library(alight::protocol ALIAS alight_protocol)
+target_link_libraries(alight_protocol
+  PUBLIC alight::common Eigen3::Eigen Boost::headers
+  PRIVATE PkgConfig::TURBOJPEG alight_warnings)
+
+add_subdirectory(link)

@@ -1,0 +1,30 @@
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <system_error>
+#include <vector>
+
+#include "protocol/frame.hpp"
+#include "protocol/messages.hpp"
+
+// One encode/decode pair a message (STYLE item 7). Payload layouts are in codec.cpp, field by
+// field, in the order of the structs in messages.hpp.
+namespace alight::protocol {
+
+// The message's payload alone.
+void encode_payload(const Message& m, std::vector<uint8_t>& out);
+
+// Decodes a payload of the given type; on error `out` is left unchanged and the error (Errc)
+// says why. Validates every field: enums in range, strings within their bounds, numbers finite,
+// quaternions of unit norm, pixel counts consistent with the image size.
+std::error_code decode_payload(MessageType type, std::span<const uint8_t> payload, Message& out);
+
+// A whole frame around the message, appended to out.
+void encode_frame(const Message& m, uint32_t sequence, std::vector<uint8_t>& out);
+std::vector<uint8_t> encode_frame(const Message& m, uint32_t sequence);
+
+// decode_payload for a frame the FrameDecoder completed.
+std::error_code decode_message(const FrameView& frame, Message& out);
+
+}  // namespace alight::protocol

@@ -1,0 +1,192 @@
+#include "protocol/link/connection.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/post.hpp>
+#include <boost/asio/write.hpp>
+
+#include "protocol/codec.hpp"
+#include "protocol/errors.hpp"
+
+namespace alight::protocol {
+
+namespace asio = boost::asio;
+
+Connection::Connection(asio::ip::tcp::socket socket, const LinkTiming& timing, const common::Clock& clock,
+                       Hello our_hello, std::string name)
+    : socket_(std::move(socket)),
+      heartbeat_timer_(socket_.get_executor()),
+      deadline_timer_(socket_.get_executor()),
+      timing_(timing),
+      clock_(clock),
+      our_hello_(std::move(our_hello)),
+      name_(std::move(name)),
+      read_buf_(64 * 1024) {}
+
+void Connection::start(Handlers handlers) {
+  handlers_ = std::move(handlers);
+  open_ = true;
+  boost::system::error_code ec;
+  socket_.set_option(asio::ip::tcp::no_delay(true), ec);
+  last_rx_ns_ = now_ns();
+  send(our_hello_);
+  read_more();
+  heartbeat_tick();
+  arm_deadline();
+}
+
+void Connection::post(Message m) {
+  asio::post(socket_.get_executor(), [self = shared_from_this(), m = std::move(m)] { self->send(m); });
+}
+
+void Connection::send(const Message& m) {
+  if (!open_) return;
+  if (std::holds_alternative<ImageFrame>(m)) {
+    if (image_) ++stats_.images_replaced;
+    image_.emplace();
+    encode_frame(m, next_seq_++, *image_);
+  } else {
+    encode_frame(m, next_seq_++, reliable_);
+    if (reliable_.size() > timing_.max_reliable_bytes) {
+      close("peer is not reading: " + std::to_string(reliable_.size()) + " bytes queued");
+      return;
+    }
+  }
+  write_more();
+}
+
+void Connection::write_more() {
+  if (writing_ || !open_) return;
+  in_flight_.clear();
+  if (!reliable_.empty()) {
+    in_flight_.swap(reliable_);
+  } else if (image_) {
+    in_flight_.swap(*image_);
+    image_.reset();
+  } else {
+    return;
+  }
+  writing_ = true;
+  asio::async_write(socket_, asio::buffer(in_flight_),
+                    [self = shared_from_this()](const boost::system::error_code& ec, size_t n) {
+                      self->writing_ = false;
+                      if (ec) {
+                        self->close("write failed: " + ec.message());
+                        return;
+                      }
+                      self->stats_.bytes_out += n;
+                      self->write_more();
+                    });
+}
+
+void Connection::read_more() {
+  socket_.async_read_some(asio::buffer(read_buf_),
+                          [self = shared_from_this()](const boost::system::error_code& ec, size_t n) {
+                            if (ec) {
+                              self->close(ec == asio::error::eof ? "peer closed the connection"
+                                                                 : "read failed: " + ec.message());
+                              return;
+                            }
+                            self->stats_.bytes_in += n;
+                            self->on_bytes({self->read_buf_.data(), n});
+                            if (self->open_) self->read_more();
+                          });
+}
+
+void Connection::on_bytes(std::span<const uint8_t> bytes) {
+  while (open_) {
+    const DecodeResult r = decoder_.feed(bytes);
+    bytes = bytes.subspan(r.consumed);
+    if (r.status == DecodeStatus::kComplete) {
+      on_frame(decoder_.frame());
+    } else if (r.status == DecodeStatus::kInvalid) {
+      close("protocol error: " + r.error.message());
+      return;
+    } else if (bytes.empty()) {
+      return;
+    }
+  }
+}
+
+void Connection::on_frame(const FrameView& f) {
+  ++stats_.frames_in;
+  Message m;
+  if (const auto ec = decode_message(f, m)) {
+    ++stats_.messages_rejected;
+    spdlog::warn("{}: rejected a {} message (type {}, seq {}): {}", name_,
+                 name_of(static_cast<MessageType>(f.header.type)), f.header.type, f.header.sequence,
+                 ec.message());
+    return;
+  }
+  last_rx_ns_ = now_ns();
+  if (!peer_hello_) {
+    const auto* hello = std::get_if<Hello>(&m);
+    if (hello == nullptr) {
+      close(std::string("protocol error: first message is ") + name_of(type_of(m)) + ", not Hello");
+      return;
+    }
+    if (hello->protocol_version != kProtocolVersion) {
+      close("peer speaks protocol version " + std::to_string(hello->protocol_version) + ", we speak " +
+            std::to_string(kProtocolVersion));
+      return;
+    }
+    peer_hello_ = *hello;
+    if (handlers_.on_hello) handlers_.on_hello(*peer_hello_);
+    return;
+  }
+  if (const auto* hb = std::get_if<Heartbeat>(&m)) {
+    if (sync_.on_heartbeat(*hb, last_rx_ns_)) {
+      stats_.last_rtt_ns = sync_.last_rtt_ns();
+      stats_.clock_offset_ns = sync_.offset_ns();
+    }
+    return;
+  }
+  if (std::holds_alternative<Hello>(m)) {
+    ++stats_.messages_rejected;
+    spdlog::warn("{}: rejected a second Hello", name_);
+    return;
+  }
+  if (handlers_.on_message) handlers_.on_message(std::move(m));
+}
+
+void Connection::heartbeat_tick() {
+  if (!open_) return;
+  send(sync_.make_heartbeat(now_ns()));
+  heartbeat_timer_.expires_after(common::from_seconds(timing_.heartbeat_period_s));
+  heartbeat_timer_.async_wait([self = shared_from_this()](const boost::system::error_code& ec) {
+    if (!ec) self->heartbeat_tick();
+  });
+}
+
+void Connection::arm_deadline() {
+  const int64_t due = last_rx_ns_ + common::from_seconds(timing_.peer_timeout_s).count();
+  deadline_timer_.expires_after(common::Nanos(std::max<int64_t>(0, due - now_ns())));
+  deadline_timer_.async_wait([self = shared_from_this()](const boost::system::error_code& ec) {
+    if (!ec) self->on_deadline();
+  });
+}
+
+void Connection::on_deadline() {
+  if (!open_) return;
+  const int64_t silent = now_ns() - last_rx_ns_;
+  if (silent >= common::from_seconds(timing_.peer_timeout_s).count()) {
+    close("peer silent for " + std::to_string(silent / 1000000) + " ms");
+    return;
+  }
+  arm_deadline();
+}
+
+void Connection::close(const std::string& reason) {
+  if (!open_) return;
+  open_ = false;
+  heartbeat_timer_.cancel();
+  deadline_timer_.cancel();
+  boost::system::error_code ec;
+  socket_.shutdown(asio::ip::tcp::socket::shutdown_both, ec);
+  socket_.close(ec);
+  reliable_.clear();
+  image_.reset();
+  if (handlers_.on_closed) handlers_.on_closed(reason);
+}
+
+}  // namespace alight::protocol

@@ -1,0 +1,100 @@
+#pragma once
+
+#include <atomic>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/clock.hpp"
+#include "protocol/clock_sync.hpp"
+#include "protocol/frame.hpp"
+#include "protocol/link/link_params.hpp"
+#include "protocol/messages.hpp"
+
+namespace alight::protocol {
+
+struct ConnectionStats {
+  std::atomic<uint64_t> frames_in{0};
+  std::atomic<uint64_t> frames_out{0};
+  std::atomic<uint64_t> bytes_in{0};
+  std::atomic<uint64_t> bytes_out{0};
+  std::atomic<uint64_t> images_replaced{0};    // latest-wins: an unsent image overwritten by a newer one
+  std::atomic<uint64_t> messages_rejected{0};  // well-framed but malformed payloads
+  std::atomic<int64_t> last_rtt_ns{0};
+  std::atomic<int64_t> clock_offset_ns{0};     // peer clock minus ours, from ClockSync
+};
+
+// One established TCP connection speaking alight's framing, on one io_context thread.
+//  - Sends our Hello first and expects the peer's Hello as its first message.
+//  - Heartbeats every heartbeat_period_s; a peer from which no valid frame arrives for
+//    peer_timeout_s is closed.
+//  - Writes: never-dropped messages go first; images are latest-wins, with at most one waiting
+//    behind the write in flight, so latency cannot build up on a slow link.
+//  - A framing error (garbage, bad CRC, ...) closes the connection: a TCP peer that sends one
+//    does not speak this protocol. A well-framed message with a malformed payload is rejected,
+//    counted and logged, and the connection goes on.
+// All member functions run on the io_context's thread except post(), which any thread may call.
+class Connection : public std::enable_shared_from_this<Connection> {
+ public:
+  struct Handlers {
+    std::function<void(const Hello&)> on_hello;             // the peer's Hello arrived
+    std::function<void(Message&&)> on_message;              // any message after Hello but heartbeats
+    std::function<void(const std::string& reason)> on_closed;  // once, whatever closed it
+  };
+
+  Connection(boost::asio::ip::tcp::socket socket, const LinkTiming& timing, const common::Clock& clock,
+             Hello our_hello, std::string name);
+
+  void start(Handlers handlers);
+  void send(const Message& m);
+  void post(Message m);
+  void close(const std::string& reason);
+
+  bool open() const { return open_; }
+  bool hello_received() const { return peer_hello_.has_value(); }
+  const std::optional<Hello>& peer_hello() const { return peer_hello_; }
+  const ConnectionStats& stats() const { return stats_; }
+  const ClockSync& clock_sync() const { return sync_; }
+  const std::string& name() const { return name_; }
+
+ private:
+  void read_more();
+  void on_bytes(std::span<const uint8_t> bytes);
+  void on_frame(const FrameView& f);
+  void write_more();
+  void heartbeat_tick();
+  void arm_deadline();
+  void on_deadline();
+  int64_t now_ns() const { return clock_.now().count(); }
+
+  boost::asio::ip::tcp::socket socket_;
+  boost::asio::steady_timer heartbeat_timer_;
+  boost::asio::steady_timer deadline_timer_;
+  LinkTiming timing_;
+  const common::Clock& clock_;
+  Hello our_hello_;
+  std::string name_;
+  Handlers handlers_;
+  bool open_ = false;
+
+  FrameDecoder decoder_;
+  std::vector<uint8_t> read_buf_;
+  int64_t last_rx_ns_ = 0;
+  std::optional<Hello> peer_hello_;
+  ClockSync sync_;
+
+  std::vector<uint8_t> reliable_;  // encoded frames, in order
+  std::optional<std::vector<uint8_t>> image_;
+  std::vector<uint8_t> in_flight_;
+  bool writing_ = false;
+  uint32_t next_seq_ = 0;
+  ConnectionStats stats_;
+};
+
+}  // namespace alight::protocol

@@ -1,0 +1,96 @@
+#include "protocol/link/link_server.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <boost/asio/post.hpp>
+
+namespace alight::protocol {
+
+namespace asio = boost::asio;
+
+LinkServer::LinkServer(asio::io_context& io, ServerParams params, const common::Clock& clock, Hello our_hello,
+                       Handlers handlers)
+    : io_(io),
+      acceptor_(io),
+      params_(std::move(params)),
+      clock_(clock),
+      our_hello_(std::move(our_hello)),
+      handlers_(std::move(handlers)) {}
+
+std::error_code LinkServer::start() {
+  boost::system::error_code ec;
+  const auto address = asio::ip::make_address(params_.bind_address, ec);
+  if (ec) return ec;
+  const asio::ip::tcp::endpoint endpoint(address, params_.port);
+  acceptor_.open(endpoint.protocol(), ec);
+  if (!ec) acceptor_.set_option(asio::socket_base::reuse_address(true), ec);
+  if (!ec) acceptor_.bind(endpoint, ec);
+  if (!ec) acceptor_.listen(asio::socket_base::max_listen_connections, ec);
+  if (ec) {
+    acceptor_.close();
+    return ec;
+  }
+  bound_port_ = acceptor_.local_endpoint().port();
+  spdlog::info("link: listening on {}:{}", params_.bind_address, bound_port_);
+  accept_next();
+  return {};
+}
+
+void LinkServer::stop() {
+  boost::system::error_code ec;
+  acceptor_.close(ec);
+  // close() calls on_closed, which erases from sessions_: iterate over a copy.
+  auto sessions = sessions_;
+  for (auto& [id, conn] : sessions) conn->close("server stopping");
+  sessions_.clear();
+}
+
+void LinkServer::accept_next() {
+  acceptor_.async_accept([this](const boost::system::error_code& ec, asio::ip::tcp::socket socket) {
+    if (ec == asio::error::operation_aborted || !acceptor_.is_open()) return;
+    if (ec) {
+      spdlog::warn("link: accept failed: {}", ec.message());
+    } else {
+      const SessionId id = next_id_++;
+      ++accepted_;
+      boost::system::error_code rec;
+      const auto remote = socket.remote_endpoint(rec);
+      const std::string name = "session " + std::to_string(id) + " (" +
+                               (rec ? std::string("?") : remote.address().to_string() + ":" + std::to_string(remote.port())) +
+                               ")";
+      auto conn = std::make_shared<Connection>(std::move(socket), params_, clock_, our_hello_, name);
+      sessions_[id] = conn;
+      spdlog::info("link: {} connected", name);
+      Connection::Handlers h;
+      h.on_hello = [this, id](const Hello& hello) {
+        if (handlers_.on_connected) handlers_.on_connected(id, hello);
+      };
+      h.on_message = [this, id](Message&& m) {
+        if (handlers_.on_message) handlers_.on_message(id, std::move(m));
+      };
+      h.on_closed = [this, id, name](const std::string& reason) {
+        spdlog::info("link: {} dropped: {}", name, reason);
+        sessions_.erase(id);
+        if (handlers_.on_disconnected) handlers_.on_disconnected(id, reason);
+      };
+      conn->start(std::move(h));
+    }
+    accept_next();
+  });
+}
+
+void LinkServer::send(SessionId id, const Message& m) {
+  const auto it = sessions_.find(id);
+  if (it != sessions_.end()) it->second->send(m);
+}
+
+void LinkServer::post(SessionId id, Message m) {
+  asio::post(io_, [this, id, m = std::move(m)] { send(id, m); });
+}
+
+std::shared_ptr<Connection> LinkServer::session(SessionId id) const {
+  const auto it = sessions_.find(id);
+  return it == sessions_.end() ? nullptr : it->second;
+}
+
+}  // namespace alight::protocol

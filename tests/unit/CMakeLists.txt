@@ -1,0 +1,15 @@
+alight_test(common_test
+  SOURCES
+    common/clock_loop_test.cpp
+    common/histogram_test.cpp
+    common/quaternion_test.cpp
+    common/params_test.cpp
+  LIBS alight::common)
+
+alight_test(protocol_test
+  SOURCES
+    protocol/codec_test.cpp
+    protocol/frame_decoder_test.cpp
+    protocol/image_codec_test.cpp
+    protocol/clock_sync_test.cpp
+  LIBS alight::protocol)
