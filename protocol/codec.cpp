@@ -45,7 +45,7 @@ Errc read(ByteReader& r, Hello& m) {
   m.drone_id = r.str(kIdLen);
   m.camera_model_id = r.str(kIdLen);
   m.software = r.str(kIdLen);
-  if (!r.ok()) return Errc::kTruncated;
+  if (!r.ok()) return r.error();
   if (role < 1 || role > 3) return Errc::kBadField;
   m.role = static_cast<Role>(role);
   return {};
@@ -61,7 +61,7 @@ Errc read(ByteReader& r, Heartbeat& m) {
   m.send_time_ns = r.i64();
   m.echo_time_ns = r.i64();
   m.echo_hold_ns = r.i64();
-  if (!r.ok()) return Errc::kTruncated;
+  if (!r.ok()) return r.error();
   if (m.echo_hold_ns < 0) return Errc::kBadField;
   return {};
 }
@@ -101,7 +101,7 @@ Errc read(ByteReader& r, ImageFrame& m) {
   // The pixel count is checked against what is left before anything is allocated.
   if (!r.ok() || n > r.remaining()) return Errc::kTruncated;
   const auto px = r.bytes(n);
-  if (!r.ok()) return Errc::kTruncated;
+  if (!r.ok()) return r.error();
   m.q_world_body = Eigen::Quaterniond(qw, qx, qy, qz);
   if (!finite<3>(m.p_world_body) || !finite<3>(m.v_world_body) ||
       !m.q_world_body.coeffs().allFinite() || !std::isfinite(m.altitude_m)) {
@@ -167,7 +167,7 @@ Errc read(ByteReader& r, TargetState& m) {
   m.pose_ns = r.i64();
   m.filter_ns = r.i64();
   m.total_ns = r.i64();
-  if (!r.ok()) return Errc::kTruncated;
+  if (!r.ok()) return r.error();
   if (used > 3) return Errc::kBadField;
   m.marker_used = static_cast<MarkerUsed>(used);
   if (!finite<4>(m.measured) || !finite<8>(m.filtered) || !finite<8>(m.predicted) ||
@@ -205,7 +205,7 @@ Errc read(ByteReader& r, Telemetry& m) {
   m.battery_v = r.f32();
   m.battery_fraction = r.f32();
   m.link_rtt_ms = r.f32();
-  if (!r.ok()) return Errc::kTruncated;
+  if (!r.ok()) return r.error();
   for (float f : {m.loop_rate_hz, m.loop_jitter_p50_us, m.loop_jitter_p99_us, m.loop_jitter_max_us,
                   m.battery_v, m.battery_fraction, m.link_rtt_ms}) {
     if (!std::isfinite(f)) return Errc::kNonFinite;
@@ -225,7 +225,7 @@ Errc read(ByteReader& r, Command& m) {
   m.command_id = r.u32();
   const uint8_t kind = r.u8();
   m.drone_id = r.str(kIdLen);
-  if (!r.ok()) return Errc::kTruncated;
+  if (!r.ok()) return r.error();
   if (!valid_command_kind(kind)) return Errc::kBadField;
   m.kind = static_cast<CommandKind>(kind);
   return {};
@@ -243,7 +243,7 @@ Errc read(ByteReader& r, CommandAck& m) {
   const uint8_t kind = r.u8();
   m.accepted = r.boolean();
   m.reason = r.str(kReasonLen);
-  if (!r.ok()) return Errc::kTruncated;
+  if (!r.ok()) return r.error();
   if (!valid_command_kind(kind)) return Errc::kBadField;
   m.kind = static_cast<CommandKind>(kind);
   return {};

@@ -17,6 +17,7 @@ class Category final : public std::error_category {
       case Errc::kBadFlags: return "unknown flags or reserved bits set";
       case Errc::kOversize: return "payload length above the maximum";
       case Errc::kBadCrc: return "CRC mismatch";
+      case Errc::kTruncatedFrame: return "input ended inside a frame";
       case Errc::kUnknownType: return "unknown message type";
       case Errc::kTruncated: return "payload too short for its message";
       case Errc::kTrailingBytes: return "payload longer than its message";

@@ -12,6 +12,7 @@ enum class Errc {
   kBadFlags,             // unknown flag or reserved bits set
   kOversize,             // payload length above the maximum; refused before any allocation
   kBadCrc,               // CRC-32C over header and payload does not match
+  kTruncatedFrame,       // the input ended inside a frame
   kUnknownType,          // message type we do not know
   kTruncated,            // payload shorter than its message needs
   kTrailingBytes,        // payload longer than its message

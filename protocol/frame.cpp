@@ -73,6 +73,13 @@ DecodeResult FrameDecoder::feed(std::span<const uint8_t> input) {
   return r;
 }
 
+DecodeResult FrameDecoder::finish() {
+  DecodeResult r = parse();
+  if (r.status != DecodeStatus::kNeedMore || buffered() == 0) return r;
+  ++stats_.truncated;
+  return invalid(Errc::kTruncatedFrame, 1);
+}
+
 DecodeResult FrameDecoder::invalid(Errc e, size_t skipped) {
   begin_ += skipped;
   DecodeResult r;

@@ -82,6 +82,7 @@ struct DecoderStats {
   uint64_t bad_flags = 0;
   uint64_t oversize = 0;
   uint64_t bad_crc = 0;
+  uint64_t truncated = 0;
 };
 
 // Incremental frame decoder (STYLE item 8): fed arbitrary chunks, it answers complete,
@@ -97,11 +98,16 @@ struct DecoderStats {
 //     else if (r.status == DecodeStatus::kInvalid) report(r.error);
 //     else if (input.empty()) break;  // kNeedMore: wait for more bytes
 //   }
+//   // and at the end of a file: for (r = decoder.finish(); r.status != kNeedMore; ...)
 class FrameDecoder {
  public:
   explicit FrameDecoder(uint32_t max_payload = kMaxPayload);
 
   DecodeResult feed(std::span<const uint8_t> input);
+  // The input has ended (end of a log file): a partial frame can never complete, so it is
+  // reported as kTruncatedFrame and the bytes after its first are searched for whole frames
+  // (a log appended to after a crash has good records after a cut one). Call until kNeedMore.
+  DecodeResult finish();
   const FrameView& frame() const { return frame_; }
   const DecoderStats& stats() const { return stats_; }
   size_t buffered() const { return end_ - begin_; }

@@ -11,8 +11,8 @@ void ByteWriter::str(const std::string& s, size_t max_len) {
 }
 
 uint64_t ByteReader::get(int n) {
-  if (!ok_ || remaining() < static_cast<size_t>(n)) {
-    ok_ = false;
+  if (!ok() || remaining() < static_cast<size_t>(n)) {
+    fail(Errc::kTruncated);
     return 0;
   }
   uint64_t v = 0;
@@ -23,20 +23,20 @@ uint64_t ByteReader::get(int n) {
 
 bool ByteReader::boolean() {
   const uint8_t v = u8();
-  if (v > 1) ok_ = false;
+  if (v > 1) fail(Errc::kBadField);
   return v == 1;
 }
 
 std::string ByteReader::str(size_t max_len) {
   const size_t n = u8();
-  if (n > max_len) ok_ = false;
+  if (n > max_len) fail(Errc::kBadField);
   const auto b = bytes(n);
-  return ok_ ? std::string(b.begin(), b.end()) : std::string();
+  return ok() ? std::string(b.begin(), b.end()) : std::string();
 }
 
 std::span<const uint8_t> ByteReader::bytes(size_t n) {
-  if (!ok_ || remaining() < n) {
-    ok_ = false;
+  if (!ok() || remaining() < n) {
+    fail(Errc::kTruncated);
     return {};
   }
   const auto out = in_.subspan(pos_, n);

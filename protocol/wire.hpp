@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "protocol/errors.hpp"
+
 // Little-endian byte writing and bounds-checked reading, the only place that knows the byte
 // order of the wire (the AR.Drone 2's ARM and the laptop's x86 are both little-endian, but the
 // format must not depend on it).
@@ -36,8 +38,9 @@ class ByteWriter {
   std::vector<uint8_t>& out_;
 };
 
-// Reads fields in order; after the first failure (too few bytes, a bad boolean, an over-long
-// string) every later read fails too, so a decoder checks ok() once at the end.
+// Reads fields in order; after the first failure (too few bytes: kTruncated; a boolean other
+// than 0 or 1, or a string longer than its bound: kBadField) every later read fails too, so a
+// decoder checks ok() once at the end and returns error().
 class ByteReader {
  public:
   explicit ByteReader(std::span<const uint8_t> in) : in_(in) {}
@@ -54,15 +57,18 @@ class ByteReader {
   // A view of the next n bytes (empty and failed when fewer remain).
   std::span<const uint8_t> bytes(size_t n);
 
-  bool ok() const { return ok_; }
+  bool ok() const { return error_ == Errc{}; }
+  Errc error() const { return error_; }
   size_t remaining() const { return in_.size() - pos_; }
-  void fail() { ok_ = false; }
 
  private:
   uint64_t get(int n);
   std::span<const uint8_t> in_;
+  void fail(Errc e) {
+    if (ok()) error_ = e;
+  }
   size_t pos_ = 0;
-  bool ok_ = true;
+  Errc error_{};
 };
 
 inline uint16_t load_u16(const uint8_t* p) { return static_cast<uint16_t>(p[0] | (p[1] << 8)); }
