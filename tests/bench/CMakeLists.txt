@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED)
+
+add_executable(bench_protocol bench_protocol.cpp)
+target_link_libraries(bench_protocol PRIVATE alight::link benchmark::benchmark alight_warnings)
+set_target_properties(bench_protocol PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
