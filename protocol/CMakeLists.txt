@@ -1,6 +1,7 @@
 add_library(alight_protocol
   clock_sync.cpp
   codec.cpp
+  crc32c.cpp
   errors.cpp
   frame.cpp
   image_codec.cpp

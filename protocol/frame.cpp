@@ -10,18 +10,11 @@
 namespace alight::protocol {
 
 namespace {
-using Crc32c = boost::crc_optimal<32, 0x1EDC6F41, 0xFFFFFFFF, 0xFFFFFFFF, true, true>;
 using Crc16CcittFalse = boost::crc_optimal<16, 0x1021, 0xFFFF, 0, false, false>;
 }  // namespace
 
 uint16_t header_check(std::span<const uint8_t> bytes) {
   Crc16CcittFalse crc;
-  crc.process_bytes(bytes.data(), bytes.size());
-  return crc.checksum();
-}
-
-uint32_t crc32c(std::span<const uint8_t> bytes) {
-  Crc32c crc;
   crc.process_bytes(bytes.data(), bytes.size());
   return crc.checksum();
 }

@@ -5,6 +5,7 @@
 #include <system_error>
 #include <vector>
 
+#include "protocol/crc32c.hpp"
 #include "protocol/errors.hpp"
 #include "protocol/messages.hpp"
 
@@ -53,7 +54,6 @@ struct FrameView {
 };
 
 uint16_t header_check(std::span<const uint8_t> first_14_bytes);
-uint32_t crc32c(std::span<const uint8_t> bytes);
 
 // Writes the 16 header bytes (check word included) at h.
 void write_header(uint8_t* h, uint8_t type, uint8_t flags, uint32_t payload_length, uint32_t sequence);

@@ -12,4 +12,5 @@ alight_test(protocol_test
     protocol/frame_decoder_test.cpp
     protocol/image_codec_test.cpp
     protocol/clock_sync_test.cpp
+    protocol/crc32c_test.cpp
   LIBS alight::protocol)

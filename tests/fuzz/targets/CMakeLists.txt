@@ -11,6 +11,7 @@ set(root ${CMAKE_CURRENT_SOURCE_DIR}/../../..)
 add_executable(fuzz_frame_decoder
   fuzz_frame_decoder.cpp
   ${root}/protocol/codec.cpp
+  ${root}/protocol/crc32c.cpp
   ${root}/protocol/errors.cpp
   ${root}/protocol/frame.cpp
   ${root}/protocol/messages.cpp

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# The two real binaries: they start from the shipped config, connect over loopback, stop
+# cleanly on SIGINT and SIGTERM, and refuse bad configuration at start-up with exit code 2 and
+# a message naming the file or command line, the key and what was expected.
+set -u
+bin="$1"
+work="$(mktemp -d)"
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$work"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+wait_for() {  # file pattern seconds
+  for _ in $(seq 1 $(( $3 * 20 ))); do grep -q "$2" "$1" 2>/dev/null && return 0; sleep 0.05; done
+  return 1
+}
+
+port=$(( 20000 + RANDOM % 20000 ))
+"$bin/ground_station" --set link.bind_address=127.0.0.1 --set link.port=$port > "$work/gs.log" 2>&1 &
+gs=$!
+wait_for "$work/gs.log" "listening on" 10 || fail "ground_station did not start listening"
+"$bin/drone_app" --set link.port=$port --set drone.id=it-drone > "$work/drone.log" 2>&1 &
+drone=$!
+wait_for "$work/gs.log" "drone 'it-drone'" 10 || fail "ground_station did not see the drone's Hello"
+wait_for "$work/drone.log" "connected to 127.0.0.1:$port" 10 || fail "drone_app did not connect"
+wait_for "$work/drone.log" "status: link up, rtt" 10 || fail "drone_app printed no link status"
+
+kill -INT $drone; wait $drone; rc=$?
+[ $rc -eq 0 ] || fail "drone_app exited $rc on SIGINT"
+wait_for "$work/gs.log" "drone session 1 lost" 10 || fail "ground_station did not notice the drone leaving"
+kill -TERM $gs; wait $gs; rc=$?
+[ $rc -eq 0 ] || fail "ground_station exited $rc on SIGTERM"
+grep -q "stopping" "$work/gs.log" || fail "ground_station did not log its stop"
+
+expect_config_error() {  # expected-substring command...
+  local want="$1"; shift
+  "$@" > "$work/err.log" 2>&1; local rc=$?
+  [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2"
+  grep -qF "$want" "$work/err.log" || { fail "'$*' did not say: $want"; cat "$work/err.log"; }
+}
+expect_config_error "key 'link.port': expected an integer in [1, 65535], got '70000'" \
+  "$bin/ground_station" --set link.port=70000
+expect_config_error "key 'link.host': expected a numeric IPv4 or IPv6 address" \
+  "$bin/drone_app" --set link.host=groundstation.local
+printf 'link:\n  peer_timeout_s: soon\n' > "$work/bad.yaml"
+expect_config_error "$work/bad.yaml: key 'link.peer_timeout_s': expected a number" \
+  "$bin/ground_station" --config "$work/bad.yaml"
+printf 'links:\n  port: 1\n' > "$work/bad2.yaml"
+expect_config_error "key 'links': unknown section" "$bin/ground_station" --config "$work/bad2.yaml"
+expect_config_error "/no/such.yaml: cannot open" "$bin/drone_app" --config /no/such.yaml
+"$bin/drone_app" --no-such-option > "$work/err.log" 2>&1 && fail "an unknown option was accepted"
+grep -q "no-such-option" "$work/err.log" || fail "the unknown option was not named"
+
+if [ $failures -eq 0 ]; then echo "binaries: all checks passed"; fi
+exit $failures
