@@ -7,6 +7,9 @@ add_library(alight_protocol
   image_codec.cpp
   messages.cpp
   wire.cpp
+  vrpn/client_session.cpp
+  vrpn/mocap_types.cpp
+  vrpn/wire.cpp
 )
 add_library(alight::protocol ALIAS alight_protocol)
 target_link_libraries(alight_protocol

@@ -14,3 +14,10 @@ alight_test(protocol_test
     protocol/clock_sync_test.cpp
     protocol/crc32c_test.cpp
   LIBS alight::protocol)
+
+alight_test(vrpn_test
+  SOURCES
+    protocol/vrpn/wire_test.cpp
+    protocol/vrpn/client_session_test.cpp
+  LIBS alight::protocol)
+target_compile_definitions(vrpn_test PRIVATE ALIGHT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
