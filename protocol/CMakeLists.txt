@@ -16,4 +16,13 @@ target_link_libraries(alight_protocol
   PUBLIC alight::common Eigen3::Eigen Boost::headers
   PRIVATE PkgConfig::TURBOJPEG alight_warnings)
 
+add_library(alight_vrpn
+  vrpn/mocap_client.cpp
+  vrpn/mocap_server.cpp
+)
+add_library(alight::vrpn ALIAS alight_vrpn)
+target_link_libraries(alight_vrpn
+  PUBLIC alight::protocol Boost::headers Threads::Threads spdlog::spdlog
+  PRIVATE alight_warnings)
+
 add_subdirectory(link)

@@ -1,5 +1,7 @@
 #include "protocol/vrpn/client_session.hpp"
 
+#include <cmath>
+
 namespace alight::protocol::vrpn {
 
 namespace {
@@ -82,7 +84,11 @@ std::optional<BodyPose> ClientSession::on_message(const Header& h, std::span<con
   BodyPose pose;
   pose.body = static_cast<size_t>(body);
   pose.p_world = axes_.position(t->vec);
-  pose.q_world_body = axes_.attitude(t->q.normalized());
+  // Servers send unit quaternions as doubles; only a visibly off one is rescaled, so the
+  // server's values otherwise reach us exactly.
+  Eigen::Quaterniond q = t->q;
+  if (std::abs(q.squaredNorm() - 1.0) > 1e-9) q.normalize();
+  pose.q_world_body = axes_.attitude(q);
   pose.receive_time_ns = now_ns;
   pose.server_time_s = h.time_s();
   if (tr.have_prev) {

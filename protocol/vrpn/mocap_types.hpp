@@ -29,9 +29,9 @@ struct AxisTransform {
 
   Eigen::Vector3d position(const Eigen::Vector3d& p_mocap) const { return scale * (R * p_mocap); }
   Eigen::Vector3d vector(const Eigen::Vector3d& v_mocap) const { return scale * (R * v_mocap); }
-  Eigen::Quaterniond attitude(const Eigen::Quaterniond& q_mocap) const {
-    return (R * q_mocap * R.conjugate()).normalized();
-  }
+  // No renormalisation: with a unit R and a unit q the product is unit to rounding, and
+  // the identity transform passes the server's numbers through unchanged.
+  Eigen::Quaterniond attitude(const Eigen::Quaterniond& q_mocap) const { return R * q_mocap * R.conjugate(); }
 };
 
 // Named conventions, each with x as the lab's forward axis:
