@@ -5,3 +5,12 @@ link:
   port: 5760
   heartbeat_period_s: 0.1
   peer_timeout_s: 0.5     # a drone silent this long is dropped
+mocap:
+  enabled: true
+  server: 127.0.0.1:3883  # the VRPN server (OptiTrack Motive, Vicon Tracker, or the simulator)
+  mode: udp               # udp: VRPN's default; tcp: one TCP connection for everything
+  frame: y_up             # the mocap axes with x forward: ned, z_up (Vicon) or y_up (Motive)
+  scale: 1.0              # mocap units to metres
+  drone_body: drone       # rigid-body (tracker) names, optionally NAME@SENSOR
+  target_body: ugv
+  stale_after_s: 0.2

@@ -10,13 +10,17 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <memory>
 
 #include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/histogram.hpp"
 #include "common/logging.hpp"
 #include "ground_station/frame_handler.hpp"
+#include "ground_station/mocap_command.hpp"
 #include "protocol/link/link_server.hpp"
+#include "protocol/vrpn/mocap_client.hpp"
+#include "protocol/vrpn/mocap_params.hpp"
 
 namespace {
 
@@ -27,10 +31,29 @@ int serve(const common::CommonOptions& opts) {
   auto cfg = common::Config::from_file(opts.config_file);
   cfg.add_overrides(opts.overrides);
   const auto link_params = cfg.get(protocol::server_param_table());
+  const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
   cfg.check_all_used();
 
   common::SteadyClock clock;
   asio::io_context io;
+  // Ground truth of the drone and of the platform, for the status line now and for the
+  // estimator's error figures and the convergence phase later.
+  std::unique_ptr<protocol::vrpn::MocapClient> truth;
+  if (mocap.enabled) {
+    truth = std::make_unique<protocol::vrpn::MocapClient>(
+        io,
+        protocol::vrpn::client_params(mocap, {*protocol::vrpn::parse_body_spec(mocap.drone_body),
+                                              *protocol::vrpn::parse_body_spec(mocap.target_body)}),
+        clock);
+    truth->start();
+  }
+  auto mocap_status = [&]() -> std::string {
+    if (!truth) return "mocap off";
+    if (!truth->connected()) return "mocap " + mocap.server + " not connected";
+    const int64_t now = clock.now().count();
+    return std::string("mocap drone ") + (truth->stale(0, now) ? "STALE" : "ok") + ", target " +
+           (truth->stale(1, now) ? "STALE" : "ok");
+  };
   ground_station::FrameHandler handler(clock);
   std::map<protocol::SessionId, std::string> drones;
   uint64_t answered_in_second = 0;
@@ -76,9 +99,9 @@ int serve(const common::CommonOptions& opts) {
     status.expires_after(std::chrono::seconds(1));
     status.async_wait([&](const boost::system::error_code& ec) {
       if (ec) return;
-      spdlog::info("status: {} drone(s), {} frames/s answered, handling p50 {:.2f} ms p99 {:.2f} ms, {} undecodable",
+      spdlog::info("status: {} drone(s), {} frames/s answered, handling p50 {:.2f} ms p99 {:.2f} ms, {} undecodable, {}",
                    drones.size(), answered_in_second, handle_time.quantile(0.5) / 1e6,
-                   handle_time.quantile(0.99) / 1e6, handler.undecodable());
+                   handle_time.quantile(0.99) / 1e6, handler.undecodable(), mocap_status());
       answered_in_second = 0;
       tick();
     });
@@ -91,6 +114,7 @@ int serve(const common::CommonOptions& opts) {
     spdlog::info("signal {}: stopping", sig);
     status.cancel();
     server.stop();
+    if (truth) truth->stop();
     io.stop();
   });
   io.run();
@@ -107,17 +131,24 @@ int main(int argc, char** argv) {
   common::add_common_options(app, opts, std::string(ALIGHT_CONFIG_DIR) + "/ground_station.yaml");
   bool help_params = false;
   app.add_flag("--help-params", help_params, "list every configuration key with its default, unit and range");
-  auto* serve_cmd = app.add_subcommand("serve", "run the server (the default command)");
-  (void)serve_cmd;
+  app.add_subcommand("serve", "run the server (the default command)");
+  auto* mocap_cmd = app.add_subcommand("mocap", "print the poses of motion-capture bodies, to check a lab's setup");
+  ground_station::MocapCommandOptions mocap_opts;
+  mocap_cmd->add_option("--server", mocap_opts.server, "VRPN server HOST[:PORT] (default: mocap.server)");
+  mocap_cmd->add_option("--body", mocap_opts.bodies, "tracker NAME or NAME@SENSOR (repeatable)")->required();
+  mocap_cmd->add_option("--mode", mocap_opts.mode, "udp (VRPN's default) or tcp");
+  mocap_cmd->add_option("--frame", mocap_opts.frame, "the mocap axes: ned, z_up or y_up");
   app.require_subcommand(0, 1);
   CLI11_PARSE(app, argc, argv);
 
   try {
     common::setup_logging("ground", opts.log_level, opts.log_file);
     if (help_params) {
-      std::printf("%s", protocol::server_param_table().describe().c_str());
+      std::printf("%s%s", protocol::server_param_table().describe().c_str(),
+                  protocol::vrpn::mocap_param_table().describe().c_str());
       return 0;
     }
+    if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);
     return serve(opts);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());

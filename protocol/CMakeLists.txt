@@ -18,6 +18,8 @@ target_link_libraries(alight_protocol
 
 add_library(alight_vrpn
   vrpn/mocap_client.cpp
+  vrpn/mocap_feed.cpp
+  vrpn/mocap_params.cpp
   vrpn/mocap_server.cpp
 )
 add_library(alight::vrpn ALIAS alight_vrpn)

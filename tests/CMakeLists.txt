@@ -10,6 +10,7 @@ function(alight_test name)
 endfunction()
 
 add_subdirectory(unit)
+add_subdirectory(tools)
 add_subdirectory(integration)
 if(ALIGHT_BUILD_BENCH)
   add_subdirectory(bench)

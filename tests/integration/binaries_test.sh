@@ -4,6 +4,7 @@
 # a message naming the file or command line, the key and what was expected.
 set -u
 bin="$1"
+tests="$2"
 work="$(mktemp -d)"
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$work"' EXIT
 failures=0
@@ -30,11 +31,40 @@ kill -TERM $gs; wait $gs; rc=$?
 [ $rc -eq 0 ] || fail "ground_station exited $rc on SIGTERM"
 grep -q "stopping" "$work/gs.log" || fail "ground_station did not log its stop"
 
+# Motion capture: the mocap command prints poses from a VRPN server, in both transport modes,
+# and the server's status line reports the bodies' health.
+"$tests/vrpn_test_server" --body drone --body ugv --rate 100 > "$work/vrpn.log" 2>&1 &
+vrpn=$!
+wait_for "$work/vrpn.log" "^port " 10 || fail "the VRPN test server did not start"
+vport=$(sed -n 's/^port //p' "$work/vrpn.log")
+for mode in tcp udp; do
+  "$bin/ground_station" mocap --server 127.0.0.1:$vport --body drone --body "ugv@0" --mode $mode --frame ned \
+    > "$work/mocap_$mode.log" 2>&1 &
+  m=$!
+  wait_for "$work/mocap_$mode.log" "^ugv@0 .* Hz" 10 || fail "mocap ($mode) printed no ugv pose"
+  sleep 1.2
+  kill -INT $m; wait $m || fail "mocap ($mode) did not exit cleanly"
+  grep -q "^drone@0 .*p=\[" "$work/mocap_$mode.log" || fail "mocap ($mode) printed no drone pose"
+  # The test server moves the drone on a circle of radius 1 m at z = -1 m.
+  awk '/^drone@0/ { gsub(/[\[\]]/, " "); for (i = 1; i <= NF; i++) if ($i ~ /^p=/) { x = $(i+1); y = $(i+2); z = $(i+3) } }
+       END { r = sqrt(x * x + y * y); exit !(r > 0.95 && r < 1.05 && z > -1.01 && z < -0.99) }' "$work/mocap_$mode.log" \
+    || fail "mocap ($mode) printed a pose off the test server's path"
+  rate=$(grep "^drone@0" "$work/mocap_$mode.log" | tail -1 | sed -n 's/.* \([0-9.]*\) Hz.*/\1/p')
+  awk -v r="$rate" 'BEGIN { exit !(r > 70 && r < 130) }' || fail "mocap ($mode) rate $rate Hz, expected about 100"
+done
+"$bin/ground_station" --set link.bind_address=127.0.0.1 --set link.port=$((port + 1)) \
+  --set mocap.server=127.0.0.1:$vport > "$work/gs2.log" 2>&1 &
+gs2=$!
+wait_for "$work/gs2.log" "mocap drone ok, target ok" 10 || fail "serve's status line did not report healthy mocap bodies"
+kill -INT $vrpn; wait $vrpn
+wait_for "$work/gs2.log" "mocap 127.0.0.1:$vport not connected\|STALE" 10 || fail "serve did not report losing mocap"
+kill -INT $gs2; wait $gs2 || fail "ground_station with mocap did not exit cleanly"
+
 expect_config_error() {  # expected-substring command...
   local want="$1"; shift
   "$@" > "$work/err.log" 2>&1; local rc=$?
   [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2"
-  grep -qF "$want" "$work/err.log" || { fail "'$*' did not say: $want"; cat "$work/err.log"; }
+  grep -qF -- "$want" "$work/err.log" || { fail "'$*' did not say: $want"; cat "$work/err.log"; }
 }
 expect_config_error "key 'link.port': expected an integer in [1, 65535], got '70000'" \
   "$bin/ground_station" --set link.port=70000
@@ -46,6 +76,9 @@ expect_config_error "$work/bad.yaml: key 'link.peer_timeout_s': expected a numbe
 printf 'links:\n  port: 1\n' > "$work/bad2.yaml"
 expect_config_error "key 'links': unknown section" "$bin/ground_station" --config "$work/bad2.yaml"
 expect_config_error "/no/such.yaml: cannot open" "$bin/drone_app" --config /no/such.yaml
+expect_config_error "key 'mocap.frame': expected one of: ned, z_up, y_up" \
+  "$bin/ground_station" mocap --body drone --frame x_up
+expect_config_error "--body @3: expected NAME or NAME@SENSOR" "$bin/ground_station" mocap --body @3
 "$bin/drone_app" --no-such-option > "$work/err.log" 2>&1 && fail "an unknown option was accepted"
 grep -q "no-such-option" "$work/err.log" || fail "the unknown option was not named"
 

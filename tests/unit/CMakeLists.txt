@@ -19,5 +19,6 @@ alight_test(vrpn_test
   SOURCES
     protocol/vrpn/wire_test.cpp
     protocol/vrpn/client_session_test.cpp
-  LIBS alight::protocol)
+    protocol/vrpn/mocap_feed_params_test.cpp
+  LIBS alight::vrpn)
 target_compile_definitions(vrpn_test PRIVATE ALIGHT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
