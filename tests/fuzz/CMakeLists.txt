@@ -27,4 +27,5 @@ add_test(NAME fuzz.frame_decoder
   COMMAND ${fuzz_bin}/fuzz_frame_decoder
     -max_total_time=${ALIGHT_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10 -print_final_stats=1
     ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/frame_decoder)
-set_tests_properties(fuzz.frame_decoder PROPERTIES TIMEOUT 600 LABELS fuzz)
+# It keeps a core busy for its whole run: alone, it cannot starve the timing-sensitive link tests.
+set_tests_properties(fuzz.frame_decoder PROPERTIES TIMEOUT 600 LABELS fuzz RUN_SERIAL ON)

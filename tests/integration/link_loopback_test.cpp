@@ -271,7 +271,9 @@ TEST(LinkLoopback, ThousandFramesAt60HzAnsweredWhileMisbehavingClientsAreDropped
     next += period;
     std::this_thread::sleep_until(next);
   }
-  ASSERT_TRUE(eventually([&] { return drone.answers() >= 1000; }));
+  EXPECT_TRUE(eventually([&] { return drone.answers() >= 1000; }))
+      << drone.answers() << " answers, " << drone.images_replaced() << " images replaced, "
+      << server.images_.load() << " images at the server";
   EXPECT_EQ(drone.answers(), 1000u);
   EXPECT_EQ(drone.answered().size(), 1000u);
   EXPECT_EQ(*drone.answered().rbegin(), 999u);
