@@ -33,6 +33,7 @@ add_subdirectory(common)
 add_subdirectory(protocol)
 add_subdirectory(drone_app)
 if(ALIGHT_BUILD_GROUND)
+  add_subdirectory(sim)
   add_subdirectory(ground_station)
 endif()
 

@@ -1,10 +1,12 @@
 add_library(alight_common
+  camera_model.cpp
   cli.cpp
   clock.cpp
   config.cpp
   fixed_rate_loop.cpp
   histogram.cpp
   logging.cpp
+  marker_layout.cpp
   quaternion.cpp
 )
 add_library(alight::common ALIAS alight_common)

@@ -1,3 +1,15 @@
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+
+add_library(alight_vision
+  vision/marker_detector.cpp
+  vision/marker_pose.cpp
+)
+add_library(alight::vision ALIAS alight_vision)
+target_include_directories(alight_vision PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(alight_vision PUBLIC alight::common ${OpenCV_LIBS} PRIVATE alight_warnings)
+# OpenCV 4.6's headers mix enum types in arithmetic, which C++20 deprecates.
+target_compile_options(alight_vision PUBLIC -Wno-deprecated-enum-enum-conversion)
+
 add_library(alight_ground
   frame_handler.cpp
 )

@@ -1,0 +1,225 @@
+#include "ground_station/vision/marker_detector.hpp"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <stdexcept>
+
+namespace alight::ground_station::vision {
+
+namespace {
+
+double mean_side(const std::array<cv::Point2f, 4>& c) {
+  double s = 0;
+  for (int k = 0; k < 4; ++k) s += cv::norm(c[k] - c[(k + 1) % 4]);
+  return s / 4;
+}
+
+bool inside(const std::array<cv::Point2f, 4>& quad, const cv::Point2f& p) {
+  const std::vector<cv::Point2f> poly(quad.begin(), quad.end());
+  return cv::pointPolygonTest(poly, p, false) > 0;
+}
+
+cv::Point2f centre(const std::array<cv::Point2f, 4>& c) { return (c[0] + c[1] + c[2] + c[3]) * 0.25f; }
+
+}  // namespace
+
+MarkerDetector::MarkerDetector(const common::MarkerLayout& layout, DetectorParams params)
+    : layout_(layout), params_(params), aruco_(cv::aruco::DetectorParameters::create()) {
+  if (layout.dictionary_id() < 0) throw std::invalid_argument("unknown ArUco dictionary " + layout.dictionary);
+  dictionary_ = cv::aruco::getPredefinedDictionary(layout.dictionary_id());
+  // Contour corners only: the scaled cornerSubPix below does better than OpenCV's refinement.
+  aruco_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
+}
+
+void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, Detections& out) const {
+  std::vector<int> ids;
+  std::vector<std::vector<cv::Point2f>> corners;
+  cv::aruco::detectMarkers(gray(area), dictionary_, corners, ids, aruco_);
+  std::vector<DetectedMarker> found;
+  for (size_t k = 0; k < ids.size(); ++k) {
+    size_t index = layout_.markers.size();
+    for (size_t i = 0; i < layout_.markers.size(); ++i) {
+      if (layout_.markers[i].id == ids[k]) index = i;
+    }
+    if (index == layout_.markers.size()) {
+      ++out.ignored_ids;
+      continue;
+    }
+    DetectedMarker m;
+    m.id = ids[k];
+    m.layout_index = index;
+    for (int c = 0; c < 4; ++c) m.corners[c] = corners[k][c] + cv::Point2f(static_cast<float>(area.x), static_cast<float>(area.y));
+    m.side_px = mean_side(m.corners);
+    if (m.side_px < params_.min_side_px) {
+      ++out.rejected_small;
+      continue;
+    }
+    found.push_back(m);
+  }
+  // One copy per id: two copies of one id are a misread (a tiny 979 read as 190, 3 bits away)
+  // or a second print in view. Keep the copy that fits the layout best: the larger one, which
+  // is also the one the other markers nest in.
+  std::sort(found.begin(), found.end(), [](const DetectedMarker& a, const DetectedMarker& b) { return a.side_px > b.side_px; });
+  std::vector<DetectedMarker> kept;
+  for (const auto& m : found) {
+    bool duplicate = false;
+    for (const auto& k : kept) duplicate = duplicate || k.id == m.id;
+    if (duplicate) {
+      ++out.rejected_inconsistent;
+      continue;
+    }
+    kept.push_back(m);
+  }
+  // A marker the layout nests inside a larger one must lie inside that one when both are seen.
+  std::vector<DetectedMarker> consistent;
+  for (const auto& m : kept) {
+    bool ok = true;
+    const auto& spec = layout_.markers[m.layout_index];
+    for (const auto& other : kept) {
+      const auto& ospec = layout_.markers[other.layout_index];
+      const bool nested_in_other = ospec.side_m > spec.side_m &&
+                                   (spec.center_m - ospec.center_m).cwiseAbs().maxCoeff() < ospec.side_m / 2;
+      if (nested_in_other && !inside(other.corners, centre(m.corners))) ok = false;
+    }
+    if (ok) {
+      consistent.push_back(m);
+    } else {
+      ++out.rejected_inconsistent;
+    }
+  }
+  out.markers = std::move(consistent);
+}
+
+void MarkerDetector::refine_subpix(const cv::Mat& gray, DetectedMarker& m) const {
+  const double cell_px = m.side_px / (layout_.marker_bits + 2);
+  const int half = std::clamp(static_cast<int>(std::lround(params_.subpix_window_cells * cell_px)), params_.subpix_min_px,
+                              params_.subpix_max_px);
+  std::vector<cv::Point2f> pts(m.corners.begin(), m.corners.end());
+  cv::cornerSubPix(gray, pts, cv::Size(half, half), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::MAX_ITER | cv::TermCriteria::EPS, 30, 0.01));
+  for (int c = 0; c < 4; ++c) {
+    // A corner that wandered more than its window is not trusted.
+    if (cv::norm(pts[c] - m.corners[c]) <= half) m.corners[c] = pts[c];
+  }
+  m.side_px = mean_side(m.corners);
+}
+
+namespace {
+
+// Bilinear grey level at (x, y); the caller keeps (x, y) inside the image.
+float sample(const cv::Mat& g, float x, float y) {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const float fx = x - x0, fy = y - y0;
+  const uint8_t* r0 = g.ptr<uint8_t>(y0);
+  const uint8_t* r1 = g.ptr<uint8_t>(y0 + 1);
+  return (1 - fy) * ((1 - fx) * r0[x0] + fx * r0[x0 + 1]) + fy * ((1 - fx) * r1[x0] + fx * r1[x0 + 1]);
+}
+
+}  // namespace
+
+void MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m) const {
+  // Along each side, away from the corners, find where the grey level changes fastest across
+  // the side (the edge, whatever the blur), to a fraction of a pixel; fit a line through those
+  // points; the refined corners are where adjacent sides' lines meet.
+  const float cell = static_cast<float>(m.side_px / (layout_.marker_bits + 2));
+  const float reach = std::clamp(0.5f * cell, 1.5f, 4.0f);  // search this far either side of the side
+  const float step = 0.25f;
+  const int n_along = std::clamp(static_cast<int>(m.side_px / 2), 6, 40);
+  std::array<cv::Vec4f, 4> lines;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2f a = m.corners[k], b = m.corners[(k + 1) % 4];
+    cv::Point2f dir = b - a;
+    const float len = static_cast<float>(cv::norm(dir));
+    if (len < 4) return;
+    dir /= len;
+    const cv::Point2f normal(-dir.y, dir.x);
+    std::vector<cv::Point2f> edge;
+    for (int i = 0; i < n_along; ++i) {
+      const float t = 0.15f + 0.7f * (static_cast<float>(i) + 0.5f) / static_cast<float>(n_along);
+      const cv::Point2f p = a + dir * (t * len);
+      const int steps = static_cast<int>(2 * reach / step) + 1;
+      float best = 0, prev = 0, before = 0;
+      int best_i = -1;
+      std::vector<float> grad(static_cast<size_t>(steps), 0.f);
+      bool in_image = true;
+      for (int j = 0; j < steps && in_image; ++j) {
+        const cv::Point2f q0 = p + normal * (-reach + step * static_cast<float>(j) - step / 2);
+        const cv::Point2f q1 = p + normal * (-reach + step * static_cast<float>(j) + step / 2);
+        in_image = std::min({q0.x, q0.y, q1.x, q1.y}) >= 0 && q0.x < gray.cols - 1 && q1.x < gray.cols - 1 &&
+                   q0.y < gray.rows - 1 && q1.y < gray.rows - 1;
+        if (in_image) grad[static_cast<size_t>(j)] = std::abs(sample(gray, q1.x, q1.y) - sample(gray, q0.x, q0.y));
+      }
+      if (!in_image) continue;
+      for (int j = 1; j + 1 < steps; ++j) {
+        if (grad[static_cast<size_t>(j)] > best) {
+          best = grad[static_cast<size_t>(j)];
+          best_i = j;
+        }
+      }
+      if (best_i < 1) continue;
+      before = grad[static_cast<size_t>(best_i - 1)];
+      prev = grad[static_cast<size_t>(best_i + 1)];
+      // Parabola through the three samples around the maximum.
+      const float denom = before - 2 * best + prev;
+      const float offset = denom < 0 ? 0.5f * (before - prev) / denom : 0.f;
+      edge.push_back(p + normal * (-reach + step * (static_cast<float>(best_i) + offset)));
+    }
+    if (edge.size() < 4) return;
+    cv::fitLine(edge, lines[k], cv::DIST_HUBER, 0, 0.01, 0.01);
+  }
+  std::array<cv::Point2f, 4> refined;
+  for (int k = 0; k < 4; ++k) {
+    // Corner k is where side k-1 (ending at it) meets side k (starting at it).
+    const cv::Vec4f& l1 = lines[(k + 3) % 4];
+    const cv::Vec4f& l2 = lines[k];
+    const float det = l1[0] * l2[1] - l1[1] * l2[0];
+    if (std::abs(det) < 1e-3f) return;
+    const float dx = l2[2] - l1[2], dy = l2[3] - l1[3];
+    const float s1 = (dx * l2[1] - dy * l2[0]) / det;
+    refined[k] = cv::Point2f(l1[2] + s1 * l1[0], l1[3] + s1 * l1[1]);
+    // A refinement that moved a corner by more than a cell went wrong: keep the contour's.
+    if (cv::norm(refined[k] - m.corners[k]) > cell) return;
+  }
+  m.corners = refined;
+  m.side_px = mean_side(m.corners);
+}
+
+Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint) const {
+  Detections out;
+  const cv::Rect full(0, 0, gray.cols, gray.rows);
+  if (params_.use_roi && roi_hint && roi_hint->area() > 0) {
+    const int mx = static_cast<int>(roi_hint->width * params_.roi_margin);
+    const int my = static_cast<int>(roi_hint->height * params_.roi_margin);
+    cv::Rect roi(roi_hint->x - mx, roi_hint->y - my, roi_hint->width + 2 * mx, roi_hint->height + 2 * my);
+    if (roi.width < params_.roi_min_px) roi = cv::Rect(roi.x - (params_.roi_min_px - roi.width) / 2, roi.y, params_.roi_min_px, roi.height);
+    if (roi.height < params_.roi_min_px) roi = cv::Rect(roi.x, roi.y - (params_.roi_min_px - roi.height) / 2, roi.width, params_.roi_min_px);
+    roi &= full;
+    if (roi.area() > 0 && roi != full) {
+      out.used_roi = true;
+      detect_in(gray, roi, out);
+      // Markers touching the ROI's edge may be cut: search the whole frame to be sure.
+      bool cut = false;
+      for (const auto& m : out.markers) {
+        for (const auto& c : m.corners) {
+          cut = cut || c.x < roi.x + 2 || c.y < roi.y + 2 || c.x > roi.br().x - 3 || c.y > roi.br().y - 3;
+        }
+      }
+      if (out.markers.empty() || cut) {
+        out = Detections{};
+        out.used_roi = out.fell_back = true;
+      }
+    }
+  }
+  if (!out.used_roi || out.fell_back) detect_in(gray, full, out);
+  for (auto& m : out.markers) {
+    if (params_.refinement == CornerRefinement::kSubpix) refine_subpix(gray, m);
+    if (params_.refinement == CornerRefinement::kEdgeLines) refine_edges(gray, m);
+  }
+  for (const auto& m : out.markers) {
+    const std::vector<cv::Point2f> pts(m.corners.begin(), m.corners.end());
+    out.region |= cv::boundingRect(pts);
+  }
+  return out;
+}
+
+}  // namespace alight::ground_station::vision

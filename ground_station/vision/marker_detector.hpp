@@ -1,0 +1,75 @@
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <opencv2/aruco.hpp>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <vector>
+
+#include "common/marker_layout.hpp"
+
+namespace alight::ground_station::vision {
+
+enum class CornerRefinement {
+  kNone,       // the contour's corners, about half a pixel inside the true edge
+  kSubpix,     // cv::cornerSubPix, its half-window scaled to the marker's cell
+  kEdgeLines,  // sub-pixel edge points along each side, a line fitted per side, intersected
+};
+
+struct DetectorParams {
+  CornerRefinement refinement = CornerRefinement::kEdgeLines;
+  // kSubpix: OpenCV's own SUBPIX refinement has a fixed 5 px window, poor on small markers.
+  double subpix_window_cells = 0.6;
+  int subpix_min_px = 1;
+  int subpix_max_px = 5;
+  double min_side_px = 10;  // smaller candidates are rejected: a tiny 979 can decode as 190
+  // Search first in a region around where the target was (or is predicted), then the whole
+  // frame if that fails.
+  bool use_roi = true;
+  double roi_margin = 0.6;  // added on each side, as a fraction of the region's size
+  int roi_min_px = 48;
+};
+
+struct DetectedMarker {
+  int id = 0;
+  size_t layout_index = 0;
+  std::array<cv::Point2f, 4> corners;  // image pixels (distorted), OpenCV's corner order
+  double side_px = 0;                  // mean edge length
+};
+
+struct Detections {
+  std::vector<DetectedMarker> markers;  // at most one per layout marker
+  uint32_t ignored_ids = 0;             // ids that are not in the layout
+  uint32_t rejected_small = 0;
+  uint32_t rejected_inconsistent = 0;   // a second copy of an id, or a nested marker outside its parent
+  bool used_roi = false;
+  bool fell_back = false;               // the ROI search failed and the whole frame was searched
+  // The region the target occupied (for the next frame's ROI), empty when nothing was found.
+  cv::Rect region;
+};
+
+// Finds the layout's markers in a GRAY8 image: OpenCV's ArUco detector, then only the
+// configured ids, geometric consistency, and scaled sub-pixel refinement. No I/O, no state
+// but the ArUco objects (so detect() is not thread-safe; use one detector per thread).
+class MarkerDetector {
+ public:
+  MarkerDetector(const common::MarkerLayout& layout, DetectorParams params = {});
+
+  // roi_hint: where to look first (image pixels), e.g. the last detection's region.
+  Detections detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint = std::nullopt) const;
+
+  const DetectorParams& params() const { return params_; }
+
+ private:
+  void detect_in(const cv::Mat& gray, const cv::Rect& area, Detections& out) const;
+  void refine_subpix(const cv::Mat& gray, DetectedMarker& m) const;
+  void refine_edges(const cv::Mat& gray, DetectedMarker& m) const;
+
+  common::MarkerLayout layout_;
+  DetectorParams params_;
+  cv::Ptr<cv::aruco::Dictionary> dictionary_;
+  cv::Ptr<cv::aruco::DetectorParameters> aruco_;
+};
+
+}  // namespace alight::ground_station::vision

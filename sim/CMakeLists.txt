@@ -1,0 +1,7 @@
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+
+add_library(alight_sim_render marker_renderer.cpp)
+add_library(alight::sim_render ALIAS alight_sim_render)
+target_include_directories(alight_sim_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(alight_sim_render PUBLIC alight::common ${OpenCV_LIBS} PRIVATE alight_warnings)
+target_compile_options(alight_sim_render PUBLIC -Wno-deprecated-enum-enum-conversion)

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <random>
+#include <vector>
+
+#include "common/camera_model.hpp"
+#include "common/marker_layout.hpp"
+
+namespace alight::sim {
+
+struct RenderOptions {
+  double blur_sigma_px = 0;    // Gaussian defocus blur
+  double noise_sigma = 0;      // sensor noise, grey levels
+  double exposure = 1.0;       // brightness factor (0.35 = dim)
+  int supersample = 3;         // rendered at this many times the resolution, then area-averaged
+};
+
+// Draws the landing target (the marker layout on its white plate) lying on a textured floor,
+// seen by a calibrated camera, as a GRAY8 image of the camera's size. Pure: the same inputs and
+// random generator state give the same image. Used by the vision tests and by the simulator's
+// camera.
+class MarkerRenderer {
+ public:
+  MarkerRenderer(const common::CameraModel& camera, const common::MarkerLayout& layout);
+
+  // T_cam_target maps points of the target frame into the camera frame.
+  cv::Mat render(const Eigen::Isometry3d& T_cam_target, const RenderOptions& options, std::mt19937& rng) const;
+
+  // Where marker i's corners fall in the image (distorted pixels), and whether all four lie
+  // inside the image with a margin of `margin_px`.
+  std::array<Eigen::Vector2d, 4> project_corners(const Eigen::Isometry3d& T_cam_target, size_t i) const;
+  bool fully_in_view(const Eigen::Isometry3d& T_cam_target, size_t i, double margin_px = 1.0) const;
+
+ private:
+  struct Texture {
+    cv::Mat image;          // GRAY8
+    double metres_per_px;   // texel size
+    double half_width_m;    // the texture spans [-half, half] in x and y of the target frame
+  };
+  void warp(const Texture& t, const Eigen::Isometry3d& T_cam_target, double scale, cv::Mat& dst, bool opaque) const;
+
+  common::CameraModel camera_;
+  common::MarkerLayout layout_;
+  std::vector<Texture> plate_levels_;  // a pyramid, finest first: picked to match the view's scale
+  Texture floor_;
+};
+
+// Camera pose above the target for tests: the camera `height_m` above the plate, offset in the
+// target's x and y, turned by `yaw_rad` about the vertical, tilted by roll and pitch (rad),
+// looking down. The camera's image top points along the target's +y at zero yaw.
+Eigen::Isometry3d camera_above_target(double height_m, double offset_x_m = 0, double offset_y_m = 0,
+                                      double yaw_rad = 0, double roll_rad = 0, double pitch_rad = 0);
+
+}  // namespace alight::sim
