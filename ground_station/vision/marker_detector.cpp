@@ -27,8 +27,12 @@ MarkerDetector::MarkerDetector(const common::MarkerLayout& layout, DetectorParam
     : layout_(layout), params_(params), aruco_(cv::aruco::DetectorParameters::create()) {
   if (layout.dictionary_id() < 0) throw std::invalid_argument("unknown ArUco dictionary " + layout.dictionary);
   dictionary_ = cv::aruco::getPredefinedDictionary(layout.dictionary_id());
-  // Contour corners only: the scaled cornerSubPix below does better than OpenCV's refinement.
+  // Contour corners only: the refinement below does better than OpenCV's.
   aruco_->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;
+  // Bits are read from the candidate warped to this many pixels per cell. OpenCV's 4 loses
+  // small blurred markers; 8 reads the inner marker in 95% of realistic frames at 0.8 m
+  // instead of 70% (and 61% instead of 23% at 1.0 m), for a few microseconds a candidate.
+  aruco_->perspectiveRemovePixelPerCell = 8;
 }
 
 void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, Detections& out) const {
@@ -52,6 +56,10 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, Detect
     m.side_px = mean_side(m.corners);
     if (m.side_px < params_.min_side_px) {
       ++out.rejected_small;
+      continue;
+    }
+    if (near_border(m, gray.size()) || cut_by_border(gray, m)) {
+      ++out.rejected_at_border;
       continue;
     }
     found.push_back(m);
@@ -88,6 +96,61 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, Detect
     }
   }
   out.markers = std::move(consistent);
+}
+
+bool MarkerDetector::near_border(const DetectedMarker& m, const cv::Size& size) const {
+  const float b = static_cast<float>(params_.border_margin_px);
+  for (const auto& c : m.corners) {
+    if (c.x < b || c.y < b || c.x > size.width - 1 - b || c.y > size.height - 1 - b) return true;
+  }
+  return false;
+}
+
+bool MarkerDetector::cut_by_border(const cv::Mat& gray, const DetectedMarker& m) const {
+  // When the image border cuts a corner off, the contour is a pentagon and the quad fitted to
+  // it can put that corner well inside the image, off the true edges. Such a marker's black
+  // border runs into the image border: look at the image-border pixels within half a cell
+  // outside the quad (its quiet zone) for the black border's grey level.
+  const float cell = static_cast<float>(m.side_px / (layout_.marker_bits + 2));
+  const cv::Point2f c = centre(m.corners);
+  std::vector<cv::Point2f> expanded;
+  for (const auto& p : m.corners) {
+    const cv::Point2f d = p - c;
+    expanded.push_back(p + d * (0.5f * cell * 1.4142f / static_cast<float>(cv::norm(d))));
+  }
+  const cv::Rect box = cv::boundingRect(expanded);
+  if (box.x > 0 && box.y > 0 && box.br().x < gray.cols && box.br().y < gray.rows) return false;
+  // The black border's level, half a cell inside each side's middle.
+  float black = 0;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2f mid = (m.corners[k] + m.corners[(k + 1) % 4]) * 0.5f;
+    const cv::Point2f in = mid + (c - mid) * (0.5f * cell / static_cast<float>(cv::norm(c - mid)));
+    black += gray.at<uint8_t>(std::clamp(static_cast<int>(in.y), 0, gray.rows - 1), std::clamp(static_cast<int>(in.x), 0, gray.cols - 1));
+  }
+  black /= 4;
+  // The white it sits on: the quad's outside, half a cell out, where that is in the image.
+  float white = 0;
+  int n_white = 0;
+  for (int k = 0; k < 4; ++k) {
+    const cv::Point2f mid = (m.corners[k] + m.corners[(k + 1) % 4]) * 0.5f;
+    const cv::Point2f out = mid + (mid - c) * (0.5f * cell / static_cast<float>(cv::norm(c - mid)));
+    if (out.x >= 0 && out.y >= 0 && out.x < gray.cols && out.y < gray.rows) {
+      white += gray.at<uint8_t>(static_cast<int>(out.y), static_cast<int>(out.x));
+      ++n_white;
+    }
+  }
+  const float threshold = n_white ? 0.5f * (black + white / static_cast<float>(n_white)) : black + 40;
+  auto dark_at = [&](int x, int y) {
+    return cv::pointPolygonTest(expanded, cv::Point2f(static_cast<float>(x), static_cast<float>(y)), false) >= 0 &&
+           gray.at<uint8_t>(y, x) < threshold;
+  };
+  for (int x = std::max(0, box.x); x < std::min(gray.cols, box.br().x); ++x) {
+    if (dark_at(x, 0) || dark_at(x, gray.rows - 1)) return true;
+  }
+  for (int y = std::max(0, box.y); y < std::min(gray.rows, box.br().y); ++y) {
+    if (dark_at(0, y) || dark_at(gray.cols - 1, y)) return true;
+  }
+  return false;
 }
 
 void MarkerDetector::refine_subpix(const cv::Mat& gray, DetectedMarker& m) const {
@@ -177,7 +240,17 @@ void MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m) const 
     const float dx = l2[2] - l1[2], dy = l2[3] - l1[3];
     const float s1 = (dx * l2[1] - dy * l2[0]) / det;
     refined[k] = cv::Point2f(l1[2] + s1 * l1[0], l1[3] + s1 * l1[1]);
-    // A refinement that moved a corner by more than a cell went wrong: keep the contour's.
+  }
+  DetectedMarker moved = m;
+  moved.corners = refined;
+  // Two sides' lines meet at the true corner. Outside the image means that the border cut
+  // the marker and the contour's corner is wrong: report it so. Inside, but more than a cell
+  // from the contour's corner, means the refinement went wrong: keep the contour's corners.
+  if (near_border(moved, gray.size())) {
+    m.corners = refined;
+    return;
+  }
+  for (int k = 0; k < 4; ++k) {
     if (cv::norm(refined[k] - m.corners[k]) > cell) return;
   }
   m.corners = refined;
@@ -211,10 +284,19 @@ Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::R
     }
   }
   if (!out.used_roi || out.fell_back) detect_in(gray, full, out);
+  std::vector<DetectedMarker> refined;
   for (auto& m : out.markers) {
     if (params_.refinement == CornerRefinement::kSubpix) refine_subpix(gray, m);
     if (params_.refinement == CornerRefinement::kEdgeLines) refine_edges(gray, m);
+    // The sides' lines meet at the true corners: a marker cut by the border has a refined
+    // corner outside the image even when its contour's corner was inside.
+    if (near_border(m, gray.size())) {
+      ++out.rejected_at_border;
+    } else {
+      refined.push_back(m);
+    }
   }
+  out.markers = std::move(refined);
   for (const auto& m : out.markers) {
     const std::vector<cv::Point2f> pts(m.corners.begin(), m.corners.end());
     out.region |= cv::boundingRect(pts);

@@ -24,6 +24,9 @@ struct DetectorParams {
   int subpix_min_px = 1;
   int subpix_max_px = 5;
   double min_side_px = 10;  // smaller candidates are rejected: a tiny 979 can decode as 190
+  // A marker with a corner closer to the image border than this, or whose black border runs
+  // into the image border, is cut by it, and its corners are wrong: rejected.
+  double border_margin_px = 2;
   // Search first in a region around where the target was (or is predicted), then the whole
   // frame if that fails.
   bool use_roi = true;
@@ -42,6 +45,7 @@ struct Detections {
   std::vector<DetectedMarker> markers;  // at most one per layout marker
   uint32_t ignored_ids = 0;             // ids that are not in the layout
   uint32_t rejected_small = 0;
+  uint32_t rejected_at_border = 0;
   uint32_t rejected_inconsistent = 0;   // a second copy of an id, or a nested marker outside its parent
   bool used_roi = false;
   bool fell_back = false;               // the ROI search failed and the whole frame was searched
@@ -63,6 +67,8 @@ class MarkerDetector {
 
  private:
   void detect_in(const cv::Mat& gray, const cv::Rect& area, Detections& out) const;
+  bool near_border(const DetectedMarker& m, const cv::Size& size) const;
+  bool cut_by_border(const cv::Mat& gray, const DetectedMarker& m) const;
   void refine_subpix(const cv::Mat& gray, DetectedMarker& m) const;
   void refine_edges(const cv::Mat& gray, DetectedMarker& m) const;
 

@@ -83,22 +83,19 @@ std::optional<MarkerPose> PoseEstimator::solve_points(const std::vector<Eigen::V
   }
   MarkerPose out;
   if (!ok.empty()) {
-    std::sort(ok.begin(), ok.end(), [](const Candidate& a, const Candidate& b) { return a.err < b.err; });
-    size_t pick = 0;
-    if (ok.size() > 1 && ok[1].err - ok[0].err < params_.ambiguity_px) {
-      // Two equally good fits: the planar ambiguity. Prefer the one whose plate is level (the
-      // drone's attitude is known), else the one closest to the previous pose.
-      out.ambiguous = true;
-      auto cost = [&](const Candidate& c) {
-        double s = 0;
-        if (hints.up_cam) s += std::acos(std::clamp(c.T.linear().col(2).dot(hints.up_cam->normalized()), -1.0, 1.0));
-        if (hints.previous) s += angle_between(c.T.linear(), hints.previous->linear());
-        return s;
-      };
-      if (hints.up_cam || hints.previous) pick = cost(ok[1]) < cost(ok[0]) ? 1 : 0;
-    }
-    out.T_cam_target = ok[pick].T;
-    out.reprojection_px = ok[pick].err;
+    auto score = [&](const Candidate& c) {
+      double s = std::pow(c.err / params_.corner_noise_px, 2);
+      if (hints.up_cam) {
+        const double tilt = std::acos(std::clamp(c.T.linear().col(2).dot(hints.up_cam->normalized()), -1.0, 1.0));
+        s += std::pow(tilt / params_.tilt_prior_rad, 2);
+      }
+      if (hints.previous) s += std::pow(angle_between(c.T.linear(), hints.previous->linear()) / params_.motion_prior_rad, 2);
+      return s;
+    };
+    std::sort(ok.begin(), ok.end(), [&](const Candidate& a, const Candidate& b) { return score(a) < score(b); });
+    out.ambiguous = ok.size() > 1 && score(ok[1]) < 2 * score(ok[0]) + 1;
+    out.T_cam_target = ok[0].T;
+    out.reprojection_px = ok[0].err;
     return out;
   }
   // Nothing usable (the centred nadir trap, or a degenerate view): iterate from the hints.

@@ -23,13 +23,19 @@ struct MarkerPose {
   std::vector<size_t> layout_indices;  // the markers it was solved from (one, or all for joint)
   Eigen::Isometry3d T_cam_target = Eigen::Isometry3d::Identity();
   double reprojection_px = 0;          // RMS over the corners, computed here with distortion
-  bool ambiguous = false;              // IPPE's two solutions fitted equally well: hints chose
+  bool ambiguous = false;              // the other solution scored within a factor 2: hints mattered
   bool fallback = false;               // IPPE gave nothing usable; an iterative solve did
 };
 
+// Choosing between IPPE's two solutions: each is scored by (error / corner_noise_px)^2 plus,
+// when known, (angle to level / tilt_prior_rad)^2 and (angle to the previous pose /
+// motion_prior_rad)^2; the lower score wins. Near nadir both solutions fit the corners about
+// equally well, and a hard threshold on the error alone picks the wrong one on noisy corners.
 struct PoseParams {
   double max_reprojection_px = 3.0;  // a solution fitting worse than this is refused
-  double ambiguity_px = 0.3;         // solutions within this of the best one are ambiguous
+  double corner_noise_px = 0.5;
+  double tilt_prior_rad = 10 * 3.14159265358979 / 180;
+  double motion_prior_rad = 10 * 3.14159265358979 / 180;
 };
 
 // PnP of the detected markers (SOLVEPNP_IPPE_SQUARE on one marker, SOLVEPNP_IPPE on several).

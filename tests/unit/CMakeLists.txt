@@ -22,3 +22,15 @@ alight_test(vrpn_test
     protocol/vrpn/mocap_feed_params_test.cpp
   LIBS alight::vrpn)
 target_compile_definitions(vrpn_test PRIVATE ALIGHT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+
+if(ALIGHT_BUILD_GROUND)
+  alight_test(vision_test
+    SOURCES ground_station/vision_test.cpp
+    LIBS alight::vision alight::sim_render)
+  alight_test(vision_range_test
+    SOURCES ground_station/vision_range_test.cpp
+    LIBS alight::vision alight::sim_render)
+  foreach(t vision_test vision_range_test)
+    target_compile_definitions(${t} PRIVATE ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
+  endforeach()
+endif()

@@ -1,0 +1,373 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/core/persistence.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "common/params.hpp"
+#include "common/quaternion.hpp"
+#include "ground_station/vision/marker_detector.hpp"
+#include "ground_station/vision/marker_pose.hpp"
+#include "vision_scenes.hpp"
+
+namespace alight::ground_station::vision {
+namespace {
+
+using ::testing::HasSubstr;
+
+// Heading error (rad) about the plate's normal: the marker's x axis, estimated and true, both
+// projected into the true plate plane.
+double heading_error(const Eigen::Isometry3d& est, const Eigen::Isometry3d& truth) {
+  const Eigen::Vector3d up = truth.linear().col(2);
+  Eigen::Vector3d a = est.linear().col(0), b = truth.linear().col(0);
+  a -= up * up.dot(a);
+  b -= up * up.dot(b);
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? std::nan("") : v[v.size() / 2];
+}
+
+class Vision : public ::testing::Test {
+ protected:
+  common::CameraModel cam_;
+  common::MarkerLayout layout_ = common::default_earuco_layout();
+  sim::MarkerRenderer renderer_{cam_, layout_};
+  MarkerDetector detector_{layout_};
+  PoseEstimator poses_{cam_, layout_};
+};
+
+TEST_F(Vision, PoseAccuracyOverTiltedViews) {
+  // A grid of views: heights, offsets up to 20% of the height, tilts up to 20 degrees, every
+  // heading; blur 1 px and noise 3.
+  std::mt19937 rng(7);
+  std::map<double, std::vector<double>> t_err[2], yaw_err[2];  // [marker][height]
+  for (double h : {0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0, 4.0}) {
+    for (int k = 0; k < 48; ++k) {
+      std::uniform_real_distribution<double> u(-1, 1);
+      const double tilt = 20 * M_PI / 180;
+      const auto T = sim::camera_above_target(h, 0.2 * h * u(rng), 0.2 * h * u(rng), 2 * M_PI * k / 48, tilt * u(rng),
+                                              tilt * u(rng));
+      const auto found = detector_.detect(renderer_.render(T, testing::realistic(), rng));
+      for (const auto& m : found.markers) {
+        if (!renderer_.fully_in_view(T, m.layout_index, 2)) continue;
+        PoseHints hints;
+        hints.up_cam = testing::up_in_camera(T);
+        const auto p = poses_.solve(m, hints);
+        ASSERT_TRUE(p) << "no pose at " << h << " m";
+        const double d = T.translation().norm();
+        t_err[m.layout_index][h].push_back((p->T_cam_target.translation() - T.translation()).norm() / d);
+        yaw_err[m.layout_index][h].push_back(heading_error(p->T_cam_target, T));
+      }
+    }
+  }
+  // Bounds hold where each marker is reliably detected (>= 95% of realistic frames, see the
+  // range test): the outer from 0.8 m, the inner up to 0.7 m. Beyond, the figures are printed.
+  for (int m = 0; m < 2; ++m) {
+    for (const auto& [h, errs] : t_err[m]) {
+      if (errs.size() < 10) continue;
+      const double e = median(errs), y = median(yaw_err[m][h]) * 180 / M_PI;
+      std::printf("%s h=%.1f m: median translation error %.2f%% of distance, heading %.2f deg (%zu views)\n",
+                  m == 0 ? "outer" : "inner", h, 100 * e, y, errs.size());
+      if (m == 0 ? h < 0.8 : h > 0.7) continue;
+      EXPECT_LT(e, h <= 2.0 ? 0.01 : 0.02) << (m == 0 ? "outer" : "inner") << " at " << h << " m";
+      EXPECT_LT(y, m == 0 ? 1.0 : 2.0) << (m == 0 ? "outer" : "inner") << " heading at " << h << " m";
+    }
+  }
+  EXPECT_GE(t_err[1][0.5].size(), 30u);
+  EXPECT_GE(t_err[0][4.0].size(), 25u);
+}
+
+TEST_F(Vision, NoFlipsInASlowSweepThroughNadir) {
+  // Level camera at 1 m and at 0.5 m moving across the target's centre in 2 mm steps, with the
+  // hints the pipeline has (the drone's attitude, the previous pose): the pose stays
+  // continuous through the exactly centred view. Translation and heading are what the
+  // estimator uses; the tilt only has to stay near level (single-marker PnP tilt is poor, 1 to
+  // 20 degrees on small markers, and near nadir a flip is itself a small tilt change).
+  std::mt19937 rng(3);
+  for (double h : {1.0, 0.5}) {
+    std::optional<Eigen::Isometry3d> prev;
+    for (int i = -40; i <= 40; ++i) {
+      const auto T = sim::camera_above_target(h, 0.002 * i, 0.001 * i, 0.4);
+      const auto found = detector_.detect(renderer_.render(T, testing::realistic(), rng));
+      ASSERT_FALSE(found.markers.empty()) << "step " << i << " at " << h;
+      const auto& m = found.markers.front();  // the largest one in view
+      ASSERT_TRUE(renderer_.fully_in_view(T, m.layout_index, 2))
+          << "a cut marker was reported at step " << i << ": id " << m.id << ", corner 0 at " << m.corners[0]
+          << " (true " << renderer_.project_corners(T, m.layout_index)[0].transpose() << ")";
+      PoseHints hints;
+      hints.previous = prev;
+      hints.up_cam = testing::up_in_camera(T);
+      const auto p = poses_.solve(m, hints);
+      ASSERT_TRUE(p) << "step " << i;
+      ASSERT_TRUE(p->T_cam_target.matrix().allFinite());
+      const auto& est = p->T_cam_target;
+      EXPECT_LT((est.translation() - T.translation()).norm(), 0.01 * h) << "step " << i << " at " << h << " m";
+      // The heading bounds: 1 degree for the outer, 2 for the inner.
+      EXPECT_LT(heading_error(est, T), (m.layout_index == 0 ? 1.0 : 2.0) * M_PI / 180) << "step " << i << " at " << h << " m";
+      const double tilt = std::acos(std::clamp(est.linear().col(2).dot(T.linear().col(2)), -1.0, 1.0));
+      EXPECT_LT(tilt, 15 * M_PI / 180) << "step " << i << " at " << h << " m, id " << m.id << ", reprojection "
+                                      << p->reprojection_px << " px, ambiguous " << p->ambiguous << ", fallback "
+                                      << p->fallback;
+      if (prev) {
+        EXPECT_LT((est.translation() - prev->translation()).norm(), 0.01) << "jump at step " << i;
+      }
+      prev = est;
+    }
+  }
+}
+
+TEST_F(Vision, CentredNadirTrapGivesAFiniteFacingPose) {
+  // Exact corners of a centred, level, nadir view (no image at all): the case where OpenCV
+  // 4.6's IPPE_SQUARE returns NaN or the flipped solution with zero error.
+  for (double h : {0.5, 1.0, 2.0}) {
+    const auto T = sim::camera_above_target(h);
+    DetectedMarker m;
+    m.id = 190;
+    m.layout_index = 0;
+    const auto px = renderer_.project_corners(T, 0);
+    for (int k = 0; k < 4; ++k) m.corners[k] = cv::Point2f(static_cast<float>(px[k].x()), static_cast<float>(px[k].y()));
+    m.side_px = cam_.fx * 0.285 / h;
+    for (const bool with_hint : {false, true}) {
+      PoseHints hints;
+      if (with_hint) hints.up_cam = testing::up_in_camera(T);
+      const auto p = poses_.solve(m, hints);
+      ASSERT_TRUE(p) << h;
+      EXPECT_TRUE(p->T_cam_target.matrix().allFinite());
+      EXPECT_LT(p->T_cam_target.linear().col(2).z(), -0.99);  // facing, not flipped
+      EXPECT_NEAR(p->T_cam_target.translation().z(), h, 1e-3 * h);
+      EXPECT_LT(p->reprojection_px, 0.01);
+    }
+  }
+}
+
+TEST_F(Vision, TinyInnerMarkerIsNeverReportedAsAFarAway190) {
+  // The inner marker alone at 8 to 12 px: id 979 is 3 bits from 190, so a small blurry one can
+  // decode as 190. Whatever decodes below the minimum side is rejected, and no 190 is seen.
+  common::MarkerLayout inner_only = layout_;
+  inner_only.markers = {layout_.markers[1]};
+  const sim::MarkerRenderer r(cam_, inner_only);
+  std::mt19937 rng(5);
+  int rejected = 0;
+  for (double h = 1.3; h <= 2.0; h += 0.05) {
+    for (int k = 0; k < 6; ++k) {
+      const auto v = testing::random_view(rng, h, 0.05, 3 * M_PI / 180);
+      const auto found = detector_.detect(r.render(v.T_cam_target, testing::realistic(), rng));
+      for (const auto& m : found.markers) EXPECT_NE(m.id, 190) << "a " << m.side_px << " px 190 at " << h << " m";
+      rejected += found.rejected_small;
+    }
+  }
+  std::printf("candidates rejected as too small: %d\n", rejected);
+}
+
+TEST_F(Vision, NoFalseDetections) {
+  std::mt19937 rng(11);
+  int found = 0, ignored = 0;
+  // The floor alone (the target far out of view), in many places.
+  for (int k = 0; k < 100; ++k) {
+    const auto T = sim::camera_above_target(0.5 + k * 0.03, 20 + k * 0.3, -15, k);
+    found += static_cast<int>(detector_.detect(renderer_.render(T, testing::realistic(), rng)).markers.size());
+  }
+  // Pure noise, uniform and Gaussian.
+  for (int k = 0; k < 100; ++k) {
+    cv::Mat noise(cam_.height, cam_.width, CV_8UC1);
+    if (k % 2) {
+      cv::randu(noise, 0, 255);
+    } else {
+      cv::randn(noise, 128, 60);
+    }
+    cv::GaussianBlur(noise, noise, cv::Size(0, 0), 0.5 + (k % 5) * 0.5);
+    found += static_cast<int>(detector_.detect(noise).markers.size());
+  }
+  // Other ids of the same dictionary, and a marker of another dictionary.
+  common::MarkerLayout others = layout_;
+  others.markers = {{191, 0.285, {0, 0}, 0}, {500, 0.05, {0, 0}, 0}};
+  common::MarkerLayout other_dict = layout_;
+  other_dict.dictionary = "DICT_6X6_1000";
+  other_dict.marker_bits = 6;
+  other_dict.markers = {{190, 0.285, {0, 0}, 0}};
+  for (const auto* l : {&others, &other_dict}) {
+    const sim::MarkerRenderer r(cam_, *l);
+    for (int k = 0; k < 50; ++k) {
+      const auto v = testing::random_view(rng, 0.4 + 0.05 * k, 0.05, 0.05);
+      const auto d = detector_.detect(r.render(v.T_cam_target, testing::realistic(), rng));
+      found += static_cast<int>(d.markers.size());
+      ignored += static_cast<int>(d.ignored_ids);
+    }
+  }
+  EXPECT_EQ(found, 0);
+  EXPECT_GT(ignored, 40);  // the other ids were seen, and ignored
+}
+
+TEST_F(Vision, MarkersCutByTheImageBorderAreRejected) {
+  // The outer marker sliding out of the frame: never reported with clipped corners.
+  std::mt19937 rng(23);
+  int rejected = 0;
+  for (int i = 0; i < 60; ++i) {
+    const auto T = sim::camera_above_target(0.7, 0.004 * i, 0.0, 0.3);
+    const auto found = detector_.detect(renderer_.render(T, testing::realistic(), rng));
+    for (const auto& m : found.markers) EXPECT_TRUE(renderer_.fully_in_view(T, m.layout_index, 1)) << i;
+    rejected += static_cast<int>(found.rejected_at_border);
+  }
+  EXPECT_GT(rejected, 0);
+}
+
+TEST_F(Vision, RegionOfInterestFindsTheSameCornersAndFallsBack) {
+  std::mt19937 rng(13);
+  const auto T = sim::camera_above_target(1.2, 0.1, -0.05, 0.7);
+  const cv::Mat img = renderer_.render(T, testing::realistic(), rng);
+  const auto full = detector_.detect(img);
+  ASSERT_EQ(full.markers.size(), 1u);
+  EXPECT_FALSE(full.used_roi);
+  const auto roi = detector_.detect(img, full.region);
+  EXPECT_TRUE(roi.used_roi);
+  EXPECT_FALSE(roi.fell_back);
+  ASSERT_EQ(roi.markers.size(), 1u);
+  for (int k = 0; k < 4; ++k) EXPECT_LT(cv::norm(roi.markers[0].corners[k] - full.markers[0].corners[k]), 0.05);
+  // A stale hint on the wrong side of the image: the whole frame is searched.
+  const auto stale = detector_.detect(img, cv::Rect(5, 5, 30, 30));
+  EXPECT_TRUE(stale.fell_back);
+  EXPECT_EQ(stale.markers.size(), 1u);
+}
+
+TEST_F(Vision, DistortedCameraStillGivesAccuratePoses) {
+  common::CameraModel wide = cam_;
+  wide.dist = {-0.25, 0.08, 0.001, -0.0005, 0};
+  const sim::MarkerRenderer r(wide, layout_);
+  const PoseEstimator p(wide, layout_);
+  std::mt19937 rng(17);
+  std::vector<double> errs;
+  for (int k = 0; k < 30; ++k) {
+    const auto T = sim::camera_above_target(1.5, 0.3 * std::sin(k), 0.2 * std::cos(k), k);
+    const auto found = detector_.detect(r.render(T, testing::realistic(), rng));
+    ASSERT_EQ(found.markers.size(), 1u) << k;
+    PoseHints hints;
+    hints.up_cam = testing::up_in_camera(T);
+    const auto pose = p.solve(found.markers[0], hints);
+    ASSERT_TRUE(pose);
+    errs.push_back((pose->T_cam_target.translation() - T.translation()).norm() / T.translation().norm());
+  }
+  EXPECT_LT(median(errs), 0.01);
+}
+
+TEST(MarkerSelection, PaperRuleAndHysteresis) {
+  const auto layout = common::default_earuco_layout();
+  MarkerPose outer, inner;
+  outer.layout_indices = {0};
+  inner.layout_indices = {1};
+  const std::vector<MarkerPose> both = {outer, inner};
+  MarkerSelector paper(layout, {SelectionPolicy::kPaper, 1.15, 0.1});
+  EXPECT_EQ(paper.select(both, 1.2), 0u);
+  EXPECT_EQ(paper.select(both, 1.1), 1u);
+  EXPECT_EQ(paper.select({inner}, 3.0), 0u);  // one seen: that one
+  EXPECT_FALSE(paper.select({}, 1.0));
+  MarkerSelector hyst(layout, {SelectionPolicy::kHysteresis, 1.15, 0.1});
+  EXPECT_EQ(hyst.select(both, 1.5), 0u);
+  EXPECT_EQ(hyst.select(both, 1.1), 0u);   // inside the band: keeps the outer
+  EXPECT_EQ(hyst.select(both, 1.04), 1u);  // below it: the inner
+  EXPECT_EQ(hyst.select(both, 1.2), 1u);   // back inside: keeps the inner
+  EXPECT_EQ(hyst.select(both, 1.26), 0u);
+}
+
+TEST_F(Vision, JointPoseUsesBothMarkers) {
+  std::mt19937 rng(19);
+  std::vector<double> joint, single;
+  for (int k = 0; k < 30; ++k) {
+    const auto T = sim::camera_above_target(0.6, 0.02 * std::sin(k), 0.02 * std::cos(k), k, 0.05, -0.03);
+    const auto found = detector_.detect(renderer_.render(T, testing::realistic(), rng));
+    if (found.markers.size() != 2) continue;
+    PoseHints hints;
+    hints.up_cam = testing::up_in_camera(T);
+    const auto j = poses_.solve_joint(found.markers, hints);
+    ASSERT_TRUE(j);
+    EXPECT_EQ(j->layout_indices.size(), 2u);
+    joint.push_back((j->T_cam_target.translation() - T.translation()).norm());
+    for (const auto& m : found.markers) {
+      if (m.layout_index == 1) single.push_back((poses_.solve(m, hints)->T_cam_target.translation() - T.translation()).norm());
+    }
+  }
+  ASSERT_GE(joint.size(), 20u);
+  std::printf("at 0.6 m, median error: joint %.2f mm, inner alone %.2f mm\n", 1000 * median(joint), 1000 * median(single));
+  EXPECT_LT(median(joint), 0.006);
+}
+
+TEST(CameraModel, ReadsWhatOpenCvWritesAndRoundTripsPoints) {
+  const std::string path = std::string(ALIGHT_TEST_OUTPUT_DIR) + "/cam_written_by_opencv.yaml";
+  {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    fs << "image_width" << 640 << "image_height" << 480;
+    fs << "camera_matrix" << (cv::Mat_<double>(3, 3) << 500, 0, 320, 0, 505, 240, 0, 0, 1);
+    fs << "distortion_coefficients" << (cv::Mat_<double>(1, 5) << -0.2, 0.05, 0.001, 0.002, -0.01);
+  }
+  const auto c = common::load_camera_model(path);
+  EXPECT_EQ(c.width, 640);
+  EXPECT_EQ(c.fy, 505);
+  EXPECT_EQ(c.dist[4], -0.01);
+  for (double x = -0.5; x <= 0.5; x += 0.25) {
+    for (double y = -0.4; y <= 0.4; y += 0.2) {
+      const Eigen::Vector2d px = c.project({x, y, 1});
+      EXPECT_LT((c.undistort(px) - Eigen::Vector2d(x, y)).norm(), 1e-6);
+    }
+  }
+  const auto shipped = common::load_camera_model(std::string(ALIGHT_CONFIG_DIR) + "/camera_ardrone2_bottom.yaml");
+  EXPECT_EQ(shipped.width, 320);
+  EXPECT_EQ(shipped.fx, 320);
+}
+
+std::string camera_error(const std::string& text) {
+  const std::string path = std::string(ALIGHT_TEST_OUTPUT_DIR) + "/bad_cam.yaml";
+  std::ofstream(path) << "%YAML:1.0\n---\n" << text;
+  try {
+    common::load_camera_model(path);
+  } catch (const common::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(CameraModel, BadCalibrationFilesAreNamed) {
+  const std::string k = "camera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n   data: [ 300., 0., 160., 0., 300., 120., 0., 0., 1. ]\n";
+  const std::string d = "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n";
+  EXPECT_EQ(camera_error("image_width: 320\nimage_height: 240\n" + k + d), "");
+  EXPECT_THAT(camera_error("image_height: 240\n" + k + d), HasSubstr("'image_width': missing"));
+  EXPECT_THAT(camera_error("image_width: wide\nimage_height: 240\n" + k + d), HasSubstr("expected an integer"));
+  EXPECT_THAT(camera_error("image_width: 320\nimage_height: 240\n" + d), HasSubstr("'camera_matrix': missing"));
+  EXPECT_THAT(camera_error("image_width: 320\nimage_height: 240\ncamera_matrix: !!opencv-matrix\n   data: [1, 2]\n" + d),
+              HasSubstr("expected 9 to 9 numbers"));
+  EXPECT_THAT(camera_error("image_width: 320\nimage_height: 240\n" + k), HasSubstr("'distortion_coefficients'"));
+  EXPECT_THROW(common::load_camera_model("/no/cam.yaml"), common::ConfigError);
+}
+
+std::string layout_error(const std::string& text) {
+  const std::string path = std::string(ALIGHT_TEST_OUTPUT_DIR) + "/bad_layout.yaml";
+  std::ofstream(path) << text;
+  try {
+    common::load_marker_layout(path);
+  } catch (const common::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(MarkerLayoutFile, ShippedLayoutIsThePapersAndErrorsAreNamed) {
+  const auto l = common::load_marker_layout(std::string(ALIGHT_CONFIG_DIR) + "/marker_earuco.yaml");
+  ASSERT_EQ(l.markers.size(), 2u);
+  EXPECT_EQ(l.markers[0].id, 190);
+  EXPECT_EQ(l.markers[1].side_m, 0.05);
+  EXPECT_EQ(l.dictionary_id(), 3);  // cv::aruco::DICT_4X4_1000
+  EXPECT_NEAR(l.plate_half_width_m(), 0.285 / 2 + 0.285 / 6, 1e-12);
+  EXPECT_THAT(layout_error("markers: []\n"), HasSubstr("'markers'"));
+  EXPECT_THAT(layout_error("dictionary: DICT_9X9_1\nmarkers:\n  - {id: 1, side_m: 0.1}\n"), HasSubstr("'dictionary'"));
+  EXPECT_THAT(layout_error("markers:\n  - {id: 1, side_m: 0.1}\n  - {id: 1, side_m: 0.2}\n"), HasSubstr("appears twice"));
+  EXPECT_THAT(layout_error("markers:\n  - {id: 1000, side_m: 0.1}\n"), HasSubstr("'markers[0].id'"));
+  EXPECT_THAT(layout_error("markers:\n  - {id: 1, side_m: -1}\n"), HasSubstr("'markers[0].side_m'"));
+  EXPECT_THAT(layout_error("markers:\n  - {id: 1, side_m: 0.1, centre: [0, 0]}\n"), HasSubstr("unknown key"));
+  EXPECT_THAT(layout_error("quiet_zone_cells: 0.5\nmarkers:\n  - {id: 1, side_m: 0.1}\n"), HasSubstr("white margin"));
+  EXPECT_THAT(layout_error("markers:\n  - {id: 1, side_m: 0.1, center_m: [0]}\n"), HasSubstr("'markers[0].center_m'"));
+}
+
+}  // namespace
+}  // namespace alight::ground_station::vision
