@@ -35,9 +35,17 @@ MarkerDetector::MarkerDetector(const common::MarkerLayout& layout, DetectorParam
   aruco_->perspectiveRemovePixelPerCell = 8;
 }
 
-void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, Detections& out) const {
+void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked, Detections& out) const {
   std::vector<int> ids;
   std::vector<std::vector<cv::Point2f>> corners;
+  // OpenCV's minimum perimeter is a rate of the searched image's largest side, so a small
+  // region would let through tiny noise contours, each warped and decoded in vain. It is set
+  // here from the smallest side we accept, in pixels, whatever the region's size, less the
+  // pixel the contour loses on each side (its corners sit inside the edge).
+  aruco_->minMarkerPerimeterRate = 4 * (params_.min_side_px - 2) / std::max(area.width, area.height);
+  aruco_->adaptiveThreshWinSizeMin = tracked ? params_.roi_threshold_window : params_.threshold_window_min;
+  aruco_->adaptiveThreshWinSizeMax = tracked ? params_.roi_threshold_window : params_.threshold_window_max;
+  aruco_->adaptiveThreshWinSizeStep = params_.threshold_window_step;
   cv::aruco::detectMarkers(gray(area), dictionary_, corners, ids, aruco_);
   std::vector<DetectedMarker> found;
   for (size_t k = 0; k < ids.size(); ++k) {
@@ -269,7 +277,7 @@ Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::R
     roi &= full;
     if (roi.area() > 0 && roi != full) {
       out.used_roi = true;
-      detect_in(gray, roi, out);
+      detect_in(gray, roi, true, out);
       // Markers touching the ROI's edge may be cut: search the whole frame to be sure.
       bool cut = false;
       for (const auto& m : out.markers) {
@@ -283,7 +291,7 @@ Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::R
       }
     }
   }
-  if (!out.used_roi || out.fell_back) detect_in(gray, full, out);
+  if (!out.used_roi || out.fell_back) detect_in(gray, full, false, out);
   std::vector<DetectedMarker> refined;
   for (auto& m : out.markers) {
     if (params_.refinement == CornerRefinement::kSubpix) refine_subpix(gray, m);

@@ -1,0 +1,109 @@
+// Detection + pose per frame (one core): OpenCV's default detector alone, ours on the whole
+// frame, ours on a region of interest around the last detection (the tracking case), at
+// 320x240 and 640x480, for the eArUco seen from several heights with 1 px blur and noise 3.
+#include <benchmark/benchmark.h>
+
+#include <opencv2/aruco.hpp>
+#include <opencv2/core/utility.hpp>
+
+#include "common/clock.hpp"
+#include "common/histogram.hpp"
+#include "ground_station/vision/marker_detector.hpp"
+#include "ground_station/vision/marker_pose.hpp"
+#include "sim/marker_renderer.hpp"
+
+namespace {
+
+using namespace alight;
+using namespace alight::ground_station::vision;
+
+common::CameraModel camera(int width) {
+  common::CameraModel c;
+  const double s = width / 320.0;
+  c.width = width;
+  c.height = static_cast<int>(240 * s);
+  c.fx = c.fy = 320 * s;
+  c.cx = (c.width - 1) / 2.0;
+  c.cy = (c.height - 1) / 2.0;
+  return c;
+}
+
+// 64 frames at the given height: random heading, tilt up to 5 degrees, offset up to 5 cm.
+std::vector<cv::Mat> frames(const common::CameraModel& cam, double h) {
+  const auto layout = common::default_earuco_layout();
+  const sim::MarkerRenderer r(cam, layout);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(-1, 1);
+  sim::RenderOptions o;
+  o.blur_sigma_px = cam.width / 320.0;
+  o.noise_sigma = 3;
+  std::vector<cv::Mat> out;
+  for (int k = 0; k < 64; ++k) {
+    out.push_back(r.render(sim::camera_above_target(h, 0.05 * u(rng), 0.05 * u(rng), M_PI * u(rng), 0.09 * u(rng), 0.09 * u(rng)), o, rng));
+  }
+  return out;
+}
+
+void report(benchmark::State& state, const common::DurationHistogram& t, int found, int n) {
+  state.counters["p50_us"] = static_cast<double>(t.quantile(0.5)) / 1e3;
+  state.counters["p99_us"] = static_cast<double>(t.quantile(0.99)) / 1e3;
+  state.counters["found_pct"] = 100.0 * found / std::max(1, n);
+}
+
+enum class Mode { kOpenCvDefault, kFullFrame, kRoi };
+
+void BM_Detect(benchmark::State& state, Mode mode) {
+  cv::setNumThreads(1);
+  const int width = static_cast<int>(state.range(0));
+  const double h = static_cast<double>(state.range(1)) / 10.0;
+  const auto cam = camera(width);
+  const auto imgs = frames(cam, h);
+  const auto layout = common::default_earuco_layout();
+  const MarkerDetector detector(layout);
+  const PoseEstimator poses(cam, layout);
+  const auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000);
+  const auto defaults = cv::aruco::DetectorParameters::create();
+  // The tracking case: the region found in each frame's own previous detection.
+  std::vector<cv::Rect> hints;
+  for (const auto& img : imgs) hints.push_back(detector.detect(img).region);
+  common::DurationHistogram t;
+  common::SteadyClock clock;
+  size_t i = 0;
+  int found = 0, n = 0;
+  for (auto _ : state) {
+    const cv::Mat& img = imgs[i % imgs.size()];
+    const auto t0 = clock.now();
+    if (mode == Mode::kOpenCvDefault) {
+      std::vector<int> ids;
+      std::vector<std::vector<cv::Point2f>> corners;
+      cv::aruco::detectMarkers(img, dict, corners, ids, defaults);
+      found += !ids.empty();
+    } else {
+      const auto d = detector.detect(img, mode == Mode::kRoi ? std::optional<cv::Rect>(hints[i % hints.size()]) : std::nullopt);
+      if (!d.markers.empty()) {
+        const auto p = poses.solve(d.markers.front(), {});
+        benchmark::DoNotOptimize(p);
+        ++found;
+      }
+    }
+    t.add((clock.now() - t0).count());
+    ++i;
+    ++n;
+  }
+  report(state, t, found, n);
+}
+
+void sizes(benchmark::internal::Benchmark* b) {
+  for (int w : {320, 640}) {
+    for (int h10 : {5, 10, 20, 40}) b->Args({w, h10});
+  }
+  b->ArgNames({"width", "h_dm"})->Unit(benchmark::kMicrosecond)->MinTime(0.3);
+}
+
+BENCHMARK_CAPTURE(BM_Detect, opencv_default, Mode::kOpenCvDefault)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_Detect, ours_full_frame, Mode::kFullFrame)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_Detect, ours_roi, Mode::kRoi)->Apply(sizes);
+
+}  // namespace
+
+BENCHMARK_MAIN();
