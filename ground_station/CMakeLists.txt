@@ -3,6 +3,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 add_library(alight_vision
   vision/marker_detector.cpp
   vision/marker_pose.cpp
+  vision/marker_sheet.cpp
 )
 add_library(alight::vision ALIAS alight_vision)
 target_include_directories(alight_vision PUBLIC ${OpenCV_INCLUDE_DIRS})
@@ -12,11 +13,14 @@ target_compile_options(alight_vision PUBLIC -Wno-deprecated-enum-enum-conversion
 
 add_library(alight_ground
   frame_handler.cpp
+  mocap_command.cpp
+  vision_commands.cpp
 )
+add_library(alight::ground ALIAS alight_ground)
 target_link_libraries(alight_ground
-  PUBLIC alight::protocol alight::common
+  PUBLIC alight::protocol alight::common alight::vision alight::vrpn
   PRIVATE alight_warnings)
 
-add_executable(ground_station main.cpp mocap_command.cpp)
-target_link_libraries(ground_station PRIVATE alight_ground alight::link alight::vrpn alight_warnings)
+add_executable(ground_station main.cpp)
+target_link_libraries(ground_station PRIVATE alight_ground alight::link alight_warnings)
 set_target_properties(ground_station PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -18,6 +18,7 @@
 #include "common/logging.hpp"
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/mocap_command.hpp"
+#include "ground_station/vision_commands.hpp"
 #include "protocol/link/link_server.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
@@ -138,6 +139,21 @@ int main(int argc, char** argv) {
   mocap_cmd->add_option("--body", mocap_opts.bodies, "tracker NAME or NAME@SENSOR (repeatable)")->required();
   mocap_cmd->add_option("--mode", mocap_opts.mode, "udp (VRPN's default) or tcp");
   mocap_cmd->add_option("--frame", mocap_opts.frame, "the mocap axes: ned, z_up or y_up");
+  auto* detect_cmd = app.add_subcommand("detect", "detect the marker in images and print one JSON line per image");
+  ground_station::DetectCommandOptions detect_opts;
+  detect_opts.camera_file = std::string(ALIGHT_CONFIG_DIR) + "/camera_ardrone2_bottom.yaml";
+  detect_opts.layout_file = std::string(ALIGHT_CONFIG_DIR) + "/marker_earuco.yaml";
+  detect_cmd->add_option("--camera", detect_opts.camera_file, "camera calibration (OpenCV YAML)")->capture_default_str();
+  detect_cmd->add_option("--layout", detect_opts.layout_file, "marker layout (YAML)")->capture_default_str();
+  detect_cmd->add_option("--altitude", detect_opts.altitude_m, "drone altitude for the marker choice, m (default: from the pose)");
+  detect_cmd->add_option("--selection", detect_opts.selection, "paper, hysteresis or joint")->capture_default_str();
+  detect_cmd->add_option("images", detect_opts.images, "image files")->required();
+  auto* marker_cmd = app.add_subcommand("marker", "write a print-ready page of the marker layout at true scale");
+  ground_station::MarkerCommandOptions marker_opts;
+  marker_opts.layout_file = detect_opts.layout_file;
+  marker_cmd->add_option("--layout", marker_opts.layout_file, "marker layout (YAML)")->capture_default_str();
+  marker_cmd->add_option("--out", marker_opts.out, "output file: .svg, .pdf or .png")->required();
+  marker_cmd->add_option("--dpi", marker_opts.dpi, "resolution of a .png")->capture_default_str();
   app.require_subcommand(0, 1);
   CLI11_PARSE(app, argc, argv);
 
@@ -149,6 +165,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);
+    if (detect_cmd->parsed()) return ground_station::run_detect_command(detect_opts);
+    if (marker_cmd->parsed()) return ground_station::run_marker_command(marker_opts);
     return serve(opts);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());

@@ -1,0 +1,31 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace alight::ground_station {
+
+struct DetectCommandOptions {
+  std::string camera_file;
+  std::string layout_file;
+  std::vector<std::string> images;
+  double altitude_m = -1;             // for the marker choice; < 0: from the largest marker's pose
+  std::string selection = "paper";    // paper, hysteresis or joint
+};
+
+// `ground_station detect`: one JSON line per image (markers, their corners and poses in the
+// camera frame, reprojection errors, the one selected, the time taken). An unreadable or
+// wrong-sized image is reported on its line; the others go on. Returns 0 when every image
+// could be read.
+int run_detect_command(const DetectCommandOptions& o);
+
+struct MarkerCommandOptions {
+  std::string layout_file;
+  std::string out;  // .svg, .pdf or .png
+  int dpi = 300;
+};
+
+// `ground_station marker`: writes a print-ready page of the layout at true scale.
+int run_marker_command(const MarkerCommandOptions& o);
+
+}  // namespace alight::ground_station

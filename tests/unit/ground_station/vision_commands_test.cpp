@@ -1,0 +1,91 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/aruco.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "ground_station/vision/marker_sheet.hpp"
+#include "ground_station/vision_commands.hpp"
+#include "vision_scenes.hpp"
+
+namespace alight::ground_station {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kOut = ALIGHT_TEST_OUTPUT_DIR;
+
+TEST(MarkerSheet, PngPrintsTheLayoutAtTrueScale) {
+  const auto layout = common::default_earuco_layout();
+  const auto sheet = vision::make_marker_sheet(layout);
+  EXPECT_EQ(sheet.page_name, "A2");  // a 380 mm plate does not fit A3's 297 mm width
+  const int dpi = 150;
+  vision::write_marker_sheet(sheet, kOut + "/sheet.png", dpi);
+  const cv::Mat page = cv::imread(kOut + "/sheet.png", cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(page.empty());
+  EXPECT_NEAR(page.cols, 420.0 / 25.4 * dpi, 1);
+  std::vector<int> ids;
+  std::vector<std::vector<cv::Point2f>> corners;
+  cv::aruco::detectMarkers(page, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000), corners, ids);
+  std::map<int, double> side_px;
+  for (size_t i = 0; i < ids.size(); ++i) side_px[ids[i]] = cv::norm(corners[i][0] - corners[i][1]);
+  ASSERT_TRUE(side_px.contains(190));
+  ASSERT_TRUE(side_px.contains(979));
+  EXPECT_NEAR(side_px[190], 285 / 25.4 * dpi, 3);
+  EXPECT_NEAR(side_px[979], 50 / 25.4 * dpi, 3);
+}
+
+TEST(MarkerSheet, SvgAndPdfAreWellFormed) {
+  const auto sheet = vision::make_marker_sheet(common::default_earuco_layout());
+  vision::write_marker_sheet(sheet, kOut + "/sheet.svg");
+  vision::write_marker_sheet(sheet, kOut + "/sheet.pdf");
+  std::stringstream svg, pdf;
+  svg << std::ifstream(kOut + "/sheet.svg").rdbuf();
+  pdf << std::ifstream(kOut + "/sheet.pdf", std::ios::binary).rdbuf();
+  EXPECT_THAT(svg.str(), HasSubstr("width=\"420mm\""));
+  EXPECT_THAT(svg.str(), HasSubstr("100 mm"));
+  const std::string p = pdf.str();
+  ASSERT_EQ(p.rfind("%PDF-1.4", 0), 0u);
+  // startxref points at the cross-reference table, whose entries point at their objects.
+  const auto sx = p.rfind("startxref\n");
+  const size_t xref = std::stoul(p.substr(sx + 10));
+  EXPECT_EQ(p.compare(xref, 4, "xref"), 0);
+  const size_t first = std::stoul(p.substr(xref + 5 + 4 + 20, 10));  // "xref\n0 6\n" + free entry
+  EXPECT_EQ(p.compare(first, 7, "1 0 obj"), 0);
+  EXPECT_THROW(vision::write_marker_sheet(sheet, kOut + "/sheet.doc"), std::runtime_error);
+  EXPECT_THROW(vision::write_marker_sheet(sheet, "/no/such/dir/sheet.svg"), std::runtime_error);
+}
+
+TEST(DetectCommand, OneJsonLinePerImageWithErrorsPerImage) {
+  const common::CameraModel cam;
+  const auto layout = common::default_earuco_layout();
+  const sim::MarkerRenderer r(cam, layout);
+  std::mt19937 rng(1);
+  cv::imwrite(kOut + "/detect_1m.png", r.render(sim::camera_above_target(1.0, 0.02, 0.01, 0.3), vision::testing::realistic(), rng));
+  cv::imwrite(kOut + "/detect_0.5m.png", r.render(sim::camera_above_target(0.5, 0.0, 0.0, 0.3), vision::testing::realistic(), rng));
+  cv::imwrite(kOut + "/detect_wrong_size.png", cv::Mat(100, 100, CV_8UC1, cv::Scalar(128)));
+  std::ofstream(kOut + "/detect_garbage.png") << "not an image";
+  DetectCommandOptions o;
+  o.camera_file = std::string(ALIGHT_CONFIG_DIR) + "/camera_ardrone2_bottom.yaml";
+  o.layout_file = std::string(ALIGHT_CONFIG_DIR) + "/marker_earuco.yaml";
+  o.images = {kOut + "/detect_1m.png", kOut + "/detect_garbage.png", kOut + "/detect_0.5m.png", kOut + "/detect_wrong_size.png"};
+  ::testing::internal::CaptureStdout();
+  const int rc = run_detect_command(o);
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  EXPECT_EQ(rc, 1);  // two images could not be used
+  std::vector<std::string> lines;
+  std::stringstream ss(out);
+  for (std::string l; std::getline(ss, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_THAT(lines[0], HasSubstr("\"ok\":true"));
+  EXPECT_THAT(lines[0], HasSubstr("\"id\":190"));
+  EXPECT_THAT(lines[0], HasSubstr("\"selected\":979"));  // 1.0 m is below the 1.15 m switch
+  EXPECT_THAT(lines[1], HasSubstr("\"ok\":false,\"error\":\"cannot read the image\""));
+  EXPECT_THAT(lines[2], HasSubstr("\"selected\":979"));
+  EXPECT_THAT(lines[3], HasSubstr("image is 100x100, the calibration is for 320x240"));
+}
+
+}  // namespace
+}  // namespace alight::ground_station
