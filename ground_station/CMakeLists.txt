@@ -4,6 +4,7 @@ add_library(alight_vision
   vision/marker_detector.cpp
   vision/marker_pose.cpp
   vision/marker_sheet.cpp
+  vision/calibration.cpp
 )
 add_library(alight::vision ALIAS alight_vision)
 target_include_directories(alight_vision PUBLIC ${OpenCV_INCLUDE_DIRS})

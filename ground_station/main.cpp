@@ -154,6 +154,16 @@ int main(int argc, char** argv) {
   marker_cmd->add_option("--layout", marker_opts.layout_file, "marker layout (YAML)")->capture_default_str();
   marker_cmd->add_option("--out", marker_opts.out, "output file: .svg, .pdf or .png")->required();
   marker_cmd->add_option("--dpi", marker_opts.dpi, "resolution of a .png")->capture_default_str();
+  auto* calibrate_cmd = app.add_subcommand("calibrate", "calibrate the camera from images of a chessboard or ChArUco board");
+  ground_station::CalibrateCommandOptions cal;
+  calibrate_cmd->add_option("--board", cal.board, "chessboard or charuco")->capture_default_str();
+  calibrate_cmd->add_option("--squares-x", cal.squares_x, "squares along the board's width")->capture_default_str();
+  calibrate_cmd->add_option("--squares-y", cal.squares_y, "squares along its height")->capture_default_str();
+  calibrate_cmd->add_option("--square", cal.square_m, "side of a square as printed, m")->capture_default_str();
+  calibrate_cmd->add_option("--marker", cal.marker_m, "ChArUco: side of a marker, m")->capture_default_str();
+  calibrate_cmd->add_option("--dictionary", cal.dictionary, "ChArUco: ArUco dictionary")->capture_default_str();
+  calibrate_cmd->add_option("--out", cal.out, "calibration file to write (YAML)")->required();
+  calibrate_cmd->add_option("images", cal.images, "board images")->required();
   app.require_subcommand(0, 1);
   CLI11_PARSE(app, argc, argv);
 
@@ -167,6 +177,7 @@ int main(int argc, char** argv) {
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);
     if (detect_cmd->parsed()) return ground_station::run_detect_command(detect_opts);
     if (marker_cmd->parsed()) return ground_station::run_marker_command(marker_opts);
+    if (calibrate_cmd->parsed()) return ground_station::run_calibrate_command(cal);
     return serve(opts);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());

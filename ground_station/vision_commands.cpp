@@ -10,6 +10,7 @@
 #include "common/camera_model.hpp"
 #include "common/marker_layout.hpp"
 #include "common/params.hpp"
+#include "ground_station/vision/calibration.hpp"
 #include "ground_station/vision/marker_detector.hpp"
 #include "ground_station/vision/marker_pose.hpp"
 #include "ground_station/vision/marker_sheet.hpp"
@@ -133,6 +134,32 @@ int run_marker_command(const MarkerCommandOptions& o) {
   vision::write_marker_sheet(sheet, o.out, o.dpi);
   spdlog::info("wrote {} ({} page, plate {:.0f} mm square); print at 100% and check the 100 mm bar", o.out, sheet.page_name,
                sheet.plate_mm);
+  return 0;
+}
+
+int run_calibrate_command(const CalibrateCommandOptions& o) {
+  vision::BoardSpec board;
+  if (o.board == "charuco") board.kind = vision::BoardKind::kCharuco;
+  else if (o.board != "chessboard") throw common::ConfigError("command line --board", "", "expected chessboard or charuco");
+  if (o.squares_x < 3 || o.squares_y < 3) throw common::ConfigError("command line --squares", "", "expected at least 3x3 squares");
+  if (!(o.square_m > 0) || (board.kind == vision::BoardKind::kCharuco && !(o.marker_m > 0 && o.marker_m < o.square_m))) {
+    throw common::ConfigError("command line --square/--marker", "", "expected 0 < marker < square, in metres");
+  }
+  board.squares_x = o.squares_x;
+  board.squares_y = o.squares_y;
+  board.square_m = o.square_m;
+  board.marker_m = o.marker_m;
+  board.dictionary = o.dictionary;
+  std::vector<std::pair<std::string, cv::Mat>> images;
+  for (const auto& path : o.images) images.emplace_back(path, cv::imread(path, cv::IMREAD_GRAYSCALE));
+  const auto r = vision::calibrate(images, board);
+  for (const auto& s : r.skipped) spdlog::warn("skipped {}", s);
+  vision::write_calibration(r, board, o.out);
+  std::printf("calibrated from %zu of %zu images: RMS reprojection error %.3f px\n"
+              "fx %.2f fy %.2f cx %.2f cy %.2f  k1 %.4f k2 %.4f p1 %.5f p2 %.5f k3 %.4f\nwritten to %s\n",
+              r.images_used, o.images.size(), r.rms_reprojection_px, r.camera.fx, r.camera.fy, r.camera.cx, r.camera.cy,
+              r.camera.dist[0], r.camera.dist[1], r.camera.dist[2], r.camera.dist[3], r.camera.dist[4], o.out.c_str());
+  if (r.rms_reprojection_px > 1.0) spdlog::warn("an RMS error above 1 px suggests blurred images or a mis-measured board");
   return 0;
 }
 

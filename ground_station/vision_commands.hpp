@@ -28,4 +28,19 @@ struct MarkerCommandOptions {
 // `ground_station marker`: writes a print-ready page of the layout at true scale.
 int run_marker_command(const MarkerCommandOptions& o);
 
+struct CalibrateCommandOptions {
+  std::string board = "chessboard";  // chessboard or charuco
+  int squares_x = 9;
+  int squares_y = 7;
+  double square_m = 0.025;
+  double marker_m = 0.018;
+  std::string dictionary = "DICT_4X4_1000";
+  std::string out;
+  std::vector<std::string> images;
+};
+
+// `ground_station calibrate`: the camera calibration from board images, written in OpenCV's
+// YAML layout, with the RMS reprojection error printed.
+int run_calibrate_command(const CalibrateCommandOptions& o);
+
 }  // namespace alight::ground_station

@@ -50,6 +50,21 @@ MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const common::
     cv::warpAffine(shaded, fine.image, cv::getAffineTransform(src, dst), fine.image.size(), cv::INTER_NEAREST,
                    cv::BORDER_TRANSPARENT);
   }
+  build_levels(fine);
+  build_floor();
+}
+
+MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const cv::Mat& texture, double width_m)
+    : camera_(camera) {
+  if (texture.type() != CV_8UC1 || texture.cols != texture.rows || texture.empty()) {
+    throw std::invalid_argument("MarkerRenderer: the texture must be a square GRAY8 image");
+  }
+  build_levels({texture.clone(), width_m / texture.cols, width_m / 2});
+  build_floor();
+}
+
+void MarkerRenderer::build_levels(Texture fine) {
+  const double half = fine.half_width_m;
   plate_levels_.push_back(fine);
   while (plate_levels_.back().image.cols > 64) {
     Texture next = plate_levels_.back();
@@ -57,6 +72,9 @@ MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const common::
     next.metres_per_px = 2 * half / next.image.cols;
     plate_levels_.push_back(next);
   }
+}
+
+void MarkerRenderer::build_floor() {
   // A concrete-like floor, 12 m across at 1 cm per texel, with blotches of several sizes.
   std::mt19937 rng(12345);
   cv::Mat floor(1200, 1200, CV_32FC1, cv::Scalar(0));

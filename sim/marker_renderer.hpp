@@ -24,6 +24,9 @@ struct RenderOptions {
 class MarkerRenderer {
  public:
   MarkerRenderer(const common::CameraModel& camera, const common::MarkerLayout& layout);
+  // Any square planar texture (GRAY8) spanning width_m, centred on the target frame's origin
+  // with its rows along -y: a calibration board, for instance.
+  MarkerRenderer(const common::CameraModel& camera, const cv::Mat& texture, double width_m);
 
   // T_cam_target maps points of the target frame into the camera frame.
   cv::Mat render(const Eigen::Isometry3d& T_cam_target, const RenderOptions& options, std::mt19937& rng) const;
@@ -40,6 +43,8 @@ class MarkerRenderer {
     double half_width_m;    // the texture spans [-half, half] in x and y of the target frame
   };
   void warp(const Texture& t, const Eigen::Isometry3d& T_cam_target, double scale, cv::Mat& dst, bool opaque) const;
+  void build_levels(Texture fine);
+  void build_floor();
 
   common::CameraModel camera_;
   common::MarkerLayout layout_;

@@ -89,3 +89,66 @@ TEST(DetectCommand, OneJsonLinePerImageWithErrorsPerImage) {
 
 }  // namespace
 }  // namespace alight::ground_station
+
+namespace alight::ground_station {
+namespace {
+
+TEST(Calibrate, RecoversAKnownCameraFromRenderedChessboards) {
+  // A 9x7-square chessboard of 25 mm squares, on a white margin of one square, seen by a
+  // camera with known intrinsics and barrel distortion from varied angles.
+  const int sq = 60;
+  cv::Mat tex(11 * sq, 11 * sq, CV_8UC1, cv::Scalar(235));
+  for (int r = 0; r < 7; ++r) {
+    for (int c = 0; c < 9; ++c) {
+      if ((r + c) % 2 == 0) tex(cv::Rect((c + 1) * sq, (r + 2) * sq, sq, sq)).setTo(20);
+    }
+  }
+  common::CameraModel truth;
+  truth.fx = 330;
+  truth.fy = 328;
+  truth.cx = 162;
+  truth.cy = 118;
+  truth.dist = {-0.18, 0.04, 0, 0, 0};
+  const sim::MarkerRenderer r(truth, tex, 11 * 0.025);
+  std::mt19937 rng(3);
+  std::vector<std::string> files;
+  for (int k = 0; k < 14; ++k) {
+    // Views from around a sphere over the board's centre, each looking at it, up to 35
+    // degrees off its normal, turned about the line of sight.
+    const double az = 2 * M_PI * k / 14, el = (k % 2 ? 35.0 : 20.0) * M_PI / 180, dist = 0.38 + 0.03 * (k % 3);
+    const Eigen::Vector3d p(dist * std::sin(el) * std::cos(az), dist * std::sin(el) * std::sin(az), dist * std::cos(el));
+    const Eigen::Vector3d z = -p.normalized();
+    const Eigen::Vector3d x = Eigen::AngleAxisd(0.3 * k, z) * z.cross(Eigen::Vector3d::UnitY()).normalized();
+    Eigen::Isometry3d T_target_cam = Eigen::Isometry3d::Identity();
+    T_target_cam.linear() << x, z.cross(x), z;
+    T_target_cam.translation() = p;
+    const Eigen::Isometry3d T = T_target_cam.inverse();
+    sim::RenderOptions o;
+    o.noise_sigma = 2;
+    o.blur_sigma_px = 0.5;
+    files.push_back(kOut + "/board_" + std::to_string(k) + ".png");
+    cv::imwrite(files.back(), r.render(T, o, rng));
+  }
+  files.push_back(kOut + "/detect_garbage.png");  // an unreadable one among them is skipped
+  std::ofstream(files.back()) << "not an image";
+  CalibrateCommandOptions o;
+  o.out = kOut + "/calibrated.yaml";
+  o.images = files;
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(run_calibrate_command(o), 0);
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  EXPECT_THAT(out, HasSubstr("RMS reprojection error"));
+  const auto got = common::load_camera_model(o.out);
+  std::printf("%s", out.c_str());
+  EXPECT_NEAR(got.fx, truth.fx, 0.015 * truth.fx);
+  EXPECT_NEAR(got.fy, truth.fy, 0.015 * truth.fy);
+  EXPECT_NEAR(got.cx, truth.cx, 4);
+  EXPECT_NEAR(got.cy, truth.cy, 4);
+  EXPECT_NEAR(got.dist[0], truth.dist[0], 0.04);
+  // Too few views is an error that says so.
+  o.images = {files[0], files[1]};
+  EXPECT_THROW(run_calibrate_command(o), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace alight::ground_station
