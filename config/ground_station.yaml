@@ -14,3 +14,8 @@ mocap:
   drone_body: drone       # rigid-body (tracker) names, optionally NAME@SENSOR
   target_body: ugv
   stale_after_s: 0.2
+camera:
+  calibration: camera_ardrone2_bottom.yaml  # OpenCV calibration YAML, relative to config/
+  layout: marker_earuco.yaml
+  q_body_cam: [0.7071067811865476, 0.0, 0.0, 0.7071067811865476]  # looking down, image top to the nose
+  t_body_cam: [0.0, 0.0, 0.02]                                     # m, forward right down

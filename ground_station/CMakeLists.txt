@@ -5,6 +5,7 @@ add_library(alight_vision
   vision/marker_pose.cpp
   vision/marker_sheet.cpp
   vision/calibration.cpp
+  vision/target_measurement.cpp
 )
 add_library(alight::vision ALIAS alight_vision)
 target_include_directories(alight_vision PUBLIC ${OpenCV_INCLUDE_DIRS})

@@ -4,20 +4,98 @@
 
 namespace alight::ground_station {
 
+namespace {
+// After this many frames without the target, the region and the previous pose are forgotten.
+constexpr int kForgetAfterMisses = 5;
+}  // namespace
+
+FrameHandler::FrameHandler(const common::Clock& clock, const common::CameraModel& camera, const common::MarkerLayout& layout,
+                           const common::CameraExtrinsics& extrinsics, vision::SelectorParams selection)
+    : clock_(clock),
+      camera_(camera),
+      layout_(layout),
+      extrinsics_(extrinsics),
+      detector_(layout),
+      poses_(camera, layout),
+      selector_(layout, selection) {}
+
 protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   const auto t0 = clock_.now();
-  ++frames_;
+  ++stats_.frames;
   protocol::TargetState answer;
   answer.capture_time_ns = frame.capture_time_ns;
   answer.frame_seq = frame.frame_seq;
+  auto finish = [&] {
+    answer.total_ns = (clock_.now() - t0).count();
+    return answer;
+  };
   if (const auto ec = decoder_.to_gray(frame, gray_)) {
-    ++undecodable_;
+    ++stats_.undecodable;
     spdlog::warn("frame {}: pixels not decodable: {}", frame.frame_seq, ec.message());
+    return finish();
   }
   const auto t1 = clock_.now();
   answer.decode_ns = (t1 - t0).count();
-  answer.total_ns = answer.decode_ns;
-  return answer;
+  if (frame.width != camera_.width || frame.height != camera_.height) {
+    ++stats_.wrong_size;
+    if (stats_.wrong_size == 1 || stats_.wrong_size % 100 == 0) {
+      spdlog::warn("frame {}: {}x{} image, the calibration is for {}x{} ({} such frames)", frame.frame_seq, frame.width,
+                   frame.height, camera_.width, camera_.height, stats_.wrong_size);
+    }
+    return finish();
+  }
+  const cv::Mat img(frame.height, frame.width, CV_8UC1, gray_.data());
+  const auto found = detector_.detect(img, roi_);
+  const auto t2 = clock_.now();
+  answer.detect_ns = (t2 - t1).count();
+
+  vision::PoseHints hints;
+  hints.previous = previous_;
+  if (frame.pose_valid) hints.up_cam = vision::level_up_in_camera(frame.q_world_body, extrinsics_);
+  std::vector<vision::MarkerPose> solved;
+  for (const auto& m : found.markers) {
+    if (auto p = poses_.solve(m, hints)) solved.push_back(*p);
+  }
+  std::optional<vision::MarkerPose> chosen;
+  if (selector_.params().policy == vision::SelectionPolicy::kJoint) {
+    chosen = poses_.solve_joint(found.markers, hints);
+  }
+  double altitude = frame.altitude_valid ? frame.altitude_m : (frame.pose_valid ? -frame.p_world_body.z() : -1);
+  if (altitude < 0 && !solved.empty()) altitude = solved.front().T_cam_target.translation().norm();
+  if (!chosen) {
+    if (const auto pick = selector_.select(solved, altitude)) chosen = solved[*pick];
+  }
+  answer.pose_ns = (clock_.now() - t2).count();
+
+  if (!chosen) {
+    ++stats_.no_marker;
+    if (++misses_ >= kForgetAfterMisses) {
+      roi_.reset();
+      previous_.reset();
+    }
+    return finish();
+  }
+  misses_ = 0;
+  roi_ = found.region;
+  previous_ = chosen->T_cam_target;
+  if (!frame.pose_valid) {
+    ++stats_.no_drone_pose;
+    return finish();
+  }
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+  T_world_body.linear() = frame.q_world_body.normalized().toRotationMatrix();
+  T_world_body.translation() = frame.p_world_body;
+  const auto m = vision::target_in_world(T_world_body, extrinsics_, chosen->T_cam_target);
+  ++stats_.detected;
+  answer.detected = true;
+  answer.measured << m.p_world, m.heading_rad;
+  const size_t index = chosen->layout_indices.front();
+  answer.marker_used = chosen->layout_indices.size() > 1
+                           ? protocol::MarkerUsed::kJoint
+                           : (layout_.markers[index].side_m >= layout_.markers.front().side_m ? protocol::MarkerUsed::kOuter
+                                                                                              : protocol::MarkerUsed::kInner);
+  answer.marker_id = chosen->layout_indices.size() > 1 ? 0 : static_cast<uint16_t>(layout_.markers[index].id);
+  return finish();
 }
 
 }  // namespace alight::ground_station

@@ -18,6 +18,7 @@
 #include "common/logging.hpp"
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/mocap_command.hpp"
+#include "ground_station/vision/target_measurement.hpp"
 #include "ground_station/vision_commands.hpp"
 #include "protocol/link/link_server.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
@@ -33,7 +34,10 @@ int serve(const common::CommonOptions& opts) {
   cfg.add_overrides(opts.overrides);
   const auto link_params = cfg.get(protocol::server_param_table());
   const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
+  const auto camera_cfg = cfg.get(ground_station::vision::camera_param_table());
   cfg.check_all_used();
+  const auto camera = common::load_camera_model(ground_station::vision::config_path(camera_cfg.calibration));
+  const auto layout = common::load_marker_layout(ground_station::vision::config_path(camera_cfg.layout));
 
   common::SteadyClock clock;
   asio::io_context io;
@@ -55,7 +59,7 @@ int serve(const common::CommonOptions& opts) {
     return std::string("mocap drone ") + (truth->stale(0, now) ? "STALE" : "ok") + ", target " +
            (truth->stale(1, now) ? "STALE" : "ok");
   };
-  ground_station::FrameHandler handler(clock);
+  ground_station::FrameHandler handler(clock, camera, layout, ground_station::vision::extrinsics(camera_cfg));
   std::map<protocol::SessionId, std::string> drones;
   uint64_t answered_in_second = 0;
   common::DurationHistogram handle_time;
@@ -100,9 +104,11 @@ int serve(const common::CommonOptions& opts) {
     status.expires_after(std::chrono::seconds(1));
     status.async_wait([&](const boost::system::error_code& ec) {
       if (ec) return;
-      spdlog::info("status: {} drone(s), {} frames/s answered, handling p50 {:.2f} ms p99 {:.2f} ms, {} undecodable, {}",
-                   drones.size(), answered_in_second, handle_time.quantile(0.5) / 1e6,
-                   handle_time.quantile(0.99) / 1e6, handler.undecodable(), mocap_status());
+      const auto& st = handler.stats();
+      spdlog::info("status: {} drone(s), {} frames/s answered, handling p50 {:.2f} ms p99 {:.2f} ms, detected {} of {} "
+                   "({} without drone pose, {} undecodable, {} wrong size), {}",
+                   drones.size(), answered_in_second, handle_time.quantile(0.5) / 1e6, handle_time.quantile(0.99) / 1e6,
+                   st.detected, st.frames, st.no_drone_pose, st.undecodable, st.wrong_size, mocap_status());
       answered_in_second = 0;
       tick();
     });
@@ -119,7 +125,7 @@ int serve(const common::CommonOptions& opts) {
     io.stop();
   });
   io.run();
-  spdlog::info("stopped after {} frames", handler.frames());
+  spdlog::info("stopped after {} frames", handler.stats().frames);
   return 0;
 }
 
@@ -170,8 +176,9 @@ int main(int argc, char** argv) {
   try {
     common::setup_logging("ground", opts.log_level, opts.log_file);
     if (help_params) {
-      std::printf("%s%s", protocol::server_param_table().describe().c_str(),
-                  protocol::vrpn::mocap_param_table().describe().c_str());
+      std::printf("%s%s%s", protocol::server_param_table().describe().c_str(),
+                  protocol::vrpn::mocap_param_table().describe().c_str(),
+                  ground_station::vision::camera_param_table().describe().c_str());
       return 0;
     }
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);

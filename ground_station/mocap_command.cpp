@@ -8,6 +8,7 @@
 #include <deque>
 
 #include "common/config.hpp"
+#include "ground_station/vision/target_measurement.hpp"
 #include "protocol/link/link_params.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
@@ -22,7 +23,9 @@ int run_mocap_command(const common::CommonOptions& common, const MocapCommandOpt
   if (!o.frame.empty()) overrides.push_back("mocap.frame=" + o.frame);
   cfg.add_overrides(overrides);
   const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
-  cfg.get(protocol::server_param_table());  // read so the file's link section is checked too
+  // Read so that the file's other sections are checked too.
+  cfg.get(protocol::server_param_table());
+  cfg.get(vision::camera_param_table());
   cfg.check_all_used();
 
   std::vector<protocol::vrpn::BodySpec> bodies;

@@ -33,7 +33,10 @@ if(ALIGHT_BUILD_GROUND)
   alight_test(vision_commands_test
     SOURCES ground_station/vision_commands_test.cpp
     LIBS alight::ground alight::sim_render)
-  foreach(t vision_test vision_range_test vision_commands_test)
+  alight_test(frame_handler_test
+    SOURCES ground_station/frame_handler_test.cpp
+    LIBS alight::ground alight::sim_render)
+  foreach(t vision_test vision_range_test vision_commands_test frame_handler_test)
     target_compile_definitions(${t} PRIVATE ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
   endforeach()
 endif()

@@ -8,7 +8,9 @@
 #include "common/params.hpp"
 #include "common/quaternion.hpp"
 #include "ground_station/vision/marker_detector.hpp"
+#include "common/config.hpp"
 #include "ground_station/vision/marker_pose.hpp"
+#include "ground_station/vision/target_measurement.hpp"
 #include "vision_scenes.hpp"
 
 namespace alight::ground_station::vision {
@@ -369,6 +371,54 @@ TEST(MarkerLayoutFile, ShippedLayoutIsThePapersAndErrorsAreNamed) {
   EXPECT_THAT(layout_error("markers:\n  - {id: 1, side_m: 0.1, centre: [0, 0]}\n"), HasSubstr("unknown key"));
   EXPECT_THAT(layout_error("quiet_zone_cells: 0.5\nmarkers:\n  - {id: 1, side_m: 0.1}\n"), HasSubstr("white margin"));
   EXPECT_THAT(layout_error("markers:\n  - {id: 1, side_m: 0.1, center_m: [0]}\n"), HasSubstr("'markers[0].center_m'"));
+}
+
+}  // namespace
+}  // namespace alight::ground_station::vision
+
+namespace alight::ground_station::vision {
+namespace {
+
+TEST(TargetInWorld, ChainsDronePoseCameraMountAndPnP) {
+  // Drone at (1, 2, -1.5) (1.5 m up), yawed 30 degrees, camera looking down with the image top
+  // towards the nose; the target 0.3 m ahead of the drone on the floor plate, turned 50 degrees.
+  common::CameraExtrinsics cam;
+  cam.q_body_cam = Eigen::Quaterniond(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  cam.t_body_cam = Eigen::Vector3d(0.05, 0, 0.02);
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+  T_world_body.linear() = common::from_yaw(M_PI / 6).toRotationMatrix();
+  T_world_body.translation() = Eigen::Vector3d(1, 2, -1.5);
+  Eigen::Isometry3d T_world_target = Eigen::Isometry3d::Identity();
+  // A level target faces up (its z is world -z): x along heading 50 degrees, y to its left.
+  const double psi = 50 * M_PI / 180;
+  T_world_target.linear().col(0) = Eigen::Vector3d(std::cos(psi), std::sin(psi), 0);
+  T_world_target.linear().col(2) = Eigen::Vector3d(0, 0, -1);
+  T_world_target.linear().col(1) = T_world_target.linear().col(2).cross(T_world_target.linear().col(0));
+  T_world_target.translation() = Eigen::Vector3d(1.3, 2.1, -0.2);
+  Eigen::Isometry3d T_body_cam = Eigen::Isometry3d::Identity();
+  T_body_cam.linear() = cam.q_body_cam.toRotationMatrix();
+  T_body_cam.translation() = cam.t_body_cam;
+  const Eigen::Isometry3d T_cam_target = (T_world_body * T_body_cam).inverse() * T_world_target;
+  const auto m = target_in_world(T_world_body, cam, T_cam_target);
+  EXPECT_LT((m.p_world - T_world_target.translation()).norm(), 1e-12);
+  EXPECT_NEAR(m.heading_rad, psi, 1e-12);
+  // The level prior: the plate's up in the camera frame is its z there.
+  EXPECT_LT((level_up_in_camera(Eigen::Quaterniond(T_world_body.linear()), cam) - T_cam_target.linear().col(2)).norm(), 1e-12);
+}
+
+TEST(CameraConfigSection, DefaultsAndBadValues) {
+  auto ok = common::Config::from_string("", "t.yaml");
+  const auto c = ok.get(camera_param_table());
+  const auto e = extrinsics(c);
+  // Default mounting: image x (right) is the body's right, image y (down) the body's back.
+  EXPECT_LT((e.q_body_cam * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 1e-12);
+  EXPECT_LT((e.q_body_cam * Eigen::Vector3d::UnitY() + Eigen::Vector3d::UnitX()).norm(), 1e-12);
+  EXPECT_EQ(config_path("x.yaml"), std::string(ALIGHT_CONFIG_DIR) + "/x.yaml");
+  EXPECT_EQ(config_path("/abs/x.yaml"), "/abs/x.yaml");
+  auto bad = common::Config::from_string("camera:\n  q_body_cam: [1, 0, 0, 0.5]\n", "t.yaml");
+  EXPECT_THROW(bad.get(camera_param_table()), common::ConfigError);
+  auto bad2 = common::Config::from_string("camera:\n  t_body_cam: [0, 0]\n", "t.yaml");
+  EXPECT_THROW(bad2.get(camera_param_table()), common::ConfigError);
 }
 
 }  // namespace
