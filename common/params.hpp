@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Core>
 #include <charconv>
 #include <concepts>
 #include <functional>
@@ -92,6 +93,14 @@ struct IsVector : std::false_type {};
 template <class U>
 struct IsVector<std::vector<U>> : std::true_type {};
 
+// A fixed-size Eigen column vector is a list of exactly N numbers.
+template <class T>
+struct IsFixedVector : std::false_type {};
+template <int N>
+struct IsFixedVector<Eigen::Matrix<double, N, 1>> : std::true_type {
+  static constexpr int size = N;
+};
+
 template <class T>
 struct ElemOf {
   using type = T;
@@ -99,6 +108,10 @@ struct ElemOf {
 template <class U>
 struct ElemOf<std::vector<U>> {
   using type = U;
+};
+template <int N>
+struct ElemOf<Eigen::Matrix<double, N, 1>> {
+  using type = double;
 };
 
 }  // namespace detail
@@ -269,7 +282,9 @@ class ParamTable {
   template <class T, class Elem>
   static std::string expected_text(const Range<Elem>& r) {
     std::string base;
-    if constexpr (detail::IsVector<T>::value) {
+    if constexpr (detail::IsFixedVector<T>::value) {
+      base = "a list of " + std::to_string(detail::IsFixedVector<T>::size) + " numbers";
+    } else if constexpr (detail::IsVector<T>::value) {
       base = "a list of " + detail::type_name<Elem>().substr(detail::type_name<Elem>().find(' ') + 1) + "s";
     } else {
       base = detail::type_name<T>();
@@ -284,7 +299,7 @@ class ParamTable {
 
   template <class T>
   static std::string text_of(const T& v) {
-    if constexpr (detail::IsVector<T>::value) {
+    if constexpr (detail::IsVector<T>::value || detail::IsFixedVector<T>::value) {
       std::string out = "[";
       for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + detail::to_text(v[i]);
       return out + "]";
@@ -315,7 +330,13 @@ class ParamTable {
   static T parse_text_checked(std::string_view t, const Range<Elem>& r, const std::string& where,
                                const std::string& key) {
     const std::string expected = expected_text<T, Elem>(r);
-    if constexpr (detail::IsVector<T>::value) {
+    if constexpr (detail::IsFixedVector<T>::value) {
+      const auto list = parse_text_checked<std::vector<double>, double>(t, r, where, key);
+      if (list.size() != static_cast<size_t>(detail::IsFixedVector<T>::size)) {
+        throw ConfigError(where, key, "expected " + expected + ", got " + std::to_string(list.size()));
+      }
+      return T(Eigen::Map<const T>(list.data()));
+    } else if constexpr (detail::IsVector<T>::value) {
       // Command-line form: "1,2,3" or "[1, 2, 3]".
       std::string text(t);
       if (!text.empty() && text.front() == '[' && text.back() == ']') text = text.substr(1, text.size() - 2);
@@ -338,7 +359,13 @@ class ParamTable {
   static T parse_node(const YAML::Node& n, const Range<Elem>& r, const std::string& where,
                        const std::string& key) {
     const std::string expected = expected_text<T, Elem>(r);
-    if constexpr (detail::IsVector<T>::value) {
+    if constexpr (detail::IsFixedVector<T>::value) {
+      const auto list = parse_node<std::vector<double>, double>(n, r, where, key);
+      if (list.size() != static_cast<size_t>(detail::IsFixedVector<T>::size)) {
+        throw ConfigError(where, key, "expected " + expected + ", got " + std::to_string(list.size()));
+      }
+      return T(Eigen::Map<const T>(list.data()));
+    } else if constexpr (detail::IsVector<T>::value) {
       if (!n.IsSequence()) throw ConfigError(where, key, "expected " + expected + ", got a " + kind(n));
       T out;
       for (const auto& item : n) {

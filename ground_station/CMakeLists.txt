@@ -13,6 +13,10 @@ target_link_libraries(alight_vision PUBLIC alight::common ${OpenCV_LIBS} PRIVATE
 # OpenCV 4.6's headers mix enum types in arithmetic, which C++20 deprecates.
 target_compile_options(alight_vision PUBLIC -Wno-deprecated-enum-enum-conversion)
 
+add_library(alight_estimation estimation/target_filter.cpp)
+add_library(alight::estimation ALIAS alight_estimation)
+target_link_libraries(alight_estimation PUBLIC alight::common PRIVATE alight_warnings)
+
 add_library(alight_ground
   frame_handler.cpp
   mocap_command.cpp
@@ -20,7 +24,7 @@ add_library(alight_ground
 )
 add_library(alight::ground ALIAS alight_ground)
 target_link_libraries(alight_ground
-  PUBLIC alight::protocol alight::common alight::vision alight::vrpn
+  PUBLIC alight::protocol alight::common alight::vision alight::vrpn alight::estimation
   PRIVATE alight_warnings)
 
 add_executable(ground_station main.cpp)

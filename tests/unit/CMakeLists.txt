@@ -24,6 +24,9 @@ alight_test(vrpn_test
 target_compile_definitions(vrpn_test PRIVATE ALIGHT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 
 if(ALIGHT_BUILD_GROUND)
+  alight_test(target_filter_test
+    SOURCES ground_station/target_filter_test.cpp
+    LIBS alight::estimation)
   alight_test(vision_test
     SOURCES ground_station/vision_test.cpp
     LIBS alight::vision alight::sim_render)
