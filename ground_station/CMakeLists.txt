@@ -19,6 +19,7 @@ target_link_libraries(alight_estimation PUBLIC alight::common PRIVATE alight_war
 
 add_library(alight_ground
   frame_handler.cpp
+  session_pipeline.cpp
   mocap_command.cpp
   vision_commands.cpp
 )

@@ -10,14 +10,16 @@ constexpr int kForgetAfterMisses = 5;
 }  // namespace
 
 FrameHandler::FrameHandler(const common::Clock& clock, const common::CameraModel& camera, const common::MarkerLayout& layout,
-                           const common::CameraExtrinsics& extrinsics, vision::SelectorParams selection)
+                           const common::CameraExtrinsics& extrinsics, const estimation::FilterParams& filter,
+                           vision::SelectorParams selection)
     : clock_(clock),
       camera_(camera),
       layout_(layout),
       extrinsics_(extrinsics),
       detector_(layout),
       poses_(camera, layout),
-      selector_(layout, selection) {}
+      selector_(layout, selection),
+      filter_(filter) {}
 
 protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   const auto t0 = clock_.now();
@@ -25,8 +27,22 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   protocol::TargetState answer;
   answer.capture_time_ns = frame.capture_time_ns;
   answer.frame_seq = frame.frame_seq;
+  // Every answer, detection or not, runs the filter on this frame's capture time.
+  std::optional<estimation::Vector4d> measurement;
   auto finish = [&] {
-    answer.total_ns = (clock_.now() - t0).count();
+    const auto tf = clock_.now();
+    filter_.step(frame.capture_time_ns, measurement);
+    answer.filter_valid = filter_.initialized();
+    if (answer.filter_valid) {
+      answer.filtered = filter_.state();
+      answer.predicted = filter_.prediction();
+      answer.covariance_diag = filter_.covariance().diagonal();
+      answer.prediction_steps = static_cast<uint8_t>(std::min(255, filter_.params().N));
+      answer.prediction_horizon_s = filter_.prediction_lead_s();
+    }
+    const auto t_end = clock_.now();
+    answer.filter_ns = (t_end - tf).count();
+    answer.total_ns = (t_end - t0).count();
     return answer;
   };
   if (const auto ec = decoder_.to_gray(frame, gray_)) {
@@ -89,6 +105,7 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   ++stats_.detected;
   answer.detected = true;
   answer.measured << m.p_world, m.heading_rad;
+  measurement = answer.measured;
   const size_t index = chosen->layout_indices.front();
   answer.marker_used = chosen->layout_indices.size() > 1
                            ? protocol::MarkerUsed::kJoint

@@ -7,6 +7,7 @@
 #include "common/camera_model.hpp"
 #include "common/clock.hpp"
 #include "common/marker_layout.hpp"
+#include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/vision/marker_detector.hpp"
 #include "ground_station/vision/marker_pose.hpp"
 #include "ground_station/vision/target_measurement.hpp"
@@ -24,19 +25,21 @@ struct FrameHandlerStats {
   uint64_t no_marker = 0;
 };
 
-// Turns one ImageFrame into its TargetState answer, with no sockets or threads inside: decode,
-// detect (tracking a region of interest from frame to frame), solve the pose with the drone's
-// attitude as the level prior, choose the marker, and place the target in the world frame.
-// The Kalman filter and the N-step prediction come with the estimator (issue 6); until then
-// filter_valid is false and only the measurement is filled.
+// Turns one drone's ImageFrames into TargetState answers, with no sockets or threads inside:
+// decode, detect (tracking a region of interest from frame to frame), solve the pose with the
+// drone's attitude as the level prior, choose the marker, place the target in the world frame,
+// then the Kalman filter on the frame's capture time and the N-step prediction. One handler a
+// drone: the filter is that drone's estimate of its target.
 class FrameHandler {
  public:
   FrameHandler(const common::Clock& clock, const common::CameraModel& camera, const common::MarkerLayout& layout,
-               const common::CameraExtrinsics& extrinsics, vision::SelectorParams selection = {});
+               const common::CameraExtrinsics& extrinsics, const estimation::FilterParams& filter,
+               vision::SelectorParams selection = {});
 
   protocol::TargetState handle(const protocol::ImageFrame& frame);
 
   const FrameHandlerStats& stats() const { return stats_; }
+  const estimation::TargetFilter& filter() const { return filter_; }
   const std::vector<uint8_t>& last_gray() const { return gray_; }
 
  private:
@@ -48,6 +51,7 @@ class FrameHandler {
   vision::MarkerDetector detector_;
   vision::PoseEstimator poses_;
   vision::MarkerSelector selector_;
+  estimation::TargetFilter filter_;
   std::vector<uint8_t> gray_;
   std::optional<cv::Rect> roi_;
   std::optional<Eigen::Isometry3d> previous_;

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <cmath>
 #include <map>
 #include <memory>
 
@@ -16,7 +17,9 @@
 #include "common/config.hpp"
 #include "common/histogram.hpp"
 #include "common/logging.hpp"
+#include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/frame_handler.hpp"
+#include "ground_station/session_pipeline.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "ground_station/vision_commands.hpp"
@@ -29,15 +32,45 @@ namespace {
 using namespace alight;
 namespace asio = boost::asio;
 
-int serve(const common::CommonOptions& opts) {
+// Per-second figures of the answers, kept on the network thread.
+struct AnswerStats {
+  uint64_t answers = 0, detected = 0, outer = 0, inner = 0, joint = 0;
+  common::DurationHistogram total, decode, detect, pose, filter;
+  double last_sigma_xy = 0;
+  void add(const protocol::TargetState& a) {
+    ++answers;
+    detected += a.detected;
+    outer += a.marker_used == protocol::MarkerUsed::kOuter;
+    inner += a.marker_used == protocol::MarkerUsed::kInner;
+    joint += a.marker_used == protocol::MarkerUsed::kJoint;
+    total.add(a.total_ns);
+    decode.add(a.decode_ns);
+    detect.add(a.detect_ns);
+    pose.add(a.pose_ns);
+    filter.add(a.filter_ns);
+    if (a.filter_valid) last_sigma_xy = std::sqrt(std::max(a.covariance_diag[0], a.covariance_diag[1]));
+  }
+};
+
+int serve(const common::CommonOptions& opts, const std::string& kf_file) {
+  // "kf.*" overrides go to the filter's preset file, the others to the main configuration.
+  std::vector<std::string> main_overrides, kf_overrides;
+  for (const auto& o : opts.overrides) (o.rfind("kf.", 0) == 0 ? kf_overrides : main_overrides).push_back(o);
   auto cfg = common::Config::from_file(opts.config_file);
-  cfg.add_overrides(opts.overrides);
+  cfg.add_overrides(main_overrides);
   const auto link_params = cfg.get(protocol::server_param_table());
   const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
   const auto camera_cfg = cfg.get(ground_station::vision::camera_param_table());
   cfg.check_all_used();
+  auto kf_cfg = common::Config::from_file(ground_station::vision::config_path(kf_file));
+  kf_cfg.add_overrides(kf_overrides);
+  const auto filter_params = kf_cfg.get(ground_station::estimation::filter_param_table());
+  kf_cfg.check_all_used();
   const auto camera = common::load_camera_model(ground_station::vision::config_path(camera_cfg.calibration));
   const auto layout = common::load_marker_layout(ground_station::vision::config_path(camera_cfg.layout));
+  const auto extrinsics = ground_station::vision::extrinsics(camera_cfg);
+  spdlog::info("camera {}x{} f={:.1f} px, {} marker(s), filter {} (N = {})", camera.width, camera.height, camera.fx,
+               layout.markers.size(), kf_file, filter_params.N);
 
   common::SteadyClock clock;
   asio::io_context io;
@@ -59,10 +92,11 @@ int serve(const common::CommonOptions& opts) {
     return std::string("mocap drone ") + (truth->stale(0, now) ? "STALE" : "ok") + ", target " +
            (truth->stale(1, now) ? "STALE" : "ok");
   };
-  ground_station::FrameHandler handler(clock, camera, layout, ground_station::vision::extrinsics(camera_cfg));
+
   std::map<protocol::SessionId, std::string> drones;
-  uint64_t answered_in_second = 0;
-  common::DurationHistogram handle_time;
+  std::map<protocol::SessionId, std::unique_ptr<ground_station::SessionPipeline>> pipelines;
+  AnswerStats second;
+  uint64_t frames_total = 0, answered_total = 0, dropped_total = 0;
 
   protocol::Hello hello;
   hello.role = protocol::Role::kGroundStation;
@@ -72,24 +106,34 @@ int serve(const common::CommonOptions& opts) {
   protocol::LinkServer::Handlers h;
   h.on_connected = [&](protocol::SessionId id, const protocol::Hello& peer) {
     drones[id] = peer.drone_id.empty() ? "?" : peer.drone_id;
-    spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", peer.drone_id, id,
-                 peer.camera_model_id, peer.software);
+    spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", peer.drone_id, id, peer.camera_model_id,
+                 peer.software);
+    auto handler = std::make_unique<ground_station::FrameHandler>(clock, camera, layout, extrinsics, filter_params);
+    pipelines[id] = std::make_unique<ground_station::SessionPipeline>(
+        std::move(handler), clock, [&, id](protocol::TargetState&& a) {
+          asio::post(io, [&, id, a = std::move(a)] {
+            second.add(a);
+            ++answered_total;
+            server_ptr->send(id, a);
+          });
+        });
   };
   h.on_message = [&](protocol::SessionId id, protocol::Message&& m) {
-    if (const auto* frame = std::get_if<protocol::ImageFrame>(&m)) {
-      const auto answer = handler.handle(*frame);
-      handle_time.add(answer.total_ns);
-      server_ptr->send(id, answer);
-      ++answered_in_second;
+    if (auto* frame = std::get_if<protocol::ImageFrame>(&m)) {
+      ++frames_total;
+      const auto it = pipelines.find(id);
+      if (it != pipelines.end()) it->second->submit(std::move(*frame));
     } else if (const auto* t = std::get_if<protocol::Telemetry>(&m)) {
       spdlog::debug("drone {}: phase {} ({})", drones[id], t->phase_name, t->last_transition);
     } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m)) {
-      spdlog::info("drone {}: command {} {}: {}", drones[id], ack->command_id,
-                   ack->accepted ? "accepted" : "refused", ack->reason);
+      spdlog::info("drone {}: command {} {}: {}", drones[id], ack->command_id, ack->accepted ? "accepted" : "refused",
+                   ack->reason);
     }
   };
   h.on_disconnected = [&](protocol::SessionId id, const std::string& reason) {
     if (drones.erase(id)) spdlog::warn("drone session {} lost: {}", id, reason);
+    if (const auto it = pipelines.find(id); it != pipelines.end()) dropped_total += it->second->dropped();
+    pipelines.erase(id);
   };
 
   protocol::LinkServer server(io, link_params, clock, hello, h);
@@ -104,12 +148,17 @@ int serve(const common::CommonOptions& opts) {
     status.expires_after(std::chrono::seconds(1));
     status.async_wait([&](const boost::system::error_code& ec) {
       if (ec) return;
-      const auto& st = handler.stats();
-      spdlog::info("status: {} drone(s), {} frames/s answered, handling p50 {:.2f} ms p99 {:.2f} ms, detected {} of {} "
-                   "({} without drone pose, {} undecodable, {} wrong size), {}",
-                   drones.size(), answered_in_second, handle_time.quantile(0.5) / 1e6, handle_time.quantile(0.99) / 1e6,
-                   st.detected, st.frames, st.no_drone_pose, st.undecodable, st.wrong_size, mocap_status());
-      answered_in_second = 0;
+      uint64_t dropped = 0;
+      for (const auto& [id, p] : pipelines) dropped += p->dropped();
+      const auto& a = second;
+      const char* marker = a.detected == 0 ? "none" : (a.joint ? "joint" : (a.inner >= a.outer ? "inner" : "outer"));
+      spdlog::info("status: {} drone(s), {} frames/s, detected {:.0f}%, marker {}, latency p50 {:.2f} ms p99 {:.2f} ms "
+                   "(decode {:.2f}, detect {:.2f}, pose {:.2f}, filter {:.3f} ms p50), {} dropped, filter sigma_xy {:.3f} m, {}",
+                   drones.size(), a.answers, a.answers ? 100.0 * a.detected / a.answers : 0.0, marker,
+                   a.total.quantile(0.5) / 1e6, a.total.quantile(0.99) / 1e6, a.decode.quantile(0.5) / 1e6,
+                   a.detect.quantile(0.5) / 1e6, a.pose.quantile(0.5) / 1e6, a.filter.quantile(0.5) / 1e6, dropped,
+                   a.last_sigma_xy, mocap_status());
+      second = AnswerStats{};
       tick();
     });
   };
@@ -125,7 +174,13 @@ int serve(const common::CommonOptions& opts) {
     io.stop();
   });
   io.run();
-  spdlog::info("stopped after {} frames", handler.stats().frames);
+  for (const auto& [id, p] : pipelines) dropped_total += p->dropped();
+  pipelines.clear();
+  // Answers still queued for the network thread when it stopped are answered but not sent.
+  io.restart();
+  io.poll();
+  spdlog::info("stopped after {} frames: {} answered, {} dropped (newest frame wins)", frames_total, answered_total,
+               dropped_total);
   return 0;
 }
 
@@ -139,6 +194,9 @@ int main(int argc, char** argv) {
   bool help_params = false;
   app.add_flag("--help-params", help_params, "list every configuration key with its default, unit and range");
   app.add_subcommand("serve", "run the server (the default command)");
+  std::string kf_file = "kf_paper_moving.yaml";
+  app.add_option("--kf", kf_file, "Kalman filter preset (YAML, relative to config/); --set kf.KEY=VALUE overrides it")
+      ->capture_default_str();
   auto* mocap_cmd = app.add_subcommand("mocap", "print the poses of motion-capture bodies, to check a lab's setup");
   ground_station::MocapCommandOptions mocap_opts;
   mocap_cmd->add_option("--server", mocap_opts.server, "VRPN server HOST[:PORT] (default: mocap.server)");
@@ -176,16 +234,17 @@ int main(int argc, char** argv) {
   try {
     common::setup_logging("ground", opts.log_level, opts.log_file);
     if (help_params) {
-      std::printf("%s%s%s", protocol::server_param_table().describe().c_str(),
+      std::printf("%s%s%s%s", protocol::server_param_table().describe().c_str(),
                   protocol::vrpn::mocap_param_table().describe().c_str(),
-                  ground_station::vision::camera_param_table().describe().c_str());
+                  ground_station::vision::camera_param_table().describe().c_str(),
+                  ground_station::estimation::filter_param_table().describe().c_str());
       return 0;
     }
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);
     if (detect_cmd->parsed()) return ground_station::run_detect_command(detect_opts);
     if (marker_cmd->parsed()) return ground_station::run_marker_command(marker_opts);
     if (calibrate_cmd->parsed()) return ground_station::run_calibrate_command(cal);
-    return serve(opts);
+    return serve(opts, kf_file);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());
     return 2;

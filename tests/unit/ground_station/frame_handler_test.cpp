@@ -17,7 +17,7 @@ struct Scene {
 };
 
 Scene make_scene(const common::CameraModel& cam, const common::CameraExtrinsics& ext, double psi_drone, double psi_target,
-                 std::mt19937& rng) {
+                 std::mt19937& rng, int64_t capture_time_ns = 123456789) {
   Scene s;
   s.psi_target = psi_target;
   s.p_target = Eigen::Vector3d(0.62, -0.31, -0.2);
@@ -35,7 +35,7 @@ Scene make_scene(const common::CameraModel& cam, const common::CameraExtrinsics&
   const Eigen::Isometry3d T_cam_target = (T_world_body * T_body_cam).inverse() * T_world_target;
   const sim::MarkerRenderer r(cam, common::default_earuco_layout());
   const cv::Mat img = r.render(T_cam_target, vision::testing::realistic(), rng);
-  s.frame.capture_time_ns = 123456789;
+  s.frame.capture_time_ns = capture_time_ns;
   s.frame.frame_seq = 7;
   s.frame.width = static_cast<uint16_t>(cam.width);
   s.frame.height = static_cast<uint16_t>(cam.height);
@@ -59,19 +59,20 @@ class FrameHandlerTest : public ::testing::Test {
     e.t_body_cam = Eigen::Vector3d(0, 0, 0.02);
     return e;
   }();
-  FrameHandler handler_{clock_, cam_, common::default_earuco_layout(), ext_};
+  FrameHandler handler_{clock_, cam_, common::default_earuco_layout(), ext_, estimation::FilterParams{}};
   std::mt19937 rng_{1};
 };
 
 TEST_F(FrameHandlerTest, MeasuresTheTargetInTheWorldFrame) {
   std::vector<double> errors;
   for (int k = 0; k < 10; ++k) {
-    const auto s = make_scene(cam_, ext_, 0.3 * k, 0.8 - 0.5 * k, rng_);
+    const int64_t t = 123456789 + k * 16'666'667;
+    const auto s = make_scene(cam_, ext_, 0.3 * k, 0.8 - 0.5 * k, rng_, t);
     const auto a = handler_.handle(s.frame);
     ASSERT_TRUE(a.detected) << k;
-    EXPECT_EQ(a.capture_time_ns, 123456789);
+    EXPECT_EQ(a.capture_time_ns, t);
     EXPECT_EQ(a.frame_seq, 7u);
-    EXPECT_FALSE(a.filter_valid);
+    EXPECT_TRUE(a.filter_valid);
     // 0.8 m is below the 1.15 m switch: the inner marker, as in the paper.
     EXPECT_EQ(a.marker_used, protocol::MarkerUsed::kInner);
     EXPECT_EQ(a.marker_id, 979);
