@@ -8,11 +8,12 @@ add_library(alight_common
   logging.cpp
   marker_layout.cpp
   quaternion.cpp
+  service_loop.cpp
 )
 add_library(alight::common ALIAS alight_common)
 target_include_directories(alight_common PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(alight_common
-  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog CLI11::CLI11
+  PUBLIC Eigen3::Eigen yaml-cpp spdlog::spdlog CLI11::CLI11 Boost::headers Threads::Threads
   PRIVATE alight_warnings)
 target_compile_definitions(alight_common PUBLIC ALIGHT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
                                                 ALIGHT_VERSION="${PROJECT_VERSION}")

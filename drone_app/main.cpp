@@ -4,15 +4,13 @@
 
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
-#include <boost/asio/signal_set.hpp>
-#include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <cstdio>
-#include <functional>
 
 #include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/logging.hpp"
+#include "common/service_loop.hpp"
 #include "drone_app/drone_params.hpp"
 #include "protocol/link/link_client.hpp"
 
@@ -51,34 +49,21 @@ int run(const common::CommonOptions& opts) {
   };
   protocol::LinkClient client(io, link_params, clock, hello, h);
   client_ptr = &client;
-  spdlog::info("drone '{}': connecting to the ground station at {}:{}", drone.id, link_params.host, link_params.port);
+  spdlog::info("drone '{}': connecting to the ground station at {}:{}", drone.id, link_params.host,
+               link_params.port);
   client.start();
 
-  asio::steady_timer status(io);
-  std::function<void()> tick = [&] {
-    status.expires_after(std::chrono::seconds(1));
-    status.async_wait([&](const boost::system::error_code& ec) {
-      if (ec) return;
-      if (const auto conn = client.connection(); conn && client.connected()) {
-        spdlog::info("status: link up, rtt {:.2f} ms, ground clock offset {:.3f} ms",
-                     conn->stats().last_rtt_ns / 1e6, conn->stats().clock_offset_ns / 1e6);
-      } else {
-        spdlog::info("status: link down, retrying");
-      }
-      tick();
-    });
-  };
-  tick();
-
-  asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](const boost::system::error_code& ec, int sig) {
-    if (ec) return;
-    spdlog::info("signal {}: stopping", sig);
-    status.cancel();
-    client.stop();
-    io.stop();
-  });
-  io.run();
+  common::run_until_signal(
+      io, std::chrono::seconds(1),
+      [&] {
+        if (const auto conn = client.connection(); conn && client.connected()) {
+          spdlog::info("status: link up, rtt {:.2f} ms, ground clock offset {:.3f} ms",
+                       conn->stats().last_rtt_ns / 1e6, conn->stats().clock_offset_ns / 1e6);
+        } else {
+          spdlog::info("status: link down, retrying");
+        }
+      },
+      [&] { client.stop(); });
   return 0;
 }
 
@@ -94,7 +79,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none"}))
       ->capture_default_str();
   bool help_params = false;
-  app.add_flag("--help-params", help_params, "list every configuration key with its default, unit and range");
+  app.add_flag("--help-params", help_params,
+               "list every configuration key with its default, unit and range");
   CLI11_PARSE(app, argc, argv);
 
   try {

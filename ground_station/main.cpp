@@ -4,12 +4,9 @@
 
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
-#include <boost/asio/signal_set.hpp>
-#include <boost/asio/steady_timer.hpp>
 #include <chrono>
-#include <cstdio>
-#include <functional>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 
@@ -17,10 +14,11 @@
 #include "common/config.hpp"
 #include "common/histogram.hpp"
 #include "common/logging.hpp"
+#include "common/service_loop.hpp"
 #include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/frame_handler.hpp"
-#include "ground_station/session_pipeline.hpp"
 #include "ground_station/mocap_command.hpp"
+#include "ground_station/session_pipeline.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "ground_station/vision_commands.hpp"
 #include "protocol/link/link_server.hpp"
@@ -48,14 +46,16 @@ struct AnswerStats {
     detect.add(a.detect_ns);
     pose.add(a.pose_ns);
     filter.add(a.filter_ns);
-    if (a.filter_valid) last_sigma_xy = std::sqrt(std::max(a.covariance_diag[0], a.covariance_diag[1]));
+    if (a.filter_valid)
+      last_sigma_xy = std::sqrt(std::max(a.covariance_diag[0], a.covariance_diag[1]));
   }
 };
 
 int serve(const common::CommonOptions& opts, const std::string& kf_file) {
   // "kf.*" overrides go to the filter's preset file, the others to the main configuration.
   std::vector<std::string> main_overrides, kf_overrides;
-  for (const auto& o : opts.overrides) (o.rfind("kf.", 0) == 0 ? kf_overrides : main_overrides).push_back(o);
+  for (const auto& o : opts.overrides)
+    (o.rfind("kf.", 0) == 0 ? kf_overrides : main_overrides).push_back(o);
   auto cfg = common::Config::from_file(opts.config_file);
   cfg.add_overrides(main_overrides);
   const auto link_params = cfg.get(protocol::server_param_table());
@@ -66,11 +66,13 @@ int serve(const common::CommonOptions& opts, const std::string& kf_file) {
   kf_cfg.add_overrides(kf_overrides);
   const auto filter_params = kf_cfg.get(ground_station::estimation::filter_param_table());
   kf_cfg.check_all_used();
-  const auto camera = common::load_camera_model(ground_station::vision::config_path(camera_cfg.calibration));
-  const auto layout = common::load_marker_layout(ground_station::vision::config_path(camera_cfg.layout));
+  const auto camera =
+      common::load_camera_model(ground_station::vision::config_path(camera_cfg.calibration));
+  const auto layout =
+      common::load_marker_layout(ground_station::vision::config_path(camera_cfg.layout));
   const auto extrinsics = ground_station::vision::extrinsics(camera_cfg);
-  spdlog::info("camera {}x{} f={:.1f} px, {} marker(s), filter {} (N = {})", camera.width, camera.height, camera.fx,
-               layout.markers.size(), kf_file, filter_params.N);
+  spdlog::info("camera {}x{} f={:.1f} px, {} marker(s), filter {} (N = {})", camera.width,
+               camera.height, camera.fx, layout.markers.size(), kf_file, filter_params.N);
 
   common::SteadyClock clock;
   asio::io_context io;
@@ -106,9 +108,10 @@ int serve(const common::CommonOptions& opts, const std::string& kf_file) {
   protocol::LinkServer::Handlers h;
   h.on_connected = [&](protocol::SessionId id, const protocol::Hello& peer) {
     drones[id] = peer.drone_id.empty() ? "?" : peer.drone_id;
-    spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", peer.drone_id, id, peer.camera_model_id,
-                 peer.software);
-    auto handler = std::make_unique<ground_station::FrameHandler>(clock, camera, layout, extrinsics, filter_params);
+    spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", peer.drone_id, id,
+                 peer.camera_model_id, peer.software);
+    auto handler = std::make_unique<ground_station::FrameHandler>(clock, camera, layout, extrinsics,
+                                                                  filter_params);
     pipelines[id] = std::make_unique<ground_station::SessionPipeline>(
         std::move(handler), clock, [&, id](protocol::TargetState&& a) {
           asio::post(io, [&, id, a = std::move(a)] {
@@ -126,61 +129,56 @@ int serve(const common::CommonOptions& opts, const std::string& kf_file) {
     } else if (const auto* t = std::get_if<protocol::Telemetry>(&m)) {
       spdlog::debug("drone {}: phase {} ({})", drones[id], t->phase_name, t->last_transition);
     } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m)) {
-      spdlog::info("drone {}: command {} {}: {}", drones[id], ack->command_id, ack->accepted ? "accepted" : "refused",
-                   ack->reason);
+      spdlog::info("drone {}: command {} {}: {}", drones[id], ack->command_id,
+                   ack->accepted ? "accepted" : "refused", ack->reason);
     }
   };
   h.on_disconnected = [&](protocol::SessionId id, const std::string& reason) {
     if (drones.erase(id)) spdlog::warn("drone session {} lost: {}", id, reason);
-    if (const auto it = pipelines.find(id); it != pipelines.end()) dropped_total += it->second->dropped();
+    if (const auto it = pipelines.find(id); it != pipelines.end())
+      dropped_total += it->second->dropped();
     pipelines.erase(id);
   };
 
   protocol::LinkServer server(io, link_params, clock, hello, h);
   server_ptr = &server;
   if (const auto ec = server.start()) {
-    spdlog::critical("cannot listen on {}:{}: {}", link_params.bind_address, link_params.port, ec.message());
+    spdlog::critical("cannot listen on {}:{}: {}", link_params.bind_address, link_params.port,
+                     ec.message());
     return 1;
   }
 
-  asio::steady_timer status(io);
-  std::function<void()> tick = [&] {
-    status.expires_after(std::chrono::seconds(1));
-    status.async_wait([&](const boost::system::error_code& ec) {
-      if (ec) return;
-      uint64_t dropped = 0;
-      for (const auto& [id, p] : pipelines) dropped += p->dropped();
-      const auto& a = second;
-      const char* marker = a.detected == 0 ? "none" : (a.joint ? "joint" : (a.inner >= a.outer ? "inner" : "outer"));
-      spdlog::info("status: {} drone(s), {} frames/s, detected {:.0f}%, marker {}, latency p50 {:.2f} ms p99 {:.2f} ms "
-                   "(decode {:.2f}, detect {:.2f}, pose {:.2f}, filter {:.3f} ms p50), {} dropped, filter sigma_xy {:.3f} m, {}",
-                   drones.size(), a.answers, a.answers ? 100.0 * a.detected / a.answers : 0.0, marker,
-                   a.total.quantile(0.5) / 1e6, a.total.quantile(0.99) / 1e6, a.decode.quantile(0.5) / 1e6,
-                   a.detect.quantile(0.5) / 1e6, a.pose.quantile(0.5) / 1e6, a.filter.quantile(0.5) / 1e6, dropped,
-                   a.last_sigma_xy, mocap_status());
-      second = AnswerStats{};
-      tick();
-    });
-  };
-  tick();
-
-  asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](const boost::system::error_code& ec, int sig) {
-    if (ec) return;
-    spdlog::info("signal {}: stopping", sig);
-    status.cancel();
-    server.stop();
-    if (truth) truth->stop();
-    io.stop();
-  });
-  io.run();
+  common::run_until_signal(
+      io, std::chrono::seconds(1),
+      [&] {
+        uint64_t dropped = 0;
+        for (const auto& [id, p] : pipelines) dropped += p->dropped();
+        const auto& a = second;
+        const char* marker = a.detected == 0
+                                 ? "none"
+                                 : (a.joint ? "joint" : (a.inner >= a.outer ? "inner" : "outer"));
+        spdlog::info(
+            "status: {} drone(s), {} frames/s, detected {:.0f}%, marker {}, latency p50 {:.2f} ms "
+            "p99 {:.2f} ms "
+            "(decode {:.2f}, detect {:.2f}, pose {:.2f}, filter {:.3f} ms p50), {} dropped, filter "
+            "sigma_xy {:.3f} m, {}",
+            drones.size(), a.answers, a.answers ? 100.0 * a.detected / a.answers : 0.0, marker,
+            a.total.quantile(0.5) / 1e6, a.total.quantile(0.99) / 1e6, a.decode.quantile(0.5) / 1e6,
+            a.detect.quantile(0.5) / 1e6, a.pose.quantile(0.5) / 1e6, a.filter.quantile(0.5) / 1e6,
+            dropped, a.last_sigma_xy, mocap_status());
+        second = AnswerStats{};
+      },
+      [&] {
+        server.stop();
+        if (truth) truth->stop();
+      });
   for (const auto& [id, p] : pipelines) dropped_total += p->dropped();
   pipelines.clear();
   // Answers still queued for the network thread when it stopped are answered but not sent.
   io.restart();
   io.poll();
-  spdlog::info("stopped after {} frames: {} answered, {} dropped (newest frame wins)", frames_total, answered_total,
-               dropped_total);
+  spdlog::info("stopped after {} frames: {} answered, {} dropped (newest frame wins)", frames_total,
+               answered_total, dropped_total);
   return 0;
 }
 
@@ -192,40 +190,59 @@ int main(int argc, char** argv) {
   common::CommonOptions opts;
   common::add_common_options(app, opts, std::string(ALIGHT_CONFIG_DIR) + "/ground_station.yaml");
   bool help_params = false;
-  app.add_flag("--help-params", help_params, "list every configuration key with its default, unit and range");
+  app.add_flag("--help-params", help_params,
+               "list every configuration key with its default, unit and range");
   app.add_subcommand("serve", "run the server (the default command)");
   std::string kf_file = "kf_paper_moving.yaml";
-  app.add_option("--kf", kf_file, "Kalman filter preset (YAML, relative to config/); --set kf.KEY=VALUE overrides it")
+  app.add_option(
+         "--kf", kf_file,
+         "Kalman filter preset (YAML, relative to config/); --set kf.KEY=VALUE overrides it")
       ->capture_default_str();
-  auto* mocap_cmd = app.add_subcommand("mocap", "print the poses of motion-capture bodies, to check a lab's setup");
+  auto* mocap_cmd = app.add_subcommand(
+      "mocap", "print the poses of motion-capture bodies, to check a lab's setup");
   ground_station::MocapCommandOptions mocap_opts;
-  mocap_cmd->add_option("--server", mocap_opts.server, "VRPN server HOST[:PORT] (default: mocap.server)");
-  mocap_cmd->add_option("--body", mocap_opts.bodies, "tracker NAME or NAME@SENSOR (repeatable)")->required();
+  mocap_cmd->add_option("--server", mocap_opts.server,
+                        "VRPN server HOST[:PORT] (default: mocap.server)");
+  mocap_cmd->add_option("--body", mocap_opts.bodies, "tracker NAME or NAME@SENSOR (repeatable)")
+      ->required();
   mocap_cmd->add_option("--mode", mocap_opts.mode, "udp (VRPN's default) or tcp");
   mocap_cmd->add_option("--frame", mocap_opts.frame, "the mocap axes: ned, z_up or y_up");
-  auto* detect_cmd = app.add_subcommand("detect", "detect the marker in images and print one JSON line per image");
+  auto* detect_cmd =
+      app.add_subcommand("detect", "detect the marker in images and print one JSON line per image");
   ground_station::DetectCommandOptions detect_opts;
   detect_opts.camera_file = std::string(ALIGHT_CONFIG_DIR) + "/camera_ardrone2_bottom.yaml";
   detect_opts.layout_file = std::string(ALIGHT_CONFIG_DIR) + "/marker_earuco.yaml";
-  detect_cmd->add_option("--camera", detect_opts.camera_file, "camera calibration (OpenCV YAML)")->capture_default_str();
-  detect_cmd->add_option("--layout", detect_opts.layout_file, "marker layout (YAML)")->capture_default_str();
-  detect_cmd->add_option("--altitude", detect_opts.altitude_m, "drone altitude for the marker choice, m (default: from the pose)");
-  detect_cmd->add_option("--selection", detect_opts.selection, "paper, hysteresis or joint")->capture_default_str();
+  detect_cmd->add_option("--camera", detect_opts.camera_file, "camera calibration (OpenCV YAML)")
+      ->capture_default_str();
+  detect_cmd->add_option("--layout", detect_opts.layout_file, "marker layout (YAML)")
+      ->capture_default_str();
+  detect_cmd->add_option("--altitude", detect_opts.altitude_m,
+                         "drone altitude for the marker choice, m (default: from the pose)");
+  detect_cmd->add_option("--selection", detect_opts.selection, "paper, hysteresis or joint")
+      ->capture_default_str();
   detect_cmd->add_option("images", detect_opts.images, "image files")->required();
-  auto* marker_cmd = app.add_subcommand("marker", "write a print-ready page of the marker layout at true scale");
+  auto* marker_cmd =
+      app.add_subcommand("marker", "write a print-ready page of the marker layout at true scale");
   ground_station::MarkerCommandOptions marker_opts;
   marker_opts.layout_file = detect_opts.layout_file;
-  marker_cmd->add_option("--layout", marker_opts.layout_file, "marker layout (YAML)")->capture_default_str();
+  marker_cmd->add_option("--layout", marker_opts.layout_file, "marker layout (YAML)")
+      ->capture_default_str();
   marker_cmd->add_option("--out", marker_opts.out, "output file: .svg, .pdf or .png")->required();
   marker_cmd->add_option("--dpi", marker_opts.dpi, "resolution of a .png")->capture_default_str();
-  auto* calibrate_cmd = app.add_subcommand("calibrate", "calibrate the camera from images of a chessboard or ChArUco board");
+  auto* calibrate_cmd = app.add_subcommand(
+      "calibrate", "calibrate the camera from images of a chessboard or ChArUco board");
   ground_station::CalibrateCommandOptions cal;
   calibrate_cmd->add_option("--board", cal.board, "chessboard or charuco")->capture_default_str();
-  calibrate_cmd->add_option("--squares-x", cal.squares_x, "squares along the board's width")->capture_default_str();
-  calibrate_cmd->add_option("--squares-y", cal.squares_y, "squares along its height")->capture_default_str();
-  calibrate_cmd->add_option("--square", cal.square_m, "side of a square as printed, m")->capture_default_str();
-  calibrate_cmd->add_option("--marker", cal.marker_m, "ChArUco: side of a marker, m")->capture_default_str();
-  calibrate_cmd->add_option("--dictionary", cal.dictionary, "ChArUco: ArUco dictionary")->capture_default_str();
+  calibrate_cmd->add_option("--squares-x", cal.squares_x, "squares along the board's width")
+      ->capture_default_str();
+  calibrate_cmd->add_option("--squares-y", cal.squares_y, "squares along its height")
+      ->capture_default_str();
+  calibrate_cmd->add_option("--square", cal.square_m, "side of a square as printed, m")
+      ->capture_default_str();
+  calibrate_cmd->add_option("--marker", cal.marker_m, "ChArUco: side of a marker, m")
+      ->capture_default_str();
+  calibrate_cmd->add_option("--dictionary", cal.dictionary, "ChArUco: ArUco dictionary")
+      ->capture_default_str();
   calibrate_cmd->add_option("--out", cal.out, "calibration file to write (YAML)")->required();
   calibrate_cmd->add_option("images", cal.images, "board images")->required();
   app.require_subcommand(0, 1);

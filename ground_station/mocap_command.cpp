@@ -3,11 +3,11 @@
 #include <spdlog/spdlog.h>
 
 #include <boost/asio/io_context.hpp>
-#include <boost/asio/signal_set.hpp>
 #include <cstdio>
 #include <deque>
 
 #include "common/config.hpp"
+#include "common/service_loop.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "protocol/link/link_params.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
@@ -31,7 +31,8 @@ int run_mocap_command(const common::CommonOptions& common, const MocapCommandOpt
   std::vector<protocol::vrpn::BodySpec> bodies;
   for (const auto& b : o.bodies) {
     const auto spec = protocol::vrpn::parse_body_spec(b);
-    if (!spec) throw common::ConfigError("command line --body " + b, "", "expected NAME or NAME@SENSOR");
+    if (!spec)
+      throw common::ConfigError("command line --body " + b, "", "expected NAME or NAME@SENSOR");
     bodies.push_back(*spec);
   }
 
@@ -44,25 +45,21 @@ int run_mocap_command(const common::CommonOptions& common, const MocapCommandOpt
     auto& r = recent[p.body];
     r.push_back(p.receive_time_ns);
     while (r.front() < p.receive_time_ns - 1'000'000'000) r.pop_front();
-    std::printf("%-16s t=%10.4f  p=[% .4f % .4f % .4f] m  q=[% .4f % .4f % .4f % .4f]  %5.1f Hz%s\n",
-                protocol::vrpn::to_string(bodies[p.body]).c_str(), (p.receive_time_ns - t0) / 1e9, p.p_world.x(),
-                p.p_world.y(), p.p_world.z(), p.q_world_body.w(), p.q_world_body.x(), p.q_world_body.y(),
-                p.q_world_body.z(), static_cast<double>(r.size()), p.velocity_valid ? "" : "  (no velocity yet)");
+    std::printf(
+        "%-16s t=%10.4f  p=[% .4f % .4f % .4f] m  q=[% .4f % .4f % .4f % .4f]  %5.1f Hz%s\n",
+        protocol::vrpn::to_string(bodies[p.body]).c_str(), (p.receive_time_ns - t0) / 1e9,
+        p.p_world.x(), p.p_world.y(), p.p_world.z(), p.q_world_body.w(), p.q_world_body.x(),
+        p.q_world_body.y(), p.q_world_body.z(), static_cast<double>(r.size()),
+        p.velocity_valid ? "" : "  (no velocity yet)");
     std::fflush(stdout);
   });
   spdlog::info("mocap: reading {} body(ies) from {} ({}), frame {}", bodies.size(), mocap.server,
                mocap.mode == protocol::vrpn::TransportMode::kUdp ? "udp" : "tcp", mocap.frame);
   client.start();
-  boost::asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](const boost::system::error_code& ec, int) {
-    if (ec) return;
-    client.stop();
-    io.stop();
-  });
-  io.run();
+  common::run_until_signal(io, {}, {}, [&] { client.stop(); });
   const auto s = client.stats();
-  spdlog::info("mocap: {} messages, {} reports of our bodies, {} of other devices, {} malformed", s.messages,
-               s.reports, s.other_devices, s.malformed);
+  spdlog::info("mocap: {} messages, {} reports of our bodies, {} of other devices, {} malformed",
+               s.messages, s.reports, s.other_devices, s.malformed);
   return 0;
 }
 

@@ -19,7 +19,7 @@ LinkClient::LinkClient(asio::io_context& io, ClientParams params, const common::
       our_hello_(std::move(our_hello)),
       handlers_(std::move(handlers)),
       retry_timer_(io),
-      backoff_s_(params_.reconnect_min_s) {
+      backoff_(params_.reconnect_min_s, params_.reconnect_max_s) {
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(params_.host, ec);
   if (ec) throw std::invalid_argument("link.host '" + params_.host + "' is not a numeric address");
@@ -60,7 +60,7 @@ void LinkClient::connect() {
     h.on_hello = [this](const Hello& hello) {
       connected_ = true;
       ++connects_;
-      backoff_s_ = params_.reconnect_min_s;
+      backoff_.reset();
       spdlog::info("link: connected to {}:{} ({})", params_.host, params_.port, hello.software);
       if (handlers_.on_connected) handlers_.on_connected(hello);
     };
@@ -80,8 +80,7 @@ void LinkClient::connect() {
 
 void LinkClient::schedule_reconnect() {
   if (!running_) return;
-  retry_timer_.expires_after(common::from_seconds(backoff_s_));
-  backoff_s_ = std::min(params_.reconnect_max_s, backoff_s_ * 2);
+  retry_timer_.expires_after(common::from_seconds(backoff_.next_s()));
   retry_timer_.async_wait([this](const boost::system::error_code& ec) {
     if (!ec) connect();
   });

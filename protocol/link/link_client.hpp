@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "common/backoff.hpp"
 #include "common/clock.hpp"
 #include "protocol/link/connection.hpp"
 #include "protocol/link/link_params.hpp"
@@ -55,7 +56,7 @@ class LinkClient {
   boost::asio::steady_timer retry_timer_;
   std::shared_ptr<boost::asio::ip::tcp::socket> connecting_;
   std::shared_ptr<Connection> conn_;
-  double backoff_s_;
+  common::Backoff backoff_;
   bool running_ = false;
   std::atomic<bool> connected_{false};
   std::atomic<uint64_t> connects_{0};

@@ -25,7 +25,7 @@ MocapClient::MocapClient(asio::io_context& io, MocapClientParams params, const c
       retry_timer_(io),
       lob_timer_(io),
       watch_timer_(io),
-      backoff_s_(params_.reconnect_min_s),
+      backoff_(params_.reconnect_min_s, params_.reconnect_max_s),
       was_stale_(params_.bodies.size(), true),
       session_(params_.bodies, params_.axes, params_.velocity_tau_s),
       latest_(params_.bodies.size()) {
@@ -169,7 +169,7 @@ void MocapClient::read_tcp(uint64_t gen) {
       if (r.status == StreamDecoder::Status::kCookie) {
         connected_ = true;
         ++connects_;
-        backoff_s_ = params_.reconnect_min_s;
+        backoff_.reset();
         spdlog::info("mocap: connected to VRPN server {}:{} ({})", params_.server_address, params_.server_port,
                      params_.mode == TransportMode::kUdp ? "UDP" : "TCP");
       } else if (r.status == StreamDecoder::Status::kMessage) {
@@ -260,8 +260,7 @@ void MocapClient::drop(const std::string& reason) {
 
 void MocapClient::schedule_reconnect() {
   if (!running_) return;
-  retry_timer_.expires_after(common::from_seconds(backoff_s_));
-  backoff_s_ = std::min(params_.reconnect_max_s, backoff_s_ * 2);
+  retry_timer_.expires_after(common::from_seconds(backoff_.next_s()));
   retry_timer_.async_wait([this](const boost::system::error_code& ec) {
     if (!ec) connect();
   });

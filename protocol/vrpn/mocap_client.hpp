@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "common/backoff.hpp"
 #include "common/clock.hpp"
 #include "protocol/vrpn/client_session.hpp"
 #include "protocol/vrpn/mocap_types.hpp"
@@ -90,7 +91,7 @@ class MocapClient {
   StreamDecoder decoder_;
   uint64_t gen_ = 0;  // connection attempt number: completions of an older one are ignored
   bool running_ = false;
-  double backoff_s_;
+  common::Backoff backoff_;
   int64_t last_message_ns_ = 0;
   std::vector<bool> was_stale_;
 

@@ -2,6 +2,8 @@
 // times are generous (a loaded 2-core CI machine); they check behaviour, not speed.
 #include <gtest/gtest.h>
 
+#include "eventually.hpp"
+
 #include <atomic>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/executor_work_guard.hpp>
@@ -27,15 +29,7 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
 // Polls cond until it holds or the timeout passes.
-template <class F>
-bool eventually(F cond, std::chrono::milliseconds timeout = 5000ms) {
-  const auto end = Clock::now() + timeout;
-  while (Clock::now() < end) {
-    if (cond()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return cond();
-}
+using alight::testing::eventually;
 
 ImageFrame small_image(uint32_t seq) {
   ImageFrame f;

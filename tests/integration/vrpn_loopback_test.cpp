@@ -2,6 +2,8 @@
 // client against our server in both modes, and peers that misbehave.
 #include <gtest/gtest.h>
 
+#include "eventually.hpp"
+
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/read.hpp>
@@ -25,15 +27,7 @@ using asio::ip::udp;
 using namespace std::chrono_literals;
 using SteadyTime = std::chrono::steady_clock;
 
-template <class F>
-bool eventually(F cond, std::chrono::milliseconds timeout = 5000ms) {
-  const auto end = SteadyTime::now() + timeout;
-  while (SteadyTime::now() < end) {
-    if (cond()) return true;
-    std::this_thread::sleep_for(5ms);
-  }
-  return cond();
-}
+using alight::testing::eventually;
 
 // A MocapClient on its own io thread, recording every pose.
 class ClientRunner {
