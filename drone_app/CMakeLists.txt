@@ -1,5 +1,6 @@
 add_library(alight_drone
   drone_params.cpp
+  control/quadrotor_control.cpp
 )
 target_link_libraries(alight_drone
   PUBLIC alight::common

@@ -43,3 +43,7 @@ if(ALIGHT_BUILD_GROUND)
     target_compile_definitions(${t} PRIVATE ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
   endforeach()
 endif()
+
+alight_test(drone_control_test
+  SOURCES drone_app/control_test.cpp
+  LIBS alight_drone)
