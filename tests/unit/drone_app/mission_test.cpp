@@ -1,0 +1,236 @@
+#include <gtest/gtest.h>
+
+#include "drone_app/mission/mission.hpp"
+
+namespace alight::drone_app::mission {
+namespace {
+
+const Params kParams;
+
+// Nominal flying inputs: everything healthy, nothing requested.
+Inputs healthy() {
+  Inputs i;
+  i.ready_to_arm = true;
+  i.on_ground = false;
+  i.target_fresh = true;
+  i.altitude_m = 1.5;
+  i.height_over_target_m = 1.3;
+  return i;
+}
+
+void expect(State from, const Inputs& in, std::optional<State> to, const char* reason_part = "") {
+  const auto t = next(from, in, kParams);
+  if (!to) {
+    EXPECT_FALSE(t) << name(from) << " -> " << (t ? name(t->to) : "") << " (" << (t ? t->reason : "") << ")";
+    return;
+  }
+  ASSERT_TRUE(t) << name(from) << " should go to " << name(*to);
+  EXPECT_EQ(t->to, *to) << name(from) << ": " << t->reason;
+  EXPECT_NE(t->reason.find(reason_part), std::string_view::npos) << t->reason;
+}
+
+TEST(Mission, EveryRowOfTheTable) {
+  Inputs i = healthy();
+  // Kill from every state that may spin; none from Idle, Landed or Kill itself.
+  for (int k = 0; k < kStateCount; ++k) {
+    const State s = static_cast<State>(k);
+    Inputs in = healthy();
+    in.kill = true;
+    const bool spins = s != State::kIdle && s != State::kLanded && s != State::kKill;
+    expect(s, in, spins ? std::optional(State::kKill) : std::nullopt, "kill");
+  }
+  i = healthy();
+  i.mocap_fresh = false;
+  expect(State::kDescend, i, State::kMocapLost, "mocap");
+  expect(State::kIdle, i, std::nullopt);  // on the ground, mocap loss is no failsafe
+  i.on_ground = true;
+  expect(State::kMocapLost, i, State::kLanded);
+  i = healthy();
+  i.battery_low = true;
+  expect(State::kHover, i, State::kBatteryLow, "battery");
+  expect(State::kDescend, i, std::nullopt);  // a landing under way goes on
+  expect(State::kBatteryLow, i, State::kLandInPlace);
+  i = healthy();
+  i.abort = true;
+  expect(State::kAlign, i, State::kAbort, "abort");
+  i.abort = false;
+  i.time_in_state_s = kParams.abort_hold_s;
+  expect(State::kAbort, i, State::kLandInPlace, "abort");
+  i = healthy();
+  i.link_up = false;
+  expect(State::kDescend, i, State::kLinkLost, "link");
+  i.link_down_s = kParams.link_lost_land_after_s;
+  expect(State::kLinkLost, i, State::kLandInPlace, "link");
+  i.link_up = true;
+  expect(State::kLinkLost, i, State::kHover, "link back");
+  i = healthy();
+  i.on_ground = true;
+  expect(State::kLandInPlace, i, State::kLanded);
+  i = healthy();
+  i.land = true;
+  expect(State::kHover, i, State::kAlign, "operator land");
+  i = Inputs{};
+  i.start = true;
+  expect(State::kIdle, i, std::nullopt);  // not ready to arm
+  i.ready_to_arm = true;
+  expect(State::kIdle, i, State::kArmed);
+  expect(State::kArmed, i, State::kTakingOff);
+  i = healthy();
+  i.altitude_m = kParams.hover_altitude_m - 0.5;
+  expect(State::kTakingOff, i, std::nullopt);
+  i.altitude_m = kParams.hover_altitude_m;
+  expect(State::kTakingOff, i, State::kHover);
+  i = healthy();
+  i.moving_platform = true;
+  expect(State::kHover, i, State::kTrackOnMocap, "moving");
+  i.moving_platform = false;
+  expect(State::kHover, i, State::kAlign, "target in view");
+  i = healthy();
+  i.time_in_state_s = kParams.track_min_s;
+  expect(State::kTrackOnMocap, i, std::nullopt);  // filter not converged
+  i.filter_converged = true;
+  expect(State::kTrackOnMocap, i, State::kAlign, "converged");
+  i = healthy();
+  i.target_fresh = false;
+  for (State s : {State::kAlign, State::kDescend, State::kTouchdown}) expect(s, i, State::kTargetLost, "target lost");
+  i.time_in_state_s = kParams.target_lost_hold_s;
+  expect(State::kTargetLost, i, State::kSearch, "search");
+  i.search_tries = kParams.search_max_tries;
+  expect(State::kTargetLost, i, State::kLandInPlace, "not found");
+  i.target_fresh = true;
+  expect(State::kTargetLost, i, State::kAlign, "back");
+  expect(State::kSearch, i, State::kAlign, "reacquired");
+  i.target_fresh = false;
+  i.time_in_state_s = kParams.search_climb_s;
+  expect(State::kSearch, i, State::kTargetLost, "search climb over");
+  i = healthy();
+  i.horizontal_error_m = 0.05;
+  i.aligned_for_s = 0.5;
+  expect(State::kAlign, i, std::nullopt);  // not long enough
+  i.aligned_for_s = kParams.align_hold_s;
+  expect(State::kAlign, i, State::kDescend, "aligned");
+  i.height_over_target_m = 0.5;
+  expect(State::kDescend, i, std::nullopt);
+  i.height_over_target_m = kParams.touchdown_height_m;
+  expect(State::kDescend, i, State::kTouchdown);
+  i.time_in_state_s = kParams.touchdown_hold_s;
+  expect(State::kTouchdown, i, State::kLanded, "motors stopped");
+}
+
+TEST(Mission, UrgentTriggersWin) {
+  Inputs i = healthy();
+  i.kill = true;
+  i.mocap_fresh = false;
+  i.battery_low = true;
+  i.abort = true;
+  expect(State::kDescend, i, State::kKill);
+  i.kill = false;
+  expect(State::kDescend, i, State::kMocapLost);
+  i.mocap_fresh = true;
+  expect(State::kHover, i, State::kBatteryLow);
+}
+
+// Runs a scripted sequence: each step sets inputs, and the mission takes every transition it
+// can that cycle (the runner calls next() once a cycle; time_in_state resets on a change).
+struct Script {
+  State s = State::kIdle;
+  double t_in = 0;
+  std::vector<State> visited{State::kIdle};
+  void cycle(Inputs in, double dt = 0.1) {
+    in.time_in_state_s = t_in;
+    if (const auto t = next(s, in, kParams)) {
+      s = t->to;
+      t_in = 0;
+      visited.push_back(s);
+    } else {
+      t_in += dt;
+    }
+  }
+};
+
+TEST(Mission, AFullLandingOnAMovingPlatform) {
+  Script m;
+  Inputs i;
+  i.start = i.ready_to_arm = true;
+  m.cycle(i);
+  m.cycle(i);
+  i = healthy();
+  i.moving_platform = true;
+  i.altitude_m = 1.5;
+  m.cycle(i);  // at altitude
+  for (int k = 0; k < 40; ++k) m.cycle(i);  // tracking; converges at last
+  i.filter_converged = true;
+  for (int k = 0; k < 5; ++k) m.cycle(i);
+  i.horizontal_error_m = 0.03;
+  for (int k = 0; k < 15; ++k) {
+    i.aligned_for_s = 0.1 * k;
+    m.cycle(i);
+  }
+  i.height_over_target_m = 0.1;
+  for (int k = 0; k < 10; ++k) m.cycle(i);
+  const std::vector<State> want = {State::kIdle,  State::kArmed,   State::kTakingOff, State::kHover,
+                                   State::kTrackOnMocap, State::kAlign, State::kDescend, State::kTouchdown, State::kLanded};
+  EXPECT_EQ(m.visited, want);
+  EXPECT_FALSE(motors_allowed(m.s));
+}
+
+TEST(Mission, LinkLostHoldsThenLandsInPlaceOrResumes) {
+  Script m;
+  m.s = State::kDescend;
+  Inputs i = healthy();
+  i.link_up = false;
+  m.cycle(i);
+  EXPECT_EQ(m.s, State::kLinkLost);
+  i.link_up = true;
+  m.cycle(i);
+  EXPECT_EQ(m.s, State::kHover);  // the station came back: resume
+  i.link_up = false;
+  m.cycle(i);
+  for (int k = 0; k < 60; ++k) {
+    i.link_down_s = 0.1 * k;
+    m.cycle(i);
+  }
+  EXPECT_EQ(m.s, State::kLandInPlace);
+  i.on_ground = true;
+  m.cycle(i);
+  EXPECT_EQ(m.s, State::kLanded);
+}
+
+TEST(Mission, TargetLostSearchesTwiceThenLandsInPlace) {
+  Script m;
+  m.s = State::kDescend;
+  Inputs i = healthy();
+  i.target_fresh = false;
+  int climbs = 0;
+  for (int k = 0; k < 200 && m.s != State::kLandInPlace; ++k) {
+    i.search_tries = climbs;
+    const State before = m.s;
+    m.cycle(i);
+    if (before != State::kSearch && m.s == State::kSearch) ++climbs;
+  }
+  EXPECT_EQ(climbs, kParams.search_max_tries);
+  EXPECT_EQ(m.s, State::kLandInPlace);
+}
+
+TEST(Mission, OccludedTargetReacquiredDuringTheClimb) {
+  Script m;
+  m.s = State::kDescend;
+  Inputs i = healthy();
+  i.target_fresh = false;
+  for (int k = 0; k < 15; ++k) m.cycle(i);
+  EXPECT_EQ(m.s, State::kSearch);
+  i.target_fresh = true;
+  m.cycle(i);
+  EXPECT_EQ(m.s, State::kAlign);
+}
+
+TEST(Mission, MotorsGate) {
+  for (int k = 0; k < kStateCount; ++k) {
+    const State s = static_cast<State>(k);
+    EXPECT_EQ(motors_allowed(s), s != State::kIdle && s != State::kLanded && s != State::kKill) << name(s);
+    EXPECT_FALSE(name(s).empty());
+  }
+}
+
+}  // namespace
+}  // namespace alight::drone_app::mission
