@@ -1,5 +1,6 @@
 add_library(alight_drone
   drone_params.cpp
+  control/attitude_estimator.cpp
   control/quadrotor_control.cpp
   mission/mission.cpp
 )

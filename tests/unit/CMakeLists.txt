@@ -45,5 +45,5 @@ if(ALIGHT_BUILD_GROUND)
 endif()
 
 alight_test(drone_control_test
-  SOURCES drone_app/control_test.cpp drone_app/mission_test.cpp
+  SOURCES drone_app/control_test.cpp drone_app/mission_test.cpp drone_app/attitude_estimator_test.cpp
   LIBS alight_drone)
