@@ -15,3 +15,7 @@ if(ALIGHT_BUILD_GROUND)
   target_link_libraries(bench_pipeline PRIVATE alight::ground alight::sim_render benchmark::benchmark alight_warnings)
   set_target_properties(bench_pipeline PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
+
+add_executable(bench_drone bench_drone.cpp)
+target_link_libraries(bench_drone PRIVATE alight_drone benchmark::benchmark alight_warnings)
+set_target_properties(bench_drone PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
