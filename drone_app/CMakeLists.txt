@@ -1,6 +1,7 @@
 add_library(alight_drone
   drone_params.cpp
   control/attitude_estimator.cpp
+  control/control_params.cpp
   control/quadrotor_control.cpp
   mission/mission.cpp
 )

@@ -172,3 +172,30 @@ TEST(Mixer, SaturationKeepsAttitudeAuthorityFirst) {
 
 }  // namespace
 }  // namespace alight::drone_app::control
+
+#include "common/config.hpp"
+#include "drone_app/control/control_params.hpp"
+
+namespace alight::drone_app::control {
+namespace {
+
+TEST(ControlConfig, ShippedFileLoadsAndBadValuesAreNamed) {
+  auto cfg = common::Config::from_file(std::string(ALIGHT_CONFIG_DIR) + "/drone_ardrone2.yaml");
+  const auto c = to_config(cfg.get(control_param_table()));
+  cfg.check_all_used();
+  EXPECT_EQ(c.loop_rate_hz, 200);
+  EXPECT_EQ(c.position.kx, Eigen::Vector3d(4, 4, 6));
+  EXPECT_EQ(c.mixer.max_motor_n, 1.75);
+  auto weak = common::Config::from_string("control:\n  max_thrust_n: 3.0\n", "d.yaml");
+  try {
+    weak.get(control_param_table());
+    FAIL();
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot hover"), std::string::npos) << e.what();
+  }
+  auto bad = common::Config::from_string("control:\n  kx: [1, 2]\n", "d.yaml");
+  EXPECT_THROW(bad.get(control_param_table()), common::ConfigError);
+}
+
+}  // namespace
+}  // namespace alight::drone_app::control
