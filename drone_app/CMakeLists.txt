@@ -4,9 +4,10 @@ add_library(alight_drone
   control/control_params.cpp
   control/quadrotor_control.cpp
   mission/mission.cpp
+  flight_core.cpp
 )
 target_link_libraries(alight_drone
-  PUBLIC alight::common
+  PUBLIC alight::common alight::protocol
   PRIVATE alight_warnings)
 
 add_executable(drone_app main.cpp)

@@ -46,4 +46,5 @@ endif()
 
 alight_test(drone_control_test
   SOURCES drone_app/control_test.cpp drone_app/mission_test.cpp drone_app/attitude_estimator_test.cpp
+    drone_app/flight_core_test.cpp
   LIBS alight_drone)

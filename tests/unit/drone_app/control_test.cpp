@@ -4,6 +4,7 @@
 
 #include "common/quaternion.hpp"
 #include "drone_app/control/quadrotor_control.hpp"
+#include "rigid_body_plant.hpp"
 
 namespace alight::drone_app::control {
 namespace {
@@ -11,21 +12,7 @@ namespace {
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 
-// A rigid quadrotor for the tests: attitude dynamics J w' = tau - w x J w, and translation
-// m a = R (0, 0, -T) + m g e_z, integrated at 1 kHz (semi-implicit Euler is plenty at this step
-// for these rates).
-struct Plant {
-  Eigen::Matrix3d J = Eigen::Vector3d(2.24e-3, 2.99e-3, 4.80e-3).asDiagonal();
-  double m = 0.42, g = 9.81;
-  Quaterniond q = Quaterniond::Identity();
-  Vector3d w = Vector3d::Zero(), p = Vector3d::Zero(), v = Vector3d::Zero();
-  void step(double thrust, const Vector3d& tau, double dt) {
-    w += dt * J.inverse() * (tau - w.cross(J * w));
-    q = (q * common::quat_exp(0.5 * dt * w)).normalized();
-    v += dt * ((q * Vector3d(0, 0, -thrust)) / m + Vector3d(0, 0, g));
-    p += dt * v;
-  }
-};
+using testing::Plant;
 
 double angle(const Quaterniond& a, const Quaterniond& b) { return 2 * std::acos(std::min(1.0, std::abs(a.dot(b)))); }
 

@@ -1,0 +1,84 @@
+#pragma once
+
+#include <array>
+#include <optional>
+#include <string_view>
+
+#include "drone_app/control/control_params.hpp"
+#include "drone_app/hal/hal.hpp"
+#include "drone_app/mission/mission.hpp"
+#include "protocol/messages.hpp"
+
+namespace alight::drone_app {
+
+// Setpoints of the landing, beyond the mission's thresholds.
+struct FlightParams {
+  double climb_rate_mps = 0.5;       // take-off and search climbs
+  double descent_rate_mps = 0.2;     // the paper's slow descent, to keep the images sharp
+  double land_in_place_rate_mps = 0.3;
+  double search_climb_m = 1.0;       // each search climbs this much above where it started
+  double mocap_timeout_s = 0.2;      // older poses are stale
+  double target_timeout_s = 0.3;     // a detection older than this is no longer fresh
+  double filter_sigma_ok_m = 0.15;   // the filter is converged under this position sigma
+  bool follow_target_heading = false;
+  bool compensate_latency = true;    // move the prediction on by its age, with its velocity
+  double ground_height_m = 0.05;     // sonar below this: on the ground
+};
+
+// One control cycle's inputs, gathered by the runner from the HAL and the link.
+struct FlightInputs {
+  int64_t now_ns = 0;
+  std::optional<hal::ImuSample> imu;
+  std::optional<hal::PoseSample> pose;
+  std::optional<hal::AltitudeSample> altitude;
+  std::optional<hal::BatterySample> battery;
+  bool battery_low = false;
+  bool link_up = true;
+  double link_down_s = 0;
+  std::optional<protocol::TargetState> target;  // the latest answer
+  int64_t target_received_ns = 0;               // when it arrived (drone's clock)
+  bool start = false, land = false, abort = false, kill = false;
+  bool moving_platform = false;
+};
+
+struct FlightOutputs {
+  std::array<double, 4> motor_n{};
+  bool motors_on = false;
+  mission::State state = mission::State::kIdle;
+  std::optional<mission::Transition> transition;  // taken this cycle, with its reason
+  Eigen::Vector3d p_d = Eigen::Vector3d::Zero();  // the position setpoint flown
+  double psi_d = 0;
+};
+
+// The flight application's pure step (STYLE item 1): estimator, mission, setpoints, laws and
+// mixer, with no threads, clocks or I/O. The runner calls step() once a loop period.
+class FlightCore {
+ public:
+  FlightCore(const control::ControlConfig& control, const mission::Params& mission, const FlightParams& flight);
+
+  FlightOutputs step(const FlightInputs& in, double dt);
+
+  mission::State state() const { return state_; }
+  const control::AttitudeEstimator& estimator() const { return estimator_; }
+
+ private:
+  mission::Inputs mission_inputs(const FlightInputs& in, double dt);
+  std::optional<Eigen::Vector4d> target_now(const FlightInputs& in) const;  // x y z psi, latency-compensated
+
+  control::ControlConfig c_;
+  mission::Params mp_;
+  FlightParams fp_;
+  control::AttitudeEstimator estimator_;
+  control::Mixer mixer_;
+  bool estimator_ready_ = false;
+  mission::State state_ = mission::State::kIdle;
+  double time_in_state_s_ = 0;
+  double aligned_for_s_ = 0;
+  int search_tries_ = 0;
+  Eigen::Vector3d hold_ = Eigen::Vector3d::Zero();      // where the current state holds or starts
+  Eigen::Vector3d setpoint_ = Eigen::Vector3d::Zero();  // the moving setpoint (climbs, descents)
+  double hold_psi_ = 0;
+  std::optional<Eigen::Vector4d> last_target_;
+};
+
+}  // namespace alight::drone_app
