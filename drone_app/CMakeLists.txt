@@ -5,9 +5,10 @@ add_library(alight_drone
   control/quadrotor_control.cpp
   mission/mission.cpp
   flight_core.cpp
+  flight_runner.cpp
 )
 target_link_libraries(alight_drone
-  PUBLIC alight::common alight::protocol
+  PUBLIC alight::common alight::protocol alight::link
   PRIVATE alight_warnings)
 
 add_executable(drone_app main.cpp)

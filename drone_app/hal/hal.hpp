@@ -32,7 +32,7 @@ class Motors {
  public:
   virtual ~Motors() = default;
   virtual bool arm() = 0;     // false: refused (fault, not calibrated)
-  virtual void disarm() = 0;  // stops the motors at once
+  virtual void disarm() = 0;  // stops the motors at once; safe from any thread (the kill path)
   // Thrust of each motor (N), in the platform's motor order.
   virtual void command(const std::array<double, 4>& thrust_n) = 0;
   virtual bool fault() const = 0;

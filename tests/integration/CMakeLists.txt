@@ -13,3 +13,5 @@ if(ALIGHT_BUILD_GROUND)
                                                             ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
   add_dependencies(pipeline_loopback_test ground_station)
 endif()
+
+alight_test(flight_runner_test SOURCES flight_runner_test.cpp LIBS alight_drone)

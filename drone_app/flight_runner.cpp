@@ -1,0 +1,152 @@
+#include "drone_app/flight_runner.hpp"
+
+#include <spdlog/spdlog.h>
+
+namespace alight::drone_app {
+
+FlightRunner::FlightRunner(hal::Platform& platform, FlightCore& core, protocol::LinkClient& link, RunnerParams params)
+    : hw_(platform), core_(core), link_(link), p_(params) {}
+
+FlightRunner::~FlightRunner() { stop(); }
+
+void FlightRunner::start() {
+  running_ = true;
+  control_thread_ = std::thread([this] { control_loop(); });
+  camera_thread_ = std::thread([this] { camera_loop(); });
+}
+
+void FlightRunner::stop() {
+  if (!running_.exchange(false)) return;
+  if (control_thread_.joinable()) control_thread_.join();
+  if (camera_thread_.joinable()) camera_thread_.join();
+  hw_.motors.disarm();
+}
+
+void FlightRunner::on_target(const protocol::TargetState& t) {
+  std::lock_guard lock(mu_);
+  target_ = t;
+  target_received_ns_ = hw_.clock.now().count();
+}
+
+void FlightRunner::on_command(const protocol::Command& c) {
+  protocol::CommandAck ack;
+  ack.command_id = c.command_id;
+  ack.kind = c.kind;
+  ack.accepted = true;
+  if (c.kind == protocol::CommandKind::kKill) {
+    // Ahead of everything: the motors stop here, on the link's thread, this instant.
+    hw_.motors.disarm();
+    kill_ = true;
+    ack.reason = "motors stopped";
+  } else {
+    std::lock_guard lock(mu_);
+    start_ = start_ || c.kind == protocol::CommandKind::kStartMission;
+    land_ = land_ || c.kind == protocol::CommandKind::kLand;
+    abort_ = abort_ || c.kind == protocol::CommandKind::kAbort;
+    ack.reason = "queued for the mission";
+  }
+  link_.send(ack);
+}
+
+void FlightRunner::on_link(bool up) {
+  if (link_up_.exchange(up) && !up) link_down_since_ns_ = hw_.clock.now().count();
+}
+
+common::LoopStats FlightRunner::loop_stats() const {
+  std::lock_guard lock(mu_);
+  return loop_stats_;
+}
+
+protocol::Telemetry FlightRunner::telemetry(const common::LoopStats& s) const {
+  protocol::Telemetry t;
+  t.time_ns = hw_.clock.now().count();
+  t.mission_phase = static_cast<uint8_t>(state_.load());
+  t.phase_name = std::string(mission::name(state_));
+  t.last_transition = last_reason_;
+  t.loop_rate_hz = static_cast<float>(s.achieved_rate_hz);
+  t.loop_jitter_p50_us = static_cast<float>(s.jitter_p50_ns / 1e3);
+  t.loop_jitter_p99_us = static_cast<float>(s.jitter_p99_ns / 1e3);
+  t.loop_jitter_max_us = static_cast<float>(s.jitter_max_ns / 1e3);
+  t.loop_overruns = static_cast<uint32_t>(s.overruns);
+  return t;
+}
+
+void FlightRunner::control_loop() {
+  common::FixedRateLoop loop(hw_.clock, common::from_seconds(1.0 / p_.loop_rate_hz));
+  common::Nanos last_telemetry{0};
+  while (running_) {
+    const auto tick = loop.wait_next();
+    FlightInputs in;
+    in.now_ns = tick.woke.count();
+    in.imu = hw_.imu.latest();
+    in.pose = hw_.pose.latest();
+    in.altitude = hw_.altimeter.latest();
+    in.battery = hw_.battery.latest();
+    in.battery_low = in.battery && in.battery->volts > 0 && in.battery->volts < p_.battery_low_v;
+    in.link_up = link_up_;
+    in.link_down_s = in.link_up ? 0 : (in.now_ns - link_down_since_ns_) * 1e-9;
+    in.moving_platform = p_.moving_platform;
+    in.kill = kill_;
+    {
+      std::lock_guard lock(mu_);
+      in.target = target_;
+      in.target_received_ns = target_received_ns_;
+      in.start = std::exchange(start_, false);
+      in.land = std::exchange(land_, false);
+      in.abort = std::exchange(abort_, false);
+    }
+    const auto out = core_.step(in, common::to_seconds(tick.dt));
+    state_ = out.state;
+    if (out.motors_on && !kill_) {
+      hw_.motors.command(out.motor_n);
+    } else {
+      hw_.motors.disarm();
+    }
+    const auto stats = loop.stats();
+    {
+      std::lock_guard lock(mu_);
+      loop_stats_ = stats;
+    }
+    if (out.transition) {
+      last_reason_ = std::string(out.transition->reason);
+      spdlog::info("mission: {} ({})", mission::name(out.transition->to), out.transition->reason);
+      link_.post(telemetry(stats));
+    } else if (tick.woke - last_telemetry >= common::from_seconds(p_.telemetry_period_s)) {
+      last_telemetry = tick.woke;
+      link_.post(telemetry(stats));
+    }
+  }
+}
+
+void FlightRunner::camera_loop() {
+  protocol::JpegEncoder encoder(p_.jpeg_quality);
+  while (running_) {
+    auto img = hw_.camera.next_frame();
+    if (!img) break;
+    protocol::ImageFrame f;
+    f.capture_time_ns = img->capture_time_ns;
+    f.frame_seq = img->frame_seq;
+    f.width = static_cast<uint16_t>(img->width);
+    f.height = static_cast<uint16_t>(img->height);
+    if (const auto pose = hw_.pose.latest()) {
+      f.pose_valid = (img->capture_time_ns - pose->time_ns) * 1e-9 < 0.1;
+      f.p_world_body = pose->p_world_body;
+      f.q_world_body = pose->q_world_body;
+      f.v_world_body = pose->v_world_body;
+    }
+    if (const auto alt = hw_.altimeter.latest()) {
+      f.altitude_valid = true;
+      f.altitude_m = alt->height_m;
+    }
+    if (p_.jpeg && !encoder.encode_gray(img->gray, img->width, img->height, f.pixels)) {
+      f.format = protocol::PixelFormat::kJpeg;
+    } else {
+      f.format = protocol::PixelFormat::kGray8;
+      f.pixels = std::move(img->gray);
+    }
+    link_.post(std::move(f));
+    ++frames_sent_;
+  }
+}
+
+}  // namespace alight::drone_app

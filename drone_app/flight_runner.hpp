@@ -1,0 +1,74 @@
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <optional>
+#include <thread>
+
+#include "common/fixed_rate_loop.hpp"
+#include "drone_app/flight_core.hpp"
+#include "drone_app/hal/hal.hpp"
+#include "protocol/image_codec.hpp"
+#include "protocol/link/link_client.hpp"
+
+namespace alight::drone_app {
+
+struct RunnerParams {
+  double loop_rate_hz = 200;
+  bool jpeg = true;             // else GRAY8
+  int jpeg_quality = 85;
+  double battery_low_v = 10.2;  // AR.Drone 2: 3 cells
+  bool moving_platform = false;
+  double telemetry_period_s = 1.0;
+};
+
+// The edges of the flight application (STYLE items 1 and 6): one fixed-rate control loop that
+// pulls the newest samples of every device and steps FlightCore, and one camera thread that
+// stamps each image with the drone's pose at capture, encodes it and hands it to the link
+// (latest-wins). Target states and commands arrive from the link's thread into latest-value
+// slots; a kill disarms the motors at once, from the link's thread, without waiting for the
+// loop.
+class FlightRunner {
+ public:
+  FlightRunner(hal::Platform& platform, FlightCore& core, protocol::LinkClient& link, RunnerParams params);
+  ~FlightRunner();
+
+  void start();
+  void stop();
+
+  // From the link's thread.
+  void on_target(const protocol::TargetState& t);
+  void on_command(const protocol::Command& c);
+  void on_link(bool up);
+
+  common::LoopStats loop_stats() const;
+  mission::State state() const { return state_; }
+  uint64_t frames_sent() const { return frames_sent_; }
+
+ private:
+  void control_loop();
+  void camera_loop();
+  protocol::Telemetry telemetry(const common::LoopStats& s) const;
+
+  hal::Platform& hw_;
+  FlightCore& core_;
+  protocol::LinkClient& link_;
+  RunnerParams p_;
+  std::atomic<bool> running_{false};
+  std::thread control_thread_, camera_thread_;
+
+  mutable std::mutex mu_;  // guards the slots below and loop_stats_
+  std::optional<protocol::TargetState> target_;
+  int64_t target_received_ns_ = 0;
+  bool start_ = false, land_ = false, abort_ = false;
+  common::LoopStats loop_stats_;
+  std::atomic<bool> kill_{false};
+  std::atomic<bool> link_up_{false};
+  std::atomic<int64_t> link_down_since_ns_{0};
+  std::atomic<mission::State> state_{mission::State::kIdle};
+  std::atomic<uint64_t> frames_sent_{0};
+  std::string last_reason_ = "start-up";
+};
+
+}  // namespace alight::drone_app
