@@ -152,3 +152,67 @@ TEST(Calibrate, RecoversAKnownCameraFromRenderedChessboards) {
 
 }  // namespace
 }  // namespace alight::ground_station
+
+#include <opencv2/aruco/charuco.hpp>
+
+namespace alight::ground_station {
+namespace {
+
+TEST(Calibrate, CharucoBoardToo) {
+  // A 7x5 ChArUco board of 30 mm squares and 22 mm markers, drawn by OpenCV, on a white margin.
+  const auto board = cv::aruco::CharucoBoard::create(7, 5, 0.03f, 0.022f,
+                                                     cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000));
+  cv::Mat drawn;
+  board->draw(cv::Size(700, 500), drawn, 0, 1);
+  cv::Mat tex(900, 900, CV_8UC1, cv::Scalar(255));
+  drawn.copyTo(tex(cv::Rect(100, 200, 700, 500)));
+  common::CameraModel truth;
+  truth.fx = 325;
+  truth.fy = 325;
+  truth.cx = 161;
+  truth.cy = 121;
+  truth.dist = {-0.1, 0.0, 0, 0, 0};
+  const sim::MarkerRenderer r(truth, tex, 0.27);  // 900 px for 0.27 m: 100 px a square
+  std::mt19937 rng(5);
+  std::vector<std::string> files;
+  for (int k = 0; k < 12; ++k) {
+    const double az = 2 * M_PI * k / 12, el = (k % 2 ? 30.0 : 15.0) * M_PI / 180, dist = 0.36;
+    const Eigen::Vector3d p(dist * std::sin(el) * std::cos(az), dist * std::sin(el) * std::sin(az), dist * std::cos(el));
+    const Eigen::Vector3d z = -p.normalized();
+    const Eigen::Vector3d x = Eigen::AngleAxisd(0.2 * k, z) * z.cross(Eigen::Vector3d::UnitY()).normalized();
+    Eigen::Isometry3d T_target_cam = Eigen::Isometry3d::Identity();
+    T_target_cam.linear() << x, z.cross(x), z;
+    T_target_cam.translation() = p;
+    sim::RenderOptions o;
+    o.noise_sigma = 1.5;
+    files.push_back(kOut + "/charuco_" + std::to_string(k) + ".png");
+    cv::imwrite(files.back(), r.render(T_target_cam.inverse(), o, rng));
+  }
+  CalibrateCommandOptions o;
+  o.board = "charuco";
+  o.squares_x = 7;
+  o.squares_y = 5;
+  o.square_m = 0.03;
+  o.marker_m = 0.022;
+  o.out = kOut + "/calibrated_charuco.yaml";
+  o.images = files;
+  ::testing::internal::CaptureStdout();
+  const int rc = run_calibrate_command(o);
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  std::printf("%s", out.c_str());
+  ASSERT_EQ(rc, 0);
+  const auto got = common::load_camera_model(o.out);
+  EXPECT_NEAR(got.fx, truth.fx, 0.02 * truth.fx);
+  EXPECT_NEAR(got.cx, truth.cx, 5);
+  // k1, k2 and k3 trade off against each other when the board covers only the middle of the
+  // view; what must agree is the lens model where the board was seen.
+  for (double x = 100; x <= 220; x += 20) {
+    for (double y = 70; y <= 170; y += 20) {
+      const Eigen::Vector2d a = truth.undistort({x, y}), b = got.undistort({x, y});
+      EXPECT_LT(truth.fx * (a - b).norm(), 2.0) << x << ", " << y;  // pixels; cx alone is off by 1
+    }
+  }
+}
+
+}  // namespace
+}  // namespace alight::ground_station
