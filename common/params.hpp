@@ -301,7 +301,7 @@ class ParamTable {
   static std::string text_of(const T& v) {
     if constexpr (detail::IsVector<T>::value || detail::IsFixedVector<T>::value) {
       std::string out = "[";
-      for (size_t i = 0; i < v.size(); ++i) out += (i ? ", " : "") + detail::to_text(v[i]);
+      for (size_t i = 0; i < static_cast<size_t>(v.size()); ++i) out += (i ? ", " : "") + detail::to_text(v[i]);
       return out + "]";
     } else {
       return detail::to_text(v);
