@@ -9,9 +9,17 @@
 
 namespace alight::protocol {
 
-JpegEncoder::JpegEncoder(int quality) : handle_(tjInitCompress()), quality_(quality) {
+namespace {
+// Checked before the TurboJPEG handle exists: a constructor that throws runs no destructor.
+int checked_quality(int q) {
+  if (q < 1 || q > 100) throw std::invalid_argument("JPEG quality must be in [1, 100]");
+  return q;
+}
+}  // namespace
+
+JpegEncoder::JpegEncoder(int quality) : handle_(nullptr), quality_(checked_quality(quality)) {
+  handle_ = tjInitCompress();
   if (handle_ == nullptr) throw std::runtime_error("tjInitCompress failed");
-  if (quality < 1 || quality > 100) throw std::invalid_argument("JPEG quality must be in [1, 100]");
 }
 
 JpegEncoder::~JpegEncoder() { tjDestroy(static_cast<tjhandle>(handle_)); }

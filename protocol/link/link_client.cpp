@@ -67,9 +67,11 @@ void LinkClient::connect() {
     h.on_message = [this](Message&& m) {
       if (handlers_.on_message) handlers_.on_message(std::move(m));
     };
-    h.on_closed = [this, conn](const std::string& reason) {
+    // A raw pointer, for identity only: the connection owns this handler, and a shared_ptr to
+    // itself here would keep every closed connection (and its 2 MiB decoder) alive forever.
+    h.on_closed = [this, raw = conn.get()](const std::string& reason) {
       const bool was_connected = connected_.exchange(false);
-      if (conn_ == conn) conn_.reset();
+      if (conn_.get() == raw) conn_.reset();
       spdlog::warn("link: connection to {}:{} lost: {}", params_.host, params_.port, reason);
       if (was_connected && handlers_.on_disconnected) handlers_.on_disconnected(reason);
       schedule_reconnect();

@@ -46,11 +46,12 @@ ImageFrame small_image(uint32_t seq) {
 // TargetState echoing it, optionally after a delay (a slow pipeline).
 class EchoServer {
  public:
-  explicit EchoServer(uint16_t port = 0, std::chrono::milliseconds handle_delay = 0ms) : delay_(handle_delay) {
+  explicit EchoServer(uint16_t port = 0, std::chrono::milliseconds handle_delay = 0ms, double peer_timeout_s = 0.3)
+      : delay_(handle_delay) {
     ServerParams p;
     p.bind_address = "127.0.0.1";
     p.port = port;
-    p.peer_timeout_s = 0.3;
+    p.peer_timeout_s = peer_timeout_s;
     p.heartbeat_period_s = 0.05;
     Hello hello;
     hello.role = Role::kGroundStation;
@@ -119,11 +120,11 @@ class EchoServer {
 // A drone-like LinkClient on its own thread, recording the answers.
 class DroneClient {
  public:
-  explicit DroneClient(uint16_t port) {
+  explicit DroneClient(uint16_t port, double peer_timeout_s = 0.3) {
     ClientParams p;
     p.host = "127.0.0.1";
     p.port = port;
-    p.peer_timeout_s = 0.3;
+    p.peer_timeout_s = peer_timeout_s;
     p.heartbeat_period_s = 0.05;
     p.reconnect_min_s = 0.02;
     p.reconnect_max_s = 0.2;
@@ -333,8 +334,11 @@ TEST(LinkLoopback, ClientKeepsRetryingWhileNoServerListens) {
 TEST(LinkLoopback, ImagesAreLatestWinsButTelemetryIsNeverDropped) {
   // The server's pipeline takes 15 ms a frame; the drone sends as fast as it can. Images pile
   // up in no queue (older ones are replaced), every telemetry message arrives, in order.
-  EchoServer server(0, 15ms);
-  DroneClient drone(server.port());
+  // The slow server sleeps on its network thread, which also delays its heartbeats and its
+  // reads (a real one works off that thread): longer timeouts on both ends keep this test
+  // about latest-wins alone, under sanitizers too.
+  EchoServer server(0, 15ms, 3.0);
+  DroneClient drone(server.port(), 3.0);
   ASSERT_TRUE(eventually([&] { return drone.connected(); }));
   constexpr uint32_t kImages = 300;
   for (uint32_t i = 0; i < kImages; ++i) {
