@@ -24,14 +24,14 @@ std::optional<Eigen::Vector4d> FlightCore::target_now(const FlightInputs& in) co
   return t;
 }
 
-mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, double dt) {
+mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fresh, double dt) {
   mission::Inputs m;
   m.time_in_state_s = time_in_state_s_;
   m.start = in.start;
   m.land = in.land;
   m.abort = in.abort;
   m.kill = in.kill;
-  m.mocap_fresh = in.pose && (in.now_ns - in.pose->time_ns) * 1e-9 <= fp_.mocap_timeout_s;
+  m.mocap_fresh = pose_fresh;
   m.link_up = in.link_up;
   m.link_down_s = in.link_down_s;
   m.battery_low = in.battery_low;
@@ -74,7 +74,7 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
       estimator_.update(in.imu->gyro, in.imu->accel, q_mocap, dt);
     }
   }
-  const auto m = mission_inputs(in, dt);
+  const auto m = mission_inputs(in, pose_fresh, dt);
   if (const auto t = mission::next(state_, m, mp_)) {
     if (t->to == State::kSearch) ++search_tries_;
     if (t->to == State::kAlign || t->to == State::kDescend) search_tries_ = 0;

@@ -62,7 +62,7 @@ class FlightCore {
   const control::AttitudeEstimator& estimator() const { return estimator_; }
 
  private:
-  mission::Inputs mission_inputs(const FlightInputs& in, double dt);
+  mission::Inputs mission_inputs(const FlightInputs& in, bool pose_fresh, double dt);
   std::optional<Eigen::Vector4d> target_now(const FlightInputs& in) const;  // x y z psi, latency-compensated
 
   control::ControlConfig c_;

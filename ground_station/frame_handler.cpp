@@ -2,6 +2,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+
 namespace alight::ground_station {
 
 namespace {
@@ -19,7 +21,9 @@ FrameHandler::FrameHandler(const common::Clock& clock, const common::CameraModel
       detector_(layout),
       poses_(camera, layout),
       selector_(layout, selection),
-      filter_(filter) {}
+      filter_(filter) {
+  for (const auto& m : layout_.markers) largest_side_m_ = std::max(largest_side_m_, m.side_m);
+}
 
 protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   const auto t0 = clock_.now();
@@ -109,7 +113,7 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   const size_t index = chosen->layout_indices.front();
   answer.marker_used = chosen->layout_indices.size() > 1
                            ? protocol::MarkerUsed::kJoint
-                           : (layout_.markers[index].side_m >= layout_.markers.front().side_m ? protocol::MarkerUsed::kOuter
+                           : (layout_.markers[index].side_m >= largest_side_m_ ? protocol::MarkerUsed::kOuter
                                                                                               : protocol::MarkerUsed::kInner);
   answer.marker_id = chosen->layout_indices.size() > 1 ? 0 : static_cast<uint16_t>(layout_.markers[index].id);
   return finish();

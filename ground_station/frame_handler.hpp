@@ -46,6 +46,7 @@ class FrameHandler {
   const common::Clock& clock_;
   common::CameraModel camera_;
   common::MarkerLayout layout_;
+  double largest_side_m_ = 0;  // the layout's outer marker, for the answer's marker_used
   common::CameraExtrinsics extrinsics_;
   protocol::ImageDecoder decoder_;
   vision::MarkerDetector detector_;

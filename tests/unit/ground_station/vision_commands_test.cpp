@@ -93,6 +93,18 @@ TEST(DetectCommand, OneJsonLinePerImageWithErrorsPerImage) {
 namespace alight::ground_station {
 namespace {
 
+// A camera on a sphere of radius dist over the board's centre (azimuth az, elevation el off the
+// board's normal), looking at it and turned by twist about the line of sight: T_cam_target.
+Eigen::Isometry3d looking_at_board(double az, double el, double dist, double twist) {
+  const Eigen::Vector3d p(dist * std::sin(el) * std::cos(az), dist * std::sin(el) * std::sin(az), dist * std::cos(el));
+  const Eigen::Vector3d z = -p.normalized();
+  const Eigen::Vector3d x = Eigen::AngleAxisd(twist, z) * z.cross(Eigen::Vector3d::UnitY()).normalized();
+  Eigen::Isometry3d T_target_cam = Eigen::Isometry3d::Identity();
+  T_target_cam.linear() << x, z.cross(x), z;
+  T_target_cam.translation() = p;
+  return T_target_cam.inverse();
+}
+
 TEST(Calibrate, RecoversAKnownCameraFromRenderedChessboards) {
   // A 9x7-square chessboard of 25 mm squares, on a white margin of one square, seen by a
   // camera with known intrinsics and barrel distortion from varied angles.
@@ -115,14 +127,8 @@ TEST(Calibrate, RecoversAKnownCameraFromRenderedChessboards) {
   for (int k = 0; k < 14; ++k) {
     // Views from around a sphere over the board's centre, each looking at it, up to 35
     // degrees off its normal, turned about the line of sight.
-    const double az = 2 * M_PI * k / 14, el = (k % 2 ? 35.0 : 20.0) * M_PI / 180, dist = 0.38 + 0.03 * (k % 3);
-    const Eigen::Vector3d p(dist * std::sin(el) * std::cos(az), dist * std::sin(el) * std::sin(az), dist * std::cos(el));
-    const Eigen::Vector3d z = -p.normalized();
-    const Eigen::Vector3d x = Eigen::AngleAxisd(0.3 * k, z) * z.cross(Eigen::Vector3d::UnitY()).normalized();
-    Eigen::Isometry3d T_target_cam = Eigen::Isometry3d::Identity();
-    T_target_cam.linear() << x, z.cross(x), z;
-    T_target_cam.translation() = p;
-    const Eigen::Isometry3d T = T_target_cam.inverse();
+    const Eigen::Isometry3d T =
+        looking_at_board(2 * M_PI * k / 14, (k % 2 ? 35.0 : 20.0) * M_PI / 180, 0.38 + 0.03 * (k % 3), 0.3 * k);
     sim::RenderOptions o;
     o.noise_sigma = 2;
     o.blur_sigma_px = 0.5;
@@ -176,17 +182,11 @@ TEST(Calibrate, CharucoBoardToo) {
   std::mt19937 rng(5);
   std::vector<std::string> files;
   for (int k = 0; k < 12; ++k) {
-    const double az = 2 * M_PI * k / 12, el = (k % 2 ? 30.0 : 15.0) * M_PI / 180, dist = 0.36;
-    const Eigen::Vector3d p(dist * std::sin(el) * std::cos(az), dist * std::sin(el) * std::sin(az), dist * std::cos(el));
-    const Eigen::Vector3d z = -p.normalized();
-    const Eigen::Vector3d x = Eigen::AngleAxisd(0.2 * k, z) * z.cross(Eigen::Vector3d::UnitY()).normalized();
-    Eigen::Isometry3d T_target_cam = Eigen::Isometry3d::Identity();
-    T_target_cam.linear() << x, z.cross(x), z;
-    T_target_cam.translation() = p;
+    const Eigen::Isometry3d T = looking_at_board(2 * M_PI * k / 12, (k % 2 ? 30.0 : 15.0) * M_PI / 180, 0.36, 0.2 * k);
     sim::RenderOptions o;
     o.noise_sigma = 1.5;
     files.push_back(kOut + "/charuco_" + std::to_string(k) + ".png");
-    cv::imwrite(files.back(), r.render(T_target_cam.inverse(), o, rng));
+    cv::imwrite(files.back(), r.render(T, o, rng));
   }
   CalibrateCommandOptions o;
   o.board = "charuco";
