@@ -58,8 +58,9 @@ void LinkClient::connect() {
     conn_ = conn;
     Connection::Handlers h;
     h.on_hello = [this](const Hello& hello) {
-      connected_ = true;
+      // Counted before the flag is raised, so whoever sees connected() also sees the count.
       ++connects_;
+      connected_ = true;
       backoff_.reset();
       spdlog::info("link: connected to {}:{} ({})", params_.host, params_.port, hello.software);
       if (handlers_.on_connected) handlers_.on_connected(hello);

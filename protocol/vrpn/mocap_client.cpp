@@ -167,8 +167,8 @@ void MocapClient::read_tcp(uint64_t gen) {
       const auto r = decoder_.feed(in);
       in = in.subspan(r.consumed);
       if (r.status == StreamDecoder::Status::kCookie) {
+        ++connects_;  // before the flag, so whoever sees connected() also sees the count
         connected_ = true;
-        ++connects_;
         backoff_.reset();
         spdlog::info("mocap: connected to VRPN server {}:{} ({})", params_.server_address, params_.server_port,
                      params_.mode == TransportMode::kUdp ? "UDP" : "TCP");

@@ -306,7 +306,8 @@ TEST(LinkLoopback, ClientReconnectsAfterServerRestartAndResumes) {
 
   server.reset();  // killed
   ASSERT_TRUE(eventually([&] { return !drone.connected(); }));
-  EXPECT_EQ(drone.disconnects_.load(), 1);
+  // The client is marked down before its disconnect handler runs, so wait for both.
+  EXPECT_TRUE(eventually([&] { return drone.disconnects_.load() == 1; }));
   // Frames sent while there is no server are dropped (counted), not queued.
   for (uint32_t i = 10; i < 20; ++i) drone.post(small_image(i));
 
