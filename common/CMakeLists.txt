@@ -1,4 +1,5 @@
 add_library(alight_common
+  camera_config.cpp
   camera_model.cpp
   cli.cpp
   clock.cpp

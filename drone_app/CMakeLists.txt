@@ -1,5 +1,6 @@
 add_library(alight_drone
   drone_params.cpp
+  mission_params.cpp
   control/attitude_estimator.cpp
   control/control_params.cpp
   control/quadrotor_control.cpp
@@ -12,5 +13,17 @@ target_link_libraries(alight_drone
   PRIVATE alight_warnings)
 
 add_executable(drone_app main.cpp)
-target_link_libraries(drone_app PRIVATE alight_drone alight::link alight_warnings)
+target_link_libraries(drone_app PRIVATE alight_drone alight::link alight::vrpn alight_warnings)
 set_target_properties(drone_app PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The sim platform needs the simulator (OpenCV), so it is built on the host only.
+if(ALIGHT_BUILD_GROUND)
+  add_library(alight_drone_sim
+    platform/sim/in_process_mocap.cpp
+    platform/sim/flight_report.cpp
+    platform/sim/sim_flight.cpp
+  )
+  target_link_libraries(alight_drone_sim PUBLIC alight_drone alight::sim alight::vrpn PRIVATE alight_warnings)
+  target_link_libraries(drone_app PRIVATE alight_drone_sim)
+  target_compile_definitions(drone_app PRIVATE ALIGHT_HAVE_SIM)
+endif()

@@ -24,6 +24,11 @@ std::optional<Eigen::Vector4d> FlightCore::target_now(const FlightInputs& in) co
   return t;
 }
 
+Eigen::Vector2d FlightCore::target_velocity(const FlightInputs& in) const {
+  if (!in.target || !in.target->filter_valid) return Eigen::Vector2d::Zero();
+  return in.target->predicted.segment<2>(4);
+}
+
 mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fresh, double dt) {
   mission::Inputs m;
   m.time_in_state_s = time_in_state_s_;
@@ -94,8 +99,11 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
   const auto target = target_now(in);
   if (target) last_target_ = target;
 
-  // Setpoints of each state (world frame, z down).
+  // Setpoints of each state (world frame, z down). While following the target, its predicted
+  // velocity is the velocity setpoint: with none, a platform at speed v would be trailed by
+  // kv v / kx (13 cm at the paper's 0.15 m/s).
   Eigen::Vector3d p_d = hold_;
+  Eigen::Vector3d v_d = Eigen::Vector3d::Zero();
   double psi_d = hold_psi_;
   bool fly = mission::motors_allowed(state_);
   bool level_descent = false;
@@ -115,13 +123,23 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
       if (state_ == State::kHover) p_d.z() = hover_z;
       break;
     case State::kTrackOnMocap:
+      if (in.target_mocap) {
+        p_d.head<2>() = in.target_mocap->head<2>();
+      } else if (last_target_) {
+        p_d.head<2>() = last_target_->head<2>();
+      }
+      v_d.head<2>() = target_velocity(in);
+      p_d.z() = hold_.z();
+      break;
     case State::kAlign:
       if (last_target_) p_d.head<2>() = last_target_->head<2>();
+      v_d.head<2>() = target_velocity(in);
       p_d.z() = hold_.z();
       break;
     case State::kDescend:
     case State::kTouchdown: {
       if (last_target_) p_d.head<2>() = last_target_->head<2>();
+      v_d.head<2>() = target_velocity(in);
       const double floor_z = last_target_ ? last_target_->z() - mp_.touchdown_height_m : 0.0;
       setpoint_.z() = state_ == State::kTouchdown ? floor_z : std::min(floor_z, setpoint_.z() + fp_.descent_rate_mps * dt);
       p_d.z() = setpoint_.z();
@@ -165,7 +183,7 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
     cmd.q_d = common::from_yaw(common::yaw_of(q));
   } else {
     const Eigen::Vector3d v = in.pose->velocity_valid ? in.pose->v_world_body : Eigen::Vector3d::Zero();
-    cmd = control::position_control(in.pose->p_world_body, v, p_d, Eigen::Vector3d::Zero(), psi_d, c_.position);
+    cmd = control::position_control(in.pose->p_world_body, v, p_d, v_d, psi_d, c_.position);
   }
   const auto mixed = mixer_.mix(cmd.thrust_n, control::attitude_torque(q, cmd.q_d, w, c_.attitude));
   out.motor_n = mixed.motor_n;

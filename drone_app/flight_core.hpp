@@ -36,6 +36,9 @@ struct FlightInputs {
   bool link_up = true;
   double link_down_s = 0;
   std::optional<protocol::TargetState> target;  // the latest answer
+  // The platform's own mocap pose (x y z psi, world), when the drone's mocap client tracks it
+  // and the sample is fresh: the reference of TrackOnMocap while the filter converges.
+  std::optional<Eigen::Vector4d> target_mocap;
   int64_t target_received_ns = 0;               // when it arrived (drone's clock)
   bool start = false, land = false, abort = false, kill = false;
   bool moving_platform = false;
@@ -64,6 +67,7 @@ class FlightCore {
  private:
   mission::Inputs mission_inputs(const FlightInputs& in, bool pose_fresh, double dt);
   std::optional<Eigen::Vector4d> target_now(const FlightInputs& in) const;  // x y z psi, latency-compensated
+  Eigen::Vector2d target_velocity(const FlightInputs& in) const;            // predicted vx vy, or zero
 
   control::ControlConfig c_;
   mission::Params mp_;

@@ -1,64 +1,87 @@
-// drone_app: the flight application. This build runs the link to the ground station; the
-// control loop, mission and platforms (sim, ardrone2) come with their own issues.
+// drone_app: the flight application. `--platform none` runs the link alone (a bench check of
+// the network); `--platform sim` flies the whole landing in the simulated world (DESIGN
+// section 5) against an ordinary ground station. The AR.Drone 2 platform comes with its issue.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <thread>
 
 #include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/logging.hpp"
 #include "common/service_loop.hpp"
+#include "drone_app/control/control_params.hpp"
 #include "drone_app/drone_params.hpp"
+#include "drone_app/mission_params.hpp"
 #include "protocol/link/link_client.hpp"
+#include "protocol/vrpn/mocap_params.hpp"
+#ifdef ALIGHT_HAVE_SIM
+#include "common/camera_config.hpp"
+#include "drone_app/platform/sim/sim_flight.hpp"
+#include "sim/scenario.hpp"
+#endif
 
 namespace {
 
 using namespace alight;
 namespace asio = boost::asio;
 
-int run(const common::CommonOptions& opts) {
-  auto cfg = common::Config::from_file(opts.config_file);
-  cfg.add_overrides(opts.overrides);
-  const auto drone = cfg.get(drone_app::drone_param_table());
-  const auto link_params = cfg.get(protocol::client_param_table());
-  cfg.check_all_used();
+struct SimArgs {
+  std::string scenario = "paper_moving";
+  bool lockstep = false;
+  double speed = 1.0;
+  std::string out_dir;
+  int seed = -1;
+  double answer_timeout_s = 2.0;
+};
 
-  common::SteadyClock clock;
-  asio::io_context io;
+protocol::Hello our_hello(const drone_app::DroneParams& drone) {
   protocol::Hello hello;
   hello.role = protocol::Role::kDrone;
   hello.drone_id = drone.id;
   hello.camera_model_id = drone.camera_model;
   hello.software = std::string("drone_app ") + ALIGHT_VERSION;
+  return hello;
+}
 
+// Link only: no mission runs, so every command is refused with the reason.
+int run_link_only(common::Config& cfg) {
+  const auto drone = cfg.get(drone_app::drone_param_table());
+  const auto link_params = cfg.get(protocol::client_param_table());
+  cfg.get(drone_app::mission_param_table());
+  cfg.get(protocol::vrpn::mocap_param_table());
+  cfg.check_all_used();
+
+  common::SteadyClock clock;
+  asio::io_context io;
   protocol::LinkClient* client_ptr = nullptr;
   protocol::LinkClient::Handlers h;
   h.on_message = [&](protocol::Message&& m) {
     if (const auto* cmd = std::get_if<protocol::Command>(&m)) {
-      // No mission runs in this build, so no command can be carried out; say so to the operator.
       protocol::CommandAck ack;
       ack.command_id = cmd->command_id;
       ack.kind = cmd->kind;
       ack.accepted = false;
-      ack.reason = "this drone_app build has no mission to command";
+      ack.reason = "drone_app runs with --platform none: no mission to command";
       client_ptr->send(ack);
     }
   };
-  protocol::LinkClient client(io, link_params, clock, hello, h);
+  protocol::LinkClient client(io, link_params, clock, our_hello(drone), h);
   client_ptr = &client;
-  spdlog::info("drone '{}': connecting to the ground station at {}:{}", drone.id, link_params.host,
-               link_params.port);
+  spdlog::info("drone '{}': connecting to the ground station at {}:{}", drone.id, link_params.host, link_params.port);
   client.start();
-
   common::run_until_signal(
       io, std::chrono::seconds(1),
       [&] {
         if (const auto conn = client.connection(); conn && client.connected()) {
-          spdlog::info("status: link up, rtt {:.2f} ms, ground clock offset {:.3f} ms",
-                       conn->stats().last_rtt_ns / 1e6, conn->stats().clock_offset_ns / 1e6);
+          spdlog::info("status: link up, rtt {:.2f} ms, ground clock offset {:.3f} ms", conn->stats().last_rtt_ns / 1e6,
+                       conn->stats().clock_offset_ns / 1e6);
         } else {
           spdlog::info("status: link down, retrying");
         }
@@ -66,6 +89,125 @@ int run(const common::CommonOptions& opts) {
       [&] { client.stop(); });
   return 0;
 }
+
+#ifdef ALIGHT_HAVE_SIM
+std::string scenario_path(const std::string& name_or_file) {
+  if (name_or_file.find('/') != std::string::npos || name_or_file.ends_with(".yaml")) return name_or_file;
+  return common::config_path("scenarios/" + name_or_file + ".yaml");
+}
+
+void print_summary(const drone_app::sim_platform::Summary& s, const std::string& scenario) {
+  std::printf("\n  scenario            %s\n", scenario.c_str());
+  std::printf("  result              %s\n", s.landed ? "LANDED" : "NOT LANDED");
+  std::printf("  why                 %s\n", s.outcome.c_str());
+  if (s.touchdown_error_m >= 0) {
+    std::printf("  touchdown error     %.3f m (%.3f forward, %.3f right of the plate centre), %.2f m/s down\n",
+                s.touchdown_error_m, s.touchdown_offset.x(), s.touchdown_offset.y(), s.touchdown_speed_mps);
+  }
+  if (s.time_to_land_s >= 0) std::printf("  time to land        %.1f s\n", s.time_to_land_s);
+  std::printf("  prediction error    x mean %+.3f rms %.3f m, y mean %+.3f rms %.3f m (%d samples)\n",
+              s.prediction_mean_m.x(), s.prediction_rms_m.x(), s.prediction_mean_m.y(), s.prediction_rms_m.y(),
+              s.prediction_samples);
+  std::printf("  vision error        x mean %+.3f rms %.3f m, y mean %+.3f rms %.3f m\n", s.vision_mean_m.x(),
+              s.vision_rms_m.x(), s.vision_mean_m.y(), s.vision_rms_m.y());
+  std::printf("  detection rate      %.1f %% over the landing\n", 100 * s.detection_rate);
+  std::printf("  frames              %d sent, %d answered, %d unanswered\n", s.frames_sent, s.answers, s.answers_lost);
+  std::printf("  reply latency       p50 %.2f ms, p99 %.2f ms (wall)\n", s.latency_p50_ms, s.latency_p99_ms);
+  std::printf("  time                %.1f s simulated in %.1f s (%.1fx real time)\n\n", s.sim_time_s, s.wall_time_s,
+              s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0);
+}
+
+int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control_file,
+            const std::vector<std::string>& scenario_overrides) {
+  namespace sp = drone_app::sim_platform;
+  const auto drone = cfg.get(drone_app::drone_param_table());
+  const auto link_params = cfg.get(protocol::client_param_table());
+  const auto mission = drone_app::to_config(cfg.get(drone_app::mission_param_table()));
+  const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
+  cfg.check_all_used();
+  auto control_cfg = common::Config::from_file(common::config_path(control_file));
+  const auto control = drone_app::control::to_config(control_cfg.get(drone_app::control::control_param_table()));
+  control_cfg.check_all_used();
+  auto sc_cfg = common::Config::from_file(scenario_path(args.scenario));
+  sc_cfg.add_overrides(scenario_overrides);
+  auto scenario = sim::load_scenario(sc_cfg);
+  sc_cfg.check_all_used();
+  if (args.seed >= 0) scenario.seed = static_cast<uint32_t>(args.seed);
+  const auto camera = common::load_camera_model(common::config_path(scenario.camera_files.calibration));
+  const auto layout = common::load_marker_layout(common::config_path(scenario.camera_files.layout));
+  sim::World world(scenario, camera, layout, common::extrinsics(scenario.camera_files));
+
+  drone_app::FlightCore core(control, mission.mission, mission.flight);
+  sp::SimClock sim_clock;
+  common::SteadyClock wall;
+  asio::io_context io;
+  std::atomic<bool> stop{false};
+  asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code& ec, int) {
+    if (!ec) stop = true;
+  });
+
+  protocol::vrpn::MocapServerParams server_params;
+  protocol::vrpn::parse_server(mocap.server, server_params.bind_address, server_params.port);
+  server_params.trackers = {"drone", "ugv"};
+  protocol::vrpn::MocapServer mocap_server(io, server_params);
+  if (const auto ec = mocap_server.start()) {
+    spdlog::critical("sim: cannot serve mocap on {}: {}", mocap.server, ec.message());
+    return 1;
+  }
+  std::unique_ptr<protocol::vrpn::MocapClient> mocap_client;
+  if (!args.lockstep) {
+    auto bodies = {*protocol::vrpn::parse_body_spec(mocap.drone_body), *protocol::vrpn::parse_body_spec(mocap.target_body)};
+    mocap_client = std::make_unique<protocol::vrpn::MocapClient>(io, protocol::vrpn::client_params(mocap, bodies), sim_clock);
+  }
+
+  sp::SimFlight* flight_ptr = nullptr;
+  protocol::LinkClient::Handlers h;
+  h.on_message = [&](protocol::Message&& m) {
+    if (const auto* t = std::get_if<protocol::TargetState>(&m)) {
+      flight_ptr->on_target(*t);
+    } else if (const auto* c = std::get_if<protocol::Command>(&m)) {
+      flight_ptr->on_command(*c);
+    }
+  };
+  protocol::LinkClient link(io, link_params, wall, our_hello(drone), h);
+  sp::SimOptions opt;
+  opt.lockstep = args.lockstep;
+  opt.speed = args.speed;
+  opt.answer_timeout_s = args.answer_timeout_s;
+  sp::SimFlight flight(scenario, world, core, control,
+                       sp::SimLinks{link, mocap_server, mocap_client.get(), *protocol::vrpn::axis_preset(mocap.frame, mocap.scale)},
+                       sim_clock, opt);
+  flight_ptr = &flight;
+  link.start();
+  if (mocap_client) mocap_client->start();
+  std::thread io_thread([&] { io.run(); });
+  spdlog::info("sim: scenario '{}' (seed {}), {} mode{}, mocap served on {}, ground station at {}:{}", scenario.name,
+               scenario.seed, args.lockstep ? "lockstep" : "paced",
+               args.lockstep ? "" : fmt::format(" at {}x", args.speed), mocap.server, link_params.host, link_params.port);
+  const auto summary = flight.run(stop);
+  asio::post(io, [&] {
+    signals.cancel();
+    link.stop();
+    if (mocap_client) mocap_client->stop();
+    mocap_server.stop();
+  });
+  io_thread.join();
+
+  print_summary(summary, scenario.name);
+  if (!args.out_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(args.out_dir, ec);
+    std::string error;
+    if (ec || !flight.report().write(args.out_dir, summary, error)) {
+      spdlog::critical("sim: {}", ec ? "cannot create " + args.out_dir + ": " + ec.message() : error);
+      return 1;
+    }
+    spdlog::info("sim: flight written to {}", args.out_dir);
+  }
+  return summary.landed ? 0 : 3;
+}
+#endif
 
 }  // namespace
 
@@ -75,22 +217,60 @@ int main(int argc, char** argv) {
   common::CommonOptions opts;
   common::add_common_options(app, opts, std::string(ALIGHT_CONFIG_DIR) + "/drone_app.yaml");
   std::string platform = "none";
-  app.add_option("--platform", platform, "hardware to fly: none (link only)")
-      ->check(CLI::IsMember({"none"}))
+  std::vector<std::string> platforms{"none"};
+#ifdef ALIGHT_HAVE_SIM
+  platforms.push_back("sim");
+#endif
+  app.add_option("--platform", platform, "hardware to fly: none (link only), sim (the simulated world)")
+      ->check(CLI::IsMember(platforms))
+      ->capture_default_str();
+  std::string control_file = "drone_ardrone2.yaml";
+  app.add_option("--control", control_file, "control configuration (gains, limits, airframe), relative to config/")
+      ->capture_default_str();
+  SimArgs sim;
+  app.add_option("--scenario", sim.scenario, "sim: a scenario name (config/scenarios/NAME.yaml) or file")
+      ->capture_default_str();
+  app.add_flag("--lockstep", sim.lockstep, "sim: wait for each frame's answer (deterministic for a seed)");
+  app.add_option("--speed", sim.speed, "sim, paced: simulated seconds per wall second")
+      ->check(CLI::Range(0.05, 20.0))
+      ->capture_default_str();
+  app.add_option("--seed", sim.seed, "sim: the scenario's random seed, replaced")->check(CLI::Range(0, 2147483647));
+  app.add_option("--out", sim.out_dir, "sim: directory for flight.csv, answers.csv, events.csv and summary.json");
+  app.add_option("--answer-timeout", sim.answer_timeout_s, "sim, lockstep: seconds to wait for one answer")
+      ->check(CLI::Range(0.05, 60.0))
       ->capture_default_str();
   bool help_params = false;
-  app.add_flag("--help-params", help_params,
-               "list every configuration key with its default, unit and range");
+  app.add_flag("--help-params", help_params, "list every configuration key with its default, unit and range");
   CLI11_PARSE(app, argc, argv);
 
   try {
     common::setup_logging("drone", opts.log_level, opts.log_file);
     if (help_params) {
-      std::printf("%s%s", drone_app::drone_param_table().describe().c_str(),
-                  protocol::client_param_table().describe().c_str());
+      std::printf("%s%s%s%s%s", drone_app::drone_param_table().describe().c_str(),
+                  protocol::client_param_table().describe().c_str(), drone_app::mission_param_table().describe().c_str(),
+                  protocol::vrpn::mocap_param_table().describe().c_str(),
+                  drone_app::control::control_param_table().describe().c_str());
+#ifdef ALIGHT_HAVE_SIM
+      std::printf("%s", sim::describe_scenario_params().c_str());
+#endif
       return 0;
     }
-    return run(opts);
+    auto cfg = common::Config::from_file(opts.config_file);
+#ifdef ALIGHT_HAVE_SIM
+    if (platform == "sim") {
+      // --set for a scenario section goes to the scenario file, the rest to drone_app's.
+      std::vector<std::string> ours, scenario_overrides;
+      for (const auto& o : opts.overrides) {
+        const auto section = o.substr(0, o.find('.'));
+        const auto& names = sim::scenario_sections();
+        (std::find(names.begin(), names.end(), section) != names.end() ? scenario_overrides : ours).push_back(o);
+      }
+      cfg.add_overrides(ours);
+      return run_sim(cfg, sim, control_file, scenario_overrides);
+    }
+#endif
+    cfg.add_overrides(opts.overrides);
+    return run_link_only(cfg);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());
     return 2;

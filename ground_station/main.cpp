@@ -60,17 +60,17 @@ int serve(const common::CommonOptions& opts, const std::string& kf_file) {
   cfg.add_overrides(main_overrides);
   const auto link_params = cfg.get(protocol::server_param_table());
   const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
-  const auto camera_cfg = cfg.get(ground_station::vision::camera_param_table());
+  const auto camera_cfg = cfg.get(common::camera_param_table());
   cfg.check_all_used();
-  auto kf_cfg = common::Config::from_file(ground_station::vision::config_path(kf_file));
+  auto kf_cfg = common::Config::from_file(common::config_path(kf_file));
   kf_cfg.add_overrides(kf_overrides);
   const auto filter_params = kf_cfg.get(ground_station::estimation::filter_param_table());
   kf_cfg.check_all_used();
   const auto camera =
-      common::load_camera_model(ground_station::vision::config_path(camera_cfg.calibration));
+      common::load_camera_model(common::config_path(camera_cfg.calibration));
   const auto layout =
-      common::load_marker_layout(ground_station::vision::config_path(camera_cfg.layout));
-  const auto extrinsics = ground_station::vision::extrinsics(camera_cfg);
+      common::load_marker_layout(common::config_path(camera_cfg.layout));
+  const auto extrinsics = common::extrinsics(camera_cfg);
   spdlog::info("camera {}x{} f={:.1f} px, {} marker(s), filter {} (N = {})", camera.width,
                camera.height, camera.fx, layout.markers.size(), kf_file, filter_params.N);
 
@@ -253,7 +253,7 @@ int main(int argc, char** argv) {
     if (help_params) {
       std::printf("%s%s%s%s", protocol::server_param_table().describe().c_str(),
                   protocol::vrpn::mocap_param_table().describe().c_str(),
-                  ground_station::vision::camera_param_table().describe().c_str(),
+                  common::camera_param_table().describe().c_str(),
                   ground_station::estimation::filter_param_table().describe().c_str());
       return 0;
     }

@@ -25,7 +25,7 @@ int run_mocap_command(const common::CommonOptions& common, const MocapCommandOpt
   const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
   // Read so that the file's other sections are checked too.
   cfg.get(protocol::server_param_table());
-  cfg.get(vision::camera_param_table());
+  cfg.get(common::camera_param_table());
   cfg.check_all_used();
 
   std::vector<protocol::vrpn::BodySpec> bodies;

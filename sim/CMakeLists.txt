@@ -5,3 +5,8 @@ add_library(alight::sim_render ALIAS alight_sim_render)
 target_include_directories(alight_sim_render PUBLIC ${PROJECT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(alight_sim_render PUBLIC alight::common ${OpenCV_LIBS} PRIVATE alight_warnings)
 target_compile_options(alight_sim_render PUBLIC -Wno-deprecated-enum-enum-conversion)
+
+# The simulated world: airframe, vehicle, sensors and scenarios (pure steps, no I/O).
+add_library(alight_sim quadrotor.cpp ground_vehicle.cpp camera_sim.cpp scenario.cpp world.cpp)
+add_library(alight::sim ALIAS alight_sim)
+target_link_libraries(alight_sim PUBLIC alight::sim_render alight::vrpn PRIVATE alight_warnings)

@@ -6,7 +6,7 @@
 
 #include "common/camera_model.hpp"
 #include "common/marker_layout.hpp"
-#include "common/params.hpp"
+#include "common/camera_config.hpp"
 
 namespace alight::ground_station::vision {
 
@@ -25,15 +25,5 @@ TargetMeasurement target_in_world(const Eigen::Isometry3d& T_world_body, const c
 // the drone's attitude: the level prior of the pose solver.
 Eigen::Vector3d level_up_in_camera(const Eigen::Quaterniond& q_world_body, const common::CameraExtrinsics& camera);
 
-// The "camera" section of ground_station's configuration.
-struct CameraConfig {
-  std::string calibration = "camera_ardrone2_bottom.yaml";  // relative paths are under config/
-  std::string layout = "marker_earuco.yaml";
-  std::vector<double> q_body_cam = {0.7071067811865476, 0, 0, 0.7071067811865476};  // w x y z
-  std::vector<double> t_body_cam = {0, 0, 0.02};  // m, camera centre in the body frame
-};
-const common::ParamTable<CameraConfig>& camera_param_table();
-common::CameraExtrinsics extrinsics(const CameraConfig& c);
-std::string config_path(const std::string& file);  // relative to ALIGHT_CONFIG_DIR unless absolute
 
 }  // namespace alight::ground_station::vision

@@ -408,17 +408,17 @@ TEST(TargetInWorld, ChainsDronePoseCameraMountAndPnP) {
 
 TEST(CameraConfigSection, DefaultsAndBadValues) {
   auto ok = common::Config::from_string("", "t.yaml");
-  const auto c = ok.get(camera_param_table());
-  const auto e = extrinsics(c);
+  const auto c = ok.get(common::camera_param_table());
+  const auto e = common::extrinsics(c);
   // Default mounting: image x (right) is the body's right, image y (down) the body's back.
   EXPECT_LT((e.q_body_cam * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(), 1e-12);
   EXPECT_LT((e.q_body_cam * Eigen::Vector3d::UnitY() + Eigen::Vector3d::UnitX()).norm(), 1e-12);
-  EXPECT_EQ(config_path("x.yaml"), std::string(ALIGHT_CONFIG_DIR) + "/x.yaml");
-  EXPECT_EQ(config_path("/abs/x.yaml"), "/abs/x.yaml");
+  EXPECT_EQ(common::config_path("x.yaml"), std::string(ALIGHT_CONFIG_DIR) + "/x.yaml");
+  EXPECT_EQ(common::config_path("/abs/x.yaml"), "/abs/x.yaml");
   auto bad = common::Config::from_string("camera:\n  q_body_cam: [1, 0, 0, 0.5]\n", "t.yaml");
-  EXPECT_THROW(bad.get(camera_param_table()), common::ConfigError);
+  EXPECT_THROW(bad.get(common::camera_param_table()), common::ConfigError);
   auto bad2 = common::Config::from_string("camera:\n  t_body_cam: [0, 0]\n", "t.yaml");
-  EXPECT_THROW(bad2.get(camera_param_table()), common::ConfigError);
+  EXPECT_THROW(bad2.get(common::camera_param_table()), common::ConfigError);
 }
 
 }  // namespace

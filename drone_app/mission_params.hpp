@@ -1,0 +1,28 @@
+#pragma once
+
+#include "common/params.hpp"
+#include "drone_app/flight_core.hpp"
+#include "drone_app/mission/mission.hpp"
+
+namespace alight::drone_app {
+
+// The "mission" section of drone_app's configuration: the mission's thresholds and the
+// setpoints the flight core flies, declared once and validated at load.
+struct MissionConfig {
+  mission::Params mission;
+  FlightParams flight;
+};
+
+struct MissionParamsFlat {
+  double hover_altitude_m, altitude_tolerance_m, align_error_m, align_hold_s, touchdown_height_m, touchdown_hold_s;
+  double target_lost_hold_s, search_climb_s, link_lost_land_after_s, abort_hold_s, track_min_s;
+  int search_max_tries;
+  double climb_rate_mps, descent_rate_mps, land_in_place_rate_mps, search_climb_m, mocap_timeout_s, target_timeout_s;
+  double filter_sigma_ok_m, ground_height_m;
+  bool follow_target_heading, compensate_latency;
+};
+
+const common::ParamTable<MissionParamsFlat>& mission_param_table();
+MissionConfig to_config(const MissionParamsFlat& f);
+
+}  // namespace alight::drone_app

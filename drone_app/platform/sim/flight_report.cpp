@@ -1,0 +1,203 @@
+#include "drone_app/platform/sim/flight_report.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "common/quaternion.hpp"
+
+namespace alight::drone_app::sim_platform {
+
+namespace {
+
+bool landing_phase(mission::State s) {
+  return s == mission::State::kAlign || s == mission::State::kDescend || s == mission::State::kTouchdown;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * static_cast<double>(v.size())));
+  return v[i];
+}
+
+// Mean and RMS of a set of 2-D errors.
+void moments(const std::vector<Eigen::Vector2d>& e, Eigen::Vector2d& mean, Eigen::Vector2d& rms) {
+  mean.setZero();
+  rms.setZero();
+  if (e.empty()) return;
+  for (const auto& x : e) {
+    mean += x;
+    rms += x.cwiseProduct(x);
+  }
+  const double n = static_cast<double>(e.size());
+  mean /= n;
+  rms = (rms / n).cwiseSqrt();
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.6g", v);
+  return b;
+}
+
+std::string quoted(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    o += c;
+  }
+  return o + "\"";
+}
+
+}  // namespace
+
+void FlightReport::on_touchdown(double t, bool on_platform, const Eigen::Vector2d& offset, double vertical_speed) {
+  // The first contact after the flight counts; later ones are the drone settling.
+  if (touched_ || start_t_ < 0) return;
+  touched_ = true;
+  touchdown_t_ = t;
+  touchdown_on_platform_ = on_platform;
+  touchdown_offset_ = offset;
+  touchdown_speed_ = vertical_speed;
+}
+
+std::optional<Eigen::Vector4d> FlightReport::target_truth_at(double t) const {
+  if (rows_.empty() || t < rows_.front().t || t > rows_.back().t) return std::nullopt;
+  const auto it = std::lower_bound(rows_.begin(), rows_.end(), t, [](const FlightRow& r, double x) { return r.t < x; });
+  if (it == rows_.begin()) return it->target;
+  const auto& b = *it;
+  const auto& a = *(it - 1);
+  const double u = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0;
+  Eigen::Vector4d r = a.target + u * (b.target - a.target);
+  r[3] = a.target[3] + u * common::wrap_angle(b.target[3] - a.target[3]);
+  return r;
+}
+
+Summary FlightReport::summarise(const std::string& outcome, bool landed, double sim_time_s, double wall_time_s) const {
+  Summary s;
+  s.outcome = outcome;
+  s.landed = landed && touched_ && touchdown_on_platform_;
+  s.sim_time_s = sim_time_s;
+  s.wall_time_s = wall_time_s;
+  for (const auto& e : events_) {
+    if (e.to == mission::State::kLanded && start_t_ >= 0) {
+      s.time_to_land_s = e.t - start_t_;
+      break;
+    }
+  }
+  if (touched_) {
+    s.touchdown_offset = touchdown_offset_;
+    s.touchdown_error_m = touchdown_offset_.norm();
+    s.touchdown_speed_mps = touchdown_speed_;
+  }
+  s.answers = static_cast<int>(answers_.size());
+  s.frames_sent = frames_sent_;
+  s.answers_lost = lost_;
+  int landing_answers = 0, landing_detected = 0;
+  bool seen_detection = false;
+  std::vector<Eigen::Vector2d> pred, vis;
+  std::vector<double> rtt;
+  for (const auto& a : answers_) {
+    rtt.push_back(a.wall_round_trip_ms);
+    if (landing_phase(a.state)) {
+      ++landing_answers;
+      landing_detected += a.answer.detected ? 1 : 0;
+    }
+    seen_detection = seen_detection || a.answer.detected;
+    if (a.answer.detected) vis.push_back(a.answer.measured.head<2>() - a.truth_at_capture.head<2>());
+    // The prediction is judged once the filter has seen the target, while the drone flies on it.
+    if (!seen_detection || !a.answer.filter_valid || !mission::motors_allowed(a.state) || a.state == mission::State::kArmed)
+      continue;
+    if (const auto truth = target_truth_at(a.t_capture + a.answer.prediction_horizon_s)) {
+      pred.push_back(a.answer.predicted.head<2>() - truth->head<2>());
+    }
+  }
+  s.detection_rate = landing_answers > 0 ? static_cast<double>(landing_detected) / landing_answers : 0;
+  s.prediction_samples = static_cast<int>(pred.size());
+  moments(pred, s.prediction_mean_m, s.prediction_rms_m);
+  moments(vis, s.vision_mean_m, s.vision_rms_m);
+  s.latency_p50_ms = percentile(rtt, 0.5);
+  s.latency_p99_ms = percentile(rtt, 0.99);
+  return s;
+}
+
+std::string FlightReport::to_json(const Summary& s, const std::string& scenario, uint32_t seed) {
+  std::ostringstream o;
+  o << "{\n"
+    << "  \"scenario\": " << quoted(scenario) << ",\n"
+    << "  \"seed\": " << seed << ",\n"
+    << "  \"landed\": " << (s.landed ? "true" : "false") << ",\n"
+    << "  \"outcome\": " << quoted(s.outcome) << ",\n"
+    << "  \"time_to_land_s\": " << num(s.time_to_land_s) << ",\n"
+    << "  \"touchdown_error_m\": " << num(s.touchdown_error_m) << ",\n"
+    << "  \"touchdown_offset_m\": [" << num(s.touchdown_offset.x()) << ", " << num(s.touchdown_offset.y()) << "],\n"
+    << "  \"touchdown_speed_mps\": " << num(s.touchdown_speed_mps) << ",\n"
+    << "  \"frames_sent\": " << s.frames_sent << ",\n"
+    << "  \"answers\": " << s.answers << ",\n"
+    << "  \"answers_lost\": " << s.answers_lost << ",\n"
+    << "  \"detection_rate\": " << num(s.detection_rate) << ",\n"
+    << "  \"prediction_samples\": " << s.prediction_samples << ",\n"
+    << "  \"prediction_mean_m\": [" << num(s.prediction_mean_m.x()) << ", " << num(s.prediction_mean_m.y()) << "],\n"
+    << "  \"prediction_rms_m\": [" << num(s.prediction_rms_m.x()) << ", " << num(s.prediction_rms_m.y()) << "],\n"
+    << "  \"vision_mean_m\": [" << num(s.vision_mean_m.x()) << ", " << num(s.vision_mean_m.y()) << "],\n"
+    << "  \"vision_rms_m\": [" << num(s.vision_rms_m.x()) << ", " << num(s.vision_rms_m.y()) << "],\n"
+    << "  \"latency_p50_ms\": " << num(s.latency_p50_ms) << ",\n"
+    << "  \"latency_p99_ms\": " << num(s.latency_p99_ms) << ",\n"
+    << "  \"sim_time_s\": " << num(s.sim_time_s) << ",\n"
+    << "  \"wall_time_s\": " << num(s.wall_time_s) << ",\n"
+    << "  \"real_time_factor\": " << num(s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0) << "\n"
+    << "}\n";
+  return o.str();
+}
+
+bool FlightReport::write(const std::string& dir, const Summary& s, std::string& error) const {
+  auto open = [&](const std::string& name, std::ofstream& f) {
+    f.open(dir + "/" + name);
+    if (!f) error = "cannot write " + dir + "/" + name;
+    return static_cast<bool>(f);
+  };
+  std::ofstream f;
+  if (!open("flight.csv", f)) return false;
+  f << "t,x,y,z,yaw,target_x,target_y,target_z,target_psi,target_vx,target_vy,x_d,y_d,z_d,state,motors_on,detected\n";
+  char b[512];
+  for (const auto& r : rows_) {
+    std::snprintf(b, sizeof b, "%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.5f,%.5f,%.5f,%s,%d,%d\n", r.t,
+                  r.p_drone.x(), r.p_drone.y(), r.p_drone.z(), r.yaw_drone, r.target[0], r.target[1], r.target[2],
+                  r.target[3], r.target_v.x(), r.target_v.y(), r.p_d.x(), r.p_d.y(), r.p_d.z(),
+                  std::string(mission::name(r.state)).c_str(), r.motors_on ? 1 : 0, r.detected ? 1 : 0);
+    f << b;
+  }
+  f.close();
+  if (!open("answers.csv", f)) return false;
+  f << "seq,t_capture,t_applied,round_trip_ms,state,detected,filter_valid,marker_id,meas_x,meas_y,meas_z,meas_psi,"
+       "pred_x,pred_y,pred_z,pred_psi,pred_vx,pred_vy,pred_vz,pred_omega,horizon_s,sigma_x,sigma_y,ground_ms,"
+       "truth_x,truth_y,truth_z,truth_psi,drone_x,drone_y,drone_z\n";
+  for (const auto& a : answers_) {
+    const auto& t = a.answer;
+    std::snprintf(b, sizeof b,
+                  "%u,%.4f,%.4f,%.3f,%s,%d,%d,%u,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,"
+                  "%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
+                  a.seq, a.t_capture, a.t_applied, a.wall_round_trip_ms, std::string(mission::name(a.state)).c_str(),
+                  t.detected ? 1 : 0, t.filter_valid ? 1 : 0, static_cast<unsigned>(t.marker_id), t.measured[0],
+                  t.measured[1], t.measured[2], t.measured[3], t.predicted[0], t.predicted[1], t.predicted[2],
+                  t.predicted[3], t.predicted[4], t.predicted[5], t.predicted[6], t.predicted[7], t.prediction_horizon_s,
+                  std::sqrt(std::max(0.0, t.covariance_diag[0])), std::sqrt(std::max(0.0, t.covariance_diag[1])),
+                  t.total_ns / 1e6, a.truth_at_capture[0], a.truth_at_capture[1], a.truth_at_capture[2],
+                  a.truth_at_capture[3], a.drone_at_capture.x(), a.drone_at_capture.y(), a.drone_at_capture.z());
+    f << b;
+  }
+  f.close();
+  if (!open("events.csv", f)) return false;
+  f << "t,state,reason\n";
+  for (const auto& e : events_) f << e.t << "," << mission::name(e.to) << "," << quoted(e.reason) << "\n";
+  f.close();
+  if (!open("summary.json", f)) return false;
+  f << to_json(s, scenario_, seed_);
+  return static_cast<bool>(f);
+}
+
+}  // namespace alight::drone_app::sim_platform

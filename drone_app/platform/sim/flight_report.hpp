@@ -1,0 +1,108 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drone_app/mission/mission.hpp"
+#include "protocol/messages.hpp"
+
+// What a simulated run measured, against the simulator's truth: the rows of the flight, each
+// answer of the ground station beside the truth it estimated, the mission's transitions, and
+// the summary (landed or not and why, touchdown error, prediction errors, detection rate,
+// latency). Pure: the driver feeds it; it writes CSV and JSON at the end.
+namespace alight::drone_app::sim_platform {
+
+struct FlightRow {
+  double t = 0;
+  Eigen::Vector3d p_drone = Eigen::Vector3d::Zero();
+  double yaw_drone = 0;
+  Eigen::Vector4d target = Eigen::Vector4d::Zero();  // plate centre x y z and heading, truth
+  Eigen::Vector2d target_v = Eigen::Vector2d::Zero();
+  Eigen::Vector3d p_d = Eigen::Vector3d::Zero();
+  mission::State state = mission::State::kIdle;
+  bool motors_on = false;
+  bool detected = false;  // the newest answer applied had a detection
+};
+
+struct AnswerRow {
+  uint32_t seq = 0;
+  double t_capture = 0;
+  double t_applied = 0;
+  double wall_round_trip_ms = 0;  // frame handed to the link -> its answer back, wall time
+  protocol::TargetState answer;
+  Eigen::Vector4d truth_at_capture = Eigen::Vector4d::Zero();
+  Eigen::Vector3d drone_at_capture = Eigen::Vector3d::Zero();
+  mission::State state = mission::State::kIdle;  // the mission's state when the frame was taken
+};
+
+struct Event {
+  double t = 0;
+  mission::State to;
+  std::string reason;
+};
+
+struct Summary {
+  bool landed = false;            // on the platform, motors stopped
+  std::string outcome;            // why the run ended, in words
+  double time_to_land_s = -1;     // start command to Landed
+  double touchdown_error_m = -1;  // horizontal distance, drone to plate centre, at touchdown
+  Eigen::Vector2d touchdown_offset = Eigen::Vector2d::Zero();  // in the plate's frame
+  double touchdown_speed_mps = -1;  // vertical, relative to the plate
+  int answers = 0, frames_sent = 0, answers_lost = 0;
+  double detection_rate = 0;        // answers with a detection / answers, over the landing phase
+  int prediction_samples = 0;
+  Eigen::Vector2d prediction_mean_m = Eigen::Vector2d::Zero();  // predicted - truth at the predicted time
+  Eigen::Vector2d prediction_rms_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d vision_mean_m = Eigen::Vector2d::Zero();      // measured - truth at capture
+  Eigen::Vector2d vision_rms_m = Eigen::Vector2d::Zero();
+  double latency_p50_ms = 0, latency_p99_ms = 0;  // wall round trip of a frame
+  double sim_time_s = 0;
+  double wall_time_s = 0;
+};
+
+class FlightReport {
+ public:
+  void add_row(const FlightRow& r) { rows_.push_back(r); }
+  void add_answer(const AnswerRow& a) { answers_.push_back(a); }
+  void add_event(const Event& e) { events_.push_back(e); }
+  void on_touchdown(double t, bool on_platform, const Eigen::Vector2d& offset_in_plate, double vertical_speed);
+  void set_start(double t) { start_t_ = t; }
+  void set_frames(int sent, int lost) {
+    frames_sent_ = sent;
+    lost_ = lost;
+  }
+
+  Summary summarise(const std::string& outcome, bool landed, double sim_time_s, double wall_time_s) const;
+  // The truth of the target at t, interpolated from the rows.
+  std::optional<Eigen::Vector4d> target_truth_at(double t) const;
+
+  // flight.csv, answers.csv, events.csv and summary.json into dir; false with a message on
+  // an I/O error.
+  bool write(const std::string& dir, const Summary& s, std::string& error) const;
+  static std::string to_json(const Summary& s, const std::string& scenario, uint32_t seed);
+  void set_scenario(std::string name, uint32_t seed) {
+    scenario_ = std::move(name);
+    seed_ = seed;
+  }
+
+  const std::vector<FlightRow>& rows() const { return rows_; }
+  const std::vector<AnswerRow>& answers() const { return answers_; }
+  const std::vector<Event>& events() const { return events_; }
+
+ private:
+  std::vector<FlightRow> rows_;
+  std::vector<AnswerRow> answers_;
+  std::vector<Event> events_;
+  double start_t_ = -1;
+  bool touched_ = false;
+  double touchdown_t_ = 0, touchdown_speed_ = 0;
+  bool touchdown_on_platform_ = false;
+  Eigen::Vector2d touchdown_offset_ = Eigen::Vector2d::Zero();
+  int frames_sent_ = 0, lost_ = 0;
+  std::string scenario_;
+  uint32_t seed_ = 0;
+};
+
+}  // namespace alight::drone_app::sim_platform

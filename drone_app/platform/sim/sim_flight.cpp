@@ -1,0 +1,334 @@
+#include "drone_app/platform/sim/sim_flight.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+#include "common/quaternion.hpp"
+
+namespace alight::drone_app::sim_platform {
+
+namespace vrpn = protocol::vrpn;
+using mission::State;
+
+SimClock::SimClock() { anchor(at(0), 1.0); }
+
+common::Nanos SimClock::now() const {
+  const auto w = wall_.now();
+  std::lock_guard l(mu_);
+  return sim_anchor_ + common::Nanos(static_cast<int64_t>(static_cast<double>((w - wall_anchor_).count()) * speed_));
+}
+
+void SimClock::sleep_until(common::Nanos deadline) {
+  common::Nanos wall_deadline;
+  {
+    std::lock_guard l(mu_);
+    wall_deadline = wall_anchor_ + common::Nanos(static_cast<int64_t>(static_cast<double>((deadline - sim_anchor_).count()) / speed_));
+  }
+  wall_.sleep_until(wall_deadline);
+}
+
+void SimClock::anchor(common::Nanos sim, double speed) {
+  const auto w = wall_.now();
+  std::lock_guard l(mu_);
+  wall_anchor_ = w;
+  sim_anchor_ = sim;
+  speed_ = speed;
+}
+
+SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCore& core,
+                     const control::ControlConfig& control, SimLinks links, SimClock& clock, SimOptions options)
+    : sc_(scenario),
+      world_(world),
+      core_(core),
+      control_(control),
+      links_(links),
+      clock_(clock),
+      opt_(options),
+      in_process_({{"drone", 0}, {"ugv", 0}}, links.mocap_axes, 0.05, scenario.mocap_latency_s, SimClock::kEpochS),
+      encoder_(options.jpeg_quality) {
+  report_.set_scenario(sc_.name, sc_.seed);
+}
+
+void SimFlight::on_target(const protocol::TargetState& t) {
+  const double now_s = SimClock::seconds(clock_.now());
+  const auto wall = wall_.now();
+  {
+    std::lock_guard l(mu_);
+    double rtt = 0;
+    if (const auto it = sent_wall_.find(t.frame_seq); it != sent_wall_.end()) {
+      rtt = common::to_seconds(wall - it->second) * 1e3;
+      sent_wall_.erase(it);
+    }
+    arrived_[t.frame_seq] = Answer{t, rtt, now_s};
+  }
+  cv_.notify_all();
+}
+
+void SimFlight::on_command(const protocol::Command& c) {
+  protocol::CommandAck ack;
+  ack.command_id = c.command_id;
+  ack.kind = c.kind;
+  ack.accepted = true;
+  if (c.kind == protocol::CommandKind::kKill) {
+    kill_ = true;
+    ack.reason = "motors stopped";
+  } else {
+    std::lock_guard l(mu_);
+    cmd_start_ = cmd_start_ || c.kind == protocol::CommandKind::kStartMission;
+    cmd_land_ = cmd_land_ || c.kind == protocol::CommandKind::kLand;
+    cmd_abort_ = cmd_abort_ || c.kind == protocol::CommandKind::kAbort;
+    ack.reason = "queued for the mission";
+  }
+  links_.link.send(ack);
+}
+
+std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
+  std::optional<vrpn::BodyPose> p;
+  if (opt_.lockstep) {
+    in_process_.deliver(now_s);
+    p = in_process_.latest(0);
+  } else if (links_.mocap_client) {
+    p = links_.mocap_client->latest(0);
+  }
+  if (!p) return std::nullopt;
+  return hal::PoseSample{p->receive_time_ns, p->p_world, p->q_world_body, p->v_world, p->velocity_valid};
+}
+
+std::optional<Eigen::Vector4d> SimFlight::target_mocap_now(double now_s) {
+  std::optional<vrpn::BodyPose> p = opt_.lockstep ? in_process_.latest(1)
+                                    : links_.mocap_client ? links_.mocap_client->latest(1)
+                                                          : std::nullopt;
+  if (!p || now_s - SimClock::seconds(common::Nanos(p->receive_time_ns)) > sc_.mocap_latency_s + 0.2) return std::nullopt;
+  return Eigen::Vector4d(p->p_world.x(), p->p_world.y(), p->p_world.z(), common::yaw_of(p->q_world_body));
+}
+
+void SimFlight::send_frame(const sim::CameraShot& shot, std::optional<hal::PoseSample> pose, double sonar) {
+  protocol::ImageFrame f;
+  f.capture_time_ns = SimClock::at(shot.capture_time_s).count();
+  f.frame_seq = shot.seq;
+  f.width = static_cast<uint16_t>(shot.image.cols);
+  f.height = static_cast<uint16_t>(shot.image.rows);
+  if (pose) {
+    f.pose_valid = f.capture_time_ns - pose->time_ns < 100'000'000;
+    f.p_world_body = pose->p_world_body;
+    f.q_world_body = pose->q_world_body;
+    f.v_world_body = pose->v_world_body;
+  }
+  f.altitude_valid = true;
+  f.altitude_m = sonar;
+  const std::span<const uint8_t> gray(shot.image.data, shot.image.total());
+  if (opt_.jpeg && !encoder_.encode_gray(gray, shot.image.cols, shot.image.rows, f.pixels)) {
+    f.format = protocol::PixelFormat::kJpeg;
+  } else {
+    f.format = protocol::PixelFormat::kGray8;
+    f.pixels.assign(gray.begin(), gray.end());
+  }
+  {
+    std::lock_guard l(mu_);
+    sent_wall_[shot.seq] = wall_.now();
+    sent_info_[shot.seq] = {shot.capture_time_s, state_};
+    // Frames whose answers never came are forgotten after a while.
+    while (sent_wall_.size() > 256) sent_wall_.erase(sent_wall_.begin());
+    while (sent_info_.size() > 256) sent_info_.erase(sent_info_.begin());
+  }
+  links_.link.post(std::move(f));
+  ++frames_sent_;
+}
+
+bool SimFlight::wait_answer(uint32_t seq) {
+  std::unique_lock l(mu_);
+  return cv_.wait_for(l, std::chrono::duration<double>(opt_.answer_timeout_s),
+                      [&] { return arrived_.count(seq) > 0 || !links_.link.connected(); }) &&
+         arrived_.count(seq) > 0;
+}
+
+void SimFlight::take_answers(double now_s) {
+  {
+    std::lock_guard l(mu_);
+    for (auto& [seq, a] : arrived_) {
+      Due d;
+      const auto info = sent_info_.find(seq);
+      d.row.seq = seq;
+      d.row.t_capture = SimClock::seconds(common::Nanos(a.t.capture_time_ns));
+      d.row.state = info != sent_info_.end() ? info->second.second : state_;
+      d.row.wall_round_trip_ms = a.wall_rtt_ms;
+      d.row.answer = a.t;
+      d.due_s = opt_.lockstep ? d.row.t_capture + sc_.link_latency_s : a.arrived_s;
+      if (info != sent_info_.end()) sent_info_.erase(info);
+      pending_.push_back(std::move(d));
+    }
+    arrived_.clear();
+  }
+  while (!pending_.empty() && pending_.front().due_s <= now_s + 1e-9) {
+    auto& d = pending_.front();
+    d.row.t_applied = now_s;
+    if (const auto truth = report_.target_truth_at(d.row.t_capture)) d.row.truth_at_capture = *truth;
+    target_ = d.row.answer;
+    target_received_ns_ = SimClock::at(now_s).count();
+    report_.add_answer(d.row);
+    pending_.pop_front();
+  }
+}
+
+void SimFlight::pace(double t_s, bool link_up) {
+  if (opt_.lockstep && link_up) return;
+  clock_.sleep_until(SimClock::at(t_s));
+}
+
+Summary SimFlight::run(const std::atomic<bool>& stop) {
+  const double dt = 1.0 / opt_.physics_hz;
+  const int control_every = std::max(1, static_cast<int>(std::lround(opt_.physics_hz / control_.loop_rate_hz)));
+  const double control_dt = control_every * dt;
+  const int log_every = std::max(1, static_cast<int>(std::lround(opt_.log_period_s / control_dt)));
+  const auto wall_start = wall_.now();
+  std::array<double, 4> cmd{};
+  bool started = false;
+  double landed_at = -1;
+  std::string outcome;
+  bool landed = false;
+  uint64_t step = 0, control_ticks = 0;
+  bool link_up = links_.link.connected();
+  clock_.anchor(SimClock::at(0), opt_.lockstep && link_up ? 1.0 : opt_.speed);
+  while (true) {
+    const auto ws = world_.step(cmd, dt);
+    ++step;
+    const double t = world_.time();
+    const auto& d = world_.drone().state();
+    const auto& v = world_.vehicle().state();
+    if (ws.contact.touched_down) {
+      const Eigen::Vector2d rel = d.p.head<2>() - v.xy;
+      const double c = std::cos(v.psi), s = std::sin(v.psi);
+      report_.on_touchdown(t, ws.contact.on_platform, Eigen::Vector2d(c * rel.x() + s * rel.y(), -s * rel.x() + c * rel.y()),
+                           ws.contact.velocity.z());
+    }
+    const double plate_h = world_.vehicle().params().plate_height_m;
+    auto publish = [&](const char* body, size_t idx, const std::optional<vrpn::FeedSample>& smp) {
+      if (!smp) return;
+      if (opt_.lockstep) in_process_.push(idx, *smp);
+      vrpn::AxisTransform inv;
+      inv.R = links_.mocap_axes.R.conjugate();
+      inv.scale = 1.0 / links_.mocap_axes.scale;
+      links_.mocap_server.publish(body, 0, inv.position(smp->p), inv.attitude(smp->q), std::nullopt,
+                                  SimClock::at(smp->time_s).count() * 1e-9);
+    };
+    publish("drone", 0, ws.drone_mocap);
+    publish("ugv", 1, ws.ugv_mocap);
+
+    if (step % control_every == 0) {
+      ++control_ticks;
+      const bool now_up = links_.link.connected();
+      if (now_up != link_up && opt_.lockstep) {
+        // Lockstep waits for answers only while there is someone to answer; without, wall pace.
+        if (!now_up) clock_.anchor(SimClock::at(t), 1.0);
+        spdlog::info("sim: link {} at t = {:.2f} s: {}", now_up ? "up" : "down", t,
+                     now_up ? "waiting for each answer again" : "running at wall pace until it is back");
+      }
+      if (!now_up && link_up) link_down_since_s_ = t;
+      link_up = now_up;
+      take_answers(t);
+      FlightInputs in;
+      in.now_ns = SimClock::at(t).count();
+      hal::ImuSample imu;
+      imu.time_ns = in.now_ns;
+      world_.imu(control_dt, imu.gyro, imu.accel);
+      in.imu = imu;
+      in.pose = pose_now(t);
+      in.target_mocap = target_mocap_now(t);
+      in.altitude = hal::AltitudeSample{in.now_ns, world_.sonar()};
+      const double volts = opt_.battery_full_v - (opt_.battery_full_v - opt_.battery_empty_v) * std::min(1.0, t / opt_.battery_life_s);
+      in.battery = hal::BatterySample{in.now_ns, volts, (volts - opt_.battery_empty_v) / (opt_.battery_full_v - opt_.battery_empty_v)};
+      in.battery_low = volts < opt_.battery_low_v;
+      in.link_up = link_up;
+      in.link_down_s = link_up ? 0 : t - link_down_since_s_;
+      in.moving_platform = sc_.moving_platform;
+      in.kill = kill_;
+      in.target = target_;
+      in.target_received_ns = target_received_ns_;
+      {
+        std::lock_guard l(mu_);
+        in.start = std::exchange(cmd_start_, false);
+        in.land = std::exchange(cmd_land_, false);
+        in.abort = std::exchange(cmd_abort_, false);
+      }
+      if (!started && t >= sc_.start_after_s && state_ == State::kIdle && in.pose && link_up) {
+        in.start = true;
+        started = true;
+        report_.set_start(t);
+      }
+      const auto out = core_.step(in, control_dt);
+      {
+        std::lock_guard l(mu_);
+        state_ = out.state;
+      }
+      cmd = out.motors_on && !kill_ ? out.motor_n : std::array<double, 4>{};
+      if (out.transition) {
+        spdlog::info("mission: {} ({}) at t = {:.2f} s", mission::name(out.transition->to), out.transition->reason, t);
+        report_.add_event({t, out.transition->to, std::string(out.transition->reason)});
+        protocol::Telemetry tel;
+        tel.time_ns = in.now_ns;
+        tel.mission_phase = static_cast<uint8_t>(out.state);
+        tel.phase_name = std::string(mission::name(out.state));
+        tel.last_transition = std::string(out.transition->reason);
+        tel.battery_v = static_cast<float>(volts);
+        tel.battery_fraction = static_cast<float>(in.battery->fraction);
+        links_.link.post(tel);
+      }
+      if (control_ticks % log_every == 0) {
+        FlightRow r;
+        r.t = t;
+        r.p_drone = d.p;
+        r.yaw_drone = common::yaw_of(d.q);
+        r.target << v.plate_centre(plate_h), v.psi;
+        r.target_v = v.velocity().head<2>();
+        r.p_d = out.p_d;
+        r.state = out.state;
+        r.motors_on = out.motors_on;
+        r.detected = target_ && target_->detected;
+        report_.add_row(r);
+      }
+      if (out.state == State::kLanded && landed_at < 0) landed_at = t;
+      if (landed_at >= 0 && t - landed_at >= 1.0) {
+        // A second after the motors stopped, so the report sees the drone settled.
+        landed = true;
+        outcome = "landed";
+        break;
+      }
+      if (out.state == State::kKill) {
+        outcome = "killed by the operator";
+        break;
+      }
+      if (t >= sc_.duration_s) {
+        outcome = "not landed after " + std::to_string(static_cast<int>(sc_.duration_s)) + " s (in " +
+                  std::string(mission::name(out.state)) + ")";
+        break;
+      }
+      if (stop) {
+        outcome = "stopped by a signal";
+        break;
+      }
+      if ((d.q * Eigen::Vector3d::UnitZ()).z() < std::cos(1.2)) {
+        outcome = "crashed: tilted past 70 degrees";
+        break;
+      }
+    }
+    if (world_.camera_due()) {
+      const auto shot = world_.capture();
+      send_frame(shot, pose_now(t), world_.sonar());
+      if (opt_.lockstep && link_up && !wait_answer(shot.seq)) {
+        ++answers_lost_;
+        spdlog::warn("sim: no answer to frame {} within {:.1f} s", shot.seq, opt_.answer_timeout_s);
+      }
+    }
+    pace(t, link_up);
+  }
+  cmd = {};
+  report_.set_frames(frames_sent_, answers_lost_);
+  // Landed on the floor (a landing in place, or a miss) is a landing, but not the one asked for.
+  if (landed && !world_.drone().resting()) landed = false;
+  auto s = report_.summarise(outcome, landed, world_.time(), common::to_seconds(wall_.now() - wall_start));
+  if (landed && !s.landed) s.outcome = "landed, but not on the platform";
+  return s;
+}
+
+}  // namespace alight::drone_app::sim_platform

@@ -1,0 +1,133 @@
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <optional>
+
+#include "common/clock.hpp"
+#include "drone_app/control/control_params.hpp"
+#include "drone_app/flight_core.hpp"
+#include "drone_app/platform/sim/flight_report.hpp"
+#include "drone_app/platform/sim/in_process_mocap.hpp"
+#include "protocol/image_codec.hpp"
+#include "protocol/link/link_client.hpp"
+#include "protocol/vrpn/mocap_client.hpp"
+#include "protocol/vrpn/mocap_server.hpp"
+#include "sim/world.hpp"
+
+// drone_app's sim platform (DESIGN section 5): the simulated world stepped at 1 kHz on one
+// thread, the flight core at the control rate, and the camera's frames sent to an ordinary
+// ground station over the real link; the world's mocap is served to it over VRPN. Two time
+// modes:
+//  - paced: sim time follows wall time times `speed`; the drone's pose comes from its own
+//    VRPN client, answers are applied when they arrive: as in flight.
+//  - lockstep: each frame waits for its answer, which is applied link_latency_s after the
+//    frame's capture; the drone's mocap is decoded in-process. Deterministic for a seed while
+//    the ground station answers. While the link is down nothing can be waited for, so time
+//    runs at wall pace until it is back (the drone's failsafes run on that time).
+namespace alight::drone_app::sim_platform {
+
+// Simulated time as a clock the link and VRPN threads can read: wall time since an anchor,
+// times the speed, from the sim time at that anchor.
+class SimClock final : public common::Clock {
+ public:
+  SimClock();
+  common::Nanos now() const override;
+  void sleep_until(common::Nanos deadline) override;
+  // From now on, sim time `sim` runs at `speed` times wall time.
+  void anchor(common::Nanos sim, double speed);
+  // Sim time t_s (from the run's start) on this clock's time line.
+  static common::Nanos at(double t_s) { return common::from_seconds(kEpochS + t_s); }
+  static double seconds(common::Nanos n) { return common::to_seconds(n) - kEpochS; }
+  static constexpr double kEpochS = 1.0;  // sim time 0 is 1 s on the drone's clock: never 0
+
+ private:
+  common::SteadyClock wall_;
+  mutable std::mutex mu_;
+  common::Nanos wall_anchor_{0}, sim_anchor_{0};
+  double speed_ = 1.0;
+};
+
+struct SimOptions {
+  bool lockstep = false;
+  double speed = 1.0;             // paced mode
+  double answer_timeout_s = 2.0;  // lockstep: a frame's answer is given up after this (wall)
+  double physics_hz = 1000;
+  bool jpeg = true;
+  int jpeg_quality = 85;
+  double battery_full_v = 12.4, battery_empty_v = 10.0, battery_life_s = 720;
+  double battery_low_v = 10.2;
+  double log_period_s = 0.02;     // flight.csv rows
+};
+
+struct SimLinks {
+  protocol::LinkClient& link;
+  protocol::vrpn::MocapServer& mocap_server;
+  protocol::vrpn::MocapClient* mocap_client;  // paced mode: the drone's own VRPN client
+  protocol::vrpn::AxisTransform mocap_axes;   // the mocap system's axes, as configured
+};
+
+class SimFlight {
+ public:
+  SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCore& core, const control::ControlConfig& control,
+            SimLinks links, SimClock& clock, SimOptions options);
+
+  // Runs to the end (landed, failed, timed out, or stop set); returns the summary.
+  Summary run(const std::atomic<bool>& stop);
+  const FlightReport& report() const { return report_; }
+
+  // From the link's thread.
+  void on_target(const protocol::TargetState& t);
+  void on_command(const protocol::Command& c);
+
+ private:
+  struct Answer {
+    protocol::TargetState t;
+    double wall_rtt_ms;
+    double arrived_s;  // sim time
+  };
+  void send_frame(const sim::CameraShot& shot, std::optional<hal::PoseSample> pose, double sonar);
+  bool wait_answer(uint32_t seq);
+  void take_answers(double now_s);
+  std::optional<hal::PoseSample> pose_now(double now_s);
+  std::optional<Eigen::Vector4d> target_mocap_now(double now_s);
+  void pace(double t_s, bool link_up);
+
+  sim::Scenario sc_;
+  sim::World& world_;
+  FlightCore& core_;
+  control::ControlConfig control_;
+  SimLinks links_;
+  SimClock& clock_;
+  SimOptions opt_;
+  FlightReport report_;
+  InProcessMocap in_process_;
+  protocol::JpegEncoder encoder_;
+  common::SteadyClock wall_;
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::map<uint32_t, Answer> arrived_;  // answers not yet taken by the loop
+  std::map<uint32_t, common::Nanos> sent_wall_;
+  std::map<uint32_t, std::pair<double, mission::State>> sent_info_;  // capture time and state
+  bool cmd_start_ = false, cmd_land_ = false, cmd_abort_ = false;
+  std::atomic<bool> kill_{false};
+
+  struct Due {
+    double due_s;
+    AnswerRow row;
+  };
+  std::deque<Due> pending_;  // answers waiting for their simulated latency
+  std::optional<protocol::TargetState> target_;
+  int64_t target_received_ns_ = 0;
+  double link_down_since_s_ = -1;
+  bool was_link_up_ = false;
+  mission::State state_ = mission::State::kIdle;
+  int frames_sent_ = 0, answers_lost_ = 0;
+};
+
+}  // namespace alight::drone_app::sim_platform

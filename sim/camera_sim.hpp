@@ -1,0 +1,64 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+#include <random>
+#include <vector>
+
+#include "common/camera_model.hpp"
+#include "common/marker_layout.hpp"
+#include "sim/marker_renderer.hpp"
+
+// The simulated down-looking camera: the marker renderer plus what a real sensor adds over an
+// exposure: motion blur (the plate rendered at several poses across the exposure and averaged),
+// defocus, sensor noise, exposure changes and occluders. Pure for a seed.
+namespace alight::sim {
+
+// A dark object over part of the image for a while (a hand, a cable, a shadow).
+struct Occlusion {
+  double start_s = 0, duration_s = 0;
+  Eigen::Vector4d rect = Eigen::Vector4d(0, 0, 1, 1);  // x0 y0 x1 y1 as fractions of the image
+};
+
+// The image brightness scaled by gain for a while (auto-exposure lag, a light switched off).
+struct ExposureChange {
+  double start_s = 0, duration_s = 0;
+  double gain = 1.0;
+};
+
+struct CameraSimParams {
+  double rate_hz = 60;               // the AR.Drone 2 bottom camera
+  double exposure_s = 0.008;         // shutter open time: what smears a moving plate
+  int max_blur_subframes = 8;        // poses averaged over one exposure, at most
+  double blur_step_px = 0.75;        // one subframe per this much image motion
+  double defocus_sigma_px = 0.3;
+  double noise_sigma = 2.0;          // grey levels
+  int supersample = 2;
+  std::vector<Occlusion> occlusions;
+  std::vector<ExposureChange> exposure_changes;
+};
+
+class CameraSim {
+ public:
+  CameraSim(const common::CameraModel& camera, const common::MarkerLayout& layout, const CameraSimParams& p,
+            uint32_t seed);
+
+  // One image whose exposure spans the poses given (T_cam_target at evenly spaced instants
+  // from the shutter opening to its closing; one pose means no motion). t_s is the middle of
+  // the exposure, for the time-dependent effects.
+  cv::Mat capture(const std::vector<Eigen::Isometry3d>& T_cam_target_over_exposure, double t_s);
+
+  // How many subframes a motion from `first` to `last` over the exposure calls for.
+  int subframes_for(const Eigen::Isometry3d& first, const Eigen::Isometry3d& last) const;
+  const CameraSimParams& params() const { return p_; }
+  const MarkerRenderer& renderer() const { return renderer_; }
+
+ private:
+  common::CameraModel camera_;
+  MarkerRenderer renderer_;
+  CameraSimParams p_;
+  std::mt19937 rng_;
+  size_t outer_ = 0;  // the largest marker, whose corners measure the image motion
+};
+
+}  // namespace alight::sim

@@ -1,0 +1,247 @@
+#include "sim/scenario.hpp"
+
+#include <cmath>
+
+namespace alight::sim {
+
+namespace {
+
+struct ScenarioFlat {
+  std::string name, description, kf;
+  double duration_s, start_after_s, link_latency_s;
+  int seed;
+  bool moving_platform;
+  Eigen::Vector3d drone_start;
+};
+
+struct VehicleFlat {
+  Eigen::Vector3d start;
+  double plate_height_m, plate_half_m, max_accel_mps2;
+  std::vector<double> duration_s, speed_mps, yaw_rate_rps;
+};
+
+struct CameraFlat {
+  double rate_hz, exposure_s, blur_step_px, defocus_sigma_px, noise_sigma;
+  int max_blur_subframes, supersample;
+  std::vector<double> occlusion_start_s, occlusion_duration_s, occlusion_rect;
+  std::vector<double> exposure_start_s, exposure_duration_s, exposure_gain;
+};
+
+struct MocapFlat {
+  double rate_hz, position_noise_m, angle_noise_rad, dropout_probability, dropout_mean_s, latency_s;
+};
+
+struct AirframeFlat {
+  double mass_kg, arm_m, yaw_per_thrust_m, motor_tau_s, max_motor_n, gravity;
+  Eigen::Vector3d inertia, drag;
+  double gyro_noise, accel_noise, gyro_bias, gyro_bias_walk, accel_bias, accel_bias_walk, sonar_noise_m;
+};
+
+bool all_non_negative(const std::vector<double>& v) {
+  for (double x : v) {
+    if (!(x >= 0)) return false;
+  }
+  return true;
+}
+
+const common::ParamTable<ScenarioFlat>& scenario_table() {
+  static const auto table = [] {
+    using F = ScenarioFlat;
+    common::ParamTable<F> t("scenario");
+    t.add("name", &F::name, std::string("unnamed"), "", "short name, used in run directories and reports")
+        .add("description", &F::description, std::string(), "", "one line on what the scenario tests")
+        .add("duration_s", &F::duration_s, 90.0, "s", "simulated time after which a run that has not landed fails",
+             {1.0, 3600.0})
+        .add("seed", &F::seed, 1, "", "random seed of every noise source (a campaign varies it)", {0, 2147483647})
+        .add("moving_platform", &F::moving_platform, false, "",
+             "fly the moving-platform experiment (track on mocap while the filter converges)")
+        .add("start_after_s", &F::start_after_s, 1.0, "s", "when the start command is given", {0.0, 60.0})
+        .add("kf", &F::kf, std::string("kf_paper_static.yaml"), "", "the ground station's filter preset (relative to config/)")
+        .add("link_latency_s", &F::link_latency_s, 0.02, "s",
+             "lockstep: an answer is applied this long after its frame's capture", {0.0, 1.0})
+        .add("drone_start", &F::drone_start, Eigen::Vector3d(0, 0, 0), "m, m, rad",
+             "where the drone starts on the floor: x, y and yaw", {-100.0, 100.0});
+    return t;
+  }();
+  return table;
+}
+
+const common::ParamTable<VehicleFlat>& vehicle_table() {
+  static const auto table = [] {
+    using F = VehicleFlat;
+    common::ParamTable<F> t("vehicle");
+    t.add("start", &F::start, Eigen::Vector3d(0.5, -0.5, 0), "m, m, rad", "plate centre x, y and heading at the start",
+          {-100.0, 100.0})
+        .add("plate_height_m", &F::plate_height_m, 0.2, "m", "plate top above the floor", {0.0, 2.0})
+        .add("plate_half_m", &F::plate_half_m, 0.30, "m", "half the side of the square plate", {0.05, 2.0})
+        .add("max_accel_mps2", &F::max_accel_mps2, 0.5, "m/s^2", "how fast the vehicle changes speed", {0.01, 10.0})
+        .add("segment_duration_s", &F::duration_s, std::vector<double>{}, "s",
+             "the route: how long each segment lasts (the vehicle stops after the last)")
+        .add("segment_speed_mps", &F::speed_mps, std::vector<double>{}, "m/s", "speed of each segment", {-3.0, 3.0})
+        .add("segment_yaw_rate_rps", &F::yaw_rate_rps, std::vector<double>{}, "rad/s", "turn rate of each segment",
+             {-2.0, 2.0});
+    t.require("segment_duration_s", [](const F& f) { return all_non_negative(f.duration_s); }, "durations >= 0")
+        .require("segment_speed_mps",
+                 [](const F& f) { return f.speed_mps.size() == f.duration_s.size() && f.yaw_rate_rps.size() == f.duration_s.size(); },
+                 "as many speeds and yaw rates as segment durations");
+    return t;
+  }();
+  return table;
+}
+
+const common::ParamTable<CameraFlat>& camera_table() {
+  static const auto table = [] {
+    using F = CameraFlat;
+    const CameraSimParams d;
+    common::ParamTable<F> t("camera_sim");
+    t.add("rate_hz", &F::rate_hz, d.rate_hz, "Hz", "frame rate", {1.0, 240.0})
+        .add("exposure_s", &F::exposure_s, d.exposure_s, "s", "shutter time (motion blur)", {0.0, 0.05})
+        .add("max_blur_subframes", &F::max_blur_subframes, d.max_blur_subframes, "", "poses averaged per exposure, at most",
+             {1, 32})
+        .add("blur_step_px", &F::blur_step_px, d.blur_step_px, "px", "image motion per blur subframe", {0.1, 10.0})
+        .add("defocus_sigma_px", &F::defocus_sigma_px, d.defocus_sigma_px, "px", "Gaussian defocus", {0.0, 5.0})
+        .add("noise_sigma", &F::noise_sigma, d.noise_sigma, "grey levels", "sensor noise", {0.0, 60.0})
+        .add("supersample", &F::supersample, d.supersample, "", "rendering resolution factor", {1, 4})
+        .add("occlusion_start_s", &F::occlusion_start_s, std::vector<double>{}, "s", "when each occluder appears")
+        .add("occlusion_duration_s", &F::occlusion_duration_s, std::vector<double>{}, "s", "how long each stays")
+        .add("occlusion_rect", &F::occlusion_rect, std::vector<double>{}, "",
+             "x0 y0 x1 y1 of each occluder as fractions of the image, four numbers each", {0.0, 1.0})
+        .add("exposure_start_s", &F::exposure_start_s, std::vector<double>{}, "s", "when each exposure change begins")
+        .add("exposure_duration_s", &F::exposure_duration_s, std::vector<double>{}, "s", "how long each lasts")
+        .add("exposure_gain", &F::exposure_gain, std::vector<double>{}, "", "brightness factor of each", {0.05, 3.0});
+    t.require("occlusion_rect",
+              [](const F& f) {
+                return f.occlusion_duration_s.size() == f.occlusion_start_s.size() &&
+                       f.occlusion_rect.size() == 4 * f.occlusion_start_s.size() && all_non_negative(f.occlusion_duration_s);
+              },
+              "one duration and four rectangle numbers per occlusion_start_s entry")
+        .require("exposure_gain",
+                 [](const F& f) {
+                   return f.exposure_duration_s.size() == f.exposure_start_s.size() &&
+                          f.exposure_gain.size() == f.exposure_start_s.size() && all_non_negative(f.exposure_duration_s);
+                 },
+                 "one duration and one gain per exposure_start_s entry")
+        .require("exposure_s", [](const F& f) { return f.exposure_s < 1.0 / f.rate_hz; }, "less than one frame period");
+    return t;
+  }();
+  return table;
+}
+
+const common::ParamTable<MocapFlat>& mocap_table() {
+  static const auto table = [] {
+    using F = MocapFlat;
+    const protocol::vrpn::FeedParams d;
+    common::ParamTable<F> t("mocap_sim");
+    t.add("rate_hz", &F::rate_hz, d.rate_hz, "Hz", "samples per second of each body", {1.0, 1000.0})
+        .add("position_noise_m", &F::position_noise_m, d.position_noise_m, "m", "noise of each position axis", {0.0, 0.5})
+        .add("angle_noise_rad", &F::angle_noise_rad, d.angle_noise_rad, "rad", "noise of each attitude axis", {0.0, 0.5})
+        .add("dropout_probability", &F::dropout_probability, d.dropout_probability, "",
+             "chance that a due sample starts a dropout", {0.0, 1.0})
+        .add("dropout_mean_s", &F::dropout_mean_s, d.dropout_mean_s, "s", "mean dropout length", {0.0, 10.0})
+        .add("latency_s", &F::latency_s, 0.005, "s", "lockstep: delay from a sample to the drone", {0.0, 1.0});
+    return t;
+  }();
+  return table;
+}
+
+const common::ParamTable<AirframeFlat>& airframe_table() {
+  static const auto table = [] {
+    using F = AirframeFlat;
+    const QuadrotorParams q;
+    const ImuParams i;
+    common::ParamTable<F> t("airframe");
+    t.add("mass_kg", &F::mass_kg, q.mass_kg, "kg", "true mass (the controller has its own figure)", {0.05, 20.0})
+        .add("inertia", &F::inertia, q.inertia, "kg m^2", "principal inertia (x y z)", {1e-6, 10.0})
+        .add("arm_m", &F::arm_m, q.arm_m, "m", "centre to motor", {0.02, 2.0})
+        .add("yaw_per_thrust_m", &F::yaw_per_thrust_m, q.yaw_per_thrust_m, "m", "rotor reaction torque per newton",
+             {1e-5, 0.2})
+        .add("motor_tau_s", &F::motor_tau_s, q.motor_tau_s, "s", "motor lag", {0.001, 1.0})
+        .add("max_motor_n", &F::max_motor_n, q.max_motor_n, "N", "most thrust of a motor", {0.01, 100.0})
+        .add("gravity", &F::gravity, q.gravity, "m/s^2", "local gravity", {9.7, 9.9})
+        .add("drag", &F::drag, q.drag, "N s/m", "linear drag (body x y z)", {0.0, 10.0})
+        .add("gyro_noise", &F::gyro_noise, i.gyro_noise_rad_s, "rad/s", "gyro white noise per sample", {0.0, 1.0})
+        .add("accel_noise", &F::accel_noise, i.accel_noise_mps2, "m/s^2", "accelerometer white noise", {0.0, 5.0})
+        .add("gyro_bias", &F::gyro_bias, i.gyro_bias_rad_s, "rad/s", "initial gyro bias (1 sigma)", {0.0, 1.0})
+        .add("gyro_bias_walk", &F::gyro_bias_walk, i.gyro_bias_walk, "rad/s/sqrt(s)", "gyro bias random walk", {0.0, 0.1})
+        .add("accel_bias", &F::accel_bias, i.accel_bias_mps2, "m/s^2", "initial accelerometer bias", {0.0, 2.0})
+        .add("accel_bias_walk", &F::accel_bias_walk, i.accel_bias_walk, "m/s^2/sqrt(s)", "accelerometer bias walk",
+             {0.0, 0.5})
+        .add("sonar_noise_m", &F::sonar_noise_m, 0.005, "m", "sonar noise", {0.0, 0.5});
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace
+
+const std::vector<std::string>& scenario_sections() {
+  static const std::vector<std::string> s{"scenario", "vehicle", "camera", "camera_sim", "mocap_sim", "airframe"};
+  return s;
+}
+
+std::string describe_scenario_params() {
+  return scenario_table().describe() + vehicle_table().describe() + common::camera_param_table().describe() + camera_table().describe() +
+         mocap_table().describe() + airframe_table().describe();
+}
+
+Scenario load_scenario(common::Config& cfg) {
+  Scenario s;
+  const auto sc = cfg.get(scenario_table());
+  s.name = sc.name;
+  s.description = sc.description;
+  s.duration_s = sc.duration_s;
+  s.seed = static_cast<uint32_t>(sc.seed);
+  s.moving_platform = sc.moving_platform;
+  s.start_after_s = sc.start_after_s;
+  s.kf = sc.kf;
+  s.link_latency_s = sc.link_latency_s;
+  s.drone_start = sc.drone_start;
+
+  const auto v = cfg.get(vehicle_table());
+  s.vehicle.start = v.start;
+  s.vehicle.plate_height_m = v.plate_height_m;
+  s.vehicle.plate_half_m = v.plate_half_m;
+  s.vehicle.max_accel_mps2 = v.max_accel_mps2;
+  for (size_t i = 0; i < v.duration_s.size(); ++i) s.vehicle.segments.push_back({v.duration_s[i], v.speed_mps[i], v.yaw_rate_rps[i]});
+
+  s.camera_files = cfg.get(common::camera_param_table());
+  const auto c = cfg.get(camera_table());
+  s.camera.rate_hz = c.rate_hz;
+  s.camera.exposure_s = c.exposure_s;
+  s.camera.max_blur_subframes = c.max_blur_subframes;
+  s.camera.blur_step_px = c.blur_step_px;
+  s.camera.defocus_sigma_px = c.defocus_sigma_px;
+  s.camera.noise_sigma = c.noise_sigma;
+  s.camera.supersample = c.supersample;
+  for (size_t i = 0; i < c.occlusion_start_s.size(); ++i) {
+    s.camera.occlusions.push_back({c.occlusion_start_s[i], c.occlusion_duration_s[i],
+                                   Eigen::Vector4d(c.occlusion_rect[4 * i], c.occlusion_rect[4 * i + 1],
+                                                   c.occlusion_rect[4 * i + 2], c.occlusion_rect[4 * i + 3])});
+  }
+  for (size_t i = 0; i < c.exposure_start_s.size(); ++i) {
+    s.camera.exposure_changes.push_back({c.exposure_start_s[i], c.exposure_duration_s[i], c.exposure_gain[i]});
+  }
+
+  const auto m = cfg.get(mocap_table());
+  s.mocap.rate_hz = m.rate_hz;
+  s.mocap.position_noise_m = m.position_noise_m;
+  s.mocap.angle_noise_rad = m.angle_noise_rad;
+  s.mocap.dropout_probability = m.dropout_probability;
+  s.mocap.dropout_mean_s = m.dropout_mean_s;
+  s.mocap_latency_s = m.latency_s;
+
+  const auto a = cfg.get(airframe_table());
+  s.airframe.mass_kg = a.mass_kg;
+  s.airframe.inertia = a.inertia;
+  s.airframe.arm_m = a.arm_m;
+  s.airframe.yaw_per_thrust_m = a.yaw_per_thrust_m;
+  s.airframe.motor_tau_s = a.motor_tau_s;
+  s.airframe.max_motor_n = a.max_motor_n;
+  s.airframe.gravity = a.gravity;
+  s.airframe.drag = a.drag;
+  s.imu = {a.gyro_noise, a.accel_noise, a.gyro_bias, a.gyro_bias_walk, a.accel_bias, a.accel_bias_walk};
+  s.sonar_noise_m = a.sonar_noise_m;
+  return s;
+}
+
+}  // namespace alight::sim

@@ -1,0 +1,46 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/camera_config.hpp"
+#include "common/config.hpp"
+#include "protocol/vrpn/mocap_feed.hpp"
+#include "sim/camera_sim.hpp"
+#include "sim/ground_vehicle.hpp"
+#include "sim/quadrotor.hpp"
+
+// A simulated experiment as configuration (config/scenarios/*.yaml): the vehicle's route, the
+// drone's start, what the camera and the mocap suffer, the link's latency, and which of the
+// paper's two experiments the mission flies.
+namespace alight::sim {
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  double duration_s = 90;       // the run ends (not landed) after this much simulated time
+  uint32_t seed = 1;
+  bool moving_platform = false;
+  double start_after_s = 1.0;   // the start command is given this long after the run begins
+  std::string kf = "kf_paper_static.yaml";  // the ground station's filter preset for this run
+  double link_latency_s = 0.02; // lockstep: an answer is applied this long after its frame's capture
+  Eigen::Vector3d drone_start = Eigen::Vector3d::Zero();  // x, y on the floor (m) and yaw (rad)
+  common::CameraConfig camera_files;  // the true camera: calibration, layout, mounting
+  VehicleParams vehicle;
+  CameraSimParams camera;
+  protocol::vrpn::FeedParams mocap;
+  double mocap_latency_s = 0.005;  // lockstep: a mocap sample reaches the drone this much later
+  QuadrotorParams airframe;
+  ImuParams imu;
+  double sonar_noise_m = 0.005;
+};
+
+// The scenario sections of `cfg` (scenario, vehicle, camera, camera_sim, mocap_sim, airframe),
+// checked.
+Scenario load_scenario(common::Config& cfg);
+// The section names, so a caller can route --set overrides to the scenario file.
+const std::vector<std::string>& scenario_sections();
+// Every scenario key with its default, unit and range.
+std::string describe_scenario_params();
+
+}  // namespace alight::sim

@@ -1,0 +1,100 @@
+#include "sim/world.hpp"
+
+#include <algorithm>
+
+namespace alight::sim {
+
+namespace {
+
+QuadrotorState start_state(const Scenario& s) {
+  QuadrotorState q;
+  q.p = Eigen::Vector3d(s.drone_start.x(), s.drone_start.y(), 0);
+  q.q = Eigen::Quaterniond(Eigen::AngleAxisd(s.drone_start.z(), Eigen::Vector3d::UnitZ()));
+  return q;
+}
+
+protocol::vrpn::FeedParams seeded(protocol::vrpn::FeedParams p, uint32_t seed) {
+  p.seed = seed;
+  return p;
+}
+
+}  // namespace
+
+World::World(const Scenario& s, const common::CameraModel& camera, const common::MarkerLayout& layout,
+             const common::CameraExtrinsics& mount)
+    : sc_(s),
+      mount_(mount),
+      drone_(s.airframe, start_state(s)),
+      vehicle_(s.vehicle),
+      // Each noise source has its own stream, so changing one leaves the others as they were.
+      imu_(s.imu, s.seed * 7919u + 1),
+      camera_(camera, layout, s.camera, s.seed * 7919u + 2),
+      drone_feed_(seeded(s.mocap, s.seed * 7919u + 3)),
+      ugv_feed_(seeded(s.mocap, s.seed * 7919u + 4)),
+      rng_(s.seed * 7919u + 5),
+      next_frame_s_(1.0 / s.camera.rate_hz) {
+  T_body_cam_ = Eigen::Isometry3d::Identity();
+  T_body_cam_.linear() = mount.q_body_cam.toRotationMatrix();
+  T_body_cam_.translation() = mount.t_body_cam;
+}
+
+Surface World::surface_below() const {
+  Surface s;
+  const Eigen::Vector2d xy = drone_.state().p.head<2>();
+  if (vehicle_.over_plate(xy)) {
+    const auto& v = vehicle_.state();
+    s.z = -vehicle_.params().plate_height_m;
+    // The plate's velocity at the drone's point: its own plus the turn's.
+    const Eigen::Vector2d r = xy - v.xy;
+    s.v = v.velocity() + Eigen::Vector3d(-v.yaw_rate * r.y(), v.yaw_rate * r.x(), 0);
+    s.yaw_rate = v.yaw_rate;
+    s.platform = true;
+  }
+  return s;
+}
+
+Eigen::Isometry3d World::T_cam_target() const {
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+  T_world_body.linear() = drone_.state().q.toRotationMatrix();
+  T_world_body.translation() = drone_.state().p;
+  return (T_world_body * T_body_cam_).inverse() * vehicle_.T_world_target();
+}
+
+WorldStep World::step(const std::array<double, 4>& motor_n, double dt) {
+  WorldStep out;
+  const Surface below = surface_below();
+  vehicle_.step(dt);
+  out.contact = drone_.step(motor_n, dt, below);
+  t_ += dt;
+  const auto& d = drone_.state();
+  out.drone_mocap = drone_feed_.step(t_, d.p, d.q);
+  const auto& v = vehicle_.state();
+  out.ugv_mocap = ugv_feed_.step(t_, v.plate_centre(vehicle_.params().plate_height_m), v.attitude());
+  past_.push_back({t_, T_cam_target()});
+  while (!past_.empty() && past_.front().t < t_ - sc_.camera.exposure_s - 1e-9) past_.pop_front();
+  return out;
+}
+
+void World::imu(double dt, Eigen::Vector3d& gyro, Eigen::Vector3d& accel) {
+  imu_.sample(drone_.state().w, drone_.specific_force(), dt, gyro, accel);
+}
+
+double World::sonar() {
+  const double h = surface_below().z - drone_.state().p.z();
+  return std::max(0.0, h + sc_.sonar_noise_m * unit_(rng_));
+}
+
+CameraShot World::capture() {
+  CameraShot shot;
+  shot.seq = frame_seq_++;
+  shot.capture_time_s = t_ - sc_.camera.exposure_s / 2;
+  std::vector<Eigen::Isometry3d> poses;
+  poses.reserve(past_.size());
+  for (const auto& p : past_) poses.push_back(p.T_cam_target);
+  if (poses.empty()) poses.push_back(T_cam_target());
+  shot.image = camera_.capture(poses, shot.capture_time_s);
+  next_frame_s_ += 1.0 / sc_.camera.rate_hz;
+  return shot;
+}
+
+}  // namespace alight::sim

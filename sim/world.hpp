@@ -1,0 +1,76 @@
+#pragma once
+
+#include <Eigen/Geometry>
+#include <deque>
+#include <optional>
+#include <random>
+
+#include "common/camera_model.hpp"
+#include "common/marker_layout.hpp"
+#include "protocol/vrpn/mocap_feed.hpp"
+#include "sim/camera_sim.hpp"
+#include "sim/ground_vehicle.hpp"
+#include "sim/quadrotor.hpp"
+#include "sim/scenario.hpp"
+
+// The whole simulated world of one run, stepped at a fixed rate: the drone, the vehicle and
+// its plate, and the sensors that look at them (IMU, sonar, camera, the mocap system). Pure
+// and deterministic for the scenario's seed; who paces it and who listens is the caller's.
+namespace alight::sim {
+
+struct WorldStep {
+  ContactEvent contact;
+  std::optional<protocol::vrpn::FeedSample> drone_mocap;  // a mocap sample is due this step
+  std::optional<protocol::vrpn::FeedSample> ugv_mocap;
+};
+
+struct CameraShot {
+  cv::Mat image;
+  double capture_time_s = 0;  // middle of the exposure
+  uint32_t seq = 0;
+};
+
+class World {
+ public:
+  World(const Scenario& s, const common::CameraModel& camera, const common::MarkerLayout& layout,
+        const common::CameraExtrinsics& mount);
+
+  // Advances by dt (seconds, fixed: the caller's physics step) with the given motor commands.
+  WorldStep step(const std::array<double, 4>& motor_n, double dt);
+
+  double time() const { return t_; }
+  const Quadrotor& drone() const { return drone_; }
+  const GroundVehicle& vehicle() const { return vehicle_; }
+  // IMU sample, dt after the previous one.
+  void imu(double dt, Eigen::Vector3d& gyro, Eigen::Vector3d& accel);
+  // Sonar: height of the drone above whatever is under it, with noise.
+  double sonar();
+  // Whether a camera frame ends its exposure now, and that frame.
+  bool camera_due() const { return t_ + 1e-9 >= next_frame_s_; }
+  CameraShot capture();
+  Eigen::Isometry3d T_cam_target() const;  // now, the truth
+  // The surface under the drone now.
+  Surface surface_below() const;
+
+ private:
+  struct Past {
+    double t;
+    Eigen::Isometry3d T_cam_target;
+  };
+  Scenario sc_;
+  common::CameraExtrinsics mount_;
+  Eigen::Isometry3d T_body_cam_;
+  Quadrotor drone_;
+  GroundVehicle vehicle_;
+  ImuModel imu_;
+  CameraSim camera_;
+  protocol::vrpn::MocapFeed drone_feed_, ugv_feed_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+  double t_ = 0;
+  double next_frame_s_;
+  uint32_t frame_seq_ = 0;
+  std::deque<Past> past_;  // the last exposure's worth of camera poses
+};
+
+}  // namespace alight::sim
