@@ -8,11 +8,19 @@ namespace alight::drone_app {
 
 using mission::State;
 
+namespace {
+constexpr double kDescentOvershootM = 0.03;
+}  // namespace
+
 FlightCore::FlightCore(const control::ControlConfig& control, const mission::Params& mission, const FlightParams& flight)
     : c_(control), mp_(mission), fp_(flight), estimator_(control.estimator), mixer_(control.mixer) {}
 
 std::optional<Eigen::Vector4d> FlightCore::target_now(const FlightInputs& in) const {
   if (!in.target || !in.target->filter_valid) return std::nullopt;
+  // A filter that has just started, or started over after a long miss, sits near its preset
+  // guess with a large covariance: nothing to fly to.
+  if (std::sqrt(std::max(in.target->covariance_diag[0], in.target->covariance_diag[1])) > fp_.trust_sigma_m)
+    return std::nullopt;
   Eigen::Vector4d t = in.target->predicted.head<4>();
   if (fp_.compensate_latency) {
     // The prediction leads the frame's capture by prediction_horizon_s; it is now later than
@@ -42,12 +50,21 @@ mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fre
   m.battery_low = in.battery_low;
   m.ready_to_arm = m.mocap_fresh && in.link_up && in.imu.has_value();
   m.moving_platform = in.moving_platform;
-  const bool fresh_detection = in.target && in.target->detected &&
-                               (in.now_ns - in.target->capture_time_ns) * 1e-9 <= fp_.target_timeout_s;
-  m.target_fresh = fresh_detection;
-  m.target_lost_s = in.target ? (in.now_ns - in.target->capture_time_ns) * 1e-9 : 1e9;
+  // Freshness is the age of the newest detection, not the flag of the newest answer: one
+  // frame without the marker is not a lost target.
+  if (in.target && in.target->detected && (!detected_once_ || in.target->capture_time_ns > last_detection_ns_)) {
+    last_detection_ns_ = in.target->capture_time_ns;
+    detected_once_ = true;
+  }
+  const double since_detection = detected_once_ ? (in.now_ns - last_detection_ns_) * 1e-9 : 1e9;
+  m.target_fresh = since_detection <= fp_.target_timeout_s;
+  m.target_lost_s = since_detection;
   m.filter_converged = in.target && in.target->filter_valid &&
                        std::sqrt(std::max(in.target->covariance_diag[0], in.target->covariance_diag[1])) < fp_.filter_sigma_ok_m;
+  if (m.filter_converged && in.target_mocap) {
+    const auto t = target_now(in);
+    m.filter_converged = t && (t->head<2>() - in.target_mocap->pose.head<2>()).norm() < fp_.filter_agree_m;
+  }
   if (in.pose) {
     const Eigen::Vector3d& p = in.pose->p_world_body;
     m.altitude_m = -p.z();
@@ -58,6 +75,7 @@ mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fre
       m.height_over_target_m = m.altitude_m;
     }
   }
+  horizontal_error_m_ = m.horizontal_error_m;
   aligned_for_s_ = m.horizontal_error_m < mp_.align_error_m ? aligned_for_s_ + dt : 0;
   m.aligned_for_s = aligned_for_s_;
   m.on_ground = in.altitude ? in.altitude->height_m < fp_.ground_height_m : m.altitude_m < fp_.ground_height_m;
@@ -124,11 +142,12 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
       break;
     case State::kTrackOnMocap:
       if (in.target_mocap) {
-        p_d.head<2>() = in.target_mocap->head<2>();
+        p_d.head<2>() = in.target_mocap->pose.head<2>();
+        v_d.head<2>() = in.target_mocap->v;
       } else if (last_target_) {
         p_d.head<2>() = last_target_->head<2>();
+        v_d.head<2>() = target_velocity(in);
       }
-      v_d.head<2>() = target_velocity(in);
       p_d.z() = hold_.z();
       break;
     case State::kAlign:
@@ -140,8 +159,14 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
     case State::kTouchdown: {
       if (last_target_) p_d.head<2>() = last_target_->head<2>();
       v_d.head<2>() = target_velocity(in);
-      const double floor_z = last_target_ ? last_target_->z() - mp_.touchdown_height_m : 0.0;
-      setpoint_.z() = state_ == State::kTouchdown ? floor_z : std::min(floor_z, setpoint_.z() + fp_.descent_rate_mps * dt);
+      const double touch_z = last_target_ ? last_target_->z() - mp_.touchdown_height_m : 0.0;
+      // The descent aims a little below the touchdown height so that it crosses it rather than
+      // creeping up to it for ever; Touchdown then holds at the height itself.
+      const double floor_z = state_ == State::kTouchdown ? touch_z : touch_z + kDescentOvershootM;
+      // As PX4's precision landing does, the descent waits while the drone is off the target,
+      // so the marker stays in a view that narrows as it comes down.
+      const double rate = horizontal_error_m_ <= fp_.descent_pause_error_m ? fp_.descent_rate_mps : 0.0;
+      setpoint_.z() = state_ == State::kTouchdown ? floor_z : std::min(floor_z, setpoint_.z() + rate * dt);
       p_d.z() = setpoint_.z();
       break;
     }
@@ -149,8 +174,10 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
       if (last_target_) p_d.head<2>() = last_target_->head<2>();
       break;
     case State::kSearch:
+      // Climbing over where the prediction says the platform went.
       setpoint_.z() = std::max(hold_.z() - fp_.search_climb_m, setpoint_.z() - fp_.climb_rate_mps * dt);
       p_d = setpoint_;
+      if (last_target_) p_d.head<2>() = last_target_->head<2>();
       break;
     case State::kBatteryLow:
     case State::kLandInPlace:

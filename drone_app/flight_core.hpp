@@ -20,9 +20,17 @@ struct FlightParams {
   double mocap_timeout_s = 0.2;      // older poses are stale
   double target_timeout_s = 0.3;     // a detection older than this is no longer fresh
   double filter_sigma_ok_m = 0.15;   // the filter is converged under this position sigma
+  double filter_agree_m = 0.08;      // and, with the platform on mocap, its prediction this close
+  double trust_sigma_m = 0.5;        // a prediction less certain than this is not flown to
+  double descent_pause_error_m = 0.15;  // the descent waits while the error is larger
   bool follow_target_heading = false;
   bool compensate_latency = true;    // move the prediction on by its age, with its velocity
   double ground_height_m = 0.05;     // sonar below this: on the ground
+};
+
+struct TargetMocap {
+  Eigen::Vector4d pose = Eigen::Vector4d::Zero();  // x y z psi, world
+  Eigen::Vector2d v = Eigen::Vector2d::Zero();     // vx vy, world
 };
 
 // One control cycle's inputs, gathered by the runner from the HAL and the link.
@@ -36,9 +44,10 @@ struct FlightInputs {
   bool link_up = true;
   double link_down_s = 0;
   std::optional<protocol::TargetState> target;  // the latest answer
-  // The platform's own mocap pose (x y z psi, world), when the drone's mocap client tracks it
-  // and the sample is fresh: the reference of TrackOnMocap while the filter converges.
-  std::optional<Eigen::Vector4d> target_mocap;
+  // The platform's own mocap pose, when the drone's mocap client tracks it and the sample is
+  // fresh: the reference of TrackOnMocap while the filter converges, and the check that the
+  // filter has converged to the truth and not only to itself.
+  std::optional<TargetMocap> target_mocap;
   int64_t target_received_ns = 0;               // when it arrived (drone's clock)
   bool start = false, land = false, abort = false, kill = false;
   bool moving_platform = false;
@@ -83,6 +92,9 @@ class FlightCore {
   Eigen::Vector3d setpoint_ = Eigen::Vector3d::Zero();  // the moving setpoint (climbs, descents)
   double hold_psi_ = 0;
   std::optional<Eigen::Vector4d> last_target_;
+  int64_t last_detection_ns_ = 0;  // capture time of the newest answer with a detection
+  bool detected_once_ = false;
+  double horizontal_error_m_ = 1e9;
 };
 
 }  // namespace alight::drone_app

@@ -38,6 +38,12 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
              {0.01, 5.0})
         .add("filter_sigma_ok_m", &F::filter_sigma_ok_m, f.filter_sigma_ok_m, "m",
              "the filter is converged under this position sigma", {0.001, 5.0})
+        .add("filter_agree_m", &F::filter_agree_m, f.filter_agree_m, "m",
+             "with the platform on mocap: the prediction must also be this close to it", {0.001, 5.0})
+        .add("trust_sigma_m", &F::trust_sigma_m, f.trust_sigma_m, "m",
+             "a prediction with a larger position sigma is not flown to", {0.01, 10.0})
+        .add("descent_pause_error_m", &F::descent_pause_error_m, f.descent_pause_error_m, "m",
+             "the descent waits while the horizontal error to the prediction is larger", {0.01, 5.0})
         .add("ground_height_m", &F::ground_height_m, f.ground_height_m, "m", "sonar under this: on the ground", {0.0, 0.5})
         .add("follow_target_heading", &F::follow_target_heading, f.follow_target_heading, "",
              "turn with the target's heading while landing")
@@ -62,6 +68,9 @@ MissionConfig to_config(const MissionParamsFlat& f) {
   c.flight.mocap_timeout_s = f.mocap_timeout_s;
   c.flight.target_timeout_s = f.target_timeout_s;
   c.flight.filter_sigma_ok_m = f.filter_sigma_ok_m;
+  c.flight.filter_agree_m = f.filter_agree_m;
+  c.flight.trust_sigma_m = f.trust_sigma_m;
+  c.flight.descent_pause_error_m = f.descent_pause_error_m;
   c.flight.follow_target_heading = f.follow_target_heading;
   c.flight.compensate_latency = f.compensate_latency;
   c.flight.ground_height_m = f.ground_height_m;

@@ -5,7 +5,7 @@ scenario:
   description: platform driving straight at 0.4 m/s
   duration_s: 60
   moving_platform: true
-  kf: kf_paper_moving.yaml
+  kf: kf_agile.yaml
   drone_start: [-1.3, -0.5, 0.0]
 vehicle:
   start: [-1.5, -0.5, 0.0]

@@ -19,7 +19,6 @@ bool airborne(S s) {
 }
 
 bool landing_on_target(S s) { return s == S::kDescend || s == S::kTouchdown; }
-bool following_target(S s) { return s == S::kAlign || s == S::kDescend || s == S::kTouchdown; }
 
 struct Row {
   bool (*from)(S);  // the states this row applies in
@@ -73,8 +72,10 @@ constexpr Row kRows[] = {
     {in<S::kTrackOnMocap>,
      [](S, const Inputs& i, const Params& p) { return i.time_in_state_s >= p.track_min_s && i.filter_converged && i.target_fresh; },
      S::kAlign, "filter converged: aligning on the prediction"},
-    // Target lost while following it: hold on the prediction, then climb and search.
-    {[](S s) { return following_target(s); }, [](S, const Inputs& i, const Params&) { return !i.target_fresh; }, S::kTargetLost,
+    // Target lost while following it: hold on the prediction, then climb and search. Not in
+    // Touchdown: that close the marker may fill or leave the view, and the last half second
+    // flies on the prediction.
+    {in<S::kAlign, S::kDescend>, [](S, const Inputs& i, const Params&) { return !i.target_fresh; }, S::kTargetLost,
      "target lost: holding on the prediction"},
     {in<S::kTargetLost>, [](S, const Inputs& i, const Params&) { return i.target_fresh; }, S::kAlign, "target back"},
     {in<S::kTargetLost>,

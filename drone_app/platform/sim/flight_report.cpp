@@ -65,16 +65,35 @@ void FlightReport::on_touchdown(double t, bool on_platform, const Eigen::Vector2
   touchdown_speed_ = vertical_speed;
 }
 
-std::optional<Eigen::Vector4d> FlightReport::target_truth_at(double t) const {
+template <class F>
+auto FlightReport::interpolate(double t, F field) const -> std::optional<std::invoke_result_t<F, const FlightRow&, const FlightRow&, double>> {
   if (rows_.empty() || t < rows_.front().t || t > rows_.back().t) return std::nullopt;
   const auto it = std::lower_bound(rows_.begin(), rows_.end(), t, [](const FlightRow& r, double x) { return r.t < x; });
-  if (it == rows_.begin()) return it->target;
-  const auto& b = *it;
+  if (it == rows_.begin()) return field(*it, *it, 0.0);
   const auto& a = *(it - 1);
-  const double u = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0;
-  Eigen::Vector4d r = a.target + u * (b.target - a.target);
-  r[3] = a.target[3] + u * common::wrap_angle(b.target[3] - a.target[3]);
-  return r;
+  const auto& b = *it;
+  return field(a, b, b.t > a.t ? (t - a.t) / (b.t - a.t) : 0.0);
+}
+
+std::optional<Eigen::Vector4d> FlightReport::target_truth_at(double t) const {
+  return interpolate(t, [](const FlightRow& a, const FlightRow& b, double u) {
+    Eigen::Vector4d r = a.target + u * (b.target - a.target);
+    r[3] = common::wrap_angle(a.target[3] + u * common::wrap_angle(b.target[3] - a.target[3]));
+    return r;
+  });
+}
+
+std::optional<Eigen::Vector3d> FlightReport::drone_truth_at(double t) const {
+  return interpolate(t, [](const FlightRow& a, const FlightRow& b, double u) {
+    return Eigen::Vector3d(a.p_drone + u * (b.p_drone - a.p_drone));
+  });
+}
+
+void FlightReport::finish() {
+  for (auto& a : answers_) {
+    if (const auto t = target_truth_at(a.t_capture)) a.truth_at_capture = *t;
+    if (const auto d = drone_truth_at(a.t_capture)) a.drone_at_capture = *d;
+  }
 }
 
 Summary FlightReport::summarise(const std::string& outcome, bool landed, double sim_time_s, double wall_time_s) const {

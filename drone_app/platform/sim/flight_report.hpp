@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "drone_app/mission/mission.hpp"
@@ -75,8 +76,11 @@ class FlightReport {
   }
 
   Summary summarise(const std::string& outcome, bool landed, double sim_time_s, double wall_time_s) const;
-  // The truth of the target at t, interpolated from the rows.
+  // The truth of the target and of the drone at t, interpolated from the rows.
   std::optional<Eigen::Vector4d> target_truth_at(double t) const;
+  std::optional<Eigen::Vector3d> drone_truth_at(double t) const;
+  // Fills each answer's truth at its capture, once the rows span the flight.
+  void finish();
 
   // flight.csv, answers.csv, events.csv and summary.json into dir; false with a message on
   // an I/O error.
@@ -92,6 +96,9 @@ class FlightReport {
   const std::vector<Event>& events() const { return events_; }
 
  private:
+  template <class F>
+  auto interpolate(double t, F field) const -> std::optional<std::invoke_result_t<F, const FlightRow&, const FlightRow&, double>>;
+
   std::vector<FlightRow> rows_;
   std::vector<AnswerRow> answers_;
   std::vector<Event> events_;

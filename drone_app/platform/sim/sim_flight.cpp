@@ -95,12 +95,15 @@ std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
   return hal::PoseSample{p->receive_time_ns, p->p_world, p->q_world_body, p->v_world, p->velocity_valid};
 }
 
-std::optional<Eigen::Vector4d> SimFlight::target_mocap_now(double now_s) {
+std::optional<TargetMocap> SimFlight::target_mocap_now(double now_s) {
   std::optional<vrpn::BodyPose> p = opt_.lockstep ? in_process_.latest(1)
                                     : links_.mocap_client ? links_.mocap_client->latest(1)
                                                           : std::nullopt;
   if (!p || now_s - SimClock::seconds(common::Nanos(p->receive_time_ns)) > sc_.mocap_latency_s + 0.2) return std::nullopt;
-  return Eigen::Vector4d(p->p_world.x(), p->p_world.y(), p->p_world.z(), common::yaw_of(p->q_world_body));
+  TargetMocap m;
+  m.pose = Eigen::Vector4d(p->p_world.x(), p->p_world.y(), p->p_world.z(), common::yaw_of(p->q_world_body));
+  if (p->velocity_valid) m.v = p->v_world.head<2>();
+  return m;
 }
 
 void SimFlight::send_frame(const sim::CameraShot& shot, std::optional<hal::PoseSample> pose, double sonar) {
@@ -163,7 +166,6 @@ void SimFlight::take_answers(double now_s) {
   while (!pending_.empty() && pending_.front().due_s <= now_s + 1e-9) {
     auto& d = pending_.front();
     d.row.t_applied = now_s;
-    if (const auto truth = report_.target_truth_at(d.row.t_capture)) d.row.truth_at_capture = *truth;
     target_ = d.row.answer;
     target_received_ns_ = SimClock::at(now_s).count();
     report_.add_answer(d.row);
@@ -324,6 +326,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   }
   cmd = {};
   report_.set_frames(frames_sent_, answers_lost_);
+  report_.finish();
   // Landed on the floor (a landing in place, or a miss) is a landing, but not the one asked for.
   if (landed && !world_.drone().resting()) landed = false;
   auto s = report_.summarise(outcome, landed, world_.time(), common::to_seconds(wall_.now() - wall_start));

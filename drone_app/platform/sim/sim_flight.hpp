@@ -94,7 +94,7 @@ class SimFlight {
   bool wait_answer(uint32_t seq);
   void take_answers(double now_s);
   std::optional<hal::PoseSample> pose_now(double now_s);
-  std::optional<Eigen::Vector4d> target_mocap_now(double now_s);
+  std::optional<TargetMocap> target_mocap_now(double now_s);
   void pace(double t_s, bool link_up);
 
   sim::Scenario sc_;

@@ -92,7 +92,8 @@ TEST(Mission, EveryRowOfTheTable) {
   expect(State::kTrackOnMocap, i, State::kAlign, "converged");
   i = healthy();
   i.target_fresh = false;
-  for (State s : {State::kAlign, State::kDescend, State::kTouchdown}) expect(s, i, State::kTargetLost, "target lost");
+  for (State s : {State::kAlign, State::kDescend}) expect(s, i, State::kTargetLost, "target lost");
+  expect(State::kTouchdown, i, std::nullopt);  // the last half second flies on the prediction
   i.time_in_state_s = kParams.target_lost_hold_s;
   expect(State::kTargetLost, i, State::kSearch, "search");
   i.search_tries = kParams.search_max_tries;
