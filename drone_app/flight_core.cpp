@@ -133,6 +133,8 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
     case State::kTakingOff:
       setpoint_.z() = std::max(hover_z, setpoint_.z() - fp_.climb_rate_mps * dt);
       p_d = setpoint_;
+      // A ramp followed without its rate trails it by kv v / kx (0.37 m at 0.5 m/s).
+      if (setpoint_.z() > hover_z) v_d.z() = -fp_.climb_rate_mps;
       break;
     case State::kHover:
     case State::kLinkLost:
@@ -148,12 +150,12 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
         p_d.head<2>() = last_target_->head<2>();
         v_d.head<2>() = target_velocity(in);
       }
-      p_d.z() = hold_.z();
+      p_d.z() = std::min(hold_.z(), hover_z);  // at least the hover altitude (z is down)
       break;
     case State::kAlign:
       if (last_target_) p_d.head<2>() = last_target_->head<2>();
       v_d.head<2>() = target_velocity(in);
-      p_d.z() = hold_.z();
+      p_d.z() = std::min(hold_.z(), hover_z);  // at least the hover altitude (z is down)
       break;
     case State::kDescend:
     case State::kTouchdown: {
@@ -168,6 +170,7 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
       const double rate = horizontal_error_m_ <= fp_.descent_pause_error_m ? fp_.descent_rate_mps : 0.0;
       setpoint_.z() = state_ == State::kTouchdown ? floor_z : std::min(floor_z, setpoint_.z() + rate * dt);
       p_d.z() = setpoint_.z();
+      if (state_ == State::kDescend && setpoint_.z() < floor_z) v_d.z() = rate;
       break;
     }
     case State::kTargetLost:

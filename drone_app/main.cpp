@@ -235,7 +235,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.05, 20.0))
       ->capture_default_str();
   app.add_option("--seed", sim.seed, "sim: the scenario's random seed, replaced")->check(CLI::Range(0, 2147483647));
-  app.add_option("--out", sim.out_dir, "sim: directory for flight.csv, answers.csv, events.csv and summary.json");
+  app.add_option("--out", sim.out_dir, "sim: directory for flight.csv, answers.csv, timing.csv, events.csv and summary.json");
   app.add_option("--answer-timeout", sim.answer_timeout_s, "sim, lockstep: seconds to wait for one answer")
       ->check(CLI::Range(0.05, 60.0))
       ->capture_default_str();

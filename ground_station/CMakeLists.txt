@@ -1,4 +1,4 @@
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco videoio highgui)
 
 add_library(alight_vision
   vision/marker_detector.cpp
@@ -18,8 +18,10 @@ add_library(alight::estimation ALIAS alight_estimation)
 target_link_libraries(alight_estimation PUBLIC alight::common PRIVATE alight_warnings)
 
 add_library(alight_ground
+  frame_annotator.cpp
   frame_handler.cpp
   session_pipeline.cpp
+  video_sink.cpp
   mocap_command.cpp
   vision_commands.cpp
 )

@@ -49,6 +49,7 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
     answer.total_ns = (t_end - t0).count();
     return answer;
   };
+  detections_ = {};
   if (const auto ec = decoder_.to_gray(frame, gray_)) {
     ++stats_.undecodable;
     spdlog::warn("frame {}: pixels not decodable: {}", frame.frame_seq, ec.message());
@@ -65,7 +66,8 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
     return finish();
   }
   const cv::Mat img(frame.height, frame.width, CV_8UC1, gray_.data());
-  const auto found = detector_.detect(img, roi_);
+  detections_ = detector_.detect(img, roi_);
+  const auto& found = detections_;
   const auto t2 = clock_.now();
   answer.detect_ns = (t2 - t1).count();
 

@@ -41,6 +41,7 @@ class FrameHandler {
   const FrameHandlerStats& stats() const { return stats_; }
   const estimation::TargetFilter& filter() const { return filter_; }
   const std::vector<uint8_t>& last_gray() const { return gray_; }
+  const vision::Detections& last_detections() const { return detections_; }
 
  private:
   const common::Clock& clock_;
@@ -54,6 +55,7 @@ class FrameHandler {
   vision::MarkerSelector selector_;
   estimation::TargetFilter filter_;
   std::vector<uint8_t> gray_;
+  vision::Detections detections_;
   std::optional<cv::Rect> roi_;
   std::optional<Eigen::Isometry3d> previous_;
   int misses_ = 0;

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <mutex>
 
 #include "common/cli.hpp"
 #include "common/config.hpp"
@@ -16,9 +17,11 @@
 #include "common/logging.hpp"
 #include "common/service_loop.hpp"
 #include "ground_station/estimation/target_filter.hpp"
+#include "ground_station/frame_annotator.hpp"
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/session_pipeline.hpp"
+#include "ground_station/video_sink.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "ground_station/vision_commands.hpp"
 #include "protocol/link/link_server.hpp"
@@ -51,7 +54,14 @@ struct AnswerStats {
   }
 };
 
-int serve(const common::CommonOptions& opts, const std::string& kf_file) {
+struct ServeOptions {
+  std::string kf_file = "kf_paper_moving.yaml";
+  std::string video;  // annotated camera view, Motion-JPEG AVI
+  bool view = false;  // the same, live in a window
+};
+
+int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
+  const std::string& kf_file = serve_opts.kf_file;
   // "kf.*" overrides go to the filter's preset file, the others to the main configuration.
   std::vector<std::string> main_overrides, kf_overrides;
   for (const auto& o : opts.overrides)
@@ -95,6 +105,24 @@ int serve(const common::CommonOptions& opts, const std::string& kf_file) {
            (truth->stale(1, now) ? "STALE" : "ok");
   };
 
+  // The annotated view of every drone's frames, drawn on the pipelines' worker threads.
+  std::unique_ptr<ground_station::VideoSink> video;
+  std::mutex video_mu;
+  if (!serve_opts.video.empty() || serve_opts.view) {
+    video = std::make_unique<ground_station::VideoSink>(serve_opts.video, serve_opts.view, 60.0);
+  }
+  ground_station::SessionPipeline::FrameObserver observer;
+  if (video) {
+    observer = [&](const protocol::ImageFrame& f, const ground_station::FrameHandler& handler,
+                   const protocol::TargetState& a) {
+      if (handler.last_gray().size() != static_cast<size_t>(camera.width) * camera.height) return;
+      const cv::Mat gray(camera.height, camera.width, CV_8UC1, const_cast<uint8_t*>(handler.last_gray().data()));
+      const cv::Mat picture = ground_station::annotate_frame(gray, handler.last_detections(), a, f, camera, extrinsics);
+      std::lock_guard lock(video_mu);
+      video->add(picture);
+    };
+  }
+
   std::map<protocol::SessionId, std::string> drones;
   std::map<protocol::SessionId, std::unique_ptr<ground_station::SessionPipeline>> pipelines;
   AnswerStats second;
@@ -119,7 +147,8 @@ int serve(const common::CommonOptions& opts, const std::string& kf_file) {
             ++answered_total;
             server_ptr->send(id, a);
           });
-        });
+        },
+        observer);
   };
   h.on_message = [&](protocol::SessionId id, protocol::Message&& m) {
     if (auto* frame = std::get_if<protocol::ImageFrame>(&m)) {
@@ -193,11 +222,14 @@ int main(int argc, char** argv) {
   app.add_flag("--help-params", help_params,
                "list every configuration key with its default, unit and range");
   app.add_subcommand("serve", "run the server (the default command)");
-  std::string kf_file = "kf_paper_moving.yaml";
+  ServeOptions serve_opts;
   app.add_option(
-         "--kf", kf_file,
+         "--kf", serve_opts.kf_file,
          "Kalman filter preset (YAML, relative to config/); --set kf.KEY=VALUE overrides it")
       ->capture_default_str();
+  app.add_option("--video", serve_opts.video,
+                 "serve: write the annotated camera view (detections, marker used, prediction) to this .avi");
+  app.add_flag("--view", serve_opts.view, "serve: show the annotated camera view live, when there is a display");
   auto* mocap_cmd = app.add_subcommand(
       "mocap", "print the poses of motion-capture bodies, to check a lab's setup");
   ground_station::MocapCommandOptions mocap_opts;
@@ -261,7 +293,7 @@ int main(int argc, char** argv) {
     if (detect_cmd->parsed()) return ground_station::run_detect_command(detect_opts);
     if (marker_cmd->parsed()) return ground_station::run_marker_command(marker_opts);
     if (calibrate_cmd->parsed()) return ground_station::run_calibrate_command(cal);
-    return serve(opts, kf_file);
+    return serve(opts, serve_opts);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());
     return 2;

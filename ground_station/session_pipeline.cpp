@@ -2,8 +2,13 @@
 
 namespace alight::ground_station {
 
-SessionPipeline::SessionPipeline(std::unique_ptr<FrameHandler> handler, const common::Clock& clock, AnswerHandler on_answer)
-    : handler_(std::move(handler)), clock_(clock), on_answer_(std::move(on_answer)), worker_([this] { run(); }) {}
+SessionPipeline::SessionPipeline(std::unique_ptr<FrameHandler> handler, const common::Clock& clock, AnswerHandler on_answer,
+                                 FrameObserver observer)
+    : handler_(std::move(handler)),
+      clock_(clock),
+      on_answer_(std::move(on_answer)),
+      observer_(std::move(observer)),
+      worker_([this] { run(); }) {}
 
 SessionPipeline::~SessionPipeline() {
   {
@@ -44,7 +49,14 @@ void SessionPipeline::run() {
     // Frame received -> answer ready, queueing included.
     answer.total_ns = clock_.now().count() - received_ns;
     ++handled_;
+    if (!observer_) {
+      on_answer_(std::move(answer));
+      continue;
+    }
+    const protocol::TargetState copy = answer;
     on_answer_(std::move(answer));
+    std::lock_guard lock(handler_mu_);
+    observer_(frame, *handler_, copy);
   }
 }
 

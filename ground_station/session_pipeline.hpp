@@ -20,8 +20,12 @@ namespace alight::ground_station {
 class SessionPipeline {
  public:
   using AnswerHandler = std::function<void(protocol::TargetState&&)>;
+  // Sees each frame after its answer has gone, with the handler that made it (for the video).
+  using FrameObserver =
+      std::function<void(const protocol::ImageFrame&, const FrameHandler&, const protocol::TargetState&)>;
 
-  SessionPipeline(std::unique_ptr<FrameHandler> handler, const common::Clock& clock, AnswerHandler on_answer);
+  SessionPipeline(std::unique_ptr<FrameHandler> handler, const common::Clock& clock, AnswerHandler on_answer,
+                  FrameObserver observer = {});
   ~SessionPipeline();
   SessionPipeline(const SessionPipeline&) = delete;
   SessionPipeline& operator=(const SessionPipeline&) = delete;
@@ -40,6 +44,7 @@ class SessionPipeline {
   std::unique_ptr<FrameHandler> handler_;
   const common::Clock& clock_;
   AnswerHandler on_answer_;
+  FrameObserver observer_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
   std::optional<protocol::ImageFrame> waiting_;

@@ -192,21 +192,31 @@ bool FlightReport::write(const std::string& dir, const Summary& s, std::string& 
   }
   f.close();
   if (!open("answers.csv", f)) return false;
-  f << "seq,t_capture,t_applied,round_trip_ms,state,detected,filter_valid,marker_id,meas_x,meas_y,meas_z,meas_psi,"
-       "pred_x,pred_y,pred_z,pred_psi,pred_vx,pred_vy,pred_vz,pred_omega,horizon_s,sigma_x,sigma_y,ground_ms,"
+  // Wall-clock figures go to timing.csv, so that the other files of a lockstep run are the
+  // same, byte for byte, every time it is flown with the same seed.
+  f << "seq,t_capture,t_applied,state,detected,filter_valid,marker_id,meas_x,meas_y,meas_z,meas_psi,"
+       "pred_x,pred_y,pred_z,pred_psi,pred_vx,pred_vy,pred_vz,pred_omega,horizon_s,sigma_x,sigma_y,"
        "truth_x,truth_y,truth_z,truth_psi,drone_x,drone_y,drone_z\n";
   for (const auto& a : answers_) {
     const auto& t = a.answer;
     std::snprintf(b, sizeof b,
-                  "%u,%.4f,%.4f,%.3f,%s,%d,%d,%u,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,"
-                  "%.3f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
-                  a.seq, a.t_capture, a.t_applied, a.wall_round_trip_ms, std::string(mission::name(a.state)).c_str(),
+                  "%u,%.4f,%.4f,%s,%d,%d,%u,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.4f,%.4f,%.4f,%.4f,%.4f,%.5f,%.5f,"
+                  "%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\n",
+                  a.seq, a.t_capture, a.t_applied, std::string(mission::name(a.state)).c_str(),
                   t.detected ? 1 : 0, t.filter_valid ? 1 : 0, static_cast<unsigned>(t.marker_id), t.measured[0],
                   t.measured[1], t.measured[2], t.measured[3], t.predicted[0], t.predicted[1], t.predicted[2],
                   t.predicted[3], t.predicted[4], t.predicted[5], t.predicted[6], t.predicted[7], t.prediction_horizon_s,
                   std::sqrt(std::max(0.0, t.covariance_diag[0])), std::sqrt(std::max(0.0, t.covariance_diag[1])),
-                  t.total_ns / 1e6, a.truth_at_capture[0], a.truth_at_capture[1], a.truth_at_capture[2],
+                  a.truth_at_capture[0], a.truth_at_capture[1], a.truth_at_capture[2],
                   a.truth_at_capture[3], a.drone_at_capture.x(), a.drone_at_capture.y(), a.drone_at_capture.z());
+    f << b;
+  }
+  f.close();
+  if (!open("timing.csv", f)) return false;
+  f << "seq,round_trip_ms,ground_ms,detect_ms\n";
+  for (const auto& a : answers_) {
+    std::snprintf(b, sizeof b, "%u,%.3f,%.3f,%.3f\n", a.seq, a.wall_round_trip_ms, a.answer.total_ns / 1e6,
+                  a.answer.detect_ns / 1e6);
     f << b;
   }
   f.close();

@@ -82,7 +82,7 @@ class FlightReport {
   // Fills each answer's truth at its capture, once the rows span the flight.
   void finish();
 
-  // flight.csv, answers.csv, events.csv and summary.json into dir; false with a message on
+  // flight.csv, answers.csv, timing.csv, events.csv and summary.json into dir; false with a message on
   // an I/O error.
   bool write(const std::string& dir, const Summary& s, std::string& error) const;
   static std::string to_json(const Summary& s, const std::string& scenario, uint32_t seed);

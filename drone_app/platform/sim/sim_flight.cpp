@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <thread>
 
 #include "common/quaternion.hpp"
 
@@ -190,8 +191,19 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   std::string outcome;
   bool landed = false;
   uint64_t step = 0, control_ticks = 0;
+  if (opt_.lockstep) {
+    // Time starts with the ground station there, so that a run does not depend on how long
+    // it took to connect.
+    const auto give_up = wall_.now() + common::from_seconds(opt_.connect_timeout_s);
+    while (!links_.link.connected() && !stop && wall_.now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (!links_.link.connected()) {
+      report_.set_frames(0, 0);
+      return report_.summarise(stop ? "stopped by a signal" : "no ground station to fly with", false, 0,
+                               common::to_seconds(wall_.now() - wall_start));
+    }
+  }
   bool link_up = links_.link.connected();
-  clock_.anchor(SimClock::at(0), opt_.lockstep && link_up ? 1.0 : opt_.speed);
+  clock_.anchor(SimClock::at(0), opt_.lockstep ? 1.0 : opt_.speed);
   while (true) {
     const auto ws = world_.step(cmd, dt);
     ++step;
@@ -316,7 +328,8 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     }
     if (world_.camera_due()) {
       const auto shot = world_.capture();
-      send_frame(shot, pose_now(t), world_.sonar());
+      // With no ground station there is no one to send to: the frame is taken and dropped.
+      if (link_up) send_frame(shot, pose_now(t), world_.sonar());
       if (opt_.lockstep && link_up && !wait_answer(shot.seq)) {
         ++answers_lost_;
         spdlog::warn("sim: no answer to frame {} within {:.1f} s", shot.seq, opt_.answer_timeout_s);

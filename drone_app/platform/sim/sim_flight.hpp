@@ -56,6 +56,7 @@ struct SimOptions {
   bool lockstep = false;
   double speed = 1.0;             // paced mode
   double answer_timeout_s = 2.0;  // lockstep: a frame's answer is given up after this (wall)
+  double connect_timeout_s = 30;  // lockstep: how long to wait for the ground station at the start
   double physics_hz = 1000;
   bool jpeg = true;
   int jpeg_quality = 85;

@@ -1,0 +1,31 @@
+#pragma once
+
+#include <memory>
+#include <opencv2/core.hpp>
+#include <opencv2/videoio.hpp>
+#include <string>
+
+namespace alight::ground_station {
+
+// Where annotated frames go: a Motion-JPEG AVI (OpenCV's own encoder, so no codec library is
+// needed) and, when asked and a display exists, a live window. Opened lazily on the first
+// frame, whose size fixes the video's.
+class VideoSink {
+ public:
+  VideoSink(std::string path, bool view, double fps);
+  ~VideoSink();
+
+  void add(const cv::Mat& bgr);
+  uint64_t frames() const { return frames_; }
+  bool failed() const { return failed_; }
+
+ private:
+  std::string path_;
+  bool view_;
+  double fps_;
+  cv::VideoWriter writer_;
+  bool failed_ = false;
+  uint64_t frames_ = 0;
+};
+
+}  // namespace alight::ground_station

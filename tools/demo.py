@@ -1,0 +1,72 @@
+"""./alight demo: one simulated landing, written to runs/<timestamp>-<scenario>/ with its logs,
+CSVs, the paper's figures as PNGs, the annotated camera video and summary.json, then printed
+as a short table."""
+
+import argparse
+import os
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import alight_sim  # noqa: E402
+import plot_flight  # noqa: E402
+
+# The paper's reported mean prediction errors in the moving-platform experiment (m).
+PAPER_MEAN_X, PAPER_MEAN_Y = 0.18, -0.06
+
+
+def print_table(s, run_dir):
+    def line(k, v):
+        print(f"  {k:<22}{v}")
+
+    print()
+    line("scenario", f"{s['scenario']} (seed {s['seed']})")
+    line("result", ("LANDED" if s["landed"] else "NOT LANDED") + f": {s['outcome']}")
+    if s["touchdown_error_m"] is not None and s["touchdown_error_m"] >= 0:
+        ox, oy = s["touchdown_offset_m"]
+        line("touchdown error", f"{100 * s['touchdown_error_m']:.1f} cm ({100 * ox:+.1f} forward, {100 * oy:+.1f} right),"
+                                f" {s['touchdown_speed_mps']:.2f} m/s down")
+    if s["time_to_land_s"] is not None and s["time_to_land_s"] >= 0:
+        line("time to land", f"{s['time_to_land_s']:.1f} s from the start command")
+    mx, my = s["prediction_mean_m"]
+    rx, ry = s["prediction_rms_m"]
+    line("prediction error x", f"mean {mx:+.3f} m, RMS {rx:.3f} m (paper: mean {PAPER_MEAN_X:+.2f} m)")
+    line("prediction error y", f"mean {my:+.3f} m, RMS {ry:.3f} m (paper: mean {PAPER_MEAN_Y:+.2f} m)")
+    line("detection rate", f"{100 * s['detection_rate']:.1f} % of frames while aligning and descending")
+    line("reply latency", f"p50 {s['latency_p50_ms']:.2f} ms, p99 {s['latency_p99_ms']:.2f} ms (frame out -> answer in)")
+    line("frames", f"{s['frames_sent']} sent, {s['answers']} answered")
+    line("simulated", f"{s['sim_time_s']:.1f} s in {s['wall_time_s']:.1f} s ({s['real_time_factor']:.1f}x real time)")
+    line("written to", run_dir)
+    print()
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="./alight demo", description=__doc__)
+    ap.add_argument("--scenario", default="paper_moving", help="a name in config/scenarios/ or a YAML file")
+    ap.add_argument("--speed", type=float, default=1.0, help="paced mode: simulated seconds per wall second")
+    ap.add_argument("--lockstep", action="store_true", help="wait for every answer: deterministic, as fast as it goes")
+    ap.add_argument("--view", action="store_true", help="also show the annotated camera view live (needs a display)")
+    ap.add_argument("--seed", type=int, help="replace the scenario's seed")
+    ap.add_argument("--out", help="run directory (default runs/<timestamp>-<scenario>)")
+    ap.add_argument("--bin", default=os.path.join(alight_sim.ROOT, "build", "default", "bin"))
+    a = ap.parse_args()
+    if not 0.05 <= a.speed <= 20:
+        ap.error("--speed must be within [0.05, 20]")
+    try:
+        info = alight_sim.scenario_info(a.scenario)
+    except (FileNotFoundError, ValueError) as e:
+        sys.exit(f"[alight] {e}")
+    run_dir = a.out or os.path.join(alight_sim.ROOT, "runs", f"{alight_sim.timestamp()}-{info['name']}")
+    mode = "lockstep" if a.lockstep else f"paced at {a.speed:g}x"
+    print(f"[alight] flying '{info['name']}' ({mode}); ground station filter {info['kf']}; writing {run_dir}")
+    summary, code = alight_sim.run_flight(a.bin, a.scenario, run_dir, lockstep=a.lockstep, speed=a.speed, seed=a.seed,
+                                          view=a.view, quiet=False)
+    if summary is None:
+        sys.exit(f"[alight] the flight wrote no summary (drone_app exit code {code}); see {run_dir}/drone_app.log")
+    plots = plot_flight.plot_run(run_dir)
+    print(f"[alight] {len(plots)} figures: " + ", ".join(os.path.basename(p) for p in plots))
+    print_table(summary, run_dir)
+    return 0 if summary["landed"] else 3
+
+
+if __name__ == "__main__":
+    sys.exit(main())
