@@ -51,55 +51,103 @@ def free_port():
     raise RuntimeError("no free local port")
 
 
+class Flight:
+    """One simulated flight's two processes. The ground station can be killed and restarted on
+    its port while the drone flies (the failsafe tests do)."""
+
+    def __init__(self, bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, video=True, view=False,
+                 drone_args=(), ground_args=()):
+        self.info = scenario_info(scenario)
+        self.out_dir = out_dir
+        os.makedirs(out_dir, exist_ok=True)
+        link_port, mocap_port = free_port(), free_port()
+        while mocap_port == link_port:
+            mocap_port = free_port()
+        common = ["--set", f"link.port={link_port}", "--set", f"mocap.server=127.0.0.1:{mocap_port}"]
+        self.gs_cmd = [os.path.join(bin_dir, "ground_station"), "--kf", self.info["kf"], "--set",
+                       "link.bind_address=127.0.0.1", "--log-file", os.path.join(out_dir, "ground_station.log")]
+        self.gs_cmd += common + list(ground_args)
+        if video:
+            self.gs_cmd += ["--video", os.path.join(out_dir, "camera.avi")]
+        if view:
+            self.gs_cmd += ["--view"]
+        self.drone_cmd = [os.path.join(bin_dir, "drone_app"), "--platform", "sim", "--scenario", self.info["path"],
+                          "--out", out_dir, "--log-file", os.path.join(out_dir, "drone_app.log")] + common
+        self.drone_cmd += ["--lockstep"] if lockstep else ["--speed", str(speed)]
+        if seed is not None:
+            self.drone_cmd += ["--seed", str(seed)]
+        self.drone_cmd += list(drone_args)
+        self.gs = None
+        self.drone = None
+        with open(os.path.join(out_dir, "commands.txt"), "w") as f:
+            f.write(" ".join(self.gs_cmd) + "\n" + " ".join(self.drone_cmd) + "\n")
+
+    def start_ground(self):
+        self.gs = subprocess.Popen(self.gs_cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def stop_ground(self, sig=signal.SIGINT):
+        if self.gs is None:
+            return
+        self.gs.send_signal(sig)
+        try:
+            self.gs.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            self.gs.kill()
+            self.gs.wait()
+        self.gs = None
+
+    def start_drone(self, capture=False):
+        # Its log is on stderr, its summary on stdout: both, in order, when captured.
+        out = subprocess.PIPE if capture else subprocess.DEVNULL
+        err = subprocess.STDOUT if capture else subprocess.DEVNULL
+        self.drone = subprocess.Popen(self.drone_cmd, stdout=out, stderr=err, text=True)
+
+    def lines(self):
+        """The drone's console lines as they come (start_drone(capture=True) first)."""
+        for line in self.drone.stdout:
+            yield line.rstrip()
+
+    def wait_drone(self, timeout_s=900):
+        try:
+            return self.drone.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            self.drone.send_signal(signal.SIGINT)
+            return self.drone.wait(timeout=30)
+
+    def summary(self):
+        path = os.path.join(self.out_dir, "summary.json")
+        if not os.path.isfile(path):
+            return None
+        with open(path) as f:
+            return json.load(f)
+
+    def events(self):
+        """The mission's transitions: (t, state, reason) from events.csv."""
+        import csv
+
+        path = os.path.join(self.out_dir, "events.csv")
+        if not os.path.isfile(path):
+            return []
+        with open(path) as f:
+            return [(float(r["t"]), r["state"], r["reason"]) for r in csv.DictReader(f)]
+
+
 def run_flight(bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, video=True, view=False,
                timeout_s=900, quiet=True):
     """Flies one run into out_dir; returns (summary dict or None, drone exit code)."""
-    info = scenario_info(scenario)
-    os.makedirs(out_dir, exist_ok=True)
-    link_port, mocap_port = free_port(), free_port()
-    while mocap_port == link_port:
-        mocap_port = free_port()
-    common = ["--set", f"link.port={link_port}", "--set", f"mocap.server=127.0.0.1:{mocap_port}"]
-    gs_cmd = [os.path.join(bin_dir, "ground_station"), "--kf", info["kf"], "--set", "link.bind_address=127.0.0.1",
-              "--log-file", os.path.join(out_dir, "ground_station.log")] + common
-    if video:
-        gs_cmd += ["--video", os.path.join(out_dir, "camera.avi")]
-    if view:
-        gs_cmd += ["--view"]
-    drone_cmd = [os.path.join(bin_dir, "drone_app"), "--platform", "sim", "--scenario", info["path"], "--out", out_dir,
-                 "--log-file", os.path.join(out_dir, "drone_app.log")] + common
-    drone_cmd += ["--lockstep"] if lockstep else ["--speed", str(speed)]
-    if seed is not None:
-        drone_cmd += ["--seed", str(seed)]
-    devnull = subprocess.DEVNULL
-    gs = subprocess.Popen(gs_cmd, stdout=devnull, stderr=devnull)
-    code = None
+    flight = Flight(bin_dir, scenario, out_dir, lockstep, speed, seed, video, view)
+    flight.start_ground()
     try:
-        drone = subprocess.Popen(drone_cmd, stdout=devnull if quiet else subprocess.PIPE, stderr=devnull, text=True)
+        flight.start_drone(capture=not quiet)
         if not quiet:
             # The mission's transitions and any trouble, as they happen; the rest is in the log.
-            for line in drone.stdout:
+            for line in flight.lines():
                 if " mission: " in line or " warning " in line or " error " in line or " critical " in line:
-                    print("  " + line.rstrip().split(" ", 2)[-1])
-        try:
-            code = drone.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            drone.send_signal(signal.SIGINT)
-            code = drone.wait(timeout=30)
+                    print("  " + line.split(" ", 2)[-1])
+        code = flight.wait_drone(timeout_s)
     finally:
-        gs.send_signal(signal.SIGINT)
-        try:
-            gs.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            gs.kill()
-    summary_file = os.path.join(out_dir, "summary.json")
-    summary = None
-    if os.path.isfile(summary_file):
-        with open(summary_file) as f:
-            summary = json.load(f)
-    with open(os.path.join(out_dir, "commands.txt"), "w") as f:
-        f.write(" ".join(gs_cmd) + "\n" + " ".join(drone_cmd) + "\n")
-    return summary, code
+        flight.stop_ground()
+    return flight.summary(), code
 
 
 def timestamp():

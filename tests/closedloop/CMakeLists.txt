@@ -1,0 +1,17 @@
+# Simulated landings with both binaries (DESIGN section 5), in lockstep so that they are
+# deterministic; Debian's Python runs them (python3-yaml, listed in toolchain/deps-host.txt).
+set(closedloop_cases
+  PaperExperiments.test_static_platform_lands
+  PaperExperiments.test_moving_platform_lands
+  Campaign.test_twenty_seeds_of_the_moving_platform_land_at_least_nineteen_times
+  Failsafes.test_ground_station_killed_during_descent_then_hold_and_land_in_place
+  Failsafes.test_ground_station_back_within_the_timeout_and_the_landing_resumes
+  Failsafes.test_marker_occluded_for_three_seconds_during_descent
+  Determinism.test_same_seed_same_logs_and_another_seed_differs
+)
+foreach(case ${closedloop_cases})
+  add_test(NAME closedloop.${case}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/closedloop_test.py
+            --bin ${PROJECT_BINARY_DIR}/bin --work ${CMAKE_CURRENT_BINARY_DIR}/work ${case})
+  set_tests_properties(closedloop.${case} PROPERTIES TIMEOUT 900 LABELS closedloop)
+endforeach()

@@ -1,0 +1,181 @@
+"""Closed-loop landings: the real ground_station and drone_app --platform sim in lockstep,
+judged on the simulator's truth. Each test is one ctest entry:
+    closedloop_test.py --bin BUILD/bin --work DIR Class.test_name
+"""
+
+import argparse
+import filecmp
+import os
+import signal
+import subprocess
+import sys
+import time
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(os.path.dirname(HERE))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import alight_sim  # noqa: E402
+
+BIN = None
+WORK = None
+
+# The bounds the README states. The paper reports mean prediction errors of 0.18 m (x) and
+# -0.06 m (y) on its moving platform; we hold ours to half of that or better.
+STATIC_TOUCHDOWN_M = 0.05
+MOVING_TOUCHDOWN_M = 0.10
+PRED_MEAN_X_M = 0.09
+PRED_MEAN_Y_M = 0.03
+PRED_RMS_M = 0.10
+
+
+def work_dir(name):
+    d = os.path.join(WORK, name)
+    if os.path.isdir(d):
+        for f in os.listdir(d):
+            os.remove(os.path.join(d, f))
+    return d
+
+
+def fly(name, scenario, seed=None):
+    summary, code = alight_sim.run_flight(BIN, scenario, work_dir(name), lockstep=True, seed=seed, video=False)
+    return summary, code
+
+
+def states(events):
+    return [e[1] for e in events]
+
+
+def wait_for_line(flight, needle, timeout_s=120):
+    """Reads the drone's console until a line contains needle; the line, or None at its end."""
+    deadline = time.time() + timeout_s
+    for line in flight.lines():
+        if needle in line:
+            return line
+        if time.time() > deadline:
+            return None
+    return None
+
+
+def drain(flight):
+    for _ in flight.lines():
+        pass
+
+
+class PaperExperiments(unittest.TestCase):
+    def check_prediction(self, s):
+        self.assertGreater(s["prediction_samples"], 200)
+        self.assertLess(abs(s["prediction_mean_m"][0]), PRED_MEAN_X_M, s)
+        self.assertLess(abs(s["prediction_mean_m"][1]), PRED_MEAN_Y_M, s)
+        self.assertLess(max(s["prediction_rms_m"]), PRED_RMS_M, s)
+
+    def test_static_platform_lands(self):
+        s, code = fly("static", "paper_static")
+        self.assertIsNotNone(s, "no summary")
+        self.assertTrue(s["landed"], s["outcome"])
+        self.assertEqual(code, 0)
+        self.assertLess(s["touchdown_error_m"], STATIC_TOUCHDOWN_M)
+        self.check_prediction(s)
+        self.assertGreater(s["detection_rate"], 0.9)
+        self.assertEqual(s["answers_lost"], 0)
+
+    def test_moving_platform_lands(self):
+        s, code = fly("moving", "paper_moving")
+        self.assertIsNotNone(s, "no summary")
+        self.assertTrue(s["landed"], s["outcome"])
+        self.assertLess(s["touchdown_error_m"], MOVING_TOUCHDOWN_M)
+        self.check_prediction(s)
+        self.assertGreater(s["detection_rate"], 0.9)
+
+
+class Campaign(unittest.TestCase):
+    def test_twenty_seeds_of_the_moving_platform_land_at_least_nineteen_times(self):
+        out = os.path.join(WORK, "campaign")
+        r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "campaign.py"), "--bin", BIN, "--scenario",
+                            "paper_moving", "--runs", "20", "--jobs", "1", "--out", out, "--min-landed", "19"],
+                           capture_output=True, text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        self.assertIn("landed", r.stdout)
+
+
+class Failsafes(unittest.TestCase):
+    def test_ground_station_killed_during_descent_then_hold_and_land_in_place(self):
+        f = alight_sim.Flight(BIN, "paper_static", work_dir("link_lost"), video=False)
+        f.start_ground()
+        f.start_drone(capture=True)
+        try:
+            self.assertIsNotNone(wait_for_line(f, "mission: Descend"), "never descended")
+            f.stop_ground(signal.SIGKILL)
+            drain(f)
+            f.wait_drone()
+        finally:
+            f.stop_ground()
+        ev = f.events()
+        st = states(ev)
+        self.assertIn("LinkLost", st)
+        i = st.index("LinkLost")
+        self.assertEqual(st[i + 1:i + 3], ["LandInPlace", "Landed"], ev)
+        held = ev[i + 1][0] - ev[i][0]
+        self.assertAlmostEqual(held, 5.0, delta=0.2)  # mission.link_lost_land_after_s
+        self.assertIn("link still lost", ev[i + 1][2])
+
+    def test_ground_station_back_within_the_timeout_and_the_landing_resumes(self):
+        f = alight_sim.Flight(BIN, "paper_static", work_dir("link_back"), video=False)
+        f.start_ground()
+        f.start_drone(capture=True)
+        try:
+            self.assertIsNotNone(wait_for_line(f, "mission: Descend"), "never descended")
+            f.stop_ground(signal.SIGKILL)
+            self.assertIsNotNone(wait_for_line(f, "mission: LinkLost"), "the drone did not notice")
+            time.sleep(1.5)
+            f.start_ground()
+            drain(f)
+            f.wait_drone()
+        finally:
+            f.stop_ground()
+        st = states(f.events())
+        i = st.index("LinkLost")
+        self.assertEqual(st[i + 1], "Hover", st)
+        self.assertNotIn("LandInPlace", st)
+        self.assertIn("Descend", st[i + 1:])
+        s = f.summary()
+        self.assertTrue(s["landed"], s["outcome"])
+        self.assertLess(s["touchdown_error_m"], STATIC_TOUCHDOWN_M)
+
+    def test_marker_occluded_for_three_seconds_during_descent(self):
+        s, _ = fly("occluded", os.path.join(HERE, "scenarios", "occluded_descent.yaml"))
+        ev = alight_sim.Flight.events(type("F", (), {"out_dir": os.path.join(WORK, "occluded")})())
+        st = states(ev)
+        # The first loss once the occluder is there (it appears at 8 s, in the descent).
+        i = next(k for k, e in enumerate(ev) if e[1] == "TargetLost" and e[0] >= 8.0)
+        self.assertEqual(st[i - 1], "Descend", st)
+        self.assertLess(ev[i][0], 8.0 + 0.5)
+        self.assertEqual(st[i + 1], "Search", st)
+        self.assertIn("Align", st[i + 2:])
+        self.assertIn("Descend", st[i + 2:])
+        self.assertTrue(s["landed"], s["outcome"])
+        self.assertLess(s["touchdown_error_m"], STATIC_TOUCHDOWN_M)
+
+
+class Determinism(unittest.TestCase):
+    def test_same_seed_same_logs_and_another_seed_differs(self):
+        runs = []
+        for name, seed in (("seed7a", 7), ("seed7b", 7), ("seed8", 8)):
+            s, _ = fly(name, "paper_moving", seed)
+            self.assertTrue(s and s["landed"], name)
+            runs.append(os.path.join(WORK, name))
+        for f in ("flight.csv", "answers.csv", "events.csv"):
+            self.assertTrue(filecmp.cmp(os.path.join(runs[0], f), os.path.join(runs[1], f), shallow=False), f)
+        self.assertFalse(filecmp.cmp(os.path.join(runs[0], "flight.csv"), os.path.join(runs[2], "flight.csv"),
+                                     shallow=False))
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    ap.add_argument("--work", required=True)
+    ap.add_argument("tests", nargs="*")
+    a, rest = ap.parse_known_args()
+    BIN, WORK = a.bin, a.work
+    os.makedirs(WORK, exist_ok=True)
+    unittest.main(argv=[sys.argv[0]] + a.tests + rest, verbosity=2)
