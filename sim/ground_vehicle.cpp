@@ -19,7 +19,7 @@ const Segment* GroundVehicle::segment_at(double t) const {
   double end = 0;
   for (const Segment& s : p_.segments) {
     end += s.duration_s;
-    if (t < end) return &s;
+    if (t + 1e-9 < end) return &s;  // a summed step time may fall a rounding short of a boundary
   }
   return nullptr;
 }

@@ -75,12 +75,14 @@ void MarkerRenderer::build_levels(Texture fine) {
 }
 
 void MarkerRenderer::build_floor() {
-  // A concrete-like floor, 12 m across at 1 cm per texel, with blotches of several sizes.
-  std::mt19937 rng(12345);
+  // A concrete-like floor, 12 m across at 1 cm per texel, with blotches of several sizes. Its
+  // own generator (in the state OpenCV's global one starts in), so every renderer draws the
+  // same floor however many came before it.
+  cv::RNG rng(0xFFFFFFFFu);
   cv::Mat floor(1200, 1200, CV_32FC1, cv::Scalar(0));
   for (int scale : {3, 9, 27, 81}) {
     cv::Mat small(1200 / scale + 1, 1200 / scale + 1, CV_32FC1);
-    cv::randn(small, 0, 1);
+    rng.fill(small, cv::RNG::NORMAL, 0, 1);
     cv::Mat up;
     cv::resize(small, up, floor.size(), 0, 0, cv::INTER_CUBIC);
     floor += up * (4.0 + scale / 6.0);

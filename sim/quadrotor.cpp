@@ -31,7 +31,8 @@ QuadrotorState plus(const QuadrotorState& s, double h, const Eigen::Vector3d& dp
 
 }  // namespace
 
-Quadrotor::Quadrotor(const QuadrotorParams& p, const QuadrotorState& start) : p_(p), s_(start) {
+Quadrotor::Quadrotor(const QuadrotorParams& p, const QuadrotorState& start)
+    : p_(p), s_(start), resting_(start.p.z() >= 0) {
   specific_force_ = s_.q.conjugate() * Eigen::Vector3d(0, 0, -p_.gravity);
 }
 

@@ -45,6 +45,7 @@ struct ContactEvent {
 
 class Quadrotor {
  public:
+  // A start at z >= 0 rests on the floor; above it, the drone is flying.
   explicit Quadrotor(const QuadrotorParams& p, const QuadrotorState& start = {});
 
   // Advances by dt with the motors commanded to `command_n` (N each; clamped to [0, max]).
@@ -69,7 +70,7 @@ class Quadrotor {
 
   QuadrotorParams p_;
   QuadrotorState s_;
-  bool resting_ = true;
+  bool resting_;  // on a surface, carried by it; a start at z >= 0 is on the floor
   Eigen::Vector3d specific_force_;
 };
 

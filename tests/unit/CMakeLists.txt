@@ -39,6 +39,9 @@ if(ALIGHT_BUILD_GROUND)
   alight_test(frame_handler_test
     SOURCES ground_station/frame_handler_test.cpp
     LIBS alight::ground alight::sim_render)
+  alight_test(frame_annotator_test
+    SOURCES ground_station/frame_annotator_test.cpp
+    LIBS alight::ground alight::sim_render)
   foreach(t vision_test vision_range_test vision_commands_test frame_handler_test)
     target_compile_definitions(${t} PRIVATE ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
   endforeach()
@@ -48,3 +51,8 @@ alight_test(drone_control_test
   SOURCES drone_app/control_test.cpp drone_app/mission_test.cpp drone_app/attitude_estimator_test.cpp
     drone_app/flight_core_test.cpp
   LIBS alight_drone)
+
+if(ALIGHT_BUILD_GROUND)
+  alight_test(sim_test SOURCES sim/sim_test.cpp LIBS alight::sim)
+  alight_test(sim_platform_test SOURCES drone_app/sim_platform_test.cpp LIBS alight_drone_sim)
+endif()

@@ -1,0 +1,163 @@
+// The sim platform's pure parts: the in-process mocap (the VRPN client's own decoding, the
+// mocap axes and the latency), the flight report's figures against hand-made flights, the
+// sim clock, and the mission section's checks.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "common/config.hpp"
+#include "drone_app/mission_params.hpp"
+#include "drone_app/platform/sim/flight_report.hpp"
+#include "drone_app/platform/sim/in_process_mocap.hpp"
+#include "drone_app/platform/sim/sim_flight.hpp"
+
+namespace alight::drone_app::sim_platform {
+namespace {
+
+namespace vrpn = protocol::vrpn;
+
+TEST(InProcessMocap, PosesComeBackInWorldAfterTheLatencyWithAVelocity) {
+  const auto axes = *vrpn::axis_preset("y_up");
+  InProcessMocap m({{"drone", 0}, {"ugv", 0}}, axes, 0.02, 0.005, 1.0);
+  const Eigen::Quaterniond q(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
+  for (int i = 0; i <= 120; ++i) {
+    const double t = i / 120.0;
+    m.push(0, {t, Eigen::Vector3d(0.3 * t, -1, -1.5), q});
+    m.deliver(t);  // before the latency has passed: nothing new
+    if (i == 0) EXPECT_FALSE(m.latest(0).has_value());
+  }
+  m.deliver(1.0 + 0.005);
+  const auto p = m.latest(0);
+  ASSERT_TRUE(p);
+  EXPECT_LT((p->p_world - Eigen::Vector3d(0.3, -1, -1.5)).norm(), 1e-5);  // through the wire's floats
+  EXPECT_LT(p->q_world_body.angularDistance(q), 1e-5);
+  EXPECT_EQ(p->receive_time_ns, std::llround((1.0 + 0.005 + 1.0) * 1e9));
+  ASSERT_TRUE(p->velocity_valid);
+  EXPECT_NEAR(p->v_world.x(), 0.3, 0.01);
+  EXPECT_FALSE(m.latest(1).has_value());  // the other body never reported
+}
+
+TEST(SimClock, RunsAtItsSpeedFromItsAnchor) {
+  SimClock c;
+  c.anchor(SimClock::at(10.0), 4.0);
+  const auto t0 = c.now();
+  c.sleep_until(t0 + common::from_seconds(0.2));  // 50 ms of wall time
+  const double elapsed = common::to_seconds(c.now() - t0);
+  EXPECT_GE(elapsed, 0.2);
+  EXPECT_NEAR(SimClock::seconds(t0), 10.0, 0.05);
+  EXPECT_DOUBLE_EQ(SimClock::seconds(SimClock::at(3.25)), 3.25);
+}
+
+// A flight of 10 s: the target drives along x at 0.1 m/s; the drone lands at 8 s, 2 cm behind.
+FlightReport made_up_flight() {
+  FlightReport r;
+  r.set_scenario("made_up", 5);
+  r.set_start(1.0);
+  for (int i = 0; i <= 500; ++i) {
+    FlightRow row;
+    row.t = i * 0.02;
+    row.target = Eigen::Vector4d(0.1 * row.t, 0, -0.2, 0);
+    row.state = row.t < 3 ? mission::State::kHover : (row.t < 8 ? mission::State::kDescend : mission::State::kLanded);
+    r.add_row(row);
+  }
+  for (int k = 0; k < 300; ++k) {
+    AnswerRow a;
+    a.seq = static_cast<uint32_t>(k);
+    a.t_capture = 2 + k / 60.0;
+    a.state = a.t_capture < 3 ? mission::State::kHover : mission::State::kDescend;
+    a.answer.detected = k % 10 != 0;  // 90 % detected
+    a.answer.filter_valid = true;
+    a.answer.prediction_horizon_s = 0.1;
+    // Measured 1 cm ahead in x; predicted 3 cm ahead of where the target will be.
+    a.answer.measured << 0.1 * a.t_capture + 0.01, 0, -0.2, 0;
+    a.answer.predicted << 0.1 * (a.t_capture + 0.1) + 0.03, -0.01, -0.2, 0, 0.1, 0, 0, 0;
+    a.wall_round_trip_ms = k < 297 ? 1.0 : 9.0;
+    r.add_answer(a);
+  }
+  r.add_event({8.0, mission::State::kLanded, "touchdown: motors stopped"});
+  r.on_touchdown(8.1, true, Eigen::Vector2d(-0.02, 0), 1.5);
+  r.on_touchdown(8.3, true, Eigen::Vector2d(0.5, 0), 0.1);  // a bounce: only the first counts
+  r.set_frames(300, 0);
+  r.finish();
+  return r;
+}
+
+TEST(FlightReport, SummaryFiguresOfAKnownFlight) {
+  const auto r = made_up_flight();
+  const auto s = r.summarise("landed", true, 10, 4);
+  EXPECT_TRUE(s.landed);
+  EXPECT_NEAR(s.time_to_land_s, 7.0, 1e-9);
+  EXPECT_NEAR(s.touchdown_error_m, 0.02, 1e-12);
+  EXPECT_NEAR(s.touchdown_speed_mps, 1.5, 1e-12);
+  EXPECT_EQ(s.prediction_samples, 299);  // from the first detection on: answer 0 had none
+  EXPECT_NEAR(s.prediction_mean_m.x(), 0.03, 1e-6);
+  EXPECT_NEAR(s.prediction_mean_m.y(), -0.01, 1e-6);
+  EXPECT_NEAR(s.prediction_rms_m.x(), 0.03, 1e-6);
+  EXPECT_NEAR(s.vision_mean_m.x(), 0.01, 1e-6);
+  // Over the landing phase (Descend) only: 240 answers, every tenth missed.
+  EXPECT_NEAR(s.detection_rate, 216.0 / 240.0, 0.01);
+  EXPECT_DOUBLE_EQ(s.latency_p50_ms, 1.0);
+  EXPECT_DOUBLE_EQ(s.latency_p99_ms, 9.0);
+  // Landed, but the touchdown was not on the platform: not a landing on the target.
+  FlightReport off;
+  off.set_start(0);
+  off.on_touchdown(5, false, Eigen::Vector2d(1, 1), 1);
+  EXPECT_FALSE(off.summarise("landed", true, 6, 1).landed);
+}
+
+TEST(FlightReport, WritesItsFilesAndSaysWhenItCannot) {
+  const auto r = made_up_flight();
+  const auto s = r.summarise("landed", true, 10, 4);
+  const auto dir = std::filesystem::temp_directory_path() / ("alight_report_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::string error;
+  ASSERT_TRUE(r.write(dir.string(), s, error)) << error;
+  for (const char* f : {"flight.csv", "answers.csv", "timing.csv", "events.csv", "summary.json"}) {
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  }
+  std::ifstream flight(dir / "flight.csv");
+  std::string header, first;
+  std::getline(flight, header);
+  std::getline(flight, first);
+  EXPECT_EQ(header.substr(0, 8), "t,x,y,z,");
+  EXPECT_NE(first.find("Hover"), std::string::npos);
+  std::ifstream js(dir / "summary.json");
+  const std::string json((std::istreambuf_iterator<char>(js)), {});
+  EXPECT_NE(json.find("\"landed\": true"), std::string::npos);
+  EXPECT_NE(json.find("\"scenario\": \"made_up\""), std::string::npos);
+  std::filesystem::remove_all(dir);
+  EXPECT_FALSE(r.write((dir / "missing" / "deeper").string(), s, error));
+  EXPECT_NE(error.find("cannot write"), std::string::npos);
+}
+
+TEST(FlightReport, JsonQuotesTextAndWritesNullForUndefinedFigures) {
+  Summary s;
+  s.outcome = "said \"no\"";
+  s.touchdown_error_m = std::nan("");
+  const auto json = FlightReport::to_json(s, "a\\b", 1);
+  EXPECT_NE(json.find("\"outcome\": \"said \\\"no\\\"\""), std::string::npos);
+  EXPECT_NE(json.find("\"scenario\": \"a\\\\b\""), std::string::npos);
+  EXPECT_NE(json.find("\"touchdown_error_m\": null"), std::string::npos);
+}
+
+TEST(MissionParams, DefaultsMatchTheStructsAndBadValuesAreNamed) {
+  auto ok = common::Config::from_string("", "drone_app.yaml");
+  const auto c = to_config(ok.get(mission_param_table()));
+  EXPECT_DOUBLE_EQ(c.mission.hover_altitude_m, mission::Params{}.hover_altitude_m);
+  EXPECT_DOUBLE_EQ(c.flight.descent_rate_mps, FlightParams{}.descent_rate_mps);
+  EXPECT_DOUBLE_EQ(c.flight.descent_pause_error_m, FlightParams{}.descent_pause_error_m);
+  auto bad = common::Config::from_string("mission:\n  touchdown_height_m: 2.0\n  hover_altitude_m: 1.0\n", "d.yaml");
+  try {
+    bad.get(mission_param_table());
+    ADD_FAILURE() << "accepted a touchdown above the hover";
+  } catch (const common::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("mission.touchdown_height_m"), std::string::npos) << e.what();
+  }
+  auto typo = common::Config::from_string("mission:\n  hover_altitude: 1.0\n", "d.yaml");
+  EXPECT_THROW(typo.get(mission_param_table()), common::ConfigError);
+}
+
+}  // namespace
+}  // namespace alight::drone_app::sim_platform

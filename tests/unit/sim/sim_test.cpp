@@ -1,0 +1,272 @@
+// The simulator's pure parts: the airframe's physics against closed forms, contact and riding
+// on the platform, the vehicle's route, the camera's blur and effects, scenario loading and
+// its errors, and the world's determinism.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "common/camera_config.hpp"
+#include "common/quaternion.hpp"
+#include "sim/world.hpp"
+
+namespace alight::sim {
+namespace {
+
+constexpr double kDt = 0.001;
+
+std::array<double, 4> hover_thrust(const QuadrotorParams& p) {
+  const double f = p.mass_kg * p.gravity / 4;
+  return {f, f, f, f};
+}
+
+QuadrotorState airborne(double z = -1.0) {
+  QuadrotorState s;
+  s.p = Eigen::Vector3d(0, 0, z);
+  return s;
+}
+
+TEST(Quadrotor, FreeFallWithMotorsOffFollowsGravityAndDrag) {
+  QuadrotorParams p;
+  p.drag.setZero();
+  Quadrotor q(p, airborne(-10));
+  for (int i = 0; i < 500; ++i) q.step({0, 0, 0, 0}, kDt, Surface{});
+  // z(t) = z0 + g t^2 / 2 after 0.5 s, exactly for RK4 on a constant acceleration.
+  EXPECT_NEAR(q.state().p.z(), -10 + 0.5 * p.gravity * 0.25, 1e-9);
+  EXPECT_NEAR(q.state().v.z(), p.gravity * 0.5, 1e-9);
+  // An accelerometer in free fall reads nothing.
+  EXPECT_LT(q.specific_force().norm(), 1e-9);
+}
+
+TEST(Quadrotor, HoverThrustHoldsItAndTheAccelerometerReadsMinusG) {
+  QuadrotorParams p;
+  QuadrotorState s = airborne();
+  s.motor_n = hover_thrust(p);
+  Quadrotor q(p, s);
+  for (int i = 0; i < 2000; ++i) q.step(hover_thrust(p), kDt, Surface{});
+  EXPECT_LT((q.state().p - Eigen::Vector3d(0, 0, -1)).norm(), 1e-9);
+  EXPECT_LT((q.specific_force() - Eigen::Vector3d(0, 0, -p.gravity)).norm(), 1e-9);
+}
+
+TEST(Quadrotor, MotorsLagTheirCommandWithTheConfiguredTimeConstant) {
+  QuadrotorParams p;
+  Quadrotor q(p, airborne(-50));
+  const int n = static_cast<int>(std::lround(p.motor_tau_s / kDt));
+  for (int i = 0; i < n; ++i) q.step({1, 1, 1, 1}, kDt, Surface{});
+  EXPECT_NEAR(q.state().motor_n[0], 1 - std::exp(-1.0), 1e-4);  // 63 % after one tau
+  for (int i = 0; i < 2000; ++i) q.step({9, 9, 9, 9}, kDt, Surface{});
+  EXPECT_NEAR(q.state().motor_n[0], p.max_motor_n, 1e-9);  // saturated at the motor's maximum
+}
+
+TEST(Quadrotor, TorquesFromMotorDifferencesHaveTheMixersSigns) {
+  // The mixer in drone_app assumes: front-left, front-right, rear-right, rear-left, and
+  // tau_x = a (f0 - f1 - f2 + f3), tau_y = a (f0 + f1 - f2 - f3), tau_z = k (f0 - f1 + f2 - f3).
+  QuadrotorParams p;
+  const double h = p.mass_kg * p.gravity / 4, d = 0.05;
+  const std::array<std::array<double, 4>, 3> cmds{{{h + d, h - d, h - d, h + d},    // +roll
+                                                    {h + d, h + d, h - d, h - d},    // +pitch
+                                                    {h + d, h - d, h + d, h - d}}};  // +yaw
+  for (int axis = 0; axis < 3; ++axis) {
+    QuadrotorState s = airborne(-50);
+    s.motor_n = cmds[axis];
+    Quadrotor q(p, s);
+    for (int i = 0; i < 20; ++i) q.step(cmds[axis], kDt, Surface{});
+    const Eigen::Vector3d w = q.state().w;
+    EXPECT_GT(w[axis], 0) << "axis " << axis;
+    EXPECT_GT(std::abs(w[axis]), 20 * std::abs(w[(axis + 1) % 3])) << "axis " << axis;
+  }
+}
+
+TEST(Quadrotor, RestsOnTheFloorUntilTheThrustLiftsIt) {
+  QuadrotorParams p;
+  Quadrotor q(p);
+  for (int i = 0; i < 500; ++i) q.step({0.5, 0.5, 0.5, 0.5}, kDt, Surface{});  // under the weight
+  EXPECT_TRUE(q.resting());
+  EXPECT_DOUBLE_EQ(q.state().p.z(), 0);
+  for (int i = 0; i < 500; ++i) q.step({1.5, 1.5, 1.5, 1.5}, kDt, Surface{});
+  EXPECT_FALSE(q.resting());
+  EXPECT_LT(q.state().p.z(), -0.05);
+}
+
+TEST(Quadrotor, TouchesDownOnAMovingPlatformAndRidesWithIt) {
+  QuadrotorParams p;
+  p.drag.setZero();
+  Quadrotor q(p, airborne(-0.4));
+  Surface plate;
+  plate.z = -0.2;
+  plate.v = Eigen::Vector3d(0.15, 0, 0);
+  plate.platform = true;
+  ContactEvent touch;
+  int steps = 0;
+  while (!touch.touched_down && steps++ < 2000) touch = q.step({0, 0, 0, 0}, kDt, plate);
+  ASSERT_TRUE(touch.touched_down);
+  EXPECT_TRUE(touch.on_platform);
+  EXPECT_NEAR(touch.velocity.z(), std::sqrt(2 * p.gravity * 0.2), 0.05);  // dropped from 0.2 m
+  const double x0 = q.state().p.x();
+  for (int i = 0; i < 1000; ++i) q.step({0, 0, 0, 0}, kDt, plate);
+  EXPECT_NEAR(q.state().p.x() - x0, 0.15, 1e-9);
+  EXPECT_DOUBLE_EQ(q.state().p.z(), -0.2);
+}
+
+TEST(Imu, NoiseAndBiasAreSeededAndOfTheConfiguredSize) {
+  ImuParams p;
+  ImuModel a(p, 3), b(p, 3), c(p, 4);
+  Eigen::Vector3d ga, aa, gb, ab, gc, ac;
+  double sum = 0, sum2 = 0;
+  const int n = 5000;
+  for (int i = 0; i < n; ++i) {
+    a.sample(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81), 0.005, ga, aa);
+    b.sample(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81), 0.005, gb, ab);
+    c.sample(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81), 0.005, gc, ac);
+    EXPECT_EQ(ga, gb);
+    sum += ga.x();
+    sum2 += ga.x() * ga.x();
+  }
+  EXPECT_NE(ga, gc);
+  const double mean = sum / n, sd = std::sqrt(sum2 / n - mean * mean);
+  EXPECT_NEAR(sd, p.gyro_noise_rad_s, 0.3 * p.gyro_noise_rad_s + 0.002);  // noise plus the bias walk
+  EXPECT_LT(std::abs(mean), 5 * p.gyro_bias_rad_s);
+}
+
+TEST(GroundVehicle, DrivesItsSegmentsAndStopsAfterTheLast) {
+  VehicleParams p;
+  p.start = Eigen::Vector3d(1, 2, 0);
+  p.max_accel_mps2 = 100;  // instant speed changes, for closed forms
+  p.segments = {{10, 0.15, 0}, {5, 0.15, M_PI / 2 / 5}};
+  GroundVehicle v(p);
+  for (int i = 0; i < 10000; ++i) v.step(kDt);
+  EXPECT_NEAR(v.state().xy.x(), 2.5, 1e-6);
+  EXPECT_NEAR(v.state().xy.y(), 2, 1e-9);
+  for (int i = 0; i < 5000; ++i) v.step(kDt);
+  // A quarter circle of radius v / w = 0.15 * 5 / (pi / 2).
+  const double r = 0.15 / (M_PI / 2 / 5);
+  EXPECT_NEAR(v.state().xy.x(), 2.5 + r, 1e-4);
+  EXPECT_NEAR(v.state().xy.y(), 2 + r, 1e-4);
+  EXPECT_NEAR(v.state().psi, M_PI / 2, 1e-9);
+  for (int i = 0; i < 2000; ++i) v.step(kDt);
+  EXPECT_DOUBLE_EQ(v.state().speed, 0);
+  EXPECT_TRUE(v.over_plate(v.state().xy + Eigen::Vector2d(0.29, 0)));
+  EXPECT_FALSE(v.over_plate(v.state().xy + Eigen::Vector2d(0.31, 0)));
+}
+
+TEST(GroundVehicle, TargetFrameHasXAlongTheHeadingAndZUp) {
+  VehicleParams p;
+  p.start = Eigen::Vector3d(0, 0, 0.3);
+  GroundVehicle v(p);
+  const auto T = v.T_world_target();
+  EXPECT_LT((T.linear().col(0) - Eigen::Vector3d(std::cos(0.3), std::sin(0.3), 0)).norm(), 1e-12);
+  EXPECT_LT((T.linear().col(2) - Eigen::Vector3d(0, 0, -1)).norm(), 1e-12);
+  EXPECT_NEAR(T.linear().determinant(), 1, 1e-12);
+  EXPECT_DOUBLE_EQ(T.translation().z(), -0.2);
+}
+
+struct CameraFixture : ::testing::Test {
+  common::CameraModel camera = common::load_camera_model(common::config_path("camera_ardrone2_bottom.yaml"));
+  common::MarkerLayout layout = common::load_marker_layout(common::config_path("marker_earuco.yaml"));
+};
+
+double sharpness(const cv::Mat& img) {
+  cv::Mat lap;
+  cv::Laplacian(img, lap, CV_64F);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(lap, mean, sd);
+  return sd[0];
+}
+
+TEST_F(CameraFixture, MotionDuringTheExposureBlursTheImage) {
+  CameraSimParams p;
+  p.noise_sigma = 0;
+  CameraSim cam(camera, layout, p, 1);
+  const auto still = camera_above_target(1.0);
+  std::vector<Eigen::Isometry3d> moving;
+  for (int i = 0; i <= 8; ++i) moving.push_back(camera_above_target(1.0, 0.004 * i));  // 3.2 cm in one exposure
+  EXPECT_EQ(cam.subframes_for(still, still), 1);
+  EXPECT_EQ(cam.subframes_for(moving.front(), moving.back()), p.max_blur_subframes);
+  const cv::Mat sharp = cam.capture({still}, 0), blurred = cam.capture(moving, 0);
+  EXPECT_LT(sharpness(blurred), 0.7 * sharpness(sharp));
+}
+
+TEST_F(CameraFixture, OcclusionsExposureChangesAndNoiseApplyOnlyInTheirWindows) {
+  CameraSimParams p;
+  p.noise_sigma = 0;
+  p.defocus_sigma_px = 0;
+  p.occlusions.push_back({2.0, 1.0, Eigen::Vector4d(0, 0, 0.5, 1)});
+  p.exposure_changes.push_back({5.0, 1.0, 0.5});
+  CameraSim cam(camera, layout, p, 1);
+  const auto pose = camera_above_target(1.0);
+  const cv::Mat before = cam.capture({pose}, 1.0), during = cam.capture({pose}, 2.5), dim = cam.capture({pose}, 5.5);
+  const cv::Rect left(0, 0, camera.width / 2, camera.height), right(camera.width / 2, 0, camera.width / 2, camera.height);
+  EXPECT_LT(cv::mean(during(left))[0], 50);
+  EXPECT_NEAR(cv::mean(during(right))[0], cv::mean(before(right))[0], 1e-9);
+  EXPECT_NEAR(cv::mean(dim)[0], 0.5 * cv::mean(before)[0], 1.0);
+  p.noise_sigma = 5;
+  CameraSim noisy(camera, layout, p, 1);
+  cv::Mat diff;
+  cv::absdiff(noisy.capture({pose}, 1.0), before, diff);
+  EXPECT_GT(cv::mean(diff)[0], 2.0);
+}
+
+TEST(Scenario, ShippedScenariosLoadAndBadOnesSayWhatIsWrong) {
+  for (const char* name : {"paper_static", "paper_moving", "fast_platform", "blur_dropouts", "turning_platform"}) {
+    auto cfg = common::Config::from_file(common::config_path(std::string("scenarios/") + name + ".yaml"));
+    const auto s = load_scenario(cfg);
+    EXPECT_EQ(s.name, name);
+    EXPECT_NO_THROW(cfg.check_all_used()) << name;
+  }
+  auto moving = common::Config::from_file(common::config_path("scenarios/paper_moving.yaml"));
+  const auto m = load_scenario(moving);
+  EXPECT_TRUE(m.moving_platform);
+  ASSERT_EQ(m.vehicle.segments.size(), 1u);
+  EXPECT_DOUBLE_EQ(m.vehicle.segments[0].speed_mps, 0.15);
+  EXPECT_EQ(m.kf, "kf_paper_moving.yaml");
+
+  auto expect_error = [](const std::string& yaml, const std::string& needle) {
+    auto cfg = common::Config::from_string(yaml, "bad.yaml");
+    try {
+      load_scenario(cfg);
+      cfg.check_all_used();
+      ADD_FAILURE() << "accepted: " << yaml;
+    } catch (const common::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error("vehicle:\n  segment_duration_s: [1, 2]\n  segment_speed_mps: [0.1]\n  segment_yaw_rate_rps: [0, 0]\n",
+               "vehicle.segment_speed_mps");
+  expect_error("camera_sim:\n  occlusion_start_s: [1]\n  occlusion_duration_s: [1]\n  occlusion_rect: [0, 0, 1]\n",
+               "camera_sim.occlusion_rect");
+  expect_error("camera_sim:\n  exposure_s: 0.03\n", "camera_sim.exposure_s");
+  expect_error("scenario:\n  duration_s: -5\n", "scenario.duration_s");
+  expect_error("airframe:\n  mass_kg: heavy\n", "airframe.mass_kg");
+  expect_error("vehicel:\n  start: [0, 0, 0]\n", "vehicel");
+}
+
+TEST_F(CameraFixture, TheWorldIsTheSameForTheSameSeed) {
+  auto cfg = common::Config::from_file(common::config_path("scenarios/blur_dropouts.yaml"));
+  const auto s = load_scenario(cfg);
+  const auto mount = common::extrinsics(s.camera_files);
+  World a(s, camera, layout, mount), b(s, camera, layout, mount);
+  const std::array<double, 4> lift{1.2, 1.2, 1.2, 1.2};
+  int samples = 0, frames = 0;
+  for (int i = 0; i < 1500; ++i) {
+    const auto sa = a.step(lift, kDt), sb = b.step(lift, kDt);
+    ASSERT_EQ(sa.drone_mocap.has_value(), sb.drone_mocap.has_value());
+    if (sa.drone_mocap) {
+      EXPECT_EQ(sa.drone_mocap->p, sb.drone_mocap->p);
+      ++samples;
+    }
+    if (a.camera_due()) {
+      ASSERT_TRUE(b.camera_due());
+      const auto fa = a.capture(), fb = b.capture();
+      EXPECT_EQ(cv::norm(fa.image, fb.image, cv::NORM_INF), 0);
+      EXPECT_NEAR(fa.capture_time_s, a.time() - s.camera.exposure_s / 2, 1e-12);
+      ++frames;
+    }
+  }
+  EXPECT_EQ(a.drone().state().p, b.drone().state().p);
+  EXPECT_NEAR(frames, 90, 1);  // 60 Hz for 1.5 s
+  EXPECT_GT(samples, 150);     // 120 Hz, less what the dropouts took
+  EXPECT_LT(a.drone().state().p.z(), -0.1);  // it lifted off
+}
+
+}  // namespace
+}  // namespace alight::sim
