@@ -9,6 +9,7 @@ add_library(alight_common
   logging.cpp
   marker_layout.cpp
   quaternion.cpp
+  realtime.cpp
   service_loop.cpp
 )
 add_library(alight::common ALIAS alight_common)

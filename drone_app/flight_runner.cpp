@@ -2,6 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
+#include "common/realtime.hpp"
+
 namespace alight::drone_app {
 
 FlightRunner::FlightRunner(hal::Platform& platform, FlightCore& core, protocol::LinkClient& link, RunnerParams params)
@@ -13,13 +17,20 @@ void FlightRunner::start() {
   running_ = true;
   control_thread_ = std::thread([this] { control_loop(); });
   camera_thread_ = std::thread([this] { camera_loop(); });
+  report_thread_ = std::thread([this] { report_loop(); });
 }
 
 void FlightRunner::stop() {
   if (!running_.exchange(false)) return;
   if (control_thread_.joinable()) control_thread_.join();
   if (camera_thread_.joinable()) camera_thread_.join();
+  if (report_thread_.joinable()) report_thread_.join();
   hw_.motors.disarm();
+  const auto s = loop_stats();
+  spdlog::info("control loop: {} cycles at {:.2f} Hz, jitter p50 {:.0f} us, p99 {:.0f} us, max {:.0f} us, {} overruns, {} "
+               "deadlines skipped",
+               s.cycles, s.achieved_rate_hz, s.jitter_p50_ns / 1e3, s.jitter_p99_ns / 1e3, s.jitter_max_ns / 1e3,
+               s.overruns, s.skipped);
 }
 
 void FlightRunner::on_target(const protocol::TargetState& t) {
@@ -72,8 +83,16 @@ protocol::Telemetry FlightRunner::telemetry(const common::LoopStats& s) const {
 }
 
 void FlightRunner::control_loop() {
+  if (p_.realtime_priority > 0) {
+    // Before the loop: asking and logging allocate, the loop must not.
+    const auto problem = common::make_realtime(p_.realtime_priority, p_.lock_memory);
+    if (problem.empty()) {
+      spdlog::info("control loop: SCHED_FIFO priority {}{}", p_.realtime_priority, p_.lock_memory ? ", memory locked" : "");
+    } else {
+      spdlog::warn("control loop: {}; running with normal scheduling", problem);
+    }
+  }
   common::FixedRateLoop loop(hw_.clock, common::from_seconds(1.0 / p_.loop_rate_hz));
-  common::Nanos last_telemetry{0};
   while (running_) {
     const auto tick = loop.wait_next();
     FlightInputs in;
@@ -103,16 +122,45 @@ void FlightRunner::control_loop() {
       hw_.motors.disarm();
     }
     const auto stats = loop.stats();
+    std::lock_guard lock(mu_);
+    loop_stats_ = stats;
+    if (out.transition) {
+      if (ring_size_ == ring_.size()) {
+        ++transitions_dropped_;  // the reporter is 64 behind: keep the newest
+        ring_head_ = (ring_head_ + 1) % ring_.size();
+        --ring_size_;
+      }
+      ring_[(ring_head_ + ring_size_) % ring_.size()] = {in.now_ns, *out.transition};
+      ++ring_size_;
+    }
+  }
+}
+
+void FlightRunner::report_loop() {
+  common::Nanos last_telemetry{0};
+  while (running_) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::array<LoggedTransition, 64> batch;
+    size_t n = 0;
+    common::LoopStats stats;
     {
       std::lock_guard lock(mu_);
-      loop_stats_ = stats;
+      for (; n < ring_size_; ++n) batch[n] = ring_[(ring_head_ + n) % ring_.size()];
+      ring_head_ = (ring_head_ + ring_size_) % ring_.size();
+      ring_size_ = 0;
+      stats = loop_stats_;
     }
-    if (out.transition) {
-      last_reason_ = std::string(out.transition->reason);
-      spdlog::info("mission: {} ({})", mission::name(out.transition->to), out.transition->reason);
-      link_.post(telemetry(stats));
-    } else if (tick.woke - last_telemetry >= common::from_seconds(p_.telemetry_period_s)) {
-      last_telemetry = tick.woke;
+    for (size_t i = 0; i < n; ++i) {
+      last_reason_ = std::string(batch[i].t.reason);
+      spdlog::info("mission: {} ({})", mission::name(batch[i].t.to), batch[i].t.reason);
+      auto t = telemetry(stats);
+      t.mission_phase = static_cast<uint8_t>(batch[i].t.to);
+      t.phase_name = std::string(mission::name(batch[i].t.to));
+      link_.post(std::move(t));
+    }
+    const auto now = hw_.clock.now();
+    if (now - last_telemetry >= common::from_seconds(p_.telemetry_period_s)) {
+      last_telemetry = now;
       link_.post(telemetry(stats));
     }
   }

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <mutex>
@@ -16,6 +17,8 @@ namespace alight::drone_app {
 
 struct RunnerParams {
   double loop_rate_hz = 200;
+  int realtime_priority = 0;    // > 0: the control thread asks for SCHED_FIFO at this priority
+  bool lock_memory = false;     // and mlockall, so no page fault stalls a cycle
   bool jpeg = true;             // else GRAY8
   int jpeg_quality = 85;
   double battery_low_v = 10.2;  // AR.Drone 2: 3 cells
@@ -28,7 +31,8 @@ struct RunnerParams {
 // stamps each image with the drone's pose at capture, encodes it and hands it to the link
 // (latest-wins). Target states and commands arrive from the link's thread into latest-value
 // slots; a kill disarms the motors at once, from the link's thread, without waiting for the
-// loop.
+// loop. The loop neither allocates nor does I/O: its transitions go into a fixed ring that a
+// reporter thread drains to the log and to Telemetry, with the loop's statistics.
 class FlightRunner {
  public:
   FlightRunner(hal::Platform& platform, FlightCore& core, protocol::LinkClient& link, RunnerParams params);
@@ -45,10 +49,17 @@ class FlightRunner {
   common::LoopStats loop_stats() const;
   mission::State state() const { return state_; }
   uint64_t frames_sent() const { return frames_sent_; }
+  std::thread::id control_thread_id() const { return control_thread_.get_id(); }
+  uint64_t transitions_dropped() const { return transitions_dropped_; }
 
  private:
+  struct LoggedTransition {
+    int64_t time_ns;
+    mission::Transition t;  // its reason is a view of the mission table's static text
+  };
   void control_loop();
   void camera_loop();
+  void report_loop();
   protocol::Telemetry telemetry(const common::LoopStats& s) const;
 
   hal::Platform& hw_;
@@ -56,7 +67,7 @@ class FlightRunner {
   protocol::LinkClient& link_;
   RunnerParams p_;
   std::atomic<bool> running_{false};
-  std::thread control_thread_, camera_thread_;
+  std::thread control_thread_, camera_thread_, report_thread_;
 
   mutable std::mutex mu_;  // guards the slots below and loop_stats_
   std::optional<protocol::TargetState> target_;
@@ -68,7 +79,11 @@ class FlightRunner {
   std::atomic<int64_t> link_down_since_ns_{0};
   std::atomic<mission::State> state_{mission::State::kIdle};
   std::atomic<uint64_t> frames_sent_{0};
-  std::string last_reason_ = "start-up";
+  // Transitions from the loop to the reporter (guarded by mu_): a fixed ring, never resized.
+  std::array<LoggedTransition, 64> ring_{};
+  size_t ring_head_ = 0, ring_size_ = 0;
+  std::atomic<uint64_t> transitions_dropped_{0};
+  std::string last_reason_ = "start-up";  // the reporter's
 };
 
 }  // namespace alight::drone_app

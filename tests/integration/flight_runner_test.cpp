@@ -5,13 +5,30 @@
 
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
+#include <cstdlib>
 #include <mutex>
+#include <new>
 #include <thread>
 
 #include "../unit/drone_app/rigid_body_plant.hpp"
 #include "drone_app/flight_runner.hpp"
 #include "eventually.hpp"
 #include "protocol/link/link_server.hpp"
+
+// Allocations made on one watched thread (the control loop's), counted by the global operator
+// new of this test binary.
+namespace {
+std::atomic<std::thread::id> g_watched{};
+std::atomic<uint64_t> g_watched_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+  if (std::this_thread::get_id() == g_watched.load(std::memory_order_relaxed)) ++g_watched_allocations;
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace alight::drone_app {
 namespace {
@@ -184,9 +201,15 @@ TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {
   runner.start();
   ASSERT_TRUE(eventually([&] { return drone_id != 0 && client.connected(); }));
 
-  // Start, over the link, as an operator would.
+  // Start, over the link, as an operator would. From here to the landing, every cycle and
+  // every transition of the control loop is watched for allocations.
+  g_watched = runner.control_thread_id();
   asio::post(gio, [&] { server.send(drone_id, protocol::Command{1, protocol::CommandKind::kStartMission, ""}); });
   EXPECT_TRUE(eventually([&] { return runner.state() == mission::State::kLanded; }, 40000ms)) << mission::name(runner.state());
+  g_watched = std::thread::id{};
+  EXPECT_EQ(g_watched_allocations.load(), 0u) << "the control loop allocated";
+  EXPECT_GT(runner.loop_stats().cycles, 1000u);
+  EXPECT_EQ(runner.transitions_dropped(), 0u);
   // Motors stop at the touchdown height; the drone then settles onto the plate.
   EXPECT_TRUE(eventually([&] {
     std::lock_guard l(world.mu);

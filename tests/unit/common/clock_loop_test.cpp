@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
+#include <thread>
 
 #include "common/clock.hpp"
 #include "common/fixed_rate_loop.hpp"
+#include "common/realtime.hpp"
 
 namespace alight::common {
 namespace {
@@ -113,6 +115,21 @@ TEST(FixedRateLoop, SteadyClockHoldsItsRateRoughly) {
   const Nanos start = c.now();
   for (int i = 0; i < 5; ++i) loop.wait_next();
   EXPECT_GE(c.now() - start, milliseconds(8));
+}
+
+}  // namespace
+}  // namespace alight::common
+
+namespace alight::common {
+namespace {
+
+TEST(Realtime, ARefusalSaysWhatFailedAndHowToAllowIt) {
+  // No SCHED_FIFO priority 1000 exists, whoever runs the test.
+  std::string problem;
+  std::thread t([&] { problem = make_realtime(1000, false); });
+  t.join();
+  EXPECT_NE(problem.find("SCHED_FIFO priority 1000 refused"), std::string::npos) << problem;
+  EXPECT_NE(problem.find("CAP_SYS_NICE"), std::string::npos) << problem;
 }
 
 }  // namespace

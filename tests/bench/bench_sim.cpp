@@ -1,0 +1,50 @@
+// The simulator's costs on this machine: one physics step (RK4 airframe, vehicle, mocap
+// feeds), and one camera frame rendered sharp, with the paper scenario's blur, and with the
+// heavy-blur scenario's. A lockstep run renders 60 frames and steps 1000 times per simulated
+// second, so these bound its real-time factor.
+#include <benchmark/benchmark.h>
+
+#include "common/camera_config.hpp"
+#include "sim/world.hpp"
+
+namespace {
+
+using namespace alight;
+
+sim::Scenario scenario(const char* name) {
+  auto cfg = common::Config::from_file(common::config_path(std::string("scenarios/") + name + ".yaml"));
+  return sim::load_scenario(cfg);
+}
+
+void BM_PhysicsStep(benchmark::State& state) {
+  const auto s = scenario("paper_moving");
+  const auto camera = common::load_camera_model(common::config_path(s.camera_files.calibration));
+  const auto layout = common::load_marker_layout(common::config_path(s.camera_files.layout));
+  sim::World w(s, camera, layout, common::extrinsics(s.camera_files));
+  const std::array<double, 4> hover{1.03, 1.03, 1.03, 1.03};
+  for (auto _ : state) benchmark::DoNotOptimize(w.step(hover, 0.001));
+}
+BENCHMARK(BM_PhysicsStep);
+
+// Renders at 1.2 m over the plate while the camera moves `speed` m/s across it.
+void render(benchmark::State& state, const char* name, double speed) {
+  const auto s = scenario(name);
+  const auto camera = common::load_camera_model(common::config_path(s.camera_files.calibration));
+  const auto layout = common::load_marker_layout(common::config_path(s.camera_files.layout));
+  sim::CameraSim cam(camera, layout, s.camera, 1);
+  std::vector<Eigen::Isometry3d> poses;
+  const int n = std::max(1, static_cast<int>(s.camera.exposure_s * 1000));
+  for (int i = 0; i <= n; ++i) poses.push_back(sim::camera_above_target(1.2, speed * i * 0.001));
+  state.counters["subframes"] = cam.subframes_for(poses.front(), poses.back());
+  for (auto _ : state) benchmark::DoNotOptimize(cam.capture(poses, 0.0));
+}
+void BM_RenderStill(benchmark::State& state) { render(state, "paper_moving", 0.0); }
+void BM_RenderPaperBlur(benchmark::State& state) { render(state, "paper_moving", 0.3); }
+void BM_RenderHeavyBlur(benchmark::State& state) { render(state, "blur_dropouts", 0.6); }
+BENCHMARK(BM_RenderStill)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderPaperBlur)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderHeavyBlur)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
