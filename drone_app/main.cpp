@@ -133,6 +133,7 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   auto scenario = sim::load_scenario(sc_cfg);
   sc_cfg.check_all_used();
   if (args.seed >= 0) scenario.seed = static_cast<uint32_t>(args.seed);
+  scenario = sim::with_seed_variation(scenario);
   const auto camera = common::load_camera_model(common::config_path(scenario.camera_files.calibration));
   const auto layout = common::load_marker_layout(common::config_path(scenario.camera_files.layout));
   sim::World world(scenario, camera, layout, common::extrinsics(scenario.camera_files));

@@ -1,6 +1,7 @@
 #include "sim/scenario.hpp"
 
 #include <cmath>
+#include <random>
 
 namespace alight::sim {
 
@@ -8,7 +9,7 @@ namespace {
 
 struct ScenarioFlat {
   std::string name, description, kf;
-  double duration_s, start_after_s, link_latency_s;
+  double duration_s, start_after_s, link_latency_s, start_jitter_m, speed_jitter;
   int seed;
   bool moving_platform;
   Eigen::Vector3d drone_start;
@@ -60,7 +61,11 @@ const common::ParamTable<ScenarioFlat>& scenario_table() {
         .add("link_latency_s", &F::link_latency_s, 0.02, "s",
              "lockstep: an answer is applied this long after its frame's capture", {0.0, 1.0})
         .add("drone_start", &F::drone_start, Eigen::Vector3d(0, 0, 0), "m, m, rad",
-             "where the drone starts on the floor: x, y and yaw", {-100.0, 100.0});
+             "where the drone starts on the floor: x, y and yaw", {-100.0, 100.0})
+        .add("start_jitter_m", &F::start_jitter_m, 0.1, "m", "each seed moves the drone's start by up to this in x and y",
+             {0.0, 2.0})
+        .add("speed_jitter", &F::speed_jitter, 0.1, "", "each seed scales the vehicle's speeds by up to this fraction",
+             {0.0, 0.5});
     return t;
   }();
   return table;
@@ -174,6 +179,17 @@ const common::ParamTable<AirframeFlat>& airframe_table() {
 
 }  // namespace
 
+Scenario with_seed_variation(const Scenario& s) {
+  Scenario v = s;
+  std::mt19937 rng(s.seed * 7919u + 6);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  v.drone_start.x() += s.start_jitter_m * u(rng);
+  v.drone_start.y() += s.start_jitter_m * u(rng);
+  const double k = 1.0 + s.speed_jitter * u(rng);
+  for (auto& seg : v.vehicle.segments) seg.speed_mps *= k;
+  return v;
+}
+
 const std::vector<std::string>& scenario_sections() {
   static const std::vector<std::string> s{"scenario", "vehicle", "camera", "camera_sim", "mocap_sim", "airframe"};
   return s;
@@ -196,6 +212,8 @@ Scenario load_scenario(common::Config& cfg) {
   s.kf = sc.kf;
   s.link_latency_s = sc.link_latency_s;
   s.drone_start = sc.drone_start;
+  s.start_jitter_m = sc.start_jitter_m;
+  s.speed_jitter = sc.speed_jitter;
 
   const auto v = cfg.get(vehicle_table());
   s.vehicle.start = v.start;

@@ -25,6 +25,8 @@ struct Scenario {
   std::string kf = "kf_paper_static.yaml";  // the ground station's filter preset for this run
   double link_latency_s = 0.02; // lockstep: an answer is applied this long after its frame's capture
   Eigen::Vector3d drone_start = Eigen::Vector3d::Zero();  // x, y on the floor (m) and yaw (rad)
+  double start_jitter_m = 0.1;  // each seed moves the drone's start by up to this in x and y
+  double speed_jitter = 0.1;    // and scales the vehicle's speeds by up to this fraction
   common::CameraConfig camera_files;  // the true camera: calibration, layout, mounting
   VehicleParams vehicle;
   CameraSimParams camera;
@@ -38,6 +40,10 @@ struct Scenario {
 // The scenario sections of `cfg` (scenario, vehicle, camera, camera_sim, mocap_sim, airframe),
 // checked.
 Scenario load_scenario(common::Config& cfg);
+// The scenario as flown with its seed: the drone's start and the vehicle's speeds varied
+// within the jitters, so that a campaign's seeds fly different flights, not only different
+// noise. Pure: the same scenario and seed give the same result.
+Scenario with_seed_variation(const Scenario& s);
 // The section names, so a caller can route --set overrides to the scenario file.
 const std::vector<std::string>& scenario_sections();
 // Every scenario key with its default, unit and range.

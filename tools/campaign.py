@@ -61,8 +61,11 @@ def main():
         progress(0, len(seeds), 0, started)
         for f in as_completed(futures):
             s = futures[f]
-            summary, code = f.result()
-            results[s] = summary or {"landed": False, "outcome": f"no summary (drone_app exit code {code})"}
+            try:
+                summary, code = f.result()
+                results[s] = summary or {"landed": False, "outcome": f"no summary (drone_app exit code {code})"}
+            except OSError as e:  # the binaries could not be started: a failed run, not a crash
+                results[s] = {"landed": False, "outcome": f"could not run: {e}"}
             landed += 1 if results[s].get("landed") else 0
             progress(len(results), len(seeds), landed, started)
     sys.stderr.write("\n")

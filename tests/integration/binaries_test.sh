@@ -79,6 +79,18 @@ expect_config_error "/no/such.yaml: cannot open" "$bin/drone_app" --config /no/s
 expect_config_error "key 'mocap.frame': expected one of: ned, z_up, y_up" \
   "$bin/ground_station" mocap --body drone --frame x_up
 expect_config_error "--body @3: expected NAME or NAME@SENSOR" "$bin/ground_station" mocap --body @3
+# The sim platform's scenario, its overrides and its control file are checked before anything flies.
+if "$bin/drone_app" --help | grep -q "sim (the simulated world)"; then
+  expect_config_error "scenarios/nope.yaml: cannot open" "$bin/drone_app" --platform sim --scenario nope
+  expect_config_error "key 'vehicle.plate_half_m': expected a number in [0.05, 2], got '9'" \
+    "$bin/drone_app" --platform sim --set vehicle.plate_half_m=9
+  printf 'vehicle:\n  segment_duration_s: [1, 2]\n  segment_speed_mps: [0.1]\n  segment_yaw_rate_rps: [0, 0]\n' \
+    > "$work/route.yaml"
+  expect_config_error "key 'vehicle.segment_speed_mps': expected as many speeds and yaw rates" \
+    "$bin/drone_app" --platform sim --scenario "$work/route.yaml"
+  expect_config_error "key 'mission.descent_rate_mps'" "$bin/drone_app" --platform sim --set mission.descent_rate_mps=0
+  expect_config_error "/no/control.yaml: cannot open" "$bin/drone_app" --platform sim --control /no/control.yaml
+fi
 "$bin/drone_app" --no-such-option > "$work/err.log" 2>&1 && fail "an unknown option was accepted"
 grep -q "no-such-option" "$work/err.log" || fail "the unknown option was not named"
 

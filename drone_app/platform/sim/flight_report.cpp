@@ -16,6 +16,10 @@ bool landing_phase(mission::State s) {
   return s == mission::State::kAlign || s == mission::State::kDescend || s == mission::State::kTouchdown;
 }
 
+bool flies_on_prediction(mission::State s) {
+  return landing_phase(s) || s == mission::State::kTargetLost || s == mission::State::kSearch;
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -128,9 +132,9 @@ Summary FlightReport::summarise(const std::string& outcome, bool landed, double 
     }
     seen_detection = seen_detection || a.answer.detected;
     if (a.answer.detected) vis.push_back(a.answer.measured.head<2>() - a.truth_at_capture.head<2>());
-    // The prediction is judged once the filter has seen the target, while the drone flies on it.
-    if (!seen_detection || !a.answer.filter_valid || !mission::motors_allowed(a.state) || a.state == mission::State::kArmed)
-      continue;
+    // The prediction is judged where the drone flies on it: from Align to Touchdown and in the
+    // target-lost states between (before, the filter is still converging and nothing uses it).
+    if (!seen_detection || !a.answer.filter_valid || !flies_on_prediction(a.state)) continue;
     if (const auto truth = target_truth_at(a.t_capture + a.answer.prediction_horizon_s)) {
       pred.push_back(a.answer.predicted.head<2>() - truth->head<2>());
     }

@@ -54,7 +54,9 @@ struct Summary {
   int answers = 0, frames_sent = 0, answers_lost = 0;
   double detection_rate = 0;        // answers with a detection / answers, over the landing phase
   int prediction_samples = 0;
-  Eigen::Vector2d prediction_mean_m = Eigen::Vector2d::Zero();  // predicted - truth at the predicted time
+  // Predicted - truth at the time predicted for, over the answers the drone flew on (Align to
+  // Touchdown, and TargetLost and Search between).
+  Eigen::Vector2d prediction_mean_m = Eigen::Vector2d::Zero();
   Eigen::Vector2d prediction_rms_m = Eigen::Vector2d::Zero();
   Eigen::Vector2d vision_mean_m = Eigen::Vector2d::Zero();      // measured - truth at capture
   Eigen::Vector2d vision_rms_m = Eigen::Vector2d::Zero();

@@ -48,6 +48,7 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
       opt_(options),
       in_process_({{"drone", 0}, {"ugv", 0}}, links.mocap_axes, 0.05, scenario.mocap_latency_s, SimClock::kEpochS),
       encoder_(options.jpeg_quality) {
+  if (links_.mocap_client) drone_pose_.emplace(*links_.mocap_client, 0);
   report_.set_scenario(sc_.name, sc_.seed);
 }
 
@@ -85,13 +86,9 @@ void SimFlight::on_command(const protocol::Command& c) {
 }
 
 std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
-  std::optional<vrpn::BodyPose> p;
-  if (opt_.lockstep) {
-    in_process_.deliver(now_s);
-    p = in_process_.latest(0);
-  } else if (links_.mocap_client) {
-    p = links_.mocap_client->latest(0);
-  }
+  if (!opt_.lockstep) return drone_pose_ ? drone_pose_->latest() : std::nullopt;
+  in_process_.deliver(now_s);
+  const auto& p = in_process_.latest(0);
   if (!p) return std::nullopt;
   return hal::PoseSample{p->receive_time_ns, p->p_world, p->q_world_body, p->v_world, p->velocity_valid};
 }

@@ -11,6 +11,7 @@
 #include "common/clock.hpp"
 #include "drone_app/control/control_params.hpp"
 #include "drone_app/flight_core.hpp"
+#include "drone_app/mocap_pose_source.hpp"
 #include "drone_app/platform/sim/flight_report.hpp"
 #include "drone_app/platform/sim/in_process_mocap.hpp"
 #include "protocol/image_codec.hpp"
@@ -107,6 +108,7 @@ class SimFlight {
   SimOptions opt_;
   FlightReport report_;
   InProcessMocap in_process_;
+  std::optional<MocapPoseSource> drone_pose_;  // paced: the drone's own VRPN client, as in flight
   protocol::JpegEncoder encoder_;
   common::SteadyClock wall_;
 

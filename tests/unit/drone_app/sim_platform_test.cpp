@@ -26,7 +26,9 @@ TEST(InProcessMocap, PosesComeBackInWorldAfterTheLatencyWithAVelocity) {
     const double t = i / 120.0;
     m.push(0, {t, Eigen::Vector3d(0.3 * t, -1, -1.5), q});
     m.deliver(t);  // before the latency has passed: nothing new
-    if (i == 0) EXPECT_FALSE(m.latest(0).has_value());
+    if (i == 0) {
+      EXPECT_FALSE(m.latest(0).has_value());
+    }
   }
   m.deliver(1.0 + 0.005);
   const auto p = m.latest(0);
@@ -91,7 +93,7 @@ TEST(FlightReport, SummaryFiguresOfAKnownFlight) {
   EXPECT_NEAR(s.time_to_land_s, 7.0, 1e-9);
   EXPECT_NEAR(s.touchdown_error_m, 0.02, 1e-12);
   EXPECT_NEAR(s.touchdown_speed_mps, 1.5, 1e-12);
-  EXPECT_EQ(s.prediction_samples, 299);  // from the first detection on: answer 0 had none
+  EXPECT_EQ(s.prediction_samples, 240);  // those the drone flew on: in Descend, not in Hover
   EXPECT_NEAR(s.prediction_mean_m.x(), 0.03, 1e-6);
   EXPECT_NEAR(s.prediction_mean_m.y(), -0.01, 1e-6);
   EXPECT_NEAR(s.prediction_rms_m.x(), 0.03, 1e-6);

@@ -3,6 +3,7 @@
 // answer does not have.
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
 #include <random>
 
 #include "common/camera_config.hpp"
@@ -60,6 +61,7 @@ TEST(FrameAnnotator, DrawsTheMarkerInUseAndThePredictionWhereTheyAre) {
   answer.filter_valid = true;
   answer.predicted << 0.2, 0.1, -0.2, 0, 0, 0, 0, 0;  // 20 cm ahead, 10 cm right
   const cv::Mat out = annotate_frame(gray, det, answer, frame, camera, mount, 2);
+  cv::imwrite(std::string(ALIGHT_TEST_OUTPUT_DIR) + "/annotated_frame.png", out);  // for a look
   ASSERT_EQ(out.type(), CV_8UC3);
   ASSERT_EQ(out.cols, 2 * camera.width);
   const cv::Vec3b green(60, 200, 60), red(40, 40, 230);

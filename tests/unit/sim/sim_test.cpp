@@ -240,6 +240,28 @@ TEST(Scenario, ShippedScenariosLoadAndBadOnesSayWhatIsWrong) {
   expect_error("vehicel:\n  start: [0, 0, 0]\n", "vehicel");
 }
 
+TEST(Scenario, EachSeedVariesTheStartAndTheSpeedWithinTheJitters) {
+  auto cfg = common::Config::from_file(common::config_path("scenarios/paper_moving.yaml"));
+  auto s = load_scenario(cfg);
+  double min_speed = 1e9, max_speed = 0;
+  for (uint32_t seed = 1; seed <= 50; ++seed) {
+    s.seed = seed;
+    const auto v = with_seed_variation(s);
+    EXPECT_LE((v.drone_start.head<2>() - s.drone_start.head<2>()).cwiseAbs().maxCoeff(), s.start_jitter_m);
+    EXPECT_EQ(v.drone_start.z(), s.drone_start.z());
+    const double k = v.vehicle.segments[0].speed_mps / s.vehicle.segments[0].speed_mps;
+    EXPECT_LE(std::abs(k - 1), s.speed_jitter + 1e-12);
+    min_speed = std::min(min_speed, k);
+    max_speed = std::max(max_speed, k);
+    EXPECT_EQ(with_seed_variation(s).drone_start, v.drone_start);  // pure
+  }
+  EXPECT_LT(min_speed, 0.95);
+  EXPECT_GT(max_speed, 1.05);
+  s.start_jitter_m = 0;
+  s.speed_jitter = 0;
+  EXPECT_EQ(with_seed_variation(s).drone_start, s.drone_start);
+}
+
 TEST_F(CameraFixture, TheWorldIsTheSameForTheSameSeed) {
   auto cfg = common::Config::from_file(common::config_path("scenarios/blur_dropouts.yaml"));
   const auto s = load_scenario(cfg);
