@@ -60,8 +60,9 @@ std::string quoted(const std::string& s) {
 }  // namespace
 
 void FlightReport::on_touchdown(double t, bool on_platform, const Eigen::Vector2d& offset, double vertical_speed) {
-  // The first contact after the flight counts; later ones are the drone settling.
-  if (touched_ || start_t_ < 0) return;
+  // The last contact counts: the one that ended the flight, not a hop at take-off (the
+  // simulated contact does not bounce, so nothing comes after the landing's).
+  if (start_t_ < 0) return;
   touched_ = true;
   touchdown_t_ = t;
   touchdown_on_platform_ = on_platform;

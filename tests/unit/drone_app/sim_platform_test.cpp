@@ -79,8 +79,8 @@ FlightReport made_up_flight() {
     r.add_answer(a);
   }
   r.add_event({8.0, mission::State::kLanded, "touchdown: motors stopped"});
-  r.on_touchdown(8.1, true, Eigen::Vector2d(-0.02, 0), 1.5);
-  r.on_touchdown(8.3, true, Eigen::Vector2d(0.5, 0), 0.1);  // a bounce: only the first counts
+  r.on_touchdown(1.2, false, Eigen::Vector2d(0.3, 0.2), 0.1);  // a hop on the floor at take-off
+  r.on_touchdown(8.1, true, Eigen::Vector2d(-0.02, 0), 1.5);    // the landing: the last one counts
   r.set_frames(300, 0);
   r.finish();
   return r;
