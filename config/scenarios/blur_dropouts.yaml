@@ -6,7 +6,7 @@ scenario:
   duration_s: 75
   moving_platform: true
   kf: kf_paper_moving.yaml
-  drone_start: [-0.3, -0.45, 0.15]
+  drone_start: [-0.45, -0.05, 0.15]  # on the floor beside the plate
 vehicle:
   start: [-0.5, -0.5, 0.15]
   segment_duration_s: [55]

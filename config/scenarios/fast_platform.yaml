@@ -6,7 +6,7 @@ scenario:
   duration_s: 60
   moving_platform: true
   kf: kf_agile.yaml
-  drone_start: [-1.3, -0.5, 0.0]
+  drone_start: [-1.45, -0.05, 0.0]
 vehicle:
   start: [-1.5, -0.5, 0.0]
   segment_duration_s: [50]

@@ -9,7 +9,7 @@ scenario:
   seed: 1
   moving_platform: true
   kf: kf_paper_moving.yaml
-  drone_start: [-0.3, -0.45, 0.15]
+  drone_start: [-0.45, -0.05, 0.15]  # on the floor beside the plate
 vehicle:
   start: [-0.5, -0.5, 0.15]       # the paper's x0: x, y, heading 0.15 rad
   plate_height_m: 0.2

@@ -8,7 +8,7 @@ scenario:
   seed: 1
   moving_platform: false
   kf: kf_paper_static.yaml
-  drone_start: [0.2, -0.3, 0.0]   # x, y (m), yaw (rad), on the floor
+  drone_start: [0.5, -0.05, 0.0]  # x, y (m), yaw (rad), on the floor beside the plate
 vehicle:
   start: [0.5, -0.5, 0.0]         # the paper's x0: x, y, heading
   plate_height_m: 0.2

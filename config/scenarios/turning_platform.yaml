@@ -6,7 +6,7 @@ scenario:
   duration_s: 75
   moving_platform: true
   kf: kf_agile.yaml
-  drone_start: [-0.3, -0.45, 0.0]
+  drone_start: [-0.45, -0.05, 0.0]
 vehicle:
   start: [-0.5, -0.5, 0.0]
   segment_duration_s: [8, 14, 40]

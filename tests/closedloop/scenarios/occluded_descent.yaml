@@ -7,7 +7,7 @@ scenario:
   duration_s: 60
   moving_platform: false
   kf: kf_paper_static.yaml
-  drone_start: [0.2, -0.3, 0.0]
+  drone_start: [0.5, -0.05, 0.0]
 vehicle:
   start: [0.5, -0.5, 0.0]
 camera_sim:
