@@ -40,23 +40,9 @@ void FlightRunner::on_target(const protocol::TargetState& t) {
 }
 
 void FlightRunner::on_command(const protocol::Command& c) {
-  protocol::CommandAck ack;
-  ack.command_id = c.command_id;
-  ack.kind = c.kind;
-  ack.accepted = true;
-  if (c.kind == protocol::CommandKind::kKill) {
-    // Ahead of everything: the motors stop here, on the link's thread, this instant.
-    hw_.motors.disarm();
-    kill_ = true;
-    ack.reason = "motors stopped";
-  } else {
-    std::lock_guard lock(mu_);
-    start_ = start_ || c.kind == protocol::CommandKind::kStartMission;
-    land_ = land_ || c.kind == protocol::CommandKind::kLand;
-    abort_ = abort_ || c.kind == protocol::CommandKind::kAbort;
-    ack.reason = "queued for the mission";
-  }
-  link_.send(ack);
+  // A kill goes ahead of everything: the motors stop here, on the link's thread, this instant.
+  if (c.kind == protocol::CommandKind::kKill) hw_.motors.disarm();
+  link_.send(commands_.accept(c));
 }
 
 void FlightRunner::on_link(bool up) {
@@ -105,18 +91,19 @@ void FlightRunner::control_loop() {
     in.link_up = link_up_;
     in.link_down_s = in.link_up ? 0 : (in.now_ns - link_down_since_ns_) * 1e-9;
     in.moving_platform = p_.moving_platform;
-    in.kill = kill_;
+    in.kill = commands_.killed();
+    const auto cmds = commands_.take();
+    in.start = cmds.start;
+    in.land = cmds.land;
+    in.abort = cmds.abort;
     {
       std::lock_guard lock(mu_);
       in.target = target_;
       in.target_received_ns = target_received_ns_;
-      in.start = std::exchange(start_, false);
-      in.land = std::exchange(land_, false);
-      in.abort = std::exchange(abort_, false);
     }
     const auto out = core_.step(in, common::to_seconds(tick.dt));
     state_ = out.state;
-    if (out.motors_on && !kill_) {
+    if (out.motors_on && !in.kill) {
       hw_.motors.command(out.motor_n);
     } else {
       hw_.motors.disarm();

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "common/fixed_rate_loop.hpp"
+#include "drone_app/command_latch.hpp"
 #include "drone_app/flight_core.hpp"
 #include "drone_app/hal/hal.hpp"
 #include "protocol/image_codec.hpp"
@@ -72,9 +73,8 @@ class FlightRunner {
   mutable std::mutex mu_;  // guards the slots below and loop_stats_
   std::optional<protocol::TargetState> target_;
   int64_t target_received_ns_ = 0;
-  bool start_ = false, land_ = false, abort_ = false;
   common::LoopStats loop_stats_;
-  std::atomic<bool> kill_{false};
+  CommandLatch commands_;
   std::atomic<bool> link_up_{false};
   std::atomic<int64_t> link_down_since_ns_{0};
   std::atomic<mission::State> state_{mission::State::kIdle};

@@ -51,12 +51,7 @@ cv::Mat CameraSim::capture(const std::vector<Eigen::Isometry3d>& poses, double t
     acc(cv::Rect(x0, y0, x1 - x0, y1 - y0)).setTo(cv::Scalar(45 * gain));
   }
   if (p_.defocus_sigma_px > 0) cv::GaussianBlur(acc, acc, cv::Size(0, 0), p_.defocus_sigma_px);
-  if (p_.noise_sigma > 0) {
-    cv::Mat noise(acc.size(), CV_32FC1);
-    cv::RNG cvrng(rng_());
-    cvrng.fill(noise, cv::RNG::NORMAL, 0, p_.noise_sigma);
-    acc += noise;
-  }
+  if (p_.noise_sigma > 0) add_gaussian_noise(acc, p_.noise_sigma, rng_);
   cv::Mat out;
   acc.convertTo(out, CV_8UC1);
   return out;

@@ -154,12 +154,7 @@ cv::Mat MarkerRenderer::render(const Eigen::Isometry3d& T, const RenderOptions& 
   cv::Mat f;
   img.convertTo(f, CV_32FC1, o.exposure);
   if (o.blur_sigma_px > 0) cv::GaussianBlur(f, f, cv::Size(0, 0), o.blur_sigma_px);
-  if (o.noise_sigma > 0) {
-    cv::Mat noise(f.size(), CV_32FC1);
-    cv::RNG cvrng(rng());
-    cvrng.fill(noise, cv::RNG::NORMAL, 0, o.noise_sigma);
-    f += noise;
-  }
+  if (o.noise_sigma > 0) add_gaussian_noise(f, o.noise_sigma, rng);
   f.convertTo(img, CV_8UC1);
   return img;
 }
@@ -181,6 +176,13 @@ bool MarkerRenderer::fully_in_view(const Eigen::Isometry3d& T, size_t i, double 
     }
   }
   return true;
+}
+
+void add_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng) {
+  cv::Mat noise(image.size(), CV_32FC1);
+  cv::RNG cvrng(rng());
+  cvrng.fill(noise, cv::RNG::NORMAL, 0, sigma);
+  image += noise;
 }
 
 Eigen::Isometry3d camera_above_target(double h, double ox, double oy, double yaw, double roll, double pitch) {

@@ -52,6 +52,9 @@ class MarkerRenderer {
   Texture floor_;
 };
 
+// Adds zero-mean Gaussian noise of `sigma` to a CV_32FC1 image, from the generator's next draw.
+void add_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng);
+
 // Camera pose above the target for tests: the camera `height_m` above the plate, offset in the
 // target's x and y, turned by `yaw_rad` about the vertical, tilted by roll and pitch (rad),
 // looking down. The camera's image top points along the target's +y at zero yaw.

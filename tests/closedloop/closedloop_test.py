@@ -99,17 +99,27 @@ class Campaign(unittest.TestCase):
 
 
 class Failsafes(unittest.TestCase):
-    def test_ground_station_killed_during_descent_then_hold_and_land_in_place(self):
-        f = alight_sim.Flight(BIN, "paper_static", work_dir("link_lost"), video=False)
+    def fly_and_kill_the_station_in_descent(self, name, restart_after_s=None):
+        """Kills the ground station (SIGKILL) once the drone descends; restarts it on the same
+        port restart_after_s after the drone noticed, if given. Returns the flight, finished."""
+        f = alight_sim.Flight(BIN, "paper_static", work_dir(name), video=False)
         f.start_ground()
         f.start_drone(capture=True)
         try:
             self.assertIsNotNone(wait_for_line(f, "mission: Descend"), "never descended")
             f.stop_ground(signal.SIGKILL)
+            if restart_after_s is not None:
+                self.assertIsNotNone(wait_for_line(f, "mission: LinkLost"), "the drone did not notice")
+                time.sleep(restart_after_s)
+                f.start_ground()
             drain(f)
             f.wait_drone()
         finally:
             f.stop_ground()
+        return f
+
+    def test_ground_station_killed_during_descent_then_hold_and_land_in_place(self):
+        f = self.fly_and_kill_the_station_in_descent("link_lost")
         ev = f.events()
         st = states(ev)
         self.assertIn("LinkLost", st)
@@ -120,19 +130,7 @@ class Failsafes(unittest.TestCase):
         self.assertIn("link still lost", ev[i + 1][2])
 
     def test_ground_station_back_within_the_timeout_and_the_landing_resumes(self):
-        f = alight_sim.Flight(BIN, "paper_static", work_dir("link_back"), video=False)
-        f.start_ground()
-        f.start_drone(capture=True)
-        try:
-            self.assertIsNotNone(wait_for_line(f, "mission: Descend"), "never descended")
-            f.stop_ground(signal.SIGKILL)
-            self.assertIsNotNone(wait_for_line(f, "mission: LinkLost"), "the drone did not notice")
-            time.sleep(1.5)
-            f.start_ground()
-            drain(f)
-            f.wait_drone()
-        finally:
-            f.stop_ground()
+        f = self.fly_and_kill_the_station_in_descent("link_back", restart_after_s=1.5)
         st = states(f.events())
         i = st.index("LinkLost")
         self.assertEqual(st[i + 1], "Hover", st)

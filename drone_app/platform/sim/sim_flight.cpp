@@ -67,23 +67,7 @@ void SimFlight::on_target(const protocol::TargetState& t) {
   cv_.notify_all();
 }
 
-void SimFlight::on_command(const protocol::Command& c) {
-  protocol::CommandAck ack;
-  ack.command_id = c.command_id;
-  ack.kind = c.kind;
-  ack.accepted = true;
-  if (c.kind == protocol::CommandKind::kKill) {
-    kill_ = true;
-    ack.reason = "motors stopped";
-  } else {
-    std::lock_guard l(mu_);
-    cmd_start_ = cmd_start_ || c.kind == protocol::CommandKind::kStartMission;
-    cmd_land_ = cmd_land_ || c.kind == protocol::CommandKind::kLand;
-    cmd_abort_ = cmd_abort_ || c.kind == protocol::CommandKind::kAbort;
-    ack.reason = "queued for the mission";
-  }
-  links_.link.send(ack);
-}
+void SimFlight::on_command(const protocol::Command& c) { links_.link.send(commands_.accept(c)); }
 
 std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
   if (!opt_.lockstep) return drone_pose_ ? drone_pose_->latest() : std::nullopt;
@@ -253,15 +237,13 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
       in.link_up = link_up;
       in.link_down_s = link_up ? 0 : t - link_down_since_s_;
       in.moving_platform = sc_.moving_platform;
-      in.kill = kill_;
+      in.kill = commands_.killed();
       in.target = target_;
       in.target_received_ns = target_received_ns_;
-      {
-        std::lock_guard l(mu_);
-        in.start = std::exchange(cmd_start_, false);
-        in.land = std::exchange(cmd_land_, false);
-        in.abort = std::exchange(cmd_abort_, false);
-      }
+      const auto cmds = commands_.take();
+      in.start = cmds.start;
+      in.land = cmds.land;
+      in.abort = cmds.abort;
       if (!started && t >= sc_.start_after_s && state_ == State::kIdle && in.pose && link_up) {
         in.start = true;
         started = true;
@@ -272,7 +254,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
         std::lock_guard l(mu_);
         state_ = out.state;
       }
-      cmd = out.motors_on && !kill_ ? out.motor_n : std::array<double, 4>{};
+      cmd = out.motors_on && !in.kill ? out.motor_n : std::array<double, 4>{};
       if (out.transition) {
         spdlog::info("mission: {} ({}) at t = {:.2f} s", mission::name(out.transition->to), out.transition->reason, t);
         report_.add_event({t, out.transition->to, std::string(out.transition->reason)});

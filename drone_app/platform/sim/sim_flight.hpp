@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "common/clock.hpp"
+#include "drone_app/command_latch.hpp"
 #include "drone_app/control/control_params.hpp"
 #include "drone_app/flight_core.hpp"
 #include "drone_app/mocap_pose_source.hpp"
@@ -117,8 +118,7 @@ class SimFlight {
   std::map<uint32_t, Answer> arrived_;  // answers not yet taken by the loop
   std::map<uint32_t, common::Nanos> sent_wall_;
   std::map<uint32_t, std::pair<double, mission::State>> sent_info_;  // capture time and state
-  bool cmd_start_ = false, cmd_land_ = false, cmd_abort_ = false;
-  std::atomic<bool> kill_{false};
+  CommandLatch commands_;
 
   struct Due {
     double due_s;

@@ -1,0 +1,52 @@
+#pragma once
+
+#include <atomic>
+#include <mutex>
+#include <utility>
+
+#include "protocol/messages.hpp"
+
+namespace alight::drone_app {
+
+// Operator commands on their way from the link's thread to the control loop. Start, land and
+// abort are latched until the loop takes them; a kill is a flag the loop reads every cycle,
+// and the caller stops the motors at once on top of it. Every command is answered.
+class CommandLatch {
+ public:
+  struct Taken {
+    bool start = false, land = false, abort = false;
+  };
+
+  // From the link's thread: records the command; the acknowledgement to send back.
+  protocol::CommandAck accept(const protocol::Command& c) {
+    protocol::CommandAck ack;
+    ack.command_id = c.command_id;
+    ack.kind = c.kind;
+    ack.accepted = true;
+    if (c.kind == protocol::CommandKind::kKill) {
+      kill_ = true;
+      ack.reason = "motors stopped";
+      return ack;
+    }
+    std::lock_guard lock(mu_);
+    taken_.start = taken_.start || c.kind == protocol::CommandKind::kStartMission;
+    taken_.land = taken_.land || c.kind == protocol::CommandKind::kLand;
+    taken_.abort = taken_.abort || c.kind == protocol::CommandKind::kAbort;
+    ack.reason = "queued for the mission";
+    return ack;
+  }
+
+  // From the loop: the commands since the last call, cleared.
+  Taken take() {
+    std::lock_guard lock(mu_);
+    return std::exchange(taken_, Taken{});
+  }
+  bool killed() const { return kill_; }
+
+ private:
+  std::mutex mu_;
+  Taken taken_;
+  std::atomic<bool> kill_{false};
+};
+
+}  // namespace alight::drone_app
