@@ -322,7 +322,17 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   // Landed on the floor (a landing in place, or a miss) is a landing, but not the one asked for.
   if (landed && !world_.drone().resting()) landed = false;
   auto s = report_.summarise(outcome, landed, world_.time(), common::to_seconds(wall_.now() - wall_start));
-  if (landed && !s.landed) s.outcome = "landed, but not on the platform";
+  if (landed && !s.landed) {
+    s.outcome = "landed off the platform";
+    // The transition before Landed says why (a landing in place, and its reason).
+    const auto& ev = report_.events();
+    for (auto it = ev.rbegin(); it != ev.rend(); ++it) {
+      if (it->to != State::kLanded) {
+        s.outcome += " (" + std::string(mission::name(it->to)) + ": " + it->reason + ")";
+        break;
+      }
+    }
+  }
   return s;
 }
 
