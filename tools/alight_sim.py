@@ -142,7 +142,8 @@ def run_flight(bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, 
         if not quiet:
             # The mission's transitions and any trouble, as they happen; the rest is in the log.
             for line in flight.lines():
-                if " mission: " in line or " warning " in line or " error " in line or " critical " in line:
+                trouble = any(f"] {level} " in line for level in ("warning", "error", "critical"))
+                if (" mission: " in line or trouble) and "client stopping" not in line:
                     print("  " + line.split(" ", 2)[-1])
         code = flight.wait_drone(timeout_s)
     finally:
