@@ -7,6 +7,7 @@ add_library(alight_drone
   mission/mission.cpp
   flight_core.cpp
   flight_runner.cpp
+  image_frame_builder.cpp
 )
 target_link_libraries(alight_drone
   PUBLIC alight::common alight::protocol alight::link

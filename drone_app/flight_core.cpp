@@ -37,6 +37,11 @@ Eigen::Vector2d FlightCore::target_velocity(const FlightInputs& in) const {
   return in.target->predicted.segment<2>(4);
 }
 
+const TargetMocap* FlightCore::platform_mocap(const FlightInputs& in) const {
+  if (!in.target_mocap || (in.now_ns - in.target_mocap->time_ns) * 1e-9 > fp_.mocap_timeout_s) return nullptr;
+  return &*in.target_mocap;
+}
+
 mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fresh, double dt) {
   mission::Inputs m;
   m.time_in_state_s = time_in_state_s_;
@@ -61,9 +66,9 @@ mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fre
   m.target_lost_s = since_detection;
   m.filter_converged = in.target && in.target->filter_valid &&
                        std::sqrt(std::max(in.target->covariance_diag[0], in.target->covariance_diag[1])) < fp_.filter_sigma_ok_m;
-  if (m.filter_converged && in.target_mocap) {
+  if (const TargetMocap* platform = platform_mocap(in); m.filter_converged && platform) {
     const auto t = target_now(in);
-    m.filter_converged = t && (t->head<2>() - in.target_mocap->pose.head<2>()).norm() < fp_.filter_agree_m;
+    m.filter_converged = t && (t->head<2>() - platform->pose.head<2>()).norm() < fp_.filter_agree_m;
   }
   if (in.pose) {
     const Eigen::Vector3d& p = in.pose->p_world_body;
@@ -143,9 +148,9 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
       if (state_ == State::kHover) p_d.z() = hover_z;
       break;
     case State::kTrackOnMocap:
-      if (in.target_mocap) {
-        p_d.head<2>() = in.target_mocap->pose.head<2>();
-        v_d.head<2>() = in.target_mocap->v;
+      if (const TargetMocap* platform = platform_mocap(in)) {
+        p_d.head<2>() = platform->pose.head<2>();
+        v_d.head<2>() = platform->v;
       } else if (last_target_) {
         p_d.head<2>() = last_target_->head<2>();
         v_d.head<2>() = target_velocity(in);

@@ -29,6 +29,7 @@ struct FlightParams {
 };
 
 struct TargetMocap {
+  int64_t time_ns = 0;                             // when it arrived, on the drone's clock
   Eigen::Vector4d pose = Eigen::Vector4d::Zero();  // x y z psi, world
   Eigen::Vector2d v = Eigen::Vector2d::Zero();     // vx vy, world
 };
@@ -44,9 +45,9 @@ struct FlightInputs {
   bool link_up = true;
   double link_down_s = 0;
   std::optional<protocol::TargetState> target;  // the latest answer
-  // The platform's own mocap pose, when the drone's mocap client tracks it and the sample is
-  // fresh: the reference of TrackOnMocap while the filter converges, and the check that the
-  // filter has converged to the truth and not only to itself.
+  // The platform's own mocap pose, when the drone's mocap client tracks it (fresh within
+  // mocap_timeout_s): the reference of TrackOnMocap while the filter converges, and the check
+  // that the filter has converged to the truth and not only to itself.
   std::optional<TargetMocap> target_mocap;
   int64_t target_received_ns = 0;               // when it arrived (drone's clock)
   bool start = false, land = false, abort = false, kill = false;
@@ -77,6 +78,7 @@ class FlightCore {
   mission::Inputs mission_inputs(const FlightInputs& in, bool pose_fresh, double dt);
   std::optional<Eigen::Vector4d> target_now(const FlightInputs& in) const;  // x y z psi, latency-compensated
   Eigen::Vector2d target_velocity(const FlightInputs& in) const;            // predicted vx vy, or zero
+  const TargetMocap* platform_mocap(const FlightInputs& in) const;          // when fresh, else null
 
   control::ControlConfig c_;
   mission::Params mp_;

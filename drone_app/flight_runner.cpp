@@ -5,6 +5,7 @@
 #include <chrono>
 
 #include "common/realtime.hpp"
+#include "drone_app/image_frame_builder.hpp"
 
 namespace alight::drone_app {
 
@@ -156,30 +157,10 @@ void FlightRunner::report_loop() {
 void FlightRunner::camera_loop() {
   protocol::JpegEncoder encoder(p_.jpeg_quality);
   while (running_) {
-    auto img = hw_.camera.next_frame();
+    const auto img = hw_.camera.next_frame();
     if (!img) break;
-    protocol::ImageFrame f;
-    f.capture_time_ns = img->capture_time_ns;
-    f.frame_seq = img->frame_seq;
-    f.width = static_cast<uint16_t>(img->width);
-    f.height = static_cast<uint16_t>(img->height);
-    if (const auto pose = hw_.pose.latest()) {
-      f.pose_valid = (img->capture_time_ns - pose->time_ns) * 1e-9 < 0.1;
-      f.p_world_body = pose->p_world_body;
-      f.q_world_body = pose->q_world_body;
-      f.v_world_body = pose->v_world_body;
-    }
-    if (const auto alt = hw_.altimeter.latest()) {
-      f.altitude_valid = true;
-      f.altitude_m = alt->height_m;
-    }
-    if (p_.jpeg && !encoder.encode_gray(img->gray, img->width, img->height, f.pixels)) {
-      f.format = protocol::PixelFormat::kJpeg;
-    } else {
-      f.format = protocol::PixelFormat::kGray8;
-      f.pixels = std::move(img->gray);
-    }
-    link_.post(std::move(f));
+    link_.post(make_image_frame(img->capture_time_ns, img->frame_seq, img->width, img->height, img->gray,
+                                hw_.pose.latest(), hw_.altimeter.latest(), p_.jpeg ? &encoder : nullptr));
     ++frames_sent_;
   }
 }

@@ -11,7 +11,6 @@
 #include "drone_app/command_latch.hpp"
 #include "drone_app/flight_core.hpp"
 #include "drone_app/hal/hal.hpp"
-#include "protocol/image_codec.hpp"
 #include "protocol/link/link_client.hpp"
 
 namespace alight::drone_app {

@@ -32,6 +32,9 @@ struct AxisTransform {
   // No renormalisation: with a unit R and a unit q the product is unit to rounding, and
   // the identity transform passes the server's numbers through unchanged.
   Eigen::Quaterniond attitude(const Eigen::Quaterniond& q_mocap) const { return R * q_mocap * R.conjugate(); }
+  // From our world back to the mocap system's frame and units: what a server (the simulator's)
+  // must send for this transform to give the world pose.
+  AxisTransform inverse() const { return {R.conjugate(), 1.0 / scale}; }
 };
 
 // Named conventions, each with x as the lab's forward axis:

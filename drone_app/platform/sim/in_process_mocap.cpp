@@ -22,12 +22,11 @@ void feed(vrpn::ClientSession& s, const std::vector<uint8_t>& bytes, int64_t now
 InProcessMocap::InProcessMocap(const std::vector<vrpn::BodySpec>& bodies, const vrpn::AxisTransform& axes,
                                double velocity_tau_s, double latency_s, double epoch_s)
     : bodies_(bodies),
+      to_mocap_(axes.inverse()),
       session_(bodies, axes, velocity_tau_s),
       latency_s_(latency_s),
       epoch_s_(epoch_s),
       latest_(bodies.size()) {
-  to_mocap_.R = axes.R.conjugate();
-  to_mocap_.scale = 1.0 / axes.scale;
   // What the server says first: its senders (one per body) and the report type.
   std::vector<uint8_t> m;
   for (size_t i = 0; i < bodies_.size(); ++i) {

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "common/quaternion.hpp"
+#include "drone_app/image_frame_builder.hpp"
 
 namespace alight::drone_app::sim_platform {
 
@@ -47,7 +48,8 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
       clock_(clock),
       opt_(options),
       in_process_({{"drone", 0}, {"ugv", 0}}, links.mocap_axes, 0.05, scenario.mocap_latency_s, SimClock::kEpochS),
-      encoder_(options.jpeg_quality) {
+      encoder_(options.jpeg_quality),
+      to_mocap_(links.mocap_axes.inverse()) {
   if (links_.mocap_client) drone_pose_.emplace(*links_.mocap_client, 0);
   report_.set_scenario(sc_.name, sc_.seed);
 }
@@ -58,11 +60,13 @@ void SimFlight::on_target(const protocol::TargetState& t) {
   {
     std::lock_guard l(mu_);
     double rtt = 0;
-    if (const auto it = sent_wall_.find(t.frame_seq); it != sent_wall_.end()) {
-      rtt = common::to_seconds(wall - it->second) * 1e3;
-      sent_wall_.erase(it);
+    mission::State state = state_;
+    if (const auto it = sent_.find(t.frame_seq); it != sent_.end()) {
+      rtt = common::to_seconds(wall - it->second.wall) * 1e3;
+      state = it->second.state;
+      sent_.erase(it);
     }
-    arrived_[t.frame_seq] = Answer{t, rtt, now_s};
+    arrived_[t.frame_seq] = Answer{t, rtt, now_s, state};
   }
   cv_.notify_all();
 }
@@ -74,48 +78,31 @@ std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
   in_process_.deliver(now_s);
   const auto& p = in_process_.latest(0);
   if (!p) return std::nullopt;
-  return hal::PoseSample{p->receive_time_ns, p->p_world, p->q_world_body, p->v_world, p->velocity_valid};
+  return to_pose_sample(*p);
 }
 
-std::optional<TargetMocap> SimFlight::target_mocap_now(double now_s) {
-  std::optional<vrpn::BodyPose> p = opt_.lockstep ? in_process_.latest(1)
-                                    : links_.mocap_client ? links_.mocap_client->latest(1)
-                                                          : std::nullopt;
-  if (!p || now_s - SimClock::seconds(common::Nanos(p->receive_time_ns)) > sc_.mocap_latency_s + 0.2) return std::nullopt;
+std::optional<TargetMocap> SimFlight::target_mocap() const {
+  const std::optional<vrpn::BodyPose> p = opt_.lockstep            ? in_process_.latest(1)
+                                          : links_.mocap_client ? links_.mocap_client->latest(1)
+                                                                : std::nullopt;
+  if (!p) return std::nullopt;
   TargetMocap m;
+  m.time_ns = p->receive_time_ns;
   m.pose = Eigen::Vector4d(p->p_world.x(), p->p_world.y(), p->p_world.z(), common::yaw_of(p->q_world_body));
   if (p->velocity_valid) m.v = p->v_world.head<2>();
   return m;
 }
 
-void SimFlight::send_frame(const sim::CameraShot& shot, std::optional<hal::PoseSample> pose, double sonar) {
-  protocol::ImageFrame f;
-  f.capture_time_ns = SimClock::at(shot.capture_time_s).count();
-  f.frame_seq = shot.seq;
-  f.width = static_cast<uint16_t>(shot.image.cols);
-  f.height = static_cast<uint16_t>(shot.image.rows);
-  if (pose) {
-    f.pose_valid = f.capture_time_ns - pose->time_ns < 100'000'000;
-    f.p_world_body = pose->p_world_body;
-    f.q_world_body = pose->q_world_body;
-    f.v_world_body = pose->v_world_body;
-  }
-  f.altitude_valid = true;
-  f.altitude_m = sonar;
-  const std::span<const uint8_t> gray(shot.image.data, shot.image.total());
-  if (opt_.jpeg && !encoder_.encode_gray(gray, shot.image.cols, shot.image.rows, f.pixels)) {
-    f.format = protocol::PixelFormat::kJpeg;
-  } else {
-    f.format = protocol::PixelFormat::kGray8;
-    f.pixels.assign(gray.begin(), gray.end());
-  }
+void SimFlight::send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose, double sonar) {
+  const auto capture_ns = SimClock::at(shot.capture_time_s).count();
+  auto f = make_image_frame(capture_ns, shot.seq, shot.image.cols, shot.image.rows,
+                            std::span<const uint8_t>(shot.image.data, shot.image.total()), pose,
+                            hal::AltitudeSample{capture_ns, sonar}, opt_.jpeg ? &encoder_ : nullptr);
   {
     std::lock_guard l(mu_);
-    sent_wall_[shot.seq] = wall_.now();
-    sent_info_[shot.seq] = {shot.capture_time_s, state_};
+    sent_[shot.seq] = Sent{wall_.now(), state_};
     // Frames whose answers never came are forgotten after a while.
-    while (sent_wall_.size() > 256) sent_wall_.erase(sent_wall_.begin());
-    while (sent_info_.size() > 256) sent_info_.erase(sent_info_.begin());
+    while (sent_.size() > 256) sent_.erase(sent_.begin());
   }
   links_.link.post(std::move(f));
   ++frames_sent_;
@@ -133,14 +120,12 @@ void SimFlight::take_answers(double now_s) {
     std::lock_guard l(mu_);
     for (auto& [seq, a] : arrived_) {
       Due d;
-      const auto info = sent_info_.find(seq);
       d.row.seq = seq;
       d.row.t_capture = SimClock::seconds(common::Nanos(a.t.capture_time_ns));
-      d.row.state = info != sent_info_.end() ? info->second.second : state_;
+      d.row.state = a.state_at_capture;
       d.row.wall_round_trip_ms = a.wall_rtt_ms;
       d.row.answer = a.t;
       d.due_s = opt_.lockstep ? d.row.t_capture + sc_.link_latency_s : a.arrived_s;
-      if (info != sent_info_.end()) sent_info_.erase(info);
       pending_.push_back(std::move(d));
     }
     arrived_.clear();
@@ -201,10 +186,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     auto publish = [&](const char* body, size_t idx, const std::optional<vrpn::FeedSample>& smp) {
       if (!smp) return;
       if (opt_.lockstep) in_process_.push(idx, *smp);
-      vrpn::AxisTransform inv;
-      inv.R = links_.mocap_axes.R.conjugate();
-      inv.scale = 1.0 / links_.mocap_axes.scale;
-      links_.mocap_server.publish(body, 0, inv.position(smp->p), inv.attitude(smp->q), std::nullopt,
+      links_.mocap_server.publish(body, 0, to_mocap_.position(smp->p), to_mocap_.attitude(smp->q), std::nullopt,
                                   SimClock::at(smp->time_s).count() * 1e-9);
     };
     publish("drone", 0, ws.drone_mocap);
@@ -229,7 +211,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
       world_.imu(control_dt, imu.gyro, imu.accel);
       in.imu = imu;
       in.pose = pose_now(t);
-      in.target_mocap = target_mocap_now(t);
+      in.target_mocap = target_mocap();
       in.altitude = hal::AltitudeSample{in.now_ns, world_.sonar()};
       const double volts = opt_.battery_full_v - (opt_.battery_full_v - opt_.battery_empty_v) * std::min(1.0, t / opt_.battery_life_s);
       in.battery = hal::BatterySample{in.now_ns, volts, (volts - opt_.battery_empty_v) / (opt_.battery_full_v - opt_.battery_empty_v)};

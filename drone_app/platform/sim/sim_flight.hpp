@@ -92,12 +92,17 @@ class SimFlight {
     protocol::TargetState t;
     double wall_rtt_ms;
     double arrived_s;  // sim time
+    mission::State state_at_capture;
   };
-  void send_frame(const sim::CameraShot& shot, std::optional<hal::PoseSample> pose, double sonar);
+  struct Sent {
+    common::Nanos wall;    // handed to the link, wall clock
+    mission::State state;  // the mission's state when it was taken
+  };
+  void send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose, double sonar);
   bool wait_answer(uint32_t seq);
   void take_answers(double now_s);
   std::optional<hal::PoseSample> pose_now(double now_s);
-  std::optional<TargetMocap> target_mocap_now(double now_s);
+  std::optional<TargetMocap> target_mocap() const;
   void pace(double t_s, bool link_up);
 
   sim::Scenario sc_;
@@ -112,12 +117,12 @@ class SimFlight {
   std::optional<MocapPoseSource> drone_pose_;  // paced: the drone's own VRPN client, as in flight
   protocol::JpegEncoder encoder_;
   common::SteadyClock wall_;
+  protocol::vrpn::AxisTransform to_mocap_;  // world to the mocap system's axes, for our server
 
   std::mutex mu_;
   std::condition_variable cv_;
   std::map<uint32_t, Answer> arrived_;  // answers not yet taken by the loop
-  std::map<uint32_t, common::Nanos> sent_wall_;
-  std::map<uint32_t, std::pair<double, mission::State>> sent_info_;  // capture time and state
+  std::map<uint32_t, Sent> sent_;        // frames waiting for their answer
   CommandLatch commands_;
 
   struct Due {

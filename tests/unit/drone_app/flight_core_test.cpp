@@ -23,6 +23,9 @@ struct Flight {
   bool link_up = true;
   double link_down_s = 0;
   bool detect = true;  // false: the marker is hidden
+  int miss_every = 0;  // > 0: every so many frames the answer comes without a detection
+  double sigma_m = 0.1;  // the filter's position sigma in the answers
+  int frames = 0;
   FlightOutputs last;
 
   Flight() {
@@ -49,10 +52,11 @@ struct Flight {
     if (link_up && detect && h > 0.05 && (plant.p.head<2>() - target.head<2>()).norm() < 0.6 * h + 0.2) {
       protocol::TargetState t;
       t.capture_time_ns = now_ns - 30'000'000;
-      t.detected = t.filter_valid = true;
+      t.filter_valid = true;
+      t.detected = miss_every == 0 || ++frames % miss_every != 0;
       t.predicted.head<3>() = target;
       t.prediction_horizon_s = 5.0 / 60;
-      t.covariance_diag.setConstant(0.01);
+      t.covariance_diag.setConstant(sigma_m * sigma_m);
       in.target = t;
       in.target_received_ns = now_ns;
     } else if (last_target) {
@@ -96,6 +100,79 @@ TEST(FlightCore, LandsOnTheTarget) {
   const double err = (f.plant.p.head<2>() - f.target.head<2>()).norm();
   std::printf("touchdown error %.1f cm\n", 100 * err);
   EXPECT_LT(err, 0.05);
+}
+
+TEST(FlightCore, AnAnswerWithoutTheMarkerIsNotALostTarget) {
+  // The ground station answers every frame; every other one without a detection. Freshness is
+  // the age of the newest detection, so the landing goes on as if nothing were missing.
+  Flight f;
+  f.miss_every = 2;
+  f.cycle(true);
+  f.run_for(60);
+  for (const auto& [s, r] : f.log) EXPECT_NE(s, State::kTargetLost) << r;
+  EXPECT_EQ(f.core.state(), State::kLanded);
+  EXPECT_LT((f.plant.p.head<2>() - f.target.head<2>()).norm(), 0.05);
+}
+
+TEST(FlightCore, AnUncertainPredictionIsNotFlownTo) {
+  // A filter that has just started (sigma 1 m): the drone sees the marker and aligns, but
+  // holds where it is rather than flying to the filter's guess.
+  Flight f;
+  f.sigma_m = 1.0;
+  f.cycle(true);
+  f.run_for(20);
+  EXPECT_EQ(f.core.state(), State::kAlign);
+  EXPECT_LT(f.plant.p.head<2>().norm(), 0.05);  // still over the take-off point
+  f.sigma_m = 0.1;  // the filter converges: now it goes and lands
+  f.run_for(40);
+  EXPECT_EQ(f.core.state(), State::kLanded);
+}
+
+TEST(FlightCore, TheDescentWaitsWhileTheDroneIsOffTheTarget) {
+  Flight f;
+  f.cycle(true);
+  for (int k = 0; k < 12000 && f.core.state() != State::kDescend; ++k) f.cycle();
+  ASSERT_EQ(f.core.state(), State::kDescend);
+  f.run_for(1.0);
+  // The target jumps 30 cm aside: the setpoint height stays while the drone catches up.
+  f.target.y() += 0.3;
+  f.plant.platform_xy = f.target.head<2>();
+  f.cycle();
+  const double z_d = f.last.p_d.z();
+  for (int k = 0; k < 20; ++k) {
+    f.cycle();
+    EXPECT_DOUBLE_EQ(f.last.p_d.z(), z_d) << "cycle " << k;
+  }
+  f.run_for(30);
+  EXPECT_EQ(f.core.state(), State::kLanded);
+  EXPECT_LT((f.plant.p.head<2>() - f.target.head<2>()).norm(), 0.05);
+}
+
+TEST(FlightCore, TrackOnMocapFollowsTheFreshPlatformPoseOnly) {
+  FlightCore core(control::ControlConfig{}, mission::Params{}, FlightParams{});
+  FlightInputs in;
+  in.now_ns = 10'000'000'000;
+  in.imu = hal::ImuSample{in.now_ns, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, -9.81)};
+  in.pose = hal::PoseSample{in.now_ns, Eigen::Vector3d(0, 0, -1.5), Eigen::Quaterniond::Identity(),
+                            Eigen::Vector3d::Zero(), true};
+  in.moving_platform = true;
+  in.start = true;
+  in.target_mocap = TargetMocap{in.now_ns, Eigen::Vector4d(0.4, -0.3, -0.2, 0), Eigen::Vector2d(0.15, 0)};
+  // Idle -> Armed -> TakingOff -> Hover (at altitude already) -> TrackOnMocap.
+  for (int k = 0; k < 4 && core.state() != State::kTrackOnMocap; ++k) {
+    core.step(in, 0.005);
+    in.start = false;
+  }
+  ASSERT_EQ(core.state(), State::kTrackOnMocap);
+  auto out = core.step(in, 0.005);
+  EXPECT_DOUBLE_EQ(out.p_d.x(), 0.4);
+  EXPECT_DOUBLE_EQ(out.p_d.y(), -0.3);
+  // The same sample 0.5 s later is stale (mocap_timeout_s 0.2): the drone holds.
+  in.now_ns += 500'000'000;
+  in.pose->time_ns = in.now_ns;
+  out = core.step(in, 0.005);
+  EXPECT_DOUBLE_EQ(out.p_d.x(), 0.0);
+  EXPECT_DOUBLE_EQ(out.p_d.y(), 0.0);
 }
 
 TEST(FlightCore, KillStopsTheMotorsAtOnce) {
