@@ -23,3 +23,20 @@ mocap:
   frame: y_up
   drone_body: drone
   target_body: ugv
+runner:                   # how the flight loop drives real hardware (--platform ardrone2)
+  realtime_priority: 50   # SCHED_FIFO for the control thread; 0 for normal scheduling
+  lock_memory: true
+  jpeg: true
+  jpeg_quality: 85
+  battery_low_v: 10.2     # 3 cells
+  moving_platform: false  # true when the platform drives: track it on mocap first
+  telemetry_period_s: 1.0
+ardrone2:                 # the AR.Drone 2's devices (--platform ardrone2); see the README
+  gpio_device: /dev/gpio
+  navboard_device: /dev/ttyO1
+  motor_device: /dev/ttyO0
+  camera_device: /dev/video2
+  i2c_device: /dev/i2c-1
+  motor_select_active_high: false  # public sources disagree: flip it if no motor answers
+  command_timeout_s: 0.05          # the watchdog stops the motors after this silence
+  calibration_samples: 400         # 2 s still and level at start-up

@@ -37,6 +37,14 @@ Eigen::Vector2d FlightCore::target_velocity(const FlightInputs& in) const {
   return in.target->predicted.segment<2>(4);
 }
 
+TargetMocap to_target_mocap(const hal::PoseSample& p) {
+  TargetMocap m;
+  m.time_ns = p.time_ns;
+  m.pose = Eigen::Vector4d(p.p_world_body.x(), p.p_world_body.y(), p.p_world_body.z(), common::yaw_of(p.q_world_body));
+  if (p.velocity_valid) m.v = p.v_world_body.head<2>();
+  return m;
+}
+
 const TargetMocap* FlightCore::platform_mocap(const FlightInputs& in) const {
   if (!in.target_mocap || (in.now_ns - in.target_mocap->time_ns) * 1e-9 > fp_.mocap_timeout_s) return nullptr;
   return &*in.target_mocap;
@@ -49,6 +57,7 @@ mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fre
   m.land = in.land;
   m.abort = in.abort;
   m.kill = in.kill;
+  m.motor_fault = in.motor_fault;
   m.mocap_fresh = pose_fresh;
   m.link_up = in.link_up;
   m.link_down_s = in.link_down_s;

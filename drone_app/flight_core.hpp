@@ -33,6 +33,8 @@ struct TargetMocap {
   Eigen::Vector4d pose = Eigen::Vector4d::Zero();  // x y z psi, world
   Eigen::Vector2d v = Eigen::Vector2d::Zero();     // vx vy, world
 };
+// A mocap pose of the platform as FlightCore takes it: position, heading, horizontal velocity.
+TargetMocap to_target_mocap(const hal::PoseSample& p);
 
 // One control cycle's inputs, gathered by the runner from the HAL and the link.
 struct FlightInputs {
@@ -51,6 +53,7 @@ struct FlightInputs {
   std::optional<TargetMocap> target_mocap;
   int64_t target_received_ns = 0;               // when it arrived (drone's clock)
   bool start = false, land = false, abort = false, kill = false;
+  bool motor_fault = false;  // hal::Motors::fault(): refused to arm, or stopped by the platform's safety
   bool moving_platform = false;
 };
 

@@ -86,6 +86,9 @@ void FlightRunner::control_loop() {
     in.now_ns = tick.woke.count();
     in.imu = hw_.imu.latest();
     in.pose = hw_.pose.latest();
+    if (hw_.target) {
+      if (const auto t = hw_.target->latest()) in.target_mocap = to_target_mocap(*t);
+    }
     in.altitude = hw_.altimeter.latest();
     in.battery = hw_.battery.latest();
     in.battery_low = in.battery && in.battery->volts > 0 && in.battery->volts < p_.battery_low_v;
@@ -93,6 +96,7 @@ void FlightRunner::control_loop() {
     in.link_down_s = in.link_up ? 0 : (in.now_ns - link_down_since_ns_) * 1e-9;
     in.moving_platform = p_.moving_platform;
     in.kill = commands_.killed();
+    in.motor_fault = hw_.motors.fault();
     const auto cmds = commands_.take();
     in.start = cmds.start;
     in.land = cmds.land;
@@ -104,10 +108,12 @@ void FlightRunner::control_loop() {
     }
     const auto out = core_.step(in, common::to_seconds(tick.dt));
     state_ = out.state;
-    if (out.motors_on && !in.kill) {
+    // Arm on the way into a spinning state; a refusal is a fault the mission sees next cycle.
+    if (out.motors_on && !in.kill && (armed_ || (armed_ = hw_.motors.arm()))) {
       hw_.motors.command(out.motor_n);
     } else {
       hw_.motors.disarm();
+      armed_ = false;
     }
     const auto stats = loop.stats();
     std::lock_guard lock(mu_);

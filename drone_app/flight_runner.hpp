@@ -75,6 +75,7 @@ class FlightRunner {
   common::LoopStats loop_stats_;
   CommandLatch commands_;
   std::atomic<bool> link_up_{false};
+  bool armed_ = false;  // the control loop's
   std::atomic<int64_t> link_down_since_ns_{0};
   std::atomic<mission::State> state_{mission::State::kIdle};
   std::atomic<uint64_t> frames_sent_{0};

@@ -1,6 +1,7 @@
 // drone_app: the flight application. `--platform none` runs the link alone (a bench check of
 // the network); `--platform sim` flies the whole landing in the simulated world (DESIGN
-// section 5) against an ordinary ground station. The AR.Drone 2 platform comes with its issue.
+// section 5) against an ordinary ground station; `--platform ardrone2` flies the real drone
+// on the lab's motion capture.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -18,7 +19,12 @@
 #include "common/service_loop.hpp"
 #include "drone_app/control/control_params.hpp"
 #include "drone_app/drone_params.hpp"
+#include "drone_app/flight_runner.hpp"
 #include "drone_app/mission_params.hpp"
+#include "drone_app/mocap_pose_source.hpp"
+#include "drone_app/platform/ardrone2/ardrone2_params.hpp"
+#include "drone_app/platform/ardrone2/gpio.hpp"
+#include "drone_app/runner_params.hpp"
 #include "protocol/link/link_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
 #ifdef ALIGHT_HAVE_SIM
@@ -50,12 +56,20 @@ protocol::Hello our_hello(const drone_app::DroneParams& drone) {
   return hello;
 }
 
+// The real drone's sections are checked whatever the platform, so a typo in them shows on the
+// bench, not first on the drone.
+void validate_hardware_sections(common::Config& cfg) {
+  cfg.get(drone_app::runner_param_table());
+  cfg.get(drone_app::ardrone2::ardrone2_param_table());
+}
+
 // Link only: no mission runs, so every command is refused with the reason.
 int run_link_only(common::Config& cfg) {
   const auto drone = cfg.get(drone_app::drone_param_table());
   const auto link_params = cfg.get(protocol::client_param_table());
   cfg.get(drone_app::mission_param_table());
   cfg.get(protocol::vrpn::mocap_param_table());
+  validate_hardware_sections(cfg);
   cfg.check_all_used();
 
   common::SteadyClock clock;
@@ -87,6 +101,95 @@ int run_link_only(common::Config& cfg) {
         }
       },
       [&] { client.stop(); });
+  return 0;
+}
+
+// The AR.Drone 2: its devices, brought up in the order that makes each check meaningful (the
+// IMU is calibrated before the motors may arm), then the runner until SIGINT or SIGTERM. Any
+// device that does not come up stops the start with what it said; nothing spins.
+int run_ardrone2(common::Config& cfg, const std::string& control_file) {
+  namespace a2 = drone_app::ardrone2;
+  const auto drone = cfg.get(drone_app::drone_param_table());
+  const auto link_params = cfg.get(protocol::client_param_table());
+  const auto mission = drone_app::to_config(cfg.get(drone_app::mission_param_table()));
+  const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
+  auto runner_params = cfg.get(drone_app::runner_param_table());
+  const auto hw_flat = cfg.get(a2::ardrone2_param_table());
+  cfg.check_all_used();
+  auto control_cfg = common::Config::from_file(common::config_path(control_file));
+  const auto control = drone_app::control::to_config(control_cfg.get(drone_app::control::control_param_table()));
+  control_cfg.check_all_used();
+  if (!mocap.enabled) {
+    throw common::ConfigError(cfg.name(), "mocap.enabled", "true with --platform ardrone2: the drone flies on mocap");
+  }
+  const auto hw = a2::to_config(hw_flat, control.mixer.max_motor_n);
+  runner_params.loop_rate_hz = control.loop_rate_hz;
+
+  common::SteadyClock clock;
+  a2::DevGpio gpio;
+  a2::Navboard nav(hw.navboard, clock, gpio);
+  a2::MotorBoard motors(hw.motors, clock, gpio, nav.imu());
+  a2::V4l2Camera camera(hw.camera, clock);
+  a2::Twl4030Battery battery(hw.battery, clock);
+  const auto fail = [&](const std::string& why) {
+    spdlog::critical("ardrone2: {}", why);
+    nav.stop();
+    battery.stop();
+    return 1;
+  };
+  if (auto why = gpio.open(hw.gpio_device); !why.empty()) return fail("GPIO: " + why);
+  if (auto why = nav.start(); !why.empty()) return fail(why);
+  spdlog::info("ardrone2: calibrating the IMU: keep the drone still and level");
+  if (auto why = nav.calibrate(); !why.empty()) return fail(why);
+  if (auto why = motors.init(); !why.empty()) return fail(why);
+  if (auto why = camera.open(); !why.empty()) return fail(why);
+  if (auto why = battery.start(); !why.empty()) return fail(why);
+
+  asio::io_context io;
+  auto bodies = {*protocol::vrpn::parse_body_spec(mocap.drone_body), *protocol::vrpn::parse_body_spec(mocap.target_body)};
+  protocol::vrpn::MocapClient mocap_client(io, protocol::vrpn::client_params(mocap, bodies), clock);
+  drone_app::MocapPoseSource pose(mocap_client, 0), target(mocap_client, 1);
+  drone_app::hal::Platform platform{clock, nav.imu(), motors, camera, pose, nav.altimeter(), battery, &target};
+  drone_app::FlightCore core(control, mission.mission, mission.flight);
+  drone_app::FlightRunner* runner_ptr = nullptr;
+  protocol::LinkClient::Handlers h;
+  h.on_connected = [&](const protocol::Hello&) { runner_ptr->on_link(true); };
+  h.on_disconnected = [&](const std::string&) { runner_ptr->on_link(false); };
+  h.on_message = [&](protocol::Message&& m) {
+    if (const auto* t = std::get_if<protocol::TargetState>(&m)) {
+      runner_ptr->on_target(*t);
+    } else if (const auto* c = std::get_if<protocol::Command>(&m)) {
+      runner_ptr->on_command(*c);
+    }
+  };
+  protocol::LinkClient link(io, link_params, clock, our_hello(drone), h);
+  drone_app::FlightRunner runner(platform, core, link, runner_params);
+  runner_ptr = &runner;
+  mocap_client.start();
+  link.start();
+  runner.start();
+  spdlog::info("ardrone2: flying on mocap from {}; ground station at {}:{}", mocap.server, link_params.host, link_params.port);
+  common::run_until_signal(
+      io, std::chrono::seconds(1),
+      [&] {
+        const auto s = runner.loop_stats();
+        const auto b = battery.latest();
+        spdlog::info("status: {}, link {}, loop {:.1f} Hz (p99 jitter {:.0f} us, {} overruns), battery {}{}",
+                     drone_app::mission::name(runner.state()), link.connected() ? "up" : "down", s.achieved_rate_hz,
+                     s.jitter_p99_ns / 1e3, s.overruns, b ? fmt::format("{:.2f} V", b->volts) : std::string("unknown"),
+                     motors.fault() ? ", MOTOR FAULT: " + motors.fault_reason() : std::string());
+      },
+      [&] {
+        camera.stop();
+        runner.stop();
+        link.stop();
+        mocap_client.stop();
+      });
+  nav.stop();
+  battery.stop();
+  const auto ns = nav.stats();
+  spdlog::info("navboard: {} frames, {} checksum errors, {} bytes skipped, {} read errors", ns.stream.frames,
+               ns.stream.checksum_errors, ns.stream.bytes_skipped, ns.read_errors);
   return 0;
 }
 
@@ -124,6 +227,7 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   const auto link_params = cfg.get(protocol::client_param_table());
   const auto mission = drone_app::to_config(cfg.get(drone_app::mission_param_table()));
   const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
+  validate_hardware_sections(cfg);
   cfg.check_all_used();
   auto control_cfg = common::Config::from_file(common::config_path(control_file));
   const auto control = drone_app::control::to_config(control_cfg.get(drone_app::control::control_param_table()));
@@ -218,11 +322,11 @@ int main(int argc, char** argv) {
   common::CommonOptions opts;
   common::add_common_options(app, opts, std::string(ALIGHT_CONFIG_DIR) + "/drone_app.yaml");
   std::string platform = "none";
-  std::vector<std::string> platforms{"none"};
+  std::vector<std::string> platforms{"none", "ardrone2"};
 #ifdef ALIGHT_HAVE_SIM
   platforms.push_back("sim");
 #endif
-  app.add_option("--platform", platform, "hardware to fly: none (link only), sim (the simulated world)")
+  app.add_option("--platform", platform, "hardware to fly: none (link only), ardrone2 (the drone itself), sim (the simulated world)")
       ->check(CLI::IsMember(platforms))
       ->capture_default_str();
   std::string control_file = "drone_ardrone2.yaml";
@@ -251,6 +355,8 @@ int main(int argc, char** argv) {
                   protocol::client_param_table().describe().c_str(), drone_app::mission_param_table().describe().c_str(),
                   protocol::vrpn::mocap_param_table().describe().c_str(),
                   drone_app::control::control_param_table().describe().c_str());
+      std::printf("%s%s", drone_app::runner_param_table().describe().c_str(),
+                  drone_app::ardrone2::ardrone2_param_table().describe().c_str());
 #ifdef ALIGHT_HAVE_SIM
       std::printf("%s", sim::describe_scenario_params().c_str());
 #endif
@@ -271,6 +377,7 @@ int main(int argc, char** argv) {
     }
 #endif
     cfg.add_overrides(opts.overrides);
+    if (platform == "ardrone2") return run_ardrone2(cfg, control_file);
     return run_link_only(cfg);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());

@@ -98,6 +98,9 @@ struct Platform {
   PoseSource& pose;
   Altimeter& altimeter;
   Battery& battery;
+  // The landing platform's own pose, where the lab's mocap tracks it: the check that the filter
+  // has converged to the truth, and the reference while it converges. Optional.
+  PoseSource* target = nullptr;
 };
 
 }  // namespace alight::drone_app::hal

@@ -37,6 +37,8 @@ constexpr Row kRows[] = {
     // Operator kill: from anything that may spin.
     {[](S s) { return s != S::kKill && s != S::kIdle && s != S::kLanded; },
      [](S, const Inputs& i, const Params&) { return i.kill; }, S::kKill, "operator kill"},
+    {[](S s) { return s != S::kKill && s != S::kIdle && s != S::kLanded; },
+     [](S, const Inputs& i, const Params&) { return i.motor_fault; }, S::kKill, "motor fault: motors stopped"},
     // Position feedback gone while flying: nothing else can be flown.
     {[](S s) { return airborne(s) && s != S::kMocapLost; }, [](S, const Inputs& i, const Params&) { return !i.mocap_fresh; },
      S::kMocapLost, "mocap pose stale: descending level on the sonar"},
@@ -61,7 +63,7 @@ constexpr Row kRows[] = {
     // Operator land: from hovering or tracking, go and land on the target.
     {in<S::kHover, S::kTrackOnMocap>, [](S, const Inputs& i, const Params&) { return i.land; }, S::kAlign, "operator land"},
     // The flight.
-    {in<S::kIdle>, [](S, const Inputs& i, const Params&) { return i.start && i.ready_to_arm; }, S::kArmed, "armed"},
+    {in<S::kIdle>, [](S, const Inputs& i, const Params&) { return i.start && i.ready_to_arm && !i.motor_fault; }, S::kArmed, "armed"},
     {in<S::kArmed>, [](S, const Inputs&, const Params&) { return true; }, S::kTakingOff, "taking off"},
     {in<S::kTakingOff>, [](S, const Inputs& i, const Params& p) { return i.altitude_m >= p.hover_altitude_m - p.altitude_tolerance_m; },
      S::kHover, "at hover altitude"},

@@ -36,6 +36,7 @@ std::string_view name(State s);
 struct Inputs {
   double time_in_state_s = 0;
   bool start = false, land = false, abort = false, kill = false;  // operator commands
+  bool motor_fault = false;      // the motors refused to arm or were stopped by their watchdog
   bool ready_to_arm = false;     // IMU calibrated, mocap fresh, link up
   bool mocap_fresh = true;
   bool link_up = true;

@@ -52,6 +52,8 @@ alight_test(drone_control_test
     drone_app/flight_core_test.cpp
   LIBS alight_drone)
 
+alight_test(ardrone2_test SOURCES drone_app/ardrone2_test.cpp LIBS alight_ardrone2)
+
 if(ALIGHT_BUILD_GROUND)
   alight_test(sim_test SOURCES sim/sim_test.cpp LIBS alight::sim)
   alight_test(sim_platform_test SOURCES drone_app/sim_platform_test.cpp LIBS alight_drone_sim)

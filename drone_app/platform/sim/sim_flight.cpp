@@ -86,11 +86,7 @@ std::optional<TargetMocap> SimFlight::target_mocap() const {
                                           : links_.mocap_client ? links_.mocap_client->latest(1)
                                                                 : std::nullopt;
   if (!p) return std::nullopt;
-  TargetMocap m;
-  m.time_ns = p->receive_time_ns;
-  m.pose = Eigen::Vector4d(p->p_world.x(), p->p_world.y(), p->p_world.z(), common::yaw_of(p->q_world_body));
-  if (p->velocity_valid) m.v = p->v_world.head<2>();
-  return m;
+  return to_target_mocap(to_pose_sample(*p));
 }
 
 void SimFlight::send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose, double sonar) {

@@ -38,7 +38,15 @@ TEST(Mission, EveryRowOfTheTable) {
     in.kill = true;
     const bool spins = s != State::kIdle && s != State::kLanded && s != State::kKill;
     expect(s, in, spins ? std::optional(State::kKill) : std::nullopt, "kill");
+    in.kill = false;
+    in.motor_fault = true;
+    expect(s, in, spins ? std::optional(State::kKill) : std::nullopt, "motor fault");
   }
+  i = healthy();
+  i.start = true;
+  i.on_ground = true;
+  i.motor_fault = true;
+  expect(State::kIdle, i, std::nullopt);  // no arming with a motor fault
   i = healthy();
   i.mocap_fresh = false;
   expect(State::kDescend, i, State::kMocapLost, "mocap");
