@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "common/camera_config.hpp"
 #include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/logging.hpp"
@@ -28,7 +29,6 @@
 #include "protocol/link/link_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
 #ifdef ALIGHT_HAVE_SIM
-#include "common/camera_config.hpp"
 #include "drone_app/platform/sim/sim_flight.hpp"
 #include "sim/scenario.hpp"
 #endif

@@ -12,10 +12,32 @@ function(alight_test name)
 endfunction()
 
 add_subdirectory(unit)
+if(NOT CMAKE_CROSSCOMPILING)
+  add_test(NAME deploy_ardrone2.fake_drone COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/deploy_test.py)
+  set_tests_properties(deploy_ardrone2.fake_drone PROPERTIES TIMEOUT 120)
+endif()
 add_subdirectory(tools)
 add_subdirectory(integration)
 if(ALIGHT_BUILD_GROUND)
   add_subdirectory(closedloop)
+endif()
+# The drone's kernel is 2.6.32 and QEMU is not: every system call the cross-built binaries
+# make is checked against what that kernel has (toolchain/syscall-audit).
+if(CMAKE_CROSSCOMPILING AND ALIGHT_QEMU_ARM)
+  set(_t ${PROJECT_BINARY_DIR}/tests)
+  add_test(NAME syscall_audit.linux_2_6_32
+    COMMAND ${PROJECT_SOURCE_DIR}/toolchain/syscall-audit --qemu ${ALIGHT_QEMU_ARM}
+      --source-root ${PROJECT_SOURCE_DIR} --report ${PROJECT_BINARY_DIR}/syscall-audit.txt
+      -- $<TARGET_FILE:drone_app>@4 --platform none
+      -- $<TARGET_FILE:drone_app>\#1 --platform ardrone2
+      -- ${_t}/common_test -- ${_t}/protocol_test -- ${_t}/vrpn_test -- ${_t}/drone_control_test
+      -- ${_t}/ardrone2_test -- ${_t}/link_test -- ${_t}/vrpn_loopback_test -- ${_t}/flight_runner_test)
+  set_tests_properties(syscall_audit.linux_2_6_32 PROPERTIES TIMEOUT 600)
+  add_executable(syscall_probe tools/syscall_probe.cpp)
+  add_test(NAME syscall_audit.rejects_accept4
+    COMMAND ${PROJECT_SOURCE_DIR}/toolchain/syscall-audit --qemu ${ALIGHT_QEMU_ARM} -- $<TARGET_FILE:syscall_probe>)
+  set_tests_properties(syscall_audit.rejects_accept4 PROPERTIES
+    PASS_REGULAR_EXPRESSION "FAIL: syscall_probe: accept4 \\(Linux 2.6.36\\) has no fallback")
 endif()
 if(ALIGHT_BUILD_BENCH)
   add_subdirectory(bench)

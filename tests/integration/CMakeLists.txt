@@ -1,8 +1,10 @@
 alight_test(link_test SOURCES link_loopback_test.cpp LIBS alight::link)
 
-add_test(NAME binaries.start_connect_stop_and_config_errors
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/binaries_test.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_BINARY_DIR}/tests)
-set_tests_properties(binaries.start_connect_stop_and_config_errors PROPERTIES TIMEOUT 120)
+if(ALIGHT_BUILD_GROUND)  # the script drives both binaries
+  add_test(NAME binaries.start_connect_stop_and_config_errors
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/binaries_test.sh ${PROJECT_BINARY_DIR}/bin ${PROJECT_BINARY_DIR}/tests)
+  set_tests_properties(binaries.start_connect_stop_and_config_errors PROPERTIES TIMEOUT 120)
+endif()
 
 alight_test(vrpn_loopback_test SOURCES vrpn_loopback_test.cpp LIBS alight::vrpn)
 target_compile_definitions(vrpn_loopback_test PRIVATE ALIGHT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")

@@ -263,6 +263,9 @@ TEST(LinkLoopback, ThousandFramesAt60HzAnsweredWhileMisbehavingClientsAreDropped
     if (i == 500) {
       EXPECT_TRUE(staller->closed_by_server(2000ms));
     }
+    // The checks above block this loop for a while on a slow machine (QEMU): start the pacing
+    // again from now, rather than catching up in a burst the 60 Hz drone would never send.
+    if (i == 400 || i == 500) next = Clock::now();
     next += period;
     std::this_thread::sleep_until(next);
   }
