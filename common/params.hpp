@@ -283,7 +283,8 @@ class ParamTable {
   static std::string expected_text(const Range<Elem>& r) {
     std::string base;
     if constexpr (detail::IsFixedVector<T>::value) {
-      base = "a list of " + std::to_string(detail::IsFixedVector<T>::size) + " numbers";
+      // append, not "literal" + string&&: GCC 12 for ARM warns falsely there (-Wrestrict, PR 105329).
+      base = std::string("a list of ").append(std::to_string(detail::IsFixedVector<T>::size)).append(" numbers");
     } else if constexpr (detail::IsVector<T>::value) {
       base = "a list of " + detail::type_name<Elem>().substr(detail::type_name<Elem>().find(' ') + 1) + "s";
     } else {

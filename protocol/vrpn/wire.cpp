@@ -122,6 +122,7 @@ void append_message(std::vector<uint8_t>& out, uint32_t sec, uint32_t usec, int3
 
 std::vector<uint8_t> description_payload(std::string_view name) {
   std::vector<uint8_t> out;
+  out.reserve(4 + name.size() + 1);  // one allocation; also keeps GCC 12's -Wstringop-overflow quiet on ARM
   put32(out, static_cast<uint32_t>(name.size() + 1));
   out.insert(out.end(), name.begin(), name.end());
   out.push_back(0);
