@@ -98,6 +98,15 @@ struct FakePose final : hal::PoseSource {
     return hal::PoseSample{w.t_ns, w.plant.p, w.plant.q, w.plant.v, true};
   }
 };
+// The platform on mocap, as the lab's tracker would give it: still, where the test's station says.
+struct FakeTargetPose final : hal::PoseSource {
+  World& w;
+  explicit FakeTargetPose(World& world) : w(world) {}
+  std::optional<hal::PoseSample> latest() override {
+    std::lock_guard l(w.mu);
+    return hal::PoseSample{w.t_ns, Eigen::Vector3d(0.3, -0.2, -0.2), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), true};
+  }
+};
 struct FakeAltimeter final : hal::Altimeter {
   World& w;
   explicit FakeAltimeter(World& world) : w(world) {}
@@ -136,7 +145,8 @@ TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {
   FakeAltimeter alt(world);
   FakeBattery battery;
   FakeCamera camera(world, camera_on);
-  hal::Platform platform{world.clock, imu, motors, camera, pose, alt, battery};
+  FakeTargetPose target(world);
+  hal::Platform platform{world.clock, imu, motors, camera, pose, alt, battery, &target};
 
   // The ground station: answers each frame with the platform's state, seen when the drone's
   // pose says it is above it.
