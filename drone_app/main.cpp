@@ -27,6 +27,7 @@
 #include "drone_app/platform/ardrone2/gpio.hpp"
 #include "drone_app/runner_params.hpp"
 #include "protocol/link/link_client.hpp"
+#include "protocol/log/recorder.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
 #ifdef ALIGHT_HAVE_SIM
 #include "drone_app/platform/sim/sim_flight.hpp"
@@ -45,6 +46,7 @@ struct SimArgs {
   std::string out_dir;
   int seed = -1;
   double answer_timeout_s = 2.0;
+  std::string record_dir;
 };
 
 protocol::Hello our_hello(const drone_app::DroneParams& drone) {
@@ -61,6 +63,22 @@ protocol::Hello our_hello(const drone_app::DroneParams& drone) {
 void validate_hardware_sections(common::Config& cfg) {
   cfg.get(drone_app::runner_param_table());
   cfg.get(drone_app::ardrone2::ardrone2_param_table());
+}
+
+// --record DIR: the drone's side of the flight recorder, started before the link so that the
+// Hellos are in it. Returns false (after saying why) when the file cannot be made.
+bool open_recorder(protocol::log::Recorder& rec, const std::string& dir, const common::Clock& clock,
+                   const std::vector<std::pair<std::string, std::string>>& files,
+                   const std::vector<std::string>& overrides) {
+  if (dir.empty()) return true;
+  const std::string program = std::string("drone_app ") + ALIGHT_VERSION;
+  if (const auto why = rec.open(dir, program, protocol::log::config_snapshot(files, overrides), clock, "steady");
+      !why.empty()) {
+    spdlog::critical("cannot record: {}", why);
+    return false;
+  }
+  spdlog::info("recording to {}", rec.writer().path());
+  return true;
 }
 
 // Link only: no mission runs, so every command is refused with the reason.
@@ -107,7 +125,8 @@ int run_link_only(common::Config& cfg) {
 // The AR.Drone 2: its devices, brought up in the order that makes each check meaningful (the
 // IMU is calibrated before the motors may arm), then the runner until SIGINT or SIGTERM. Any
 // device that does not come up stops the start with what it said; nothing spins.
-int run_ardrone2(common::Config& cfg, const std::string& control_file) {
+int run_ardrone2(common::Config& cfg, const std::string& control_file, const common::CommonOptions& opts,
+                 const std::string& record_dir) {
   namespace a2 = drone_app::ardrone2;
   const auto drone = cfg.get(drone_app::drone_param_table());
   const auto link_params = cfg.get(protocol::client_param_table());
@@ -126,6 +145,11 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file) {
   runner_params.loop_rate_hz = control.loop_rate_hz;
 
   common::SteadyClock clock;
+  protocol::log::Recorder recorder;
+  if (!open_recorder(recorder, record_dir, clock,
+                     {{"config", opts.config_file}, {"control", common::config_path(control_file)}}, opts.overrides)) {
+    return 1;
+  }
   a2::DevGpio gpio;
   a2::Navboard nav(hw.navboard, clock, gpio);
   a2::MotorBoard motors(hw.motors, clock, gpio, nav.imu());
@@ -147,7 +171,10 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file) {
 
   asio::io_context io;
   auto bodies = {*protocol::vrpn::parse_body_spec(mocap.drone_body), *protocol::vrpn::parse_body_spec(mocap.target_body)};
-  protocol::vrpn::MocapClient mocap_client(io, protocol::vrpn::client_params(mocap, bodies), clock);
+  protocol::vrpn::MocapClient mocap_client(io, protocol::vrpn::client_params(mocap, bodies), clock,
+                                           [&](const protocol::vrpn::BodyPose& p) {
+                                             if (recorder.is_open()) recorder.mocap(p.body == 0 ? "drone" : "target", p);
+                                           });
   drone_app::MocapPoseSource pose(mocap_client, 0), target(mocap_client, 1);
   drone_app::hal::Platform platform{clock, nav.imu(), motors, camera, pose, nav.altimeter(), battery, &target};
   drone_app::FlightCore core(control, mission.mission, mission.flight);
@@ -155,6 +182,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file) {
   protocol::LinkClient::Handlers h;
   h.on_connected = [&](const protocol::Hello&) { runner_ptr->on_link(true); };
   h.on_disconnected = [&](const std::string&) { runner_ptr->on_link(false); };
+  if (recorder.is_open()) h.on_traffic = [&](bool sent, const protocol::Message& m) { recorder.message(0, sent, m); };
   h.on_message = [&](protocol::Message&& m) {
     if (const auto* t = std::get_if<protocol::TargetState>(&m)) {
       runner_ptr->on_target(*t);
@@ -178,6 +206,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file) {
                      drone_app::mission::name(runner.state()), link.connected() ? "up" : "down", s.achieved_rate_hz,
                      s.jitter_p99_ns / 1e3, s.overruns, b ? fmt::format("{:.2f} V", b->volts) : std::string("unknown"),
                      motors.fault() ? ", MOTOR FAULT: " + motors.fault_reason() : std::string());
+        recorder.flush();
       },
       [&] {
         camera.stop();
@@ -221,7 +250,7 @@ void print_summary(const drone_app::sim_platform::Summary& s, const std::string&
 }
 
 int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control_file,
-            const std::vector<std::string>& scenario_overrides) {
+            const std::vector<std::string>& scenario_overrides, const common::CommonOptions& opts) {
   namespace sp = drone_app::sim_platform;
   const auto drone = cfg.get(drone_app::drone_param_table());
   const auto link_params = cfg.get(protocol::client_param_table());
@@ -245,6 +274,14 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   drone_app::FlightCore core(control, mission.mission, mission.flight);
   sp::SimClock sim_clock;
   common::SteadyClock wall;
+  protocol::log::Recorder recorder;
+  if (!open_recorder(recorder, args.record_dir, wall,
+                     {{"config", opts.config_file},
+                      {"control", common::config_path(control_file)},
+                      {"scenario", scenario_path(args.scenario)}},
+                     opts.overrides)) {
+    return 1;
+  }
   asio::io_context io;
   std::atomic<bool> stop{false};
   asio::signal_set signals(io, SIGINT, SIGTERM);
@@ -263,7 +300,10 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   std::unique_ptr<protocol::vrpn::MocapClient> mocap_client;
   if (!args.lockstep) {
     auto bodies = {*protocol::vrpn::parse_body_spec(mocap.drone_body), *protocol::vrpn::parse_body_spec(mocap.target_body)};
-    mocap_client = std::make_unique<protocol::vrpn::MocapClient>(io, protocol::vrpn::client_params(mocap, bodies), sim_clock);
+    mocap_client = std::make_unique<protocol::vrpn::MocapClient>(
+        io, protocol::vrpn::client_params(mocap, bodies), sim_clock, [&](const protocol::vrpn::BodyPose& p) {
+          if (recorder.is_open()) recorder.mocap(p.body == 0 ? "drone" : "target", p);
+        });
   }
 
   sp::SimFlight* flight_ptr = nullptr;
@@ -275,6 +315,7 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
       flight_ptr->on_command(*c);
     }
   };
+  if (recorder.is_open()) h.on_traffic = [&](bool sent, const protocol::Message& m) { recorder.message(0, sent, m); };
   protocol::LinkClient link(io, link_params, wall, our_hello(drone), h);
   sp::SimOptions opt;
   opt.lockstep = args.lockstep;
@@ -344,6 +385,8 @@ int main(int argc, char** argv) {
   app.add_option("--answer-timeout", sim.answer_timeout_s, "sim, lockstep: seconds to wait for one answer")
       ->check(CLI::Range(0.05, 60.0))
       ->capture_default_str();
+  app.add_option("--record", sim.record_dir,
+                 "record every message sent and received, and the mocap, to DIR/drone_app-<time>.alog");
   bool help_params = false;
   app.add_flag("--help-params", help_params, "list every configuration key with its default, unit and range");
   CLI11_PARSE(app, argc, argv);
@@ -373,11 +416,11 @@ int main(int argc, char** argv) {
         (std::find(names.begin(), names.end(), section) != names.end() ? scenario_overrides : ours).push_back(o);
       }
       cfg.add_overrides(ours);
-      return run_sim(cfg, sim, control_file, scenario_overrides);
+      return run_sim(cfg, sim, control_file, scenario_overrides, opts);
     }
 #endif
     cfg.add_overrides(opts.overrides);
-    if (platform == "ardrone2") return run_ardrone2(cfg, control_file);
+    if (platform == "ardrone2") return run_ardrone2(cfg, control_file, opts, sim.record_dir);
     return run_link_only(cfg);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());

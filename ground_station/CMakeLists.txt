@@ -20,6 +20,8 @@ target_link_libraries(alight_estimation PUBLIC alight::common PRIVATE alight_war
 add_library(alight_ground
   frame_annotator.cpp
   frame_handler.cpp
+  ground_setup.cpp
+  log_commands.cpp
   session_pipeline.cpp
   video_sink.cpp
   mocap_command.cpp

@@ -19,12 +19,15 @@
 #include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/frame_annotator.hpp"
 #include "ground_station/frame_handler.hpp"
+#include "ground_station/ground_setup.hpp"
+#include "ground_station/log_commands.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/session_pipeline.hpp"
 #include "ground_station/video_sink.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "ground_station/vision_commands.hpp"
 #include "protocol/link/link_server.hpp"
+#include "protocol/log/recorder.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
 
@@ -56,35 +59,33 @@ struct AnswerStats {
 
 struct ServeOptions {
   std::string kf_file = "kf_paper_moving.yaml";
-  std::string video;  // annotated camera view, Motion-JPEG AVI
-  bool view = false;  // the same, live in a window
+  std::string video;   // annotated camera view, Motion-JPEG AVI
+  bool view = false;   // the same, live in a window
+  std::string record;  // flight recorder directory
 };
 
 int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   const std::string& kf_file = serve_opts.kf_file;
-  // "kf.*" overrides go to the filter's preset file, the others to the main configuration.
-  std::vector<std::string> main_overrides, kf_overrides;
-  for (const auto& o : opts.overrides)
-    (o.rfind("kf.", 0) == 0 ? kf_overrides : main_overrides).push_back(o);
-  auto cfg = common::Config::from_file(opts.config_file);
-  cfg.add_overrides(main_overrides);
-  const auto link_params = cfg.get(protocol::server_param_table());
-  const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
-  const auto camera_cfg = cfg.get(common::camera_param_table());
-  cfg.check_all_used();
-  auto kf_cfg = common::Config::from_file(common::config_path(kf_file));
-  kf_cfg.add_overrides(kf_overrides);
-  const auto filter_params = kf_cfg.get(ground_station::estimation::filter_param_table());
-  kf_cfg.check_all_used();
-  const auto camera =
-      common::load_camera_model(common::config_path(camera_cfg.calibration));
-  const auto layout =
-      common::load_marker_layout(common::config_path(camera_cfg.layout));
-  const auto extrinsics = common::extrinsics(camera_cfg);
+  const auto setup = ground_station::load_ground_setup(opts.config_file, kf_file, opts.overrides);
+  const auto& link_params = setup.link;
+  const auto& mocap = setup.mocap;
+  const auto& camera = setup.camera;
+  const auto& layout = setup.layout;
+  const auto& extrinsics = setup.extrinsics;
+  const auto& filter_params = setup.filter;
   spdlog::info("camera {}x{} f={:.1f} px, {} marker(s), filter {} (N = {})", camera.width,
                camera.height, camera.fx, layout.markers.size(), kf_file, filter_params.N);
 
   common::SteadyClock clock;
+  protocol::log::Recorder recorder;
+  if (!serve_opts.record.empty()) {
+    const std::string program = std::string("ground_station ") + ALIGHT_VERSION;
+    if (const auto why = recorder.open(serve_opts.record, program, setup.snapshot, clock, "steady"); !why.empty()) {
+      spdlog::critical("cannot record: {}", why);
+      return 1;
+    }
+    spdlog::info("recording to {}", recorder.writer().path());
+  }
   asio::io_context io;
   // Ground truth of the drone and of the platform, for the status line now and for the
   // estimator's error figures and the convergence phase later.
@@ -94,7 +95,9 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
         io,
         protocol::vrpn::client_params(mocap, {*protocol::vrpn::parse_body_spec(mocap.drone_body),
                                               *protocol::vrpn::parse_body_spec(mocap.target_body)}),
-        clock);
+        clock, [&](const protocol::vrpn::BodyPose& p) {
+          if (recorder.is_open()) recorder.mocap(p.body == 0 ? "drone" : "target", p);
+        });
     truth->start();
   }
   auto mocap_status = [&]() -> std::string {
@@ -134,7 +137,13 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
 
   protocol::LinkServer* server_ptr = nullptr;
   protocol::LinkServer::Handlers h;
+  if (recorder.is_open()) {
+    h.on_traffic = [&](protocol::SessionId id, bool sent, const protocol::Message& m) {
+      recorder.message(static_cast<uint32_t>(id), sent, m);
+    };
+  }
   h.on_connected = [&](protocol::SessionId id, const protocol::Hello& peer) {
+    if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " connected: drone '" + peer.drone_id + "'");
     drones[id] = peer.drone_id.empty() ? "?" : peer.drone_id;
     spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", peer.drone_id, id,
                  peer.camera_model_id, peer.software);
@@ -163,6 +172,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     }
   };
   h.on_disconnected = [&](protocol::SessionId id, const std::string& reason) {
+    if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " lost: " + reason);
     if (drones.erase(id)) spdlog::warn("drone session {} lost: {}", id, reason);
     if (const auto it = pipelines.find(id); it != pipelines.end())
       dropped_total += it->second->dropped();
@@ -196,6 +206,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
             a.detect.quantile(0.5) / 1e6, a.pose.quantile(0.5) / 1e6, a.filter.quantile(0.5) / 1e6,
             dropped, a.last_sigma_xy, mocap_status());
         second = AnswerStats{};
+        recorder.flush();
       },
       [&] {
         server.stop();
@@ -230,6 +241,8 @@ int main(int argc, char** argv) {
   app.add_option("--video", serve_opts.video,
                  "serve: write the annotated camera view (detections, marker used, prediction) to this .avi");
   app.add_flag("--view", serve_opts.view, "serve: show the annotated camera view live, when there is a display");
+  app.add_option("--record", serve_opts.record,
+                 "serve: record every message, mocap sample and event to DIR/ground_station-<time>.alog");
   auto* mocap_cmd = app.add_subcommand(
       "mocap", "print the poses of motion-capture bodies, to check a lab's setup");
   ground_station::MocapCommandOptions mocap_opts;
@@ -277,6 +290,21 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   calibrate_cmd->add_option("--out", cal.out, "calibration file to write (YAML)")->required();
   calibrate_cmd->add_option("images", cal.images, "board images")->required();
+  auto* log_cmd = app.add_subcommand("log", "read a flight recorder file (serve --record, drone_app --record)");
+  log_cmd->require_subcommand(1);
+  auto* log_info_cmd = log_cmd->add_subcommand("info", "duration, record counts, rates and gaps of each stream");
+  ground_station::LogInfoOptions log_info;
+  log_info_cmd->add_option("file", log_info.file, "the .alog file")->required();
+  auto* log_export_cmd = log_cmd->add_subcommand("export", "one CSV per stream (PlotJuggler, pandas, a spreadsheet)");
+  ground_station::LogExportOptions log_export;
+  log_export_cmd->add_option("file", log_export.file, "the .alog file")->required();
+  log_export_cmd->add_option("--csv", log_export.csv_dir, "directory for the CSV files")->required();
+  auto* replay_cmd = app.add_subcommand(
+      "replay", "run the ground pipeline on a recorded flight's frames; compare with the live answers and the mocap");
+  ground_station::ReplayOptions replay;
+  replay_cmd->add_option("file", replay.file, "a ground_station .alog file")->required();
+  replay_cmd->add_option("--kf", replay.kf_file, "another filter preset (default: the recorded run's)");
+  replay_cmd->add_option("--json", replay.json, "also write the figures to this JSON file");
   app.require_subcommand(0, 1);
   CLI11_PARSE(app, argc, argv);
 
@@ -290,6 +318,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);
+    if (log_info_cmd->parsed()) return ground_station::run_log_info(log_info);
+    if (log_export_cmd->parsed()) return ground_station::run_log_export(log_export);
+    if (replay_cmd->parsed()) {
+      replay.overrides = opts.overrides;
+      return ground_station::run_replay(replay);
+    }
     if (detect_cmd->parsed()) return ground_station::run_detect_command(detect_opts);
     if (marker_cmd->parsed()) return ground_station::run_marker_command(marker_opts);
     if (calibrate_cmd->parsed()) return ground_station::run_calibrate_command(cal);

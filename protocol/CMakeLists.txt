@@ -7,6 +7,8 @@ add_library(alight_protocol
   image_codec.cpp
   messages.cpp
   wire.cpp
+  log/flight_log.cpp
+  log/recorder.cpp
   vrpn/client_session.cpp
   vrpn/mocap_types.cpp
   vrpn/wire.cpp

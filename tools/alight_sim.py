@@ -133,9 +133,9 @@ class Flight:
 
 
 def run_flight(bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, video=True, view=False,
-               timeout_s=900, quiet=True):
+               timeout_s=900, quiet=True, drone_args=(), ground_args=()):
     """Flies one run into out_dir; returns (summary dict or None, drone exit code)."""
-    flight = Flight(bin_dir, scenario, out_dir, lockstep, speed, seed, video, view)
+    flight = Flight(bin_dir, scenario, out_dir, lockstep, speed, seed, video, view, drone_args, ground_args)
     flight.start_ground()
     try:
         flight.start_drone(capture=not quiet)

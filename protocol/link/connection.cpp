@@ -41,6 +41,7 @@ void Connection::post(Message m) {
 
 void Connection::send(const Message& m) {
   if (!open_) return;
+  if (handlers_.on_traffic) handlers_.on_traffic(true, m);
   if (std::holds_alternative<ImageFrame>(m)) {
     if (image_) ++stats_.images_replaced;
     image_.emplace();
@@ -119,6 +120,7 @@ void Connection::on_frame(const FrameView& f) {
     return;
   }
   last_rx_ns_ = now_ns();
+  if (handlers_.on_traffic) handlers_.on_traffic(false, m);
   if (!peer_hello_) {
     const auto* hello = std::get_if<Hello>(&m);
     if (hello == nullptr) {

@@ -46,6 +46,9 @@ class Connection : public std::enable_shared_from_this<Connection> {
     std::function<void(const Hello&)> on_hello;             // the peer's Hello arrived
     std::function<void(Message&&)> on_message;              // any message after Hello but heartbeats
     std::function<void(const std::string& reason)> on_closed;  // once, whatever closed it
+    // Every message this connection sends (when it is handed to send) and every valid one it
+    // receives, heartbeats and Hellos included: the flight recorder's view. Optional.
+    std::function<void(bool sent, const Message&)> on_traffic;
   };
 
   Connection(boost::asio::ip::tcp::socket socket, const LinkTiming& timing, const common::Clock& clock,

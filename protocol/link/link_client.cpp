@@ -65,6 +65,7 @@ void LinkClient::connect() {
       spdlog::info("link: connected to {}:{} ({})", params_.host, params_.port, hello.software);
       if (handlers_.on_connected) handlers_.on_connected(hello);
     };
+    h.on_traffic = handlers_.on_traffic;
     h.on_message = [this](Message&& m) {
       if (handlers_.on_message) handlers_.on_message(std::move(m));
     };

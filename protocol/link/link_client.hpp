@@ -26,6 +26,7 @@ class LinkClient {
     std::function<void(const Hello&)> on_connected;
     std::function<void(Message&&)> on_message;
     std::function<void(const std::string& reason)> on_disconnected;
+    std::function<void(bool sent, const Message&)> on_traffic;  // Connection's; optional
   };
 
   LinkClient(boost::asio::io_context& io, ClientParams params, const common::Clock& clock, Hello our_hello,

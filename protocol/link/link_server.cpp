@@ -65,6 +65,9 @@ void LinkServer::accept_next() {
       h.on_hello = [this, id](const Hello& hello) {
         if (handlers_.on_connected) handlers_.on_connected(id, hello);
       };
+      if (handlers_.on_traffic) {
+        h.on_traffic = [this, id](bool sent, const Message& m) { handlers_.on_traffic(id, sent, m); };
+      }
       h.on_message = [this, id](Message&& m) {
         if (handlers_.on_message) handlers_.on_message(id, std::move(m));
       };

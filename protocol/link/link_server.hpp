@@ -27,6 +27,7 @@ class LinkServer {
     std::function<void(SessionId, const Hello&)> on_connected;  // after the peer's Hello
     std::function<void(SessionId, Message&&)> on_message;
     std::function<void(SessionId, const std::string& reason)> on_disconnected;
+    std::function<void(SessionId, bool sent, const Message&)> on_traffic;  // Connection's; optional
   };
 
   LinkServer(boost::asio::io_context& io, ServerParams params, const common::Clock& clock, Hello our_hello,

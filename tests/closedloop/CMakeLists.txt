@@ -8,6 +8,7 @@ set(closedloop_cases
   Failsafes.test_ground_station_back_within_the_timeout_and_the_landing_resumes
   Failsafes.test_marker_occluded_for_three_seconds_during_descent
   Determinism.test_same_seed_same_logs_and_another_seed_differs
+  Recorder.test_replay_of_a_recorded_lockstep_flight_equals_the_live_answers
 )
 foreach(case ${closedloop_cases})
   add_test(NAME closedloop.${case}

@@ -5,6 +5,8 @@ judged on the simulator's truth. Each test is one ctest entry:
 
 import argparse
 import filecmp
+import json
+import shutil
 import os
 import signal
 import subprocess
@@ -60,6 +62,58 @@ def wait_for_line(flight, needle, timeout_s=120):
 def drain(flight):
     for _ in flight.lines():
         pass
+
+
+class Recorder(unittest.TestCase):
+    def run_tool(self, *args):
+        r = subprocess.run([os.path.join(BIN, "ground_station")] + list(args), capture_output=True, text=True,
+                           timeout=600)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        return r.stdout
+
+    def test_replay_of_a_recorded_lockstep_flight_equals_the_live_answers(self):
+        d = work_dir("record")
+        logs = os.path.join(WORK, "record_logs")
+        shutil.rmtree(logs, ignore_errors=True)
+        s, code = alight_sim.run_flight(BIN, "paper_moving", d, lockstep=True, video=False,
+                                        drone_args=("--record", logs), ground_args=("--record", logs))
+        self.assertIsNotNone(s, "no summary")
+        self.assertTrue(s["landed"], s["outcome"])
+        ground = [os.path.join(logs, f) for f in os.listdir(logs) if f.startswith("ground_station-")]
+        drone = [os.path.join(logs, f) for f in os.listdir(logs) if f.startswith("drone_app-")]
+        self.assertEqual((len(ground), len(drone)), (1, 1), os.listdir(logs))
+
+        out = os.path.join(d, "replay.json")
+        self.run_tool("replay", ground[0], "--json", out)
+        with open(out) as f:
+            j = json.load(f)
+        # Every frame the drone sent was received, answered live, and answered the same again.
+        self.assertEqual(j["frames"], s["frames_sent"], j)
+        self.assertEqual(j["compared"], s["frames_sent"], j)
+        self.assertEqual(j["identical"], j["compared"], j)
+
+        info = self.run_tool("log", "info", drone[0])
+        self.assertIn("ImageFrame sent", info)
+        self.assertIn("TargetState received", info)
+        csv = os.path.join(d, "csv")
+        listed = self.run_tool("log", "export", ground[0], "--csv", csv)
+        for name in ("images", "target_states", "mocap", "events", "heartbeats", "hellos"):
+            self.assertIn(f"{name}.csv", listed)
+        with open(os.path.join(csv, "target_states.csv")) as f:
+            self.assertEqual(sum(1 for _ in f) - 1, j["compared"])  # one row a live answer
+
+        # Cut the log mid-record, as a crash would: what is whole still reads and replays.
+        with open(ground[0], "rb") as f:
+            data = f.read()
+        cut = os.path.join(d, "cut.alog")
+        with open(cut, "wb") as f:
+            f.write(data[: len(data) // 2 + 13])
+        self.assertRegex(self.run_tool("log", "info", cut), r"[1-9][0-9]* bytes cut at the end")
+        self.run_tool("replay", cut, "--json", out)
+        with open(out) as f:
+            half = json.load(f)
+        self.assertGreater(half["compared"], 100)
+        self.assertEqual(half["identical"], half["compared"])
 
 
 class PaperExperiments(unittest.TestCase):

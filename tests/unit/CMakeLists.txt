@@ -13,6 +13,7 @@ alight_test(protocol_test
     protocol/image_codec_test.cpp
     protocol/clock_sync_test.cpp
     protocol/crc32c_test.cpp
+    protocol/flight_log_test.cpp
   LIBS alight::protocol)
 
 alight_test(vrpn_test

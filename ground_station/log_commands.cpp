@@ -1,0 +1,360 @@
+#include "ground_station/log_commands.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+
+#include "common/clock.hpp"
+#include "common/quaternion.hpp"
+#include "ground_station/frame_handler.hpp"
+#include "ground_station/ground_setup.hpp"
+#include "protocol/log/flight_log.hpp"
+
+namespace alight::ground_station {
+namespace {
+
+namespace lg = protocol::log;
+
+struct Loaded {
+  std::vector<lg::Record> records;
+  lg::ReadStats stats;
+};
+
+std::optional<Loaded> load(const std::string& file) {
+  Loaded l;
+  std::string error;
+  if (!lg::read_log(file, l.records, l.stats, error)) {
+    spdlog::critical("{}", error);
+    return std::nullopt;
+  }
+  for (const auto& w : l.stats.warnings) spdlog::warn("{}: {}", file, w);
+  return l;
+}
+
+int64_t time_of(const lg::Record& r) {
+  return std::visit(
+      [](const auto& x) -> int64_t {
+        if constexpr (std::is_same_v<std::decay_t<decltype(x)>, lg::Header>) {
+          return x.clock_at_start_ns;
+        } else {
+          return x.time_ns;
+        }
+      },
+      r);
+}
+
+const char* dir_name(lg::Direction d) { return d == lg::Direction::kSent ? "sent" : "received"; }
+
+// A CSV field: quoted when it holds a comma, a quote or a line break.
+std::string csv_text(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+// The target's mocap truth at a time, linear between the two samples around it; nullopt
+// outside the recorded span or across a gap of more than 0.1 s.
+class Truth {
+ public:
+  void add(int64_t t, const Eigen::Vector3d& p) { samples_.emplace_back(t, p); }
+  void sort() { std::sort(samples_.begin(), samples_.end(), [](auto& a, auto& b) { return a.first < b.first; }); }
+  std::optional<Eigen::Vector3d> at(int64_t t) const {
+    auto it = std::lower_bound(samples_.begin(), samples_.end(), t, [](const auto& s, int64_t v) { return s.first < v; });
+    if (it == samples_.end() || it == samples_.begin()) {
+      if (it != samples_.end() && it->first == t) return it->second;
+      return std::nullopt;
+    }
+    const auto& b = *it;
+    const auto& a = *(it - 1);
+    if (b.first - a.first > 100'000'000) return std::nullopt;
+    const double u = double(t - a.first) / double(b.first - a.first);
+    return a.second + u * (b.second - a.second);
+  }
+  bool empty() const { return samples_.empty(); }
+
+ private:
+  std::vector<std::pair<int64_t, Eigen::Vector3d>> samples_;
+};
+
+struct AxisErrors {
+  std::vector<double> e[2];
+  void add(const Eigen::Vector2d& d) {
+    e[0].push_back(d.x());
+    e[1].push_back(d.y());
+  }
+  size_t n() const { return e[0].size(); }
+  static double mean(const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    return v.empty() ? 0 : s / double(v.size());
+  }
+  static double rms(const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x * x;
+    return v.empty() ? 0 : std::sqrt(s / double(v.size()));
+  }
+  static double p95(std::vector<double> v) {
+    if (v.empty()) return 0;
+    for (auto& x : v) x = std::abs(x);
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<size_t>(0.95 * double(v.size())))];
+  }
+};
+
+}  // namespace
+
+int run_log_info(const LogInfoOptions& o) {
+  const auto l = load(o.file);
+  if (!l) return 1;
+  const auto& rs = l->records;
+  std::map<std::string, uint64_t> counts;
+  std::map<std::string, std::pair<int64_t, int64_t>> gap;  // stream -> (last time, largest gap)
+  int64_t first = INT64_MAX, last = INT64_MIN;
+  const lg::Header* header = nullptr;
+  for (const auto& r : rs) {
+    std::string stream;
+    if (const auto* h = std::get_if<lg::Header>(&r)) {
+      header = h;
+      continue;
+    } else if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
+      stream = std::string(protocol::name_of(protocol::type_of(m->message))) + " " + dir_name(m->direction);
+    } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r)) {
+      stream = "mocap " + mo->body;
+    } else {
+      stream = "event";
+    }
+    const int64_t t = time_of(r);
+    first = std::min(first, t);
+    last = std::max(last, t);
+    ++counts[stream];
+    auto& [prev, largest] = gap.try_emplace(stream, t, 0).first->second;
+    largest = std::max(largest, t - prev);
+    prev = t;
+  }
+  std::printf("file        %s\n", o.file.c_str());
+  if (header) {
+    const std::time_t unix_s = static_cast<std::time_t>(header->unix_at_start_ns / 1'000'000'000);
+    char when[64];
+    std::tm utc{};
+    gmtime_r(&unix_s, &utc);
+    std::strftime(when, sizeof when, "%Y-%m-%d %H:%M:%S UTC", &utc);
+    std::printf("program     %s (log format %u, protocol %u), started %s, clock %s\n", header->program.c_str(),
+                header->format_version, header->protocol_version, when, header->clock.c_str());
+  }
+  const double duration = first <= last ? (last - first) * 1e-9 : 0;
+  std::printf("duration    %.3f s, %zu records (%llu damaged, %llu of unknown types, %llu bytes cut at the end)\n",
+              duration, rs.size(), static_cast<unsigned long long>(l->stats.corrupt),
+              static_cast<unsigned long long>(l->stats.unknown),
+              static_cast<unsigned long long>(l->stats.truncated_bytes));
+  std::printf("\n  %-28s %8s %10s %12s\n", "stream", "count", "rate /s", "largest gap");
+  for (const auto& [stream, n] : counts) {
+    std::printf("  %-28s %8llu %10.1f %10.3f s\n", stream.c_str(), static_cast<unsigned long long>(n),
+                duration > 0 ? double(n) / duration : 0.0, gap[stream].second * 1e-9);
+  }
+  return 0;
+}
+
+int run_log_export(const LogExportOptions& o) {
+  const auto l = load(o.file);
+  if (!l) return 1;
+  std::error_code ec;
+  std::filesystem::create_directories(o.csv_dir, ec);
+  if (ec) {
+    spdlog::critical("{}: {}", o.csv_dir, ec.message());
+    return 1;
+  }
+  std::map<std::string, std::ofstream> files;
+  const auto out = [&](const std::string& name, const char* header_line) -> std::ofstream& {
+    auto [it, fresh] = files.try_emplace(name);
+    if (fresh) {
+      it->second.open(std::filesystem::path(o.csv_dir) / (name + ".csv"));
+      it->second << header_line << "\n";
+      it->second.precision(9);
+    }
+    return it->second;
+  };
+  for (const auto& r : l->records) {
+    if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
+      const std::string pre = std::to_string(m->time_ns) + "," + dir_name(m->direction) + "," + std::to_string(m->session);
+      if (const auto* f = std::get_if<protocol::ImageFrame>(&m->message)) {
+        out("images", "time_ns,direction,session,capture_time_ns,frame_seq,width,height,format,bytes,pose_valid,x,y,z,qw,qx,qy,qz,vx,vy,vz,altitude_valid,altitude_m")
+            << pre << "," << f->capture_time_ns << "," << f->frame_seq << "," << f->width << "," << f->height << ","
+            << int(f->format) << "," << f->pixels.size() << "," << f->pose_valid << "," << f->p_world_body.x() << ","
+            << f->p_world_body.y() << "," << f->p_world_body.z() << "," << f->q_world_body.w() << ","
+            << f->q_world_body.x() << "," << f->q_world_body.y() << "," << f->q_world_body.z() << ","
+            << f->v_world_body.x() << "," << f->v_world_body.y() << "," << f->v_world_body.z() << ","
+            << f->altitude_valid << "," << f->altitude_m << "\n";
+      } else if (const auto* t = std::get_if<protocol::TargetState>(&m->message)) {
+        auto& s = out("target_states",
+                      "time_ns,direction,session,capture_time_ns,frame_seq,detected,filter_valid,marker_used,marker_id,"
+                      "meas_x,meas_y,meas_z,meas_psi,filt_x,filt_y,filt_z,filt_psi,filt_vx,filt_vy,filt_vz,filt_omega,"
+                      "pred_x,pred_y,pred_z,pred_psi,pred_vx,pred_vy,pred_vz,pred_omega,N,horizon_s,"
+                      "var_x,var_y,var_z,var_psi,var_vx,var_vy,var_vz,var_omega,decode_ns,detect_ns,pose_ns,filter_ns,total_ns");
+        s << pre << "," << t->capture_time_ns << "," << t->frame_seq << "," << t->detected << "," << t->filter_valid << ","
+          << int(t->marker_used) << "," << t->marker_id;
+        for (int i = 0; i < 4; ++i) s << "," << t->measured[i];
+        for (int i = 0; i < 8; ++i) s << "," << t->filtered[i];
+        for (int i = 0; i < 8; ++i) s << "," << t->predicted[i];
+        s << "," << int(t->prediction_steps) << "," << t->prediction_horizon_s;
+        for (int i = 0; i < 8; ++i) s << "," << t->covariance_diag[i];
+        s << "," << t->decode_ns << "," << t->detect_ns << "," << t->pose_ns << "," << t->filter_ns << "," << t->total_ns
+          << "\n";
+      } else if (const auto* te = std::get_if<protocol::Telemetry>(&m->message)) {
+        out("telemetry", "time_ns,direction,session,drone_time_ns,phase,phase_name,last_transition,loop_rate_hz,jitter_p50_us,jitter_p99_us,jitter_max_us,overruns,battery_v,battery_fraction,rtt_ms")
+            << pre << "," << te->time_ns << "," << int(te->mission_phase) << "," << csv_text(te->phase_name) << ","
+            << csv_text(te->last_transition) << "," << te->loop_rate_hz << "," << te->loop_jitter_p50_us << ","
+            << te->loop_jitter_p99_us << "," << te->loop_jitter_max_us << "," << te->loop_overruns << ","
+            << te->battery_v << "," << te->battery_fraction << "," << te->link_rtt_ms << "\n";
+      } else if (const auto* c = std::get_if<protocol::Command>(&m->message)) {
+        out("commands", "time_ns,direction,session,command_id,kind,drone_id,accepted,reason")
+            << pre << "," << c->command_id << "," << int(c->kind) << "," << csv_text(c->drone_id) << ",,\n";
+      } else if (const auto* a = std::get_if<protocol::CommandAck>(&m->message)) {
+        out("commands", "time_ns,direction,session,command_id,kind,drone_id,accepted,reason")
+            << pre << "," << a->command_id << "," << int(a->kind) << ",," << a->accepted << "," << csv_text(a->reason)
+            << "\n";
+      } else if (const auto* h = std::get_if<protocol::Hello>(&m->message)) {
+        out("hellos", "time_ns,direction,session,role,drone_id,camera_model_id,software")
+            << pre << "," << int(h->role) << "," << csv_text(h->drone_id) << "," << csv_text(h->camera_model_id) << ","
+            << csv_text(h->software) << "\n";
+      } else if (const auto* hb = std::get_if<protocol::Heartbeat>(&m->message)) {
+        out("heartbeats", "time_ns,direction,session,send_time_ns,echo_time_ns,echo_hold_ns")
+            << pre << "," << hb->send_time_ns << "," << hb->echo_time_ns << "," << hb->echo_hold_ns << "\n";
+      }
+    } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r)) {
+      out("mocap", "time_ns,body,x,y,z,qw,qx,qy,qz,vx,vy,vz,velocity_valid,server_time_s")
+          << mo->time_ns << "," << csv_text(mo->body) << "," << mo->p_world.x() << "," << mo->p_world.y() << ","
+          << mo->p_world.z() << "," << mo->q_world_body.w() << "," << mo->q_world_body.x() << ","
+          << mo->q_world_body.y() << "," << mo->q_world_body.z() << "," << mo->v_world.x() << "," << mo->v_world.y()
+          << "," << mo->v_world.z() << "," << mo->velocity_valid << "," << mo->server_time_s << "\n";
+    } else if (const auto* e = std::get_if<lg::EventRecord>(&r)) {
+      out("events", "time_ns,text") << e->time_ns << "," << csv_text(e->text) << "\n";
+    }
+  }
+  for (auto& [name, f] : files) {
+    f.close();
+    if (!f) {
+      spdlog::critical("{}: cannot write {}.csv", o.csv_dir, name);
+      return 1;
+    }
+    std::printf("%s/%s.csv\n", o.csv_dir.c_str(), name.c_str());
+  }
+  return 0;
+}
+
+int run_replay(const ReplayOptions& o) {
+  const auto l = load(o.file);
+  if (!l) return 1;
+  const lg::Header* header = l->records.empty() ? nullptr : std::get_if<lg::Header>(&l->records.front());
+  if (!header) {
+    spdlog::critical("{}: no header record: the configuration of the run is unknown", o.file);
+    return 2;
+  }
+  const auto setup = setup_from_snapshot(header->config, o.kf_file, o.overrides);
+
+  // The live answers by session and frame, the frames received, and the target's truth.
+  std::map<uint32_t, std::map<std::pair<int64_t, uint32_t>, protocol::TargetState>> live;
+  struct Received {
+    uint32_t session;
+    const protocol::ImageFrame* frame;
+    int64_t time_ns;  // its arrival, on the ground station's clock
+  };
+  std::vector<Received> frames;
+  Truth truth;
+  for (const auto& r : l->records) {
+    if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
+      if (m->direction == lg::Direction::kReceived) {
+        if (const auto* f = std::get_if<protocol::ImageFrame>(&m->message)) frames.push_back({m->session, f, m->time_ns});
+      } else if (const auto* t = std::get_if<protocol::TargetState>(&m->message)) {
+        live[m->session][{t->capture_time_ns, t->frame_seq}] = *t;
+      }
+    } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r); mo && mo->body == "target") {
+      truth.add(mo->time_ns, mo->p_world);
+    }
+  }
+  truth.sort();
+  if (frames.empty()) {
+    spdlog::critical("{}: no camera frames received in this log: nothing to replay", o.file);
+    return 1;
+  }
+
+  common::SteadyClock clock;  // only the per-stage timings use it, and they are not compared
+  std::map<uint32_t, std::unique_ptr<FrameHandler>> handlers;
+  AxisErrors estimate, prediction;
+  uint64_t detected = 0, identical = 0, compared = 0, switches = 0;
+  std::map<uint32_t, protocol::MarkerUsed> last_marker;
+  const auto same_state = [](protocol::TargetState a, const protocol::TargetState& b) {
+    a.decode_ns = b.decode_ns;
+    a.detect_ns = b.detect_ns;
+    a.pose_ns = b.pose_ns;
+    a.filter_ns = b.filter_ns;
+    a.total_ns = b.total_ns;
+    return a == b;
+  };
+  size_t done = 0;
+  for (const auto& [session, frame, received_ns] : frames) {
+    auto& h = handlers[session];
+    if (!h) h = std::make_unique<FrameHandler>(clock, setup.camera, setup.layout, setup.extrinsics, setup.filter);
+    const auto a = h->handle(*frame);
+    detected += a.detected;
+    if (a.detected) {
+      auto& lm = last_marker[session];
+      if (lm != protocol::MarkerUsed::kNone && lm != a.marker_used) ++switches;
+      lm = a.marker_used;
+    }
+    if (const auto it = live[session].find({a.capture_time_ns, a.frame_seq}); it != live[session].end()) {
+      ++compared;
+      identical += same_state(a, it->second);
+    }
+    // The truth is the target's mocap as this ground station received it, so the frame is
+    // placed at its own arrival on the same clock: both reach the station a few milliseconds
+    // after the moment they describe (at 0.15 m/s, 5 ms is under a millimetre).
+    if (!truth.empty() && a.filter_valid) {
+      if (const auto tr = truth.at(received_ns)) estimate.add((a.filtered.head<2>() - tr->head<2>()).eval());
+      const auto ahead = received_ns + static_cast<int64_t>(a.prediction_horizon_s * 1e9);
+      if (const auto tr = truth.at(ahead)) prediction.add((a.predicted.head<2>() - tr->head<2>()).eval());
+    }
+    if (++done % 200 == 0 || done == frames.size()) {
+      std::fprintf(stderr, "\rreplay: %zu/%zu frames", done, frames.size());
+    }
+  }
+  std::fprintf(stderr, "\n");
+  std::printf("replayed    %zu frames of %zu session(s) with %s\n", frames.size(), handlers.size(), setup.kf_file.c_str());
+  std::printf("detected    %.1f %% of frames, %llu marker switches\n", 100.0 * double(detected) / double(frames.size()),
+              static_cast<unsigned long long>(switches));
+  std::printf("live        %llu of %llu recorded answers identical to the replay's (timings aside)\n",
+              static_cast<unsigned long long>(identical), static_cast<unsigned long long>(compared));
+  if (estimate.n() == 0) {
+    std::printf("truth       no mocap of the target in the log: no error figures\n");
+  }
+  for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"estimate", &estimate}, {"prediction", &prediction}}) {
+    if (e->n() == 0) continue;
+    std::printf("%-11s x mean %+.4f rms %.4f p95 %.4f m | y mean %+.4f rms %.4f p95 %.4f m (%zu samples)\n", name,
+                AxisErrors::mean(e->e[0]), AxisErrors::rms(e->e[0]), AxisErrors::p95(e->e[0]), AxisErrors::mean(e->e[1]),
+                AxisErrors::rms(e->e[1]), AxisErrors::p95(e->e[1]), e->n());
+  }
+  if (!o.json.empty()) {
+    std::ofstream js(o.json);
+    js << "{\"frames\": " << frames.size() << ", \"detected\": " << detected << ", \"marker_switches\": " << switches
+       << ", \"compared\": " << compared << ", \"identical\": " << identical;
+    for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"estimate", &estimate}, {"prediction", &prediction}}) {
+      js << ", \"" << name << "\": {\"samples\": " << e->n() << ", \"mean\": [" << AxisErrors::mean(e->e[0]) << ", "
+         << AxisErrors::mean(e->e[1]) << "], \"rms\": [" << AxisErrors::rms(e->e[0]) << ", " << AxisErrors::rms(e->e[1])
+         << "], \"p95\": [" << AxisErrors::p95(e->e[0]) << ", " << AxisErrors::p95(e->e[1]) << "]}";
+    }
+    js << "}\n";
+    if (!js) {
+      spdlog::critical("{}: cannot write", o.json);
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace alight::ground_station

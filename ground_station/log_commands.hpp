@@ -1,0 +1,27 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+// `ground_station log info|export` and `ground_station replay`: the recorder's files, read back.
+namespace alight::ground_station {
+
+struct LogInfoOptions {
+  std::string file;
+};
+struct LogExportOptions {
+  std::string file;
+  std::string csv_dir;
+};
+struct ReplayOptions {
+  std::string file;
+  std::string kf_file;                 // empty: the recorded run's preset
+  std::vector<std::string> overrides;  // after the recorded run's own
+  std::string json;                    // write the figures here too
+};
+
+int run_log_info(const LogInfoOptions& o);
+int run_log_export(const LogExportOptions& o);
+int run_replay(const ReplayOptions& o);
+
+}  // namespace alight::ground_station

@@ -1,0 +1,115 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <cstdio>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "protocol/frame.hpp"
+#include "protocol/messages.hpp"
+
+// The flight recorder's file: one append-only file a process, in the link's own frame format
+// (protocol/frame.hpp), so the resynchronising decoder reads it. The first record is a header
+// (program, versions, the configuration as loaded, the clocks at start); then every message the
+// process sent or received, every mocap sample and every event, each stamped on the process's
+// clock. A record is whole or it is not there: a file cut at any byte reads up to its last whole
+// record, and a corrupt record is skipped with the rest still read.
+namespace alight::protocol::log {
+
+// Frame types of the log's own records, apart from the link's message types.
+enum class RecordType : uint8_t { kHeader = 0x40, kMessage = 0x41, kMocap = 0x42, kEvent = 0x43 };
+
+inline constexpr uint16_t kFormatVersion = 1;
+
+struct Header {
+  uint16_t format_version = kFormatVersion;
+  uint8_t protocol_version = kProtocolVersion;
+  std::string program;           // "ground_station 0.1.0"
+  std::string clock;             // what time_ns counts: "steady" (CLOCK_MONOTONIC) or "sim"
+  int64_t clock_at_start_ns = 0; // the process clock when the log was opened...
+  int64_t unix_at_start_ns = 0;  // ...and the wall clock then, to place the log in a day
+  std::string config;            // the configuration as loaded, overrides included (YAML)
+  bool operator==(const Header&) const = default;
+};
+
+enum class Direction : uint8_t { kReceived = 1, kSent = 2 };
+
+struct MessageRecord {
+  int64_t time_ns = 0;
+  Direction direction = Direction::kReceived;
+  uint32_t session = 0;  // the ground station's session id of the peer; 0 on the drone
+  Message message;
+};
+
+struct MocapRecord {
+  int64_t time_ns = 0;  // arrival, on the process clock
+  std::string body;
+  Eigen::Vector3d p_world = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_world_body = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d v_world = Eigen::Vector3d::Zero();
+  bool velocity_valid = false;
+  double server_time_s = 0;
+};
+
+struct EventRecord {
+  int64_t time_ns = 0;
+  std::string text;  // "mission: Descend (aligned)", "session 3 connected", ...
+};
+
+using Record = std::variant<Header, MessageRecord, MocapRecord, EventRecord>;
+
+// One record as frame bytes; sequence numbers a record's place in the file.
+void encode_record(const Record& r, uint32_t sequence, std::vector<uint8_t>& out);
+
+// Appends records to a file. Thread-safe: the link's, the mocap's and the pipeline's threads
+// all record. Writes go through a buffer that flush() empties (the binaries flush once a
+// second and at exit); a crash loses at most that buffer, never a record's integrity.
+class Writer {
+ public:
+  Writer() = default;
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  ~Writer();
+
+  // Creates path (an existing file is an error: logs are never overwritten) and writes the
+  // header. Empty on success, else why not.
+  std::string open(const std::string& path, const Header& header);
+  bool is_open() const { return file_ != nullptr; }
+  void append(const Record& r);
+  void flush();
+  void close();
+  uint64_t records() const;
+  uint64_t bytes() const;
+  uint64_t write_errors() const;
+  const std::string& path() const { return path_; }
+
+ private:
+  mutable std::mutex mu_;
+  std::FILE* file_ = nullptr;
+  std::string path_;
+  std::vector<uint8_t> scratch_;
+  uint32_t sequence_ = 0;
+  uint64_t records_ = 0, bytes_ = 0, write_errors_ = 0;
+};
+
+struct ReadStats {
+  uint64_t records = 0;
+  uint64_t corrupt = 0;          // frames skipped: bad CRC, bad header, undecodable payload
+  uint64_t unknown = 0;          // whole frames of a type this version does not know
+  uint64_t truncated_bytes = 0;  // a cut record at the end (or before an append after a crash)
+  uint64_t garbage_bytes = 0;
+  std::vector<std::string> warnings;  // one line per problem, with its byte offset
+};
+
+// Reads a whole log: the records in file order, whatever is damaged skipped and counted.
+// Returns false only when the file cannot be read at all (why in `error`); a log without its
+// header reads, with a warning.
+bool read_log(const std::string& path, std::vector<Record>& out, ReadStats& stats, std::string& error);
+bool read_log_bytes(std::span<const uint8_t> bytes, std::vector<Record>& out, ReadStats& stats);
+
+}  // namespace alight::protocol::log
