@@ -260,22 +260,41 @@ int run_replay(const ReplayOptions& o) {
 
   // The live answers by session and frame, the frames received, and the target's truth.
   std::map<uint32_t, std::map<std::pair<int64_t, uint32_t>, protocol::TargetState>> live;
+  // The truth is the target's mocap on the mocap server's own timeline. A frame is placed on
+  // it by the newest target sample that had arrived before the frame did (both arrive a few
+  // milliseconds after the moment they describe); the prediction is then compared with the
+  // truth its horizon later on the same timeline. This holds in a lab, and in a lockstep
+  // simulation too, where wall time and the world's time part ways.
   struct Received {
     uint32_t session;
     const protocol::ImageFrame* frame;
-    int64_t time_ns;  // its arrival, on the ground station's clock
+    std::optional<int64_t> truth_time_ns;  // mocap server time of the frame, when placed
+    bool judged;  // the drone was flying on the prediction (its telemetry says), as the demo judges
   };
+  // The phases in which the drone flies on the prediction, as the simulator's report counts
+  // them; a log without telemetry is judged whole.
+  const auto flies_on_prediction = [](const std::string& phase) {
+    return phase.empty() || phase == "Align" || phase == "Descend" || phase == "Touchdown" || phase == "TargetLost" ||
+           phase == "Search";
+  };
+  std::map<uint32_t, std::string> phase;
   std::vector<Received> frames;
   Truth truth;
+  std::optional<int64_t> last_target_ns;
   for (const auto& r : l->records) {
     if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
       if (m->direction == lg::Direction::kReceived) {
-        if (const auto* f = std::get_if<protocol::ImageFrame>(&m->message)) frames.push_back({m->session, f, m->time_ns});
+        if (const auto* f = std::get_if<protocol::ImageFrame>(&m->message)) {
+          frames.push_back({m->session, f, last_target_ns, flies_on_prediction(phase[m->session])});
+        } else if (const auto* te = std::get_if<protocol::Telemetry>(&m->message)) {
+          phase[m->session] = te->phase_name;
+        }
       } else if (const auto* t = std::get_if<protocol::TargetState>(&m->message)) {
         live[m->session][{t->capture_time_ns, t->frame_seq}] = *t;
       }
     } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r); mo && mo->body == "target") {
-      truth.add(mo->time_ns, mo->p_world);
+      last_target_ns = static_cast<int64_t>(std::llround(mo->server_time_s * 1e9));
+      truth.add(*last_target_ns, mo->p_world);
     }
   }
   truth.sort();
@@ -298,7 +317,8 @@ int run_replay(const ReplayOptions& o) {
     return a == b;
   };
   size_t done = 0;
-  for (const auto& [session, frame, received_ns] : frames) {
+  std::map<uint32_t, bool> seen_detection;
+  for (const auto& [session, frame, truth_ns, judged] : frames) {
     auto& h = handlers[session];
     if (!h) h = std::make_unique<FrameHandler>(clock, setup.camera, setup.layout, setup.extrinsics, setup.filter);
     const auto a = h->handle(*frame);
@@ -312,12 +332,10 @@ int run_replay(const ReplayOptions& o) {
       ++compared;
       identical += same_state(a, it->second);
     }
-    // The truth is the target's mocap as this ground station received it, so the frame is
-    // placed at its own arrival on the same clock: both reach the station a few milliseconds
-    // after the moment they describe (at 0.15 m/s, 5 ms is under a millimetre).
-    if (!truth.empty() && a.filter_valid) {
-      if (const auto tr = truth.at(received_ns)) estimate.add((a.filtered.head<2>() - tr->head<2>()).eval());
-      const auto ahead = received_ns + static_cast<int64_t>(a.prediction_horizon_s * 1e9);
+    seen_detection[session] = seen_detection[session] || a.detected;
+    if (truth_ns && a.filter_valid && judged && seen_detection[session]) {
+      if (const auto tr = truth.at(*truth_ns)) estimate.add((a.filtered.head<2>() - tr->head<2>()).eval());
+      const auto ahead = *truth_ns + static_cast<int64_t>(a.prediction_horizon_s * 1e9);
       if (const auto tr = truth.at(ahead)) prediction.add((a.predicted.head<2>() - tr->head<2>()).eval());
     }
     if (++done % 200 == 0 || done == frames.size()) {

@@ -33,9 +33,7 @@ PRED_RMS_M = 0.10
 
 def work_dir(name):
     d = os.path.join(WORK, name)
-    if os.path.isdir(d):
-        for f in os.listdir(d):
-            os.remove(os.path.join(d, f))
+    shutil.rmtree(d, ignore_errors=True)
     return d
 
 
@@ -91,6 +89,12 @@ class Recorder(unittest.TestCase):
         self.assertEqual(j["frames"], s["frames_sent"], j)
         self.assertEqual(j["compared"], s["frames_sent"], j)
         self.assertEqual(j["identical"], j["compared"], j)
+        # The replay's error against the recorded mocap is the drone's own, judged on the
+        # simulator's truth, within 5 mm: the truth and the window line up.
+        self.assertEqual(j["prediction"]["samples"], s["prediction_samples"], j)
+        for axis in (0, 1):
+            self.assertAlmostEqual(j["prediction"]["mean"][axis], s["prediction_mean_m"][axis], delta=0.005)
+            self.assertAlmostEqual(j["prediction"]["rms"][axis], s["prediction_rms_m"][axis], delta=0.005)
 
         info = self.run_tool("log", "info", drone[0])
         self.assertIn("ImageFrame sent", info)
