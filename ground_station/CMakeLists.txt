@@ -1,4 +1,6 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco videoio highgui)
+# A maintained derivative-free optimiser with bounds, for `tune` (Debian's libnlopt-cxx-dev).
+find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
 
 add_library(alight_vision
   vision/marker_detector.cpp
@@ -19,6 +21,7 @@ target_link_libraries(alight_estimation PUBLIC alight::common PRIVATE alight_war
 
 add_library(alight_ground
   frame_annotator.cpp
+  filter_tuning.cpp
   frame_handler.cpp
   ground_setup.cpp
   log_commands.cpp
@@ -30,7 +33,7 @@ add_library(alight_ground
 add_library(alight::ground ALIAS alight_ground)
 target_link_libraries(alight_ground
   PUBLIC alight::protocol alight::common alight::vision alight::vrpn alight::estimation
-  PRIVATE alight_warnings)
+  PRIVATE NLopt::nlopt_cxx alight_warnings)
 
 add_executable(ground_station main.cpp)
 target_link_libraries(ground_station PRIVATE alight_ground alight::link alight_warnings)

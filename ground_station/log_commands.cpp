@@ -1,10 +1,12 @@
 #include "ground_station/log_commands.hpp"
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -12,6 +14,7 @@
 
 #include "common/clock.hpp"
 #include "common/quaternion.hpp"
+#include "ground_station/filter_tuning.hpp"
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/ground_setup.hpp"
 #include "protocol/log/flight_log.hpp"
@@ -58,30 +61,6 @@ std::string csv_text(const std::string& s) {
   for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
   return out + "\"";
 }
-
-// The target's mocap truth at a time, linear between the two samples around it; nullopt
-// outside the recorded span or across a gap of more than 0.1 s.
-class Truth {
- public:
-  void add(int64_t t, const Eigen::Vector3d& p) { samples_.emplace_back(t, p); }
-  void sort() { std::sort(samples_.begin(), samples_.end(), [](auto& a, auto& b) { return a.first < b.first; }); }
-  std::optional<Eigen::Vector3d> at(int64_t t) const {
-    auto it = std::lower_bound(samples_.begin(), samples_.end(), t, [](const auto& s, int64_t v) { return s.first < v; });
-    if (it == samples_.end() || it == samples_.begin()) {
-      if (it != samples_.end() && it->first == t) return it->second;
-      return std::nullopt;
-    }
-    const auto& b = *it;
-    const auto& a = *(it - 1);
-    if (b.first - a.first > 100'000'000) return std::nullopt;
-    const double u = double(t - a.first) / double(b.first - a.first);
-    return a.second + u * (b.second - a.second);
-  }
-  bool empty() const { return samples_.empty(); }
-
- private:
-  std::vector<std::pair<int64_t, Eigen::Vector3d>> samples_;
-};
 
 struct AxisErrors {
   std::vector<double> e[2];
@@ -258,56 +237,26 @@ int run_replay(const ReplayOptions& o) {
   }
   const auto setup = setup_from_snapshot(header->config, o.kf_file, o.overrides);
 
-  // The live answers by session and frame, the frames received, and the target's truth.
+  // The live answers by session and frame, to compare with; the frames and their places on
+  // the truth's timeline as the tuner sees them (tuning::sequences_from_log).
   std::map<uint32_t, std::map<std::pair<int64_t, uint32_t>, protocol::TargetState>> live;
-  // The truth is the target's mocap on the mocap server's own timeline. A frame is placed on
-  // it by the newest target sample that had arrived before the frame did (both arrive a few
-  // milliseconds after the moment they describe); the prediction is then compared with the
-  // truth its horizon later on the same timeline. This holds in a lab, and in a lockstep
-  // simulation too, where wall time and the world's time part ways.
-  struct Received {
-    uint32_t session;
-    const protocol::ImageFrame* frame;
-    std::optional<int64_t> truth_time_ns;  // mocap server time of the frame, when placed
-    bool judged;  // the drone was flying on the prediction (its telemetry says), as the demo judges
-  };
-  // The phases in which the drone flies on the prediction, as the simulator's report counts
-  // them; a log without telemetry is judged whole.
-  const auto flies_on_prediction = [](const std::string& phase) {
-    return phase.empty() || phase == "Align" || phase == "Descend" || phase == "Touchdown" || phase == "TargetLost" ||
-           phase == "Search";
-  };
-  std::map<uint32_t, std::string> phase;
-  std::vector<Received> frames;
-  Truth truth;
-  std::optional<int64_t> last_target_ns;
   for (const auto& r : l->records) {
-    if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
-      if (m->direction == lg::Direction::kReceived) {
-        if (const auto* f = std::get_if<protocol::ImageFrame>(&m->message)) {
-          frames.push_back({m->session, f, last_target_ns, flies_on_prediction(phase[m->session])});
-        } else if (const auto* te = std::get_if<protocol::Telemetry>(&m->message)) {
-          phase[m->session] = te->phase_name;
-        }
-      } else if (const auto* t = std::get_if<protocol::TargetState>(&m->message)) {
-        live[m->session][{t->capture_time_ns, t->frame_seq}] = *t;
-      }
-    } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r); mo && mo->body == "target") {
-      last_target_ns = static_cast<int64_t>(std::llround(mo->server_time_s * 1e9));
-      truth.add(*last_target_ns, mo->p_world);
+    if (const auto* m = std::get_if<lg::MessageRecord>(&r); m && m->direction == lg::Direction::kSent) {
+      if (const auto* t = std::get_if<protocol::TargetState>(&m->message)) live[m->session][{t->capture_time_ns, t->frame_seq}] = *t;
     }
   }
-  truth.sort();
-  if (frames.empty()) {
+  tuning::MocapTruth truth;
+  const auto seqs = tuning::sequences_from_log(l->records, o.file, truth);
+  size_t total = 0;
+  for (const auto& s : seqs) total += s.frames.size();
+  if (total == 0) {
     spdlog::critical("{}: no camera frames received in this log: nothing to replay", o.file);
     return 1;
   }
 
   common::SteadyClock clock;  // only the per-stage timings use it, and they are not compared
-  std::map<uint32_t, std::unique_ptr<FrameHandler>> handlers;
   AxisErrors estimate, prediction;
   uint64_t detected = 0, identical = 0, compared = 0, switches = 0;
-  std::map<uint32_t, protocol::MarkerUsed> last_marker;
   const auto same_state = [](protocol::TargetState a, const protocol::TargetState& b) {
     a.decode_ns = b.decode_ns;
     a.detect_ns = b.detect_ns;
@@ -317,34 +266,32 @@ int run_replay(const ReplayOptions& o) {
     return a == b;
   };
   size_t done = 0;
-  std::map<uint32_t, bool> seen_detection;
-  for (const auto& [session, frame, truth_ns, judged] : frames) {
-    auto& h = handlers[session];
-    if (!h) h = std::make_unique<FrameHandler>(clock, setup.camera, setup.layout, setup.extrinsics, setup.filter);
-    const auto a = h->handle(*frame);
-    detected += a.detected;
-    if (a.detected) {
-      auto& lm = last_marker[session];
-      if (lm != protocol::MarkerUsed::kNone && lm != a.marker_used) ++switches;
-      lm = a.marker_used;
-    }
-    if (const auto it = live[session].find({a.capture_time_ns, a.frame_seq}); it != live[session].end()) {
-      ++compared;
-      identical += same_state(a, it->second);
-    }
-    seen_detection[session] = seen_detection[session] || a.detected;
-    if (truth_ns && a.filter_valid && judged && seen_detection[session]) {
-      if (const auto tr = truth.at(*truth_ns)) estimate.add((a.filtered.head<2>() - tr->head<2>()).eval());
-      const auto ahead = *truth_ns + static_cast<int64_t>(a.prediction_horizon_s * 1e9);
-      if (const auto tr = truth.at(ahead)) prediction.add((a.predicted.head<2>() - tr->head<2>()).eval());
-    }
-    if (++done % 200 == 0 || done == frames.size()) {
-      std::fprintf(stderr, "\rreplay: %zu/%zu frames", done, frames.size());
+  for (const auto& seq : seqs) {
+    FrameHandler handler(clock, setup.camera, setup.layout, setup.extrinsics, setup.filter);
+    protocol::MarkerUsed last_marker = protocol::MarkerUsed::kNone;
+    const auto& answers = live[seq.session];
+    for (const auto& s : seq.frames) {
+      const auto a = handler.handle(*s.frame);
+      detected += a.detected;
+      if (a.detected) {
+        if (last_marker != protocol::MarkerUsed::kNone && last_marker != a.marker_used) ++switches;
+        last_marker = a.marker_used;
+      }
+      if (const auto it = answers.find({a.capture_time_ns, a.frame_seq}); it != answers.end()) {
+        ++compared;
+        identical += same_state(a, it->second);
+      }
+      if (s.truth_time_ns && s.judged && a.filter_valid) {
+        if (const auto tr = truth.at(*s.truth_time_ns)) estimate.add((a.filtered.head<2>() - tr->head<2>()).eval());
+        const auto ahead = *s.truth_time_ns + static_cast<int64_t>(std::llround(a.prediction_horizon_s * 1e9));
+        if (const auto tr = truth.at(ahead)) prediction.add((a.predicted.head<2>() - tr->head<2>()).eval());
+      }
+      if (++done % 200 == 0 || done == total) std::fprintf(stderr, "\rreplay: %zu/%zu frames", done, total);
     }
   }
   std::fprintf(stderr, "\n");
-  std::printf("replayed    %zu frames of %zu session(s) with %s\n", frames.size(), handlers.size(), setup.kf_file.c_str());
-  std::printf("detected    %.1f %% of frames, %llu marker switches\n", 100.0 * double(detected) / double(frames.size()),
+  std::printf("replayed    %zu frames of %zu session(s) with %s\n", total, seqs.size(), setup.kf_file.c_str());
+  std::printf("detected    %.1f %% of frames, %llu marker switches\n", 100.0 * double(detected) / double(total),
               static_cast<unsigned long long>(switches));
   std::printf("live        %llu of %llu recorded answers identical to the replay's (timings aside)\n",
               static_cast<unsigned long long>(identical), static_cast<unsigned long long>(compared));
@@ -359,7 +306,7 @@ int run_replay(const ReplayOptions& o) {
   }
   if (!o.json.empty()) {
     std::ofstream js(o.json);
-    js << "{\"frames\": " << frames.size() << ", \"detected\": " << detected << ", \"marker_switches\": " << switches
+    js << "{\"frames\": " << total << ", \"detected\": " << detected << ", \"marker_switches\": " << switches
        << ", \"compared\": " << compared << ", \"identical\": " << identical;
     for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"estimate", &estimate}, {"prediction", &prediction}}) {
       js << ", \"" << name << "\": {\"samples\": " << e->n() << ", \"mean\": [" << AxisErrors::mean(e->e[0]) << ", "
@@ -371,6 +318,99 @@ int run_replay(const ReplayOptions& o) {
       spdlog::critical("{}: cannot write", o.json);
       return 1;
     }
+  }
+  return 0;
+}
+
+int run_tune(const TuneOptions& o) {
+  tuning::TuningOptions opt;
+  try {
+    opt.space = tuning::parse_space(o.space.empty() ? tuning::kDefaultSpace : o.space);
+  } catch (const std::invalid_argument& e) {
+    spdlog::critical("--space: {}", e.what());
+    return 2;
+  }
+  opt.holdout = o.holdout;
+  opt.max_evals = o.max_evals;
+  opt.jobs = o.jobs;
+  std::vector<Loaded> logs;
+  std::deque<tuning::MocapTruth> truths;  // stable addresses: the sequences point at them
+  std::vector<tuning::Sequence> seqs;
+  for (const auto& f : o.files) {
+    auto l = load(f);
+    if (!l) return 1;
+    logs.push_back(std::move(*l));
+    truths.emplace_back();
+    auto more = tuning::sequences_from_log(logs.back().records, f, truths.back());
+    seqs.insert(seqs.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
+  }
+  estimation::FilterParams start;
+  std::string start_name = o.kf_file;
+  if (!o.kf_file.empty()) {
+    auto kf = common::Config::from_file(common::config_path(o.kf_file));
+    start = kf.get(estimation::filter_param_table());
+    kf.check_all_used();
+  } else {
+    const auto* header = logs.front().records.empty() ? nullptr : std::get_if<lg::Header>(&logs.front().records.front());
+    if (!header) {
+      spdlog::critical("{}: no header record, so no recorded preset to start from: give --kf", o.files.front());
+      return 2;
+    }
+    const auto setup = setup_from_snapshot(header->config, "", {});
+    start = setup.filter;
+    start_name = setup.kf_file;
+  }
+  const auto all = [](size_t, int64_t) { return true; };
+  if (tuning::prediction_error(start, seqs, all).n == 0) {
+    spdlog::critical("nothing to judge: the logs need camera frames, the live answers, the target's mocap and the "
+                     "drone's telemetry (a ground_station --record log of a flight with mocap)");
+    return 1;
+  }
+  const std::string out = o.out.empty() ? common::config_path("kf_tuned.yaml") : o.out;
+  if (std::filesystem::exists(out) && !o.force) {
+    spdlog::critical("{} exists: give --force to replace it, or --out another file", out);
+    return 2;
+  }
+  std::fprintf(stderr, "tune: %zu sequence(s), start %s, holding out %s...\n", seqs.size(), start_name.c_str(),
+               o.holdout > 0 ? "part" : "nothing");
+  const auto r = tuning::tune(start, seqs, opt);
+  const auto row = [](const char* name, const tuning::ErrorStats& train, const tuning::ErrorStats& held) {
+    std::printf("  %-8s  %8.4f m  (x %+.4f, y %+.4f; %5zu)   %8.4f m  (x %+.4f, y %+.4f; %5zu)\n", name,
+                train.rms_horizontal, train.mean.x(), train.mean.y(), train.n, held.rms_horizontal, held.mean.x(),
+                held.mean.y(), held.n);
+  };
+  std::printf("prediction error RMS (mean x, y; samples), %zu evaluations; held out: %s\n", r.evaluations,
+              r.held_out.c_str());
+  std::printf("  %-8s  %-34s   %s\n", "", "training", "held out");
+  row("start", r.train_before, r.held_before);
+  row("tuned", r.train_after, r.held_after);
+  const auto& b = r.best;
+  std::printf("tuned: Q_p %.3g, Q_v %.3g, Q_psi %.3g, Q_omega %.3g, R_p %.3g, R_psi %.3g, P0 x%.3g, N %d, missed %s\n",
+              b.Q[0], b.Q[4], b.Q[3], b.Q[7], b.R[0], b.R[3], start.P0[0] > 0 ? b.P0[0] / start.P0[0] : 1.0, b.N,
+              b.missed == estimation::MissedDetectionPolicy::kHoldLast ? "hold_last" : "predict_only");
+  char comment[512];
+  std::snprintf(comment, sizeof comment,
+                "Tuned by ground_station tune from %s on %zu sequence(s); held out %s.\n"
+                "Prediction error RMS: training %.4f -> %.4f m, held out %.4f -> %.4f m.",
+                start_name.c_str(), seqs.size(), r.held_out.c_str(), r.train_before.rms_horizontal,
+                r.train_after.rms_horizontal, r.held_before.rms_horizontal, r.held_after.rms_horizontal);
+  std::ofstream f(out);
+  f << tuning::preset_yaml(b, comment);
+  f.close();
+  if (!f) {
+    spdlog::critical("{}: cannot write", out);
+    return 1;
+  }
+  std::printf("wrote %s (use it with --kf %s)\n", out.c_str(), out.c_str());
+  if (!o.json.empty()) {
+    std::ofstream js(o.json);
+    const auto e = [](const tuning::ErrorStats& s) {
+      return fmt::format("{{\"rms\": {}, \"mean\": [{}, {}], \"samples\": {}}}", s.rms_horizontal, s.mean.x(),
+                         s.mean.y(), s.n);
+    };
+    js << "{\"evaluations\": " << r.evaluations << ", \"train_before\": " << e(r.train_before)
+       << ", \"train_after\": " << e(r.train_after) << ", \"held_before\": " << e(r.held_before)
+       << ", \"held_after\": " << e(r.held_after) << ", \"out\": \"" << out << "\"}\n";
   }
   return 0;
 }

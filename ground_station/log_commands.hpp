@@ -20,7 +20,20 @@ struct ReplayOptions {
   std::string json;                    // write the figures here too
 };
 
+struct TuneOptions {
+  std::vector<std::string> files;
+  std::string kf_file;  // the start; empty: the first log's recorded preset
+  std::string space;
+  double holdout = 0.3;
+  int max_evals = 400;
+  int jobs = 0;
+  std::string out;      // empty: config/kf_tuned.yaml
+  bool force = false;   // overwrite out
+  std::string json;
+};
+
 int run_log_info(const LogInfoOptions& o);
+int run_tune(const TuneOptions& o);
 int run_log_export(const LogExportOptions& o);
 int run_replay(const ReplayOptions& o);
 

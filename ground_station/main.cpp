@@ -19,6 +19,7 @@
 #include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/frame_annotator.hpp"
 #include "ground_station/frame_handler.hpp"
+#include "ground_station/filter_tuning.hpp"
 #include "ground_station/ground_setup.hpp"
 #include "ground_station/log_commands.hpp"
 #include "ground_station/mocap_command.hpp"
@@ -305,6 +306,23 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("file", replay.file, "a ground_station .alog file")->required();
   replay_cmd->add_option("--kf", replay.kf_file, "another filter preset (default: the recorded run's)");
   replay_cmd->add_option("--json", replay.json, "also write the figures to this JSON file");
+  auto* tune_cmd = app.add_subcommand(
+      "tune", "search the filter's Q, R, P0 scale, N and missed-detection policy on recorded flights");
+  ground_station::TuneOptions tune;
+  tune_cmd->add_option("files", tune.files, "ground_station .alog files")->required();
+  tune_cmd->add_option("--kf", tune.kf_file, "the preset to start from (default: the first log's)");
+  tune_cmd->add_option("--space", tune.space, std::string("what to search, NAME=LO:HI,... (default: ") +
+                                                  ground_station::tuning::kDefaultSpace + ")");
+  tune_cmd->add_option("--holdout", tune.holdout, "fraction held out to check for over-fitting")
+      ->check(CLI::Range(0.0, 0.9))
+      ->capture_default_str();
+  tune_cmd->add_option("--max-evals", tune.max_evals, "evaluations per N and policy")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  tune_cmd->add_option("--jobs", tune.jobs, "threads (default: every core)")->check(CLI::Range(0, 256));
+  tune_cmd->add_option("--out", tune.out, "the preset to write (default: config/kf_tuned.yaml)");
+  tune_cmd->add_flag("--force", tune.force, "replace --out if it exists");
+  tune_cmd->add_option("--json", tune.json, "also write the figures to this JSON file");
   app.require_subcommand(0, 1);
   CLI11_PARSE(app, argc, argv);
 
@@ -320,6 +338,7 @@ int main(int argc, char** argv) {
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);
     if (log_info_cmd->parsed()) return ground_station::run_log_info(log_info);
     if (log_export_cmd->parsed()) return ground_station::run_log_export(log_export);
+    if (tune_cmd->parsed()) return ground_station::run_tune(tune);
     if (replay_cmd->parsed()) {
       replay.overrides = opts.overrides;
       return ground_station::run_replay(replay);

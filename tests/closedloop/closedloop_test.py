@@ -106,6 +106,27 @@ class Recorder(unittest.TestCase):
         with open(os.path.join(csv, "target_states.csv")) as f:
             self.assertEqual(sum(1 for _ in f) - 1, j["compared"])  # one row a live answer
 
+        # Tuning from a deliberately bad preset (velocity pinned at zero) on this flight: the
+        # held-out part of the landing must come out at least ten times better, and the preset
+        # written must load and replay.
+        bad = os.path.join(ROOT, "tests", "data", "kf", "kf_deliberately_bad.yaml")
+        tuned = os.path.join(d, "kf_tuned.yaml")
+        tj = os.path.join(d, "tune.json")
+        self.run_tool("tune", ground[0], "--kf", bad, "--out", tuned, "--json", tj, "--max-evals", "200")
+        with open(tj) as f:
+            t = json.load(f)
+        self.assertGreater(t["held_before"]["samples"], 50, t)
+        self.assertLess(t["held_after"]["rms"], t["held_before"]["rms"] / 10, t)
+        self.assertLess(t["train_after"]["rms"], t["train_before"]["rms"] / 10, t)
+        self.run_tool("replay", ground[0], "--kf", tuned, "--json", out)
+        with open(out) as f:
+            retuned = json.load(f)
+        self.assertLess(max(retuned["prediction"]["rms"]), 0.02, retuned)
+        r = subprocess.run([os.path.join(BIN, "ground_station"), "tune", ground[0], "--kf", bad, "--out", tuned],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 2, "an existing preset is not replaced without --force")
+        self.assertIn("--force", r.stderr + r.stdout)
+
         # Cut the log mid-record, as a crash would: what is whole still reads and replays.
         with open(ground[0], "rb") as f:
             data = f.read()

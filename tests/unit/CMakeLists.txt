@@ -40,6 +40,9 @@ if(ALIGHT_BUILD_GROUND)
   alight_test(frame_handler_test
     SOURCES ground_station/frame_handler_test.cpp
     LIBS alight::ground alight::sim_render)
+  alight_test(filter_tuning_test
+    SOURCES ground_station/filter_tuning_test.cpp
+    LIBS alight::ground)
   alight_test(frame_annotator_test
     SOURCES ground_station/frame_annotator_test.cpp
     LIBS alight::ground alight::sim_render)
