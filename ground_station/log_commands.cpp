@@ -227,6 +227,31 @@ int run_log_export(const LogExportOptions& o) {
   return 0;
 }
 
+int run_log_plot(const LogPlotOptions& o) {
+  std::string out = o.out_dir;
+  if (out.empty()) {
+    out = o.file;
+    if (out.size() > 5 && out.ends_with(".alog")) out.resize(out.size() - 5);
+    out += "-plots";
+  }
+  const std::string csv = (std::filesystem::path(out) / "csv").string();
+  if (const int rc = run_log_export({o.file, csv}); rc != 0) return rc;
+  // The figures are matplotlib's, drawn by the repository's tools/plot_log.py with Debian's
+  // interpreter (the python3 first on PATH may not see Debian's matplotlib).
+  const std::string script = std::string(ALIGHT_SOURCE_DIR) + "/tools/plot_log.py";
+  const std::string cmd = "/usr/bin/python3 '" + script + "' '" + csv + "' '" + out + "'";
+  if (o.file.find('\'') != std::string::npos || out.find('\'') != std::string::npos) {
+    spdlog::critical("log plot: a path with a quote in it is not supported");
+    return 2;
+  }
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    spdlog::critical("log plot: {} failed (exit status {})", script, rc);
+    return 1;
+  }
+  return 0;
+}
+
 int run_replay(const ReplayOptions& o) {
   const auto l = load(o.file);
   if (!l) return 1;

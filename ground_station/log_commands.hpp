@@ -13,6 +13,10 @@ struct LogExportOptions {
   std::string file;
   std::string csv_dir;
 };
+struct LogPlotOptions {
+  std::string file;
+  std::string out_dir;  // empty: FILE without .alog, plus "-plots"
+};
 struct ReplayOptions {
   std::string file;
   std::string kf_file;                 // empty: the recorded run's preset
@@ -35,6 +39,7 @@ struct TuneOptions {
 int run_log_info(const LogInfoOptions& o);
 int run_tune(const TuneOptions& o);
 int run_log_export(const LogExportOptions& o);
+int run_log_plot(const LogPlotOptions& o);
 int run_replay(const ReplayOptions& o);
 
 }  // namespace alight::ground_station

@@ -300,6 +300,10 @@ int main(int argc, char** argv) {
   ground_station::LogExportOptions log_export;
   log_export_cmd->add_option("file", log_export.file, "the .alog file")->required();
   log_export_cmd->add_option("--csv", log_export.csv_dir, "directory for the CSV files")->required();
+  auto* log_plot_cmd = log_cmd->add_subcommand("plot", "the demo's figures (PNG) from a log");
+  ground_station::LogPlotOptions log_plot;
+  log_plot_cmd->add_option("file", log_plot.file, "the .alog file")->required();
+  log_plot_cmd->add_option("--out", log_plot.out_dir, "directory for the PNGs (default: FILE-plots/)");
   auto* replay_cmd = app.add_subcommand(
       "replay", "run the ground pipeline on a recorded flight's frames; compare with the live answers and the mocap");
   ground_station::ReplayOptions replay;
@@ -338,6 +342,7 @@ int main(int argc, char** argv) {
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);
     if (log_info_cmd->parsed()) return ground_station::run_log_info(log_info);
     if (log_export_cmd->parsed()) return ground_station::run_log_export(log_export);
+    if (log_plot_cmd->parsed()) return ground_station::run_log_plot(log_plot);
     if (tune_cmd->parsed()) return ground_station::run_tune(tune);
     if (replay_cmd->parsed()) {
       replay.overrides = opts.overrides;

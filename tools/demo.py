@@ -47,6 +47,7 @@ def main():
     ap.add_argument("--view", action="store_true", help="also show the annotated camera view live (needs a display)")
     ap.add_argument("--seed", type=int, help="replace the scenario's seed")
     ap.add_argument("--out", help="run directory (default runs/<timestamp>-<scenario>)")
+    ap.add_argument("--no-record", action="store_true", help="do not record the flight (logs/ in the run directory)")
     ap.add_argument("--bin", default=os.path.join(alight_sim.ROOT, "build", "default", "bin"))
     a = ap.parse_args()
     if not 0.05 <= a.speed <= 20:
@@ -58,13 +59,22 @@ def main():
     run_dir = a.out or os.path.join(alight_sim.ROOT, "runs", f"{alight_sim.timestamp()}-{info['name']}")
     mode = "lockstep" if a.lockstep else f"paced at {a.speed:g}x"
     print(f"[alight] flying '{info['name']}' ({mode}); ground station filter {info['kf']}; writing {run_dir}")
+    logs = os.path.join(run_dir, "logs")
+    record = () if a.no_record else ("--record", logs)
     summary, code = alight_sim.run_flight(a.bin, a.scenario, run_dir, lockstep=a.lockstep, speed=a.speed, seed=a.seed,
-                                          view=a.view, quiet=False)
+                                          view=a.view, quiet=False, drone_args=record, ground_args=record)
     if summary is None:
         sys.exit(f"[alight] the flight wrote no summary (drone_app exit code {code}); see {run_dir}/drone_app.log")
     plots = plot_flight.plot_run(run_dir)
     print(f"[alight] {len(plots)} figures: " + ", ".join(os.path.basename(p) for p in plots))
     print_table(summary, run_dir)
+    if not a.no_record and os.path.isdir(logs):
+        ground = sorted(f for f in os.listdir(logs) if f.startswith("ground_station-"))
+        if ground:
+            log = os.path.relpath(os.path.join(logs, ground[-1]), alight_sim.ROOT)
+            print(f"[alight] flight recorded in {os.path.relpath(logs, alight_sim.ROOT)}/; replay it, or tune the filter on it:")
+            print(f"           build/default/bin/ground_station replay {log}")
+            print(f"           build/default/bin/ground_station tune {log} --out kf_mine.yaml")
     return 0 if summary["landed"] else 3
 
 

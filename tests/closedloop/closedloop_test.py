@@ -106,6 +106,11 @@ class Recorder(unittest.TestCase):
         with open(os.path.join(csv, "target_states.csv")) as f:
             self.assertEqual(sum(1 for _ in f) - 1, j["compared"])  # one row a live answer
 
+        plots = os.path.join(d, "plots")
+        self.run_tool("log", "plot", ground[0], "--out", plots)
+        for png in ("altitude", "target_x", "target_y", "velocity", "prediction_error"):
+            self.assertGreater(os.path.getsize(os.path.join(plots, png + ".png")), 10000, png)
+
         # Tuning from a deliberately bad preset (velocity pinned at zero) on this flight: the
         # held-out part of the landing must come out at least ten times better, and the preset
         # written must load and replay.
