@@ -27,6 +27,19 @@ def floats(cols, key):
     return [float(v) for v in cols.get(key, [])]
 
 
+def saver(out_dir, written):
+    """save(fig, name): the figure as out_dir/name, its path appended to written."""
+
+    def save(fig, name):
+        path = os.path.join(out_dir, name)
+        fig.tight_layout()
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+
+    return save
+
+
 def shade_states(ax, t, states, names=("Descend", "Touchdown")):
     """Background bands where the mission was landing."""
     start = None
@@ -53,13 +66,7 @@ def plot_run(run_dir):
     horizon = floats(answers, "horizon_s")
     t_pred = [a + h for a, h in zip(at, horizon)]
     written = []
-
-    def save(fig, name):
-        path = os.path.join(run_dir, name)
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+    save = saver(run_dir, written)
 
     # Figures 5 and 9: altitude, the detection flag, and the vision estimate of the target's z.
     fig, ax = plt.subplots(figsize=(8, 4))

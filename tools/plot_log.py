@@ -14,7 +14,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from plot_flight import floats, plt, read_csv  # noqa: E402
+from plot_flight import floats, plt, read_csv, saver  # noqa: E402
 
 
 def load(csv_dir, name):
@@ -69,13 +69,7 @@ def main(csv_dir, out_dir):
     mo_t = [t - t0 for t in mo_t]
     os.makedirs(out_dir, exist_ok=True)
     written = []
-
-    def save(fig, name):
-        path = os.path.join(out_dir, name)
-        fig.tight_layout()
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+    save = saver(out_dir, written)
 
     truth = {}
     if n_mo:

@@ -31,8 +31,12 @@ std::string Recorder::open(const std::string& dir, const std::string& program, c
   const std::string base = program.substr(0, program.find(' '));
   // Two runs in one second (a campaign's) get a suffix rather than an error.
   for (int n = 0; n < 100; ++n) {
-    const std::string path =
-        (std::filesystem::path(dir) / (base + "-" + stamp + (n ? "-" + std::to_string(n) : "") + ".alog")).string();
+    // Built by append: GCC 12 for ARM warns falsely on "literal" + string&& (-Wrestrict, PR 105329).
+    std::string name = base;
+    name.append("-").append(stamp);
+    if (n > 0) name.append("-").append(std::to_string(n));
+    name.append(".alog");
+    const std::string path = (std::filesystem::path(dir) / name).string();
     if (std::filesystem::exists(path)) continue;
     return writer_.open(path, h);
   }
