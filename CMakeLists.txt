@@ -32,6 +32,7 @@ else()
   find_package(CLI11 REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
+  pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 endif()
 
 add_subdirectory(common)

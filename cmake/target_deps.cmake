@@ -24,6 +24,7 @@ endfunction()
 
 alight_static_dep(yaml-cpp libyaml-cpp.a)
 alight_static_dep(PkgConfig::TURBOJPEG libturbojpeg.a)
+alight_static_dep(PkgConfig::SODIUM libsodium.a)
 alight_static_dep(GTest::gtest libgtest.a)
 alight_static_dep(GTest::gmock libgmock.a)
 alight_static_dep(GTest::gtest_main libgtest_main.a)

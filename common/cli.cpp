@@ -9,6 +9,8 @@ void add_common_options(CLI::App& app, CommonOptions& o, const std::string& defa
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error, critical or off")
       ->capture_default_str();
   app.add_option("--log-file", o.log_file, "also write the log to this file");
+  app.add_option("--key", o.key_file,
+                 "sign and verify every link message with this pre-shared key file (ground_station keygen FILE)");
 }
 
 }  // namespace alight::common

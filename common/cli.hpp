@@ -12,9 +12,10 @@ struct CommonOptions {
   std::vector<std::string> overrides;  // "section.key=value"
   std::string log_level = "info";
   std::string log_file;
+  std::string key_file;  // the link's pre-shared key; empty: unsigned
 };
 
-// Adds --config, --set, --log-level and --log-file to app; default_config is the file read
+// Adds --config, --set, --log-level, --log-file and --key to app; default_config is the file read
 // when --config is not given.
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_config);
 

@@ -26,6 +26,7 @@
 #include "drone_app/platform/ardrone2/ardrone2_params.hpp"
 #include "drone_app/platform/ardrone2/gpio.hpp"
 #include "drone_app/runner_params.hpp"
+#include "protocol/auth.hpp"
 #include "protocol/link/link_client.hpp"
 #include "protocol/log/recorder.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
@@ -81,8 +82,17 @@ bool open_recorder(protocol::log::Recorder& rec, const std::string& dir, const c
   return true;
 }
 
+// --key: the signed link, or a loud warning that it is not. Throws ConfigError on a bad file.
+void apply_link_key(protocol::LinkClient& link, const std::string& key_file) {
+  std::optional<protocol::auth::Key> key;
+  if (const auto why = protocol::auth::key_from_options(key_file, key); !why.empty()) {
+    throw common::ConfigError("--key", "", why);
+  }
+  if (key) link.set_key(*key);
+}
+
 // Link only: no mission runs, so every command is refused with the reason.
-int run_link_only(common::Config& cfg) {
+int run_link_only(common::Config& cfg, const std::string& key_file) {
   const auto drone = cfg.get(drone_app::drone_param_table());
   const auto link_params = cfg.get(protocol::client_param_table());
   cfg.get(drone_app::mission_param_table());
@@ -106,6 +116,7 @@ int run_link_only(common::Config& cfg) {
   };
   protocol::LinkClient client(io, link_params, clock, our_hello(drone), h);
   client_ptr = &client;
+  apply_link_key(client, key_file);
   spdlog::info("drone '{}': connecting to the ground station at {}:{}", drone.id, link_params.host, link_params.port);
   client.start();
   common::run_until_signal(
@@ -191,6 +202,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
     }
   };
   protocol::LinkClient link(io, link_params, clock, our_hello(drone), h);
+  apply_link_key(link, opts.key_file);
   drone_app::FlightRunner runner(platform, core, link, runner_params);
   runner_ptr = &runner;
   mocap_client.start();
@@ -317,6 +329,7 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   };
   if (recorder.is_open()) h.on_traffic = [&](bool sent, const protocol::Message& m) { recorder.message(0, sent, m); };
   protocol::LinkClient link(io, link_params, wall, our_hello(drone), h);
+  apply_link_key(link, opts.key_file);
   sp::SimOptions opt;
   opt.lockstep = args.lockstep;
   opt.speed = args.speed;
@@ -421,7 +434,7 @@ int main(int argc, char** argv) {
 #endif
     cfg.add_overrides(opts.overrides);
     if (platform == "ardrone2") return run_ardrone2(cfg, control_file, opts, sim.record_dir);
-    return run_link_only(cfg);
+    return run_link_only(cfg, opts.key_file);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());
     return 2;

@@ -28,6 +28,7 @@
 #include "ground_station/vision/target_measurement.hpp"
 #include "ground_station/vision_commands.hpp"
 #include "protocol/link/link_server.hpp"
+#include "protocol/auth.hpp"
 #include "protocol/log/recorder.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
@@ -182,6 +183,11 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
 
   protocol::LinkServer server(io, link_params, clock, hello, h);
   server_ptr = &server;
+  std::optional<protocol::auth::Key> key;
+  if (const auto why = protocol::auth::key_from_options(opts.key_file, key); !why.empty()) {
+    throw common::ConfigError("--key", "", why);
+  }
+  if (key) server.set_key(*key);
   if (const auto ec = server.start()) {
     spdlog::critical("cannot listen on {}:{}: {}", link_params.bind_address, link_params.port,
                      ec.message());
@@ -310,6 +316,9 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("file", replay.file, "a ground_station .alog file")->required();
   replay_cmd->add_option("--kf", replay.kf_file, "another filter preset (default: the recorded run's)");
   replay_cmd->add_option("--json", replay.json, "also write the figures to this JSON file");
+  auto* keygen_cmd = app.add_subcommand("keygen", "make a new pre-shared key for the signed link (a file of mode 0600)");
+  std::string keygen_file;
+  keygen_cmd->add_option("file", keygen_file, "the key file to create (never replaced)")->required();
   auto* tune_cmd = app.add_subcommand(
       "tune", "search the filter's Q, R, P0 scale, N and missed-detection policy on recorded flights");
   ground_station::TuneOptions tune;
@@ -344,6 +353,15 @@ int main(int argc, char** argv) {
     if (log_export_cmd->parsed()) return ground_station::run_log_export(log_export);
     if (log_plot_cmd->parsed()) return ground_station::run_log_plot(log_plot);
     if (tune_cmd->parsed()) return ground_station::run_tune(tune);
+    if (keygen_cmd->parsed()) {
+      if (const auto why = protocol::auth::create_key_file(keygen_file); !why.empty()) {
+        spdlog::critical("keygen: {}", why);
+        return 1;
+      }
+      std::printf("wrote %s (32 random bytes, mode 0600). Copy it to the drone as securely as you would a password, "
+                  "then give both sides --key FILE.\n", keygen_file.c_str());
+      return 0;
+    }
     if (replay_cmd->parsed()) {
       replay.overrides = opts.overrides;
       return ground_station::run_replay(replay);

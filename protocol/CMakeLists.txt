@@ -7,6 +7,7 @@ add_library(alight_protocol
   image_codec.cpp
   messages.cpp
   wire.cpp
+  auth.cpp
   log/flight_log.cpp
   log/recorder.cpp
   vrpn/client_session.cpp
@@ -16,7 +17,7 @@ add_library(alight_protocol
 add_library(alight::protocol ALIAS alight_protocol)
 target_link_libraries(alight_protocol
   PUBLIC alight::common Eigen3::Eigen Boost::headers
-  PRIVATE PkgConfig::TURBOJPEG alight_warnings)
+  PRIVATE PkgConfig::TURBOJPEG PkgConfig::SODIUM alight_warnings)
 
 add_library(alight_vrpn
   vrpn/mocap_client.cpp

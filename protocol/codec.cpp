@@ -37,6 +37,7 @@ void write(ByteWriter& w, const Hello& m) {
   w.str(m.drone_id, kIdLen);
   w.str(m.camera_model_id, kIdLen);
   w.str(m.software, kIdLen);
+  w.bytes(m.session_nonce);
 }
 
 Errc read(ByteReader& r, Hello& m) {
@@ -45,7 +46,9 @@ Errc read(ByteReader& r, Hello& m) {
   m.drone_id = r.str(kIdLen);
   m.camera_model_id = r.str(kIdLen);
   m.software = r.str(kIdLen);
+  const auto nonce = r.bytes(m.session_nonce.size());
   if (!r.ok()) return r.error();
+  std::copy(nonce.begin(), nonce.end(), m.session_nonce.begin());
   if (role < 1 || role > 3) return Errc::kBadField;
   m.role = static_cast<Role>(role);
   return {};

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <string>
 #include <variant>
@@ -33,6 +34,9 @@ struct Hello {
   std::string drone_id;         // e.g. "ardrone2-01"; at most 64 bytes
   std::string camera_model_id;  // calibration the images were taken with; at most 64 bytes
   std::string software;         // program name and version; at most 64 bytes
+  // Random for each connection when the link is signed (all zero when not): the peer signs
+  // everything it sends on this connection with it, so nothing recorded elsewhere replays here.
+  std::array<uint8_t, 16> session_nonce{};
   bool operator==(const Hello&) const = default;
 };
 

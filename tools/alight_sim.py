@@ -63,7 +63,12 @@ class Flight:
         link_port, mocap_port = free_port(), free_port()
         while mocap_port == link_port:
             mocap_port = free_port()
-        common = ["--set", f"link.port={link_port}", "--set", f"mocap.server=127.0.0.1:{mocap_port}"]
+        # The link is signed, as it should be in a lab: a fresh key for each run.
+        key = os.path.join(out_dir, "link.key")
+        if os.path.exists(key):
+            os.remove(key)
+        subprocess.run([os.path.join(bin_dir, "ground_station"), "keygen", key], check=True, stdout=subprocess.DEVNULL)
+        common = ["--set", f"link.port={link_port}", "--set", f"mocap.server=127.0.0.1:{mocap_port}", "--key", key]
         self.gs_cmd = [os.path.join(bin_dir, "ground_station"), "--kf", self.info["kf"], "--set",
                        "link.bind_address=127.0.0.1", "--log-file", os.path.join(out_dir, "ground_station.log")]
         self.gs_cmd += common + list(ground_args)

@@ -23,6 +23,11 @@ Connection::Connection(asio::ip::tcp::socket socket, const LinkTiming& timing, c
       name_(std::move(name)),
       read_buf_(64 * 1024) {}
 
+void Connection::set_key(const auth::Key& key) {
+  key_ = key;
+  our_hello_.session_nonce = auth::random_nonce();
+}
+
 void Connection::start(Handlers handlers) {
   handlers_ = std::move(handlers);
   open_ = true;
@@ -42,12 +47,23 @@ void Connection::post(Message m) {
 void Connection::send(const Message& m) {
   if (!open_) return;
   if (handlers_.on_traffic) handlers_.on_traffic(true, m);
+  // The frame, signed for the peer's session when there is a key (before its Hello, for none).
+  const auto encode = [&](std::vector<uint8_t>& out) {
+    if (!key_) {
+      encode_frame(m, next_seq_++, out);
+      return;
+    }
+    std::vector<uint8_t> payload;
+    encode_payload(m, payload);
+    const auth::Context c{static_cast<uint8_t>(our_hello_.role), peer_hello_ ? peer_hello_->session_nonce : auth::Nonce{}};
+    auth::append_signed_frame(*key_, c, static_cast<uint8_t>(type_of(m)), next_seq_++, payload, ++send_counter_, out);
+  };
   if (std::holds_alternative<ImageFrame>(m)) {
     if (image_) ++stats_.images_replaced;
     image_.emplace();
-    encode_frame(m, next_seq_++, *image_);
+    encode(*image_);
   } else {
-    encode_frame(m, next_seq_++, reliable_);
+    encode(reliable_);
     if (reliable_.size() > timing_.max_reliable_bytes) {
       close("peer is not reading: " + std::to_string(reliable_.size()) + " bytes queued");
       return;
@@ -118,6 +134,29 @@ void Connection::on_frame(const FrameView& f) {
                  name_of(static_cast<MessageType>(f.header.type)), f.header.type, f.header.sequence,
                  ec.message());
     return;
+  }
+  if (key_) {
+    // Signed by the peer for this session: with our nonce, from its role. A Hello, and a
+    // heartbeat sent before ours reached it, carry the all-zero nonce and nothing to act on.
+    const bool harmless = std::holds_alternative<Hello>(m) || std::holds_alternative<Heartbeat>(m);
+    const auto* hello = std::get_if<Hello>(&m);
+    const uint8_t role = static_cast<uint8_t>(hello ? hello->role : (peer_hello_ ? peer_hello_->role : Role::kDrone));
+    const auth::Context contexts[] = {{role, our_hello_.session_nonce}, {role, auth::Nonce{}}};
+    const auto v = auth::verify(*key_, std::span(contexts, harmless ? 2 : 1), f, receive_counter_);
+    if (v != auth::Verdict::kOk) {
+      auto& counter = v == auth::Verdict::kUnsigned  ? stats_.auth_unsigned
+                      : v == auth::Verdict::kReplayed ? stats_.auth_replayed
+                                                      : stats_.auth_bad_signature;
+      const uint64_t n = ++counter;
+      if (n == 1 || n % 100 == 0) {
+        spdlog::warn("{}: dropped a {} message: {} (seq {}; {} such so far)", name_, name_of(type_of(m)), auth::name_of(v),
+                     f.header.sequence, n);
+      }
+      return;
+    }
+  } else if ((f.header.flags & kFlagAuthTrailer) != 0 && !warned_peer_signs_) {
+    warned_peer_signs_ = true;
+    spdlog::warn("{}: the peer signs its messages but we have no key: they are taken unverified", name_);
   }
   last_rx_ns_ = now_ns();
   if (handlers_.on_traffic) handlers_.on_traffic(false, m);

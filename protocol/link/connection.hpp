@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/clock.hpp"
+#include "protocol/auth.hpp"
 #include "protocol/clock_sync.hpp"
 #include "protocol/frame.hpp"
 #include "protocol/link/link_params.hpp"
@@ -26,6 +27,10 @@ struct ConnectionStats {
   std::atomic<uint64_t> bytes_out{0};
   std::atomic<uint64_t> images_replaced{0};    // latest-wins: an unsent image overwritten by a newer one
   std::atomic<uint64_t> messages_rejected{0};  // well-framed but malformed payloads
+  // With a key: frames dropped unverified, by why (auth::Verdict).
+  std::atomic<uint64_t> auth_unsigned{0};
+  std::atomic<uint64_t> auth_bad_signature{0};
+  std::atomic<uint64_t> auth_replayed{0};
   std::atomic<int64_t> last_rtt_ns{0};
   std::atomic<int64_t> clock_offset_ns{0};     // peer clock minus ours, from ClockSync
 };
@@ -54,6 +59,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
   Connection(boost::asio::ip::tcp::socket socket, const LinkTiming& timing, const common::Clock& clock,
              Hello our_hello, std::string name);
 
+  // Signs everything this connection sends and drops whatever it receives that does not verify
+  // (protocol/auth.hpp). Before start().
+  void set_key(const auth::Key& key);
+  bool signed_link() const { return key_.has_value(); }
   void start(Handlers handlers);
   void send(const Message& m);
   void post(Message m);
@@ -97,6 +106,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
   std::vector<uint8_t> in_flight_;
   bool writing_ = false;
   uint32_t next_seq_ = 0;
+  std::optional<auth::Key> key_;
+  uint64_t send_counter_ = 0;
+  uint64_t receive_counter_ = 0;  // the newest verified counter of the peer
+  bool warned_peer_signs_ = false;
   ConnectionStats stats_;
 };
 

@@ -55,6 +55,7 @@ void LinkClient::connect() {
     }
     auto conn = std::make_shared<Connection>(std::move(*sock), params_, clock_, our_hello_,
                                              "ground station " + params_.host + ":" + std::to_string(params_.port));
+    if (key_) conn->set_key(*key_);
     conn_ = conn;
     Connection::Handlers h;
     h.on_hello = [this](const Hello& hello) {

@@ -6,6 +6,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "common/backoff.hpp"
@@ -34,6 +35,8 @@ class LinkClient {
 
   void start();
   void stop();
+  // Every connection from here on signs and verifies with this key (protocol/auth.hpp).
+  void set_key(const auth::Key& key) { key_ = key; }
 
   void send(const Message& m);  // io thread
   void post(Message m);         // any thread
@@ -62,6 +65,7 @@ class LinkClient {
   std::atomic<bool> connected_{false};
   std::atomic<uint64_t> connects_{0};
   std::atomic<uint64_t> dropped_disconnected_{0};
+  std::optional<auth::Key> key_;
 };
 
 }  // namespace alight::protocol

@@ -59,6 +59,7 @@ void LinkServer::accept_next() {
                                (rec ? std::string("?") : remote.address().to_string() + ":" + std::to_string(remote.port())) +
                                ")";
       auto conn = std::make_shared<Connection>(std::move(socket), params_, clock_, our_hello_, name);
+      if (key_) conn->set_key(*key_);
       sessions_[id] = conn;
       spdlog::info("link: {} connected", name);
       Connection::Handlers h;

@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <system_error>
 
@@ -36,6 +37,8 @@ class LinkServer {
   // Binds and listens; the error names what failed (address in use, ...).
   std::error_code start();
   void stop();
+  // Every connection from here on signs and verifies with this key (protocol/auth.hpp).
+  void set_key(const auth::Key& key) { key_ = key; }
 
   // On the io thread: send to one session (no-op when it is gone).
   void send(SessionId id, const Message& m);
@@ -60,6 +63,7 @@ class LinkServer {
   SessionId next_id_ = 1;
   uint16_t bound_port_ = 0;
   uint64_t accepted_ = 0;
+  std::optional<auth::Key> key_;
 };
 
 }  // namespace alight::protocol

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "common/histogram.hpp"
+#include "protocol/auth.hpp"
 #include "protocol/codec.hpp"
 #include "protocol/image_codec.hpp"
 #include "protocol/link/link_client.hpp"
@@ -85,6 +86,48 @@ void BM_DecodeFrame(benchmark::State& state, ImageFrame f) {
 BENCHMARK_CAPTURE(BM_DecodeFrame, gray8_320x240, gray_frame());
 BENCHMARK_CAPTURE(BM_DecodeFrame, jpeg_320x240, jpeg_frame());
 
+// The signed link's cost: the keyed BLAKE2b tag on send, and its check on receipt.
+void BM_EncodeSignedFrame(benchmark::State& state, ImageFrame f) {
+  auth::Key key;
+  key.fill(3);
+  const auth::Context c{static_cast<uint8_t>(Role::kDrone), auth::random_nonce()};
+  std::vector<uint8_t> payload, out;
+  uint64_t counter = 0;
+  for (auto _ : state) {
+    payload.clear();
+    out.clear();
+    encode_payload(f, payload);
+    auth::append_signed_frame(key, c, static_cast<uint8_t>(MessageType::kImageFrame), 1, payload, ++counter, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * out.size()));
+}
+BENCHMARK_CAPTURE(BM_EncodeSignedFrame, gray8_320x240, gray_frame());
+BENCHMARK_CAPTURE(BM_EncodeSignedFrame, jpeg_320x240, jpeg_frame());
+
+void BM_DecodeVerifySignedFrame(benchmark::State& state, ImageFrame f) {
+  auth::Key key;
+  key.fill(3);
+  const auth::Context c{static_cast<uint8_t>(Role::kDrone), auth::random_nonce()};
+  std::vector<uint8_t> payload, bytes;
+  encode_payload(f, payload);
+  auth::append_signed_frame(key, c, static_cast<uint8_t>(MessageType::kImageFrame), 1, payload, 1, bytes);
+  FrameDecoder decoder;
+  Message m;
+  for (auto _ : state) {
+    const auto r = decoder.feed(bytes);
+    uint64_t last = 0;
+    if (r.status != DecodeStatus::kComplete || auth::verify(key, std::span(&c, 1), decoder.frame(), last) != auth::Verdict::kOk ||
+        decode_message(decoder.frame(), m)) {
+      state.SkipWithError("decode or verify failed");
+    }
+    benchmark::DoNotOptimize(m);
+  }
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes.size()));
+}
+BENCHMARK_CAPTURE(BM_DecodeVerifySignedFrame, gray8_320x240, gray_frame());
+BENCHMARK_CAPTURE(BM_DecodeVerifySignedFrame, jpeg_320x240, jpeg_frame());
+
 void BM_JpegEncode(benchmark::State& state) {
   const auto img = scene();
   JpegEncoder enc(static_cast<int>(state.range(0)));
@@ -111,7 +154,9 @@ BENCHMARK(BM_JpegDecode)->Unit(benchmark::kMicrosecond);
 
 // One ImageFrame to a loopback server that answers at once, waiting for each TargetState:
 // the link's own latency (encode, two socket hops, decode), without any vision work.
-void BM_LoopbackRoundTrip(benchmark::State& state, ImageFrame frame) {
+void BM_LoopbackRoundTrip(benchmark::State& state, ImageFrame frame, bool signed_link) {
+  auth::Key key;
+  key.fill(9);
   common::SteadyClock clock;
   asio::io_context server_io, client_io;
   auto sg = asio::make_work_guard(server_io);
@@ -130,6 +175,7 @@ void BM_LoopbackRoundTrip(benchmark::State& state, ImageFrame frame) {
   };
   LinkServer server(server_io, sp, clock, Hello{Role::kGroundStation, kProtocolVersion, "", "", "bench"}, sh);
   server_ptr = &server;
+  if (signed_link) server.set_key(key);
   server.start();
 
   std::mutex mu;
@@ -152,6 +198,7 @@ void BM_LoopbackRoundTrip(benchmark::State& state, ImageFrame frame) {
     }
   };
   LinkClient client(client_io, cp, clock, Hello{}, ch);
+  if (signed_link) client.set_key(key);
   client.start();
   std::thread st([&] { server_io.run(); });
   std::thread ct([&] { client_io.run(); });
@@ -179,8 +226,10 @@ void BM_LoopbackRoundTrip(benchmark::State& state, ImageFrame frame) {
   ct.join();
   st.join();
 }
-BENCHMARK_CAPTURE(BM_LoopbackRoundTrip, gray8_320x240, gray_frame())->Iterations(3000)->Unit(benchmark::kMicrosecond)->UseRealTime();
-BENCHMARK_CAPTURE(BM_LoopbackRoundTrip, jpeg_320x240, jpeg_frame())->Iterations(3000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_LoopbackRoundTrip, gray8_320x240, gray_frame(), false)->Iterations(3000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_LoopbackRoundTrip, jpeg_320x240, jpeg_frame(), false)->Iterations(3000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_LoopbackRoundTrip, gray8_320x240_signed, gray_frame(), true)->Iterations(3000)->Unit(benchmark::kMicrosecond)->UseRealTime();
+BENCHMARK_CAPTURE(BM_LoopbackRoundTrip, jpeg_320x240_signed, jpeg_frame(), true)->Iterations(3000)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
 }  // namespace
 

@@ -1,4 +1,4 @@
-alight_test(link_test SOURCES link_loopback_test.cpp LIBS alight::link)
+alight_test(link_test SOURCES link_loopback_test.cpp signed_link_test.cpp LIBS alight::link)
 
 if(ALIGHT_BUILD_GROUND)  # the script drives both binaries
   add_test(NAME binaries.start_connect_stop_and_config_errors

@@ -31,6 +31,33 @@ kill -TERM $gs; wait $gs; rc=$?
 [ $rc -eq 0 ] || fail "ground_station exited $rc on SIGTERM"
 grep -q "stopping" "$work/gs.log" || fail "ground_station did not log its stop"
 
+# The signed link: a key made by keygen (mode 0600), both sides signed, a drone without the key
+# refused, and a key file others may read refused at start-up.
+"$bin/ground_station" keygen "$work/link.key" > "$work/keygen.log" 2>&1 || fail "keygen failed"
+[ "$(stat -c %a "$work/link.key")" = 600 ] || fail "keygen made a key of mode $(stat -c %a "$work/link.key")"
+[ "$(stat -c %s "$work/link.key")" = 32 ] || fail "keygen made a key of $(stat -c %s "$work/link.key") bytes"
+"$bin/ground_station" keygen "$work/link.key" > /dev/null 2>&1 && fail "keygen replaced an existing key"
+sport=$((port + 2))
+"$bin/ground_station" --key "$work/link.key" --set link.bind_address=127.0.0.1 --set link.port=$sport > "$work/gss.log" 2>&1 &
+gss=$!
+wait_for "$work/gss.log" "listening on" 10 || fail "the signed ground_station did not start"
+grep -q "link signed with the key" "$work/gss.log" || fail "the signed ground_station did not say it signs"
+"$bin/drone_app" --key "$work/link.key" --set link.port=$sport --set drone.id=signed-drone > "$work/drones.log" 2>&1 &
+ds=$!
+wait_for "$work/gss.log" "drone 'signed-drone'" 10 || fail "the signed drone did not get a session"
+"$bin/drone_app" --set link.port=$sport --set drone.id=intruder > "$work/intruder.log" 2>&1 &
+di=$!
+wait_for "$work/gss.log" "dropped a Hello message: unsigned" 10 || fail "the unsigned drone's Hello was not dropped"
+grep -q "link UNSIGNED" "$work/intruder.log" || fail "the unsigned drone did not warn that it is unsigned"
+sleep 0.5
+grep -q "drone 'intruder'" "$work/gss.log" && fail "the unsigned drone got a session"
+kill -INT $ds $di; wait $ds $di
+kill -INT $gss; wait $gss
+chmod 644 "$work/link.key"
+"$bin/drone_app" --key "$work/link.key" > "$work/badkey.log" 2>&1; rc=$?
+[ $rc -eq 2 ] || fail "a readable key file: drone_app exited $rc, expected 2"
+grep -q "chmod 600" "$work/badkey.log" || fail "a readable key file: no advice to chmod 600"
+
 # Motion capture: the mocap command prints poses from a VRPN server, in both transport modes,
 # and the server's status line reports the bodies' health.
 "$tests/vrpn_test_server" --body drone --body ugv --rate 100 > "$work/vrpn.log" 2>&1 &

@@ -14,6 +14,7 @@ alight_test(protocol_test
     protocol/clock_sync_test.cpp
     protocol/crc32c_test.cpp
     protocol/flight_log_test.cpp
+    protocol/auth_test.cpp
   LIBS alight::protocol)
 
 alight_test(vrpn_test

@@ -1,0 +1,143 @@
+#include "protocol/auth.hpp"
+
+#include <fcntl.h>
+#include <sodium.h>
+#include <spdlog/spdlog.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "protocol/wire.hpp"
+
+namespace alight::protocol::auth {
+namespace {
+
+bool sodium_ready() {
+  static const bool ok = sodium_init() >= 0;
+  return ok;
+}
+
+std::array<uint8_t, kTagSize> tag(const Key& key, const Context& c, std::span<const uint8_t, kHeaderSize> header,
+                                  std::span<const uint8_t> payload, uint64_t counter) {
+  sodium_ready();
+  crypto_generichash_blake2b_state st;
+  crypto_generichash_blake2b_init(&st, key.data(), key.size(), kTagSize);
+  crypto_generichash_blake2b_update(&st, &c.sender_role, 1);
+  crypto_generichash_blake2b_update(&st, c.receiver_nonce.data(), c.receiver_nonce.size());
+  crypto_generichash_blake2b_update(&st, header.data(), header.size());
+  crypto_generichash_blake2b_update(&st, payload.data(), payload.size());
+  uint8_t ctr[8];
+  for (int i = 0; i < 8; ++i) ctr[i] = static_cast<uint8_t>(counter >> (8 * i));
+  crypto_generichash_blake2b_update(&st, ctr, sizeof ctr);
+  std::array<uint8_t, kTagSize> out{};
+  crypto_generichash_blake2b_final(&st, out.data(), out.size());
+  return out;
+}
+
+}  // namespace
+
+std::string create_key_file(const std::string& path) {
+  if (!sodium_ready()) return "libsodium did not initialise";
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) return path + ": " + std::strerror(errno);
+  Key k;
+  randombytes_buf(k.data(), k.size());
+  const bool ok = ::write(fd, k.data(), k.size()) == static_cast<ssize_t>(k.size()) && ::fsync(fd) == 0;
+  sodium_memzero(k.data(), k.size());
+  const std::string why = ok ? "" : path + ": " + std::strerror(errno);
+  ::close(fd);
+  return why;
+}
+
+std::string load_key_file(const std::string& path, Key& out) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return path + ": " + std::strerror(errno);
+  struct stat st {};
+  std::string why;
+  if (::fstat(fd, &st) != 0) {
+    why = path + ": " + std::strerror(errno);
+  } else if ((st.st_mode & 077) != 0) {
+    char mode[8];
+    std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
+    why = path + ": mode " + mode + " lets others read the key: chmod 600 " + path;
+  } else if (st.st_size != static_cast<off_t>(kKeySize)) {
+    why = path + ": " + std::to_string(st.st_size) + " bytes, a key is " + std::to_string(kKeySize) +
+          " (make one with ground_station keygen)";
+  } else if (::read(fd, out.data(), out.size()) != static_cast<ssize_t>(out.size())) {
+    why = path + ": short read";
+  }
+  ::close(fd);
+  return why;
+}
+
+std::string key_from_options(const std::string& key_file, std::optional<Key>& out) {
+  out.reset();
+  if (key_file.empty()) {
+    spdlog::warn("link UNSIGNED: anyone on this network can command the drone or feed it false target states; "
+                 "make a key with `ground_station keygen FILE` and give both sides --key FILE");
+    return {};
+  }
+  Key k;
+  if (auto why = load_key_file(key_file, k); !why.empty()) return why;
+  out = k;
+  spdlog::info("link signed with the key in {} (BLAKE2b-128 tags, replay window per connection)", key_file);
+  return {};
+}
+
+Nonce random_nonce() {
+  sodium_ready();
+  Nonce n;
+  randombytes_buf(n.data(), n.size());
+  return n;
+}
+
+std::array<uint8_t, kAuthTrailerSize> make_trailer(const Key& key, const Context& c, std::span<const uint8_t, kHeaderSize> header,
+                                                   std::span<const uint8_t> payload, uint64_t counter) {
+  std::array<uint8_t, kAuthTrailerSize> t{};
+  for (int i = 0; i < 8; ++i) t[i] = static_cast<uint8_t>(counter >> (8 * i));
+  const auto g = tag(key, c, header, payload, counter);
+  std::memcpy(t.data() + 8, g.data(), g.size());
+  return t;
+}
+
+void append_signed_frame(const Key& key, const Context& c, uint8_t type, uint32_t sequence,
+                         std::span<const uint8_t> payload, uint64_t counter, std::vector<uint8_t>& out) {
+  std::array<uint8_t, kHeaderSize> header{};
+  write_header(header.data(), type, kFlagAuthTrailer, static_cast<uint32_t>(payload.size()), sequence);
+  const auto trailer = make_trailer(key, c, header, payload, counter);
+  append_frame(type, sequence, payload, out, kFlagAuthTrailer, trailer);
+}
+
+const char* name_of(Verdict v) {
+  switch (v) {
+    case Verdict::kOk: return "verified";
+    case Verdict::kUnsigned: return "unsigned";
+    case Verdict::kBadTag: return "bad signature";
+    case Verdict::kReplayed: return "replayed";
+  }
+  return "?";
+}
+
+Verdict verify(const Key& key, std::span<const Context> contexts, const FrameView& f, uint64_t& last_counter) {
+  if ((f.header.flags & kFlagAuthTrailer) == 0 || f.trailer.size() != kAuthTrailerSize) return Verdict::kUnsigned;
+  std::array<uint8_t, kHeaderSize> header{};
+  write_header(header.data(), f.header.type, f.header.flags, f.header.payload_length, f.header.sequence);
+  uint64_t counter = 0;
+  for (int i = 0; i < 8; ++i) counter |= static_cast<uint64_t>(f.trailer[i]) << (8 * i);
+  bool ok = false;
+  for (const auto& c : contexts) {
+    const auto want = tag(key, c, header, f.payload, counter);
+    if (sodium_memcmp(want.data(), f.trailer.data() + 8, kTagSize) == 0) {
+      ok = true;
+      break;
+    }
+  }
+  if (!ok) return Verdict::kBadTag;
+  if (counter <= last_counter) return Verdict::kReplayed;
+  last_counter = counter;
+  return Verdict::kOk;
+}
+
+}  // namespace alight::protocol::auth
