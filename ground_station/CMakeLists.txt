@@ -21,6 +21,7 @@ target_link_libraries(alight_estimation PUBLIC alight::common PRIVATE alight_war
 
 add_library(alight_ground
   frame_annotator.cpp
+  command_client.cpp
   filter_tuning.cpp
   frame_handler.cpp
   ground_setup.cpp

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <set>
 #include <memory>
 #include <mutex>
 
@@ -19,6 +20,7 @@
 #include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/frame_annotator.hpp"
 #include "ground_station/frame_handler.hpp"
+#include "ground_station/command_client.hpp"
 #include "ground_station/filter_tuning.hpp"
 #include "ground_station/ground_setup.hpp"
 #include "ground_station/log_commands.hpp"
@@ -129,6 +131,10 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   }
 
   std::map<protocol::SessionId, std::string> drones;
+  // Operator consoles (`ground_station command`), and which console each forwarded command
+  // came from, for its acknowledgement.
+  std::set<protocol::SessionId> consoles;
+  std::map<uint32_t, protocol::SessionId> pending_commands;
   std::map<protocol::SessionId, std::unique_ptr<ground_station::SessionPipeline>> pipelines;
   AnswerStats second;
   uint64_t frames_total = 0, answered_total = 0, dropped_total = 0;
@@ -145,6 +151,12 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     };
   }
   h.on_connected = [&](protocol::SessionId id, const protocol::Hello& peer) {
+    if (peer.role == protocol::Role::kConsole) {
+      consoles.insert(id);
+      spdlog::info("console connected (session {}, {})", id, peer.software);
+      if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " connected: console");
+      return;
+    }
     if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " connected: drone '" + peer.drone_id + "'");
     drones[id] = peer.drone_id.empty() ? "?" : peer.drone_id;
     spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", peer.drone_id, id,
@@ -171,9 +183,30 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m)) {
       spdlog::info("drone {}: command {} {}: {}", drones[id], ack->command_id,
                    ack->accepted ? "accepted" : "refused", ack->reason);
+      if (const auto it = pending_commands.find(ack->command_id); it != pending_commands.end()) {
+        server_ptr->send(it->second, *ack);
+        pending_commands.erase(it);
+      }
+    } else if (const auto* cmd = std::get_if<protocol::Command>(&m); cmd && consoles.count(id)) {
+      // On the network thread, ahead of any frame still in a pipeline: a kill waits for nothing.
+      std::vector<protocol::SessionId> targets;
+      for (const auto& [sid, name] : drones) {
+        if (cmd->drone_id.empty() || name == cmd->drone_id) targets.push_back(sid);
+      }
+      if (targets.size() != 1) {
+        protocol::CommandAck refused{cmd->command_id, cmd->kind, false,
+                                     targets.empty() ? "no drone '" + cmd->drone_id + "' is connected"
+                                                     : "several drones are connected: name one with --drone"};
+        server_ptr->send(id, refused);
+        return;
+      }
+      spdlog::info("console {}: command {} to drone {}", id, cmd->command_id, drones[targets.front()]);
+      pending_commands[cmd->command_id] = id;
+      server_ptr->send(targets.front(), *cmd);
     }
   };
   h.on_disconnected = [&](protocol::SessionId id, const std::string& reason) {
+    if (consoles.erase(id)) return;
     if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " lost: " + reason);
     if (drones.erase(id)) spdlog::warn("drone session {} lost: {}", id, reason);
     if (const auto it = pipelines.find(id); it != pipelines.end())
@@ -316,6 +349,17 @@ int main(int argc, char** argv) {
   replay_cmd->add_option("file", replay.file, "a ground_station .alog file")->required();
   replay_cmd->add_option("--kf", replay.kf_file, "another filter preset (default: the recorded run's)");
   replay_cmd->add_option("--json", replay.json, "also write the figures to this JSON file");
+  auto* command_cmd = app.add_subcommand(
+      "command", "send start, land, abort or kill to a drone through the running ground station");
+  ground_station::CommandOptions command_opts;
+  command_cmd->add_option("kind", command_opts.kind, "start, land, abort or kill")
+      ->required()
+      ->check(CLI::IsMember({"start", "land", "abort", "kill"}));
+  command_cmd->add_option("--drone", command_opts.drone, "the drone's id (default: the only one connected)");
+  command_cmd->add_option("--server", command_opts.server, "HOST[:PORT] of the ground station (default: link.*)");
+  command_cmd->add_option("--timeout", command_opts.timeout_s, "seconds to wait for the drone's answer")
+      ->check(CLI::Range(0.1, 120.0))
+      ->capture_default_str();
   auto* keygen_cmd = app.add_subcommand("keygen", "make a new pre-shared key for the signed link (a file of mode 0600)");
   std::string keygen_file;
   keygen_cmd->add_option("file", keygen_file, "the key file to create (never replaced)")->required();
@@ -336,6 +380,8 @@ int main(int argc, char** argv) {
   tune_cmd->add_option("--out", tune.out, "the preset to write (default: config/kf_tuned.yaml)");
   tune_cmd->add_flag("--force", tune.force, "replace --out if it exists");
   tune_cmd->add_option("--json", tune.json, "also write the figures to this JSON file");
+  // The common options (--key, --config, --set, --log-level) may also follow these.
+  for (auto* sub : {command_cmd, replay_cmd, tune_cmd}) sub->fallthrough();
   app.require_subcommand(0, 1);
   CLI11_PARSE(app, argc, argv);
 
@@ -353,6 +399,7 @@ int main(int argc, char** argv) {
     if (log_export_cmd->parsed()) return ground_station::run_log_export(log_export);
     if (log_plot_cmd->parsed()) return ground_station::run_log_plot(log_plot);
     if (tune_cmd->parsed()) return ground_station::run_tune(tune);
+    if (command_cmd->parsed()) return ground_station::run_command(opts, command_opts);
     if (keygen_cmd->parsed()) {
       if (const auto why = protocol::auth::create_key_file(keygen_file); !why.empty()) {
         spdlog::critical("keygen: {}", why);

@@ -69,6 +69,7 @@ class Flight:
             os.remove(key)
         subprocess.run([os.path.join(bin_dir, "ground_station"), "keygen", key], check=True, stdout=subprocess.DEVNULL)
         common = ["--set", f"link.port={link_port}", "--set", f"mocap.server=127.0.0.1:{mocap_port}", "--key", key]
+        self.link_port, self.key = link_port, key
         self.gs_cmd = [os.path.join(bin_dir, "ground_station"), "--kf", self.info["kf"], "--set",
                        "link.bind_address=127.0.0.1", "--log-file", os.path.join(out_dir, "ground_station.log")]
         self.gs_cmd += common + list(ground_args)

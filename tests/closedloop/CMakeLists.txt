@@ -9,6 +9,7 @@ set(closedloop_cases
   Failsafes.test_marker_occluded_for_three_seconds_during_descent
   Determinism.test_same_seed_same_logs_and_another_seed_differs
   Recorder.test_replay_of_a_recorded_lockstep_flight_equals_the_live_answers
+  Operator.test_a_kill_from_the_command_line_stops_the_motors_in_the_descent
 )
 foreach(case ${closedloop_cases})
   add_test(NAME closedloop.${case}

@@ -182,6 +182,42 @@ class Campaign(unittest.TestCase):
         self.assertIn("landed", r.stdout)
 
 
+class Operator(unittest.TestCase):
+    def command(self, f, *args, key=True, timeout_s=10):
+        gs = os.path.join(BIN, "ground_station")
+        cmd = [gs, "command", *args, "--server", f"127.0.0.1:{f.link_port}", "--timeout", str(timeout_s)]
+        if key:
+            cmd += ["--key", f.key]
+        return subprocess.run(cmd, capture_output=True, text=True, timeout=60)
+
+    def test_a_kill_from_the_command_line_stops_the_motors_in_the_descent(self):
+        # Paced at 1x: the descent lasts long enough for three commands from outside.
+        f = alight_sim.Flight(BIN, "paper_static", work_dir("operator_kill"), lockstep=False, speed=1.0, video=False)
+        f.start_ground()
+        f.start_drone(capture=True)
+        try:
+            self.assertIsNotNone(wait_for_line(f, "mission: Descend"), "never descended")
+            # A wrong drone id is refused by the station; an unsigned console gets no answer.
+            r = self.command(f, "land", "--drone", "nobody")
+            self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+            self.assertIn("no drone 'nobody' is connected", r.stdout)
+            r = self.command(f, "kill", key=False, timeout_s=1)
+            self.assertEqual(r.returncode, 3, r.stdout + r.stderr)
+            r = self.command(f, "kill", "--drone", "ardrone2-01")
+            self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+            self.assertIn("kill accepted: motors stopped", r.stdout)
+            drain(f)
+            code = f.wait_drone()
+        finally:
+            f.stop_ground()
+        ev = f.events()
+        st = states(ev)
+        self.assertIn("Kill", st, ev)
+        self.assertEqual(ev[st.index("Kill")][2], "operator kill")
+        self.assertNotIn("Landed", st[st.index("Kill"):], "nothing flies after a kill")
+        self.assertEqual(code, 3)
+
+
 class Failsafes(unittest.TestCase):
     def fly_and_kill_the_station_in_descent(self, name, restart_after_s=None):
         """Kills the ground station (SIGKILL) once the drone descends; restarts it on the same
