@@ -154,6 +154,11 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
   }
   const auto hw = a2::to_config(hw_flat, control.mixer.max_motor_n);
   runner_params.loop_rate_hz = control.loop_rate_hz;
+  // The key before any device: a bad key file must not cost a calibration.
+  std::optional<protocol::auth::Key> key;
+  if (const auto why = protocol::auth::key_from_options(opts.key_file, key); !why.empty()) {
+    throw common::ConfigError("--key", "", why);
+  }
 
   common::SteadyClock clock;
   protocol::log::Recorder recorder;
@@ -202,7 +207,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
     }
   };
   protocol::LinkClient link(io, link_params, clock, our_hello(drone), h);
-  apply_link_key(link, opts.key_file);
+  if (key) link.set_key(*key);
   drone_app::FlightRunner runner(platform, core, link, runner_params);
   runner_ptr = &runner;
   mocap_client.start();
