@@ -124,12 +124,13 @@ void MotorBoard::watchdog_loop() {
     if (!armed_) continue;
     if (const auto why = safety_.stop_reason(safety_inputs()); !why.empty()) {
       disarm();
-      latched_ = true;
-      gpio_.set_output(pins::kLedRed, true);
+      // The reason before the flag: whoever sees fault() must find why.
       {
         std::lock_guard lock(reason_mu_);
         fault_reason_ = std::string(why);
       }
+      gpio_.set_output(pins::kLedRed, true);
+      latched_ = true;
       spdlog::critical("motors: stopped: {}", why);
     }
   }
