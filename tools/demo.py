@@ -71,8 +71,12 @@ def main():
     if not a.no_record and os.path.isdir(logs):
         ground = sorted(f for f in os.listdir(logs) if f.startswith("ground_station-"))
         if ground:
-            log = os.path.relpath(os.path.join(logs, ground[-1]), alight_sim.ROOT)
-            print(f"[alight] flight recorded in {os.path.relpath(logs, alight_sim.ROOT)}/; replay it, or tune the filter on it:")
+            def shown(path):  # relative to the checkout when inside it
+                rel = os.path.relpath(path, alight_sim.ROOT)
+                return os.path.abspath(path) if rel.startswith("..") else rel
+
+            log = shown(os.path.join(logs, ground[-1]))
+            print(f"[alight] flight recorded in {shown(logs)}/; replay it, or tune the filter on it:")
             print(f"           build/default/bin/ground_station replay {log}")
             print(f"           build/default/bin/ground_station tune {log} --out kf_mine.yaml")
     return 0 if summary["landed"] else 3
