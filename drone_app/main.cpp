@@ -82,15 +82,6 @@ bool open_recorder(protocol::log::Recorder& rec, const std::string& dir, const c
   return true;
 }
 
-// --key: the signed link, or a loud warning that it is not. Throws ConfigError on a bad file.
-void apply_link_key(protocol::LinkClient& link, const std::string& key_file) {
-  std::optional<protocol::auth::Key> key;
-  if (const auto why = protocol::auth::key_from_options(key_file, key); !why.empty()) {
-    throw common::ConfigError("--key", "", why);
-  }
-  if (key) link.set_key(*key);
-}
-
 // Link only: no mission runs, so every command is refused with the reason.
 int run_link_only(common::Config& cfg, const std::string& key_file) {
   const auto drone = cfg.get(drone_app::drone_param_table());
@@ -116,7 +107,7 @@ int run_link_only(common::Config& cfg, const std::string& key_file) {
   };
   protocol::LinkClient client(io, link_params, clock, our_hello(drone), h);
   client_ptr = &client;
-  apply_link_key(client, key_file);
+  if (const auto key = protocol::auth::key_from_options(key_file)) client.set_key(*key);
   spdlog::info("drone '{}': connecting to the ground station at {}:{}", drone.id, link_params.host, link_params.port);
   client.start();
   common::run_until_signal(
@@ -155,10 +146,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
   const auto hw = a2::to_config(hw_flat, control.mixer.max_motor_n);
   runner_params.loop_rate_hz = control.loop_rate_hz;
   // The key before any device: a bad key file must not cost a calibration.
-  std::optional<protocol::auth::Key> key;
-  if (const auto why = protocol::auth::key_from_options(opts.key_file, key); !why.empty()) {
-    throw common::ConfigError("--key", "", why);
-  }
+  const auto key = protocol::auth::key_from_options(opts.key_file);
 
   common::SteadyClock clock;
   protocol::log::Recorder recorder;
@@ -188,9 +176,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
   asio::io_context io;
   auto bodies = {*protocol::vrpn::parse_body_spec(mocap.drone_body), *protocol::vrpn::parse_body_spec(mocap.target_body)};
   protocol::vrpn::MocapClient mocap_client(io, protocol::vrpn::client_params(mocap, bodies), clock,
-                                           [&](const protocol::vrpn::BodyPose& p) {
-                                             if (recorder.is_open()) recorder.mocap(p.body == 0 ? "drone" : "target", p);
-                                           });
+                                           recorder.pose_handler());
   drone_app::MocapPoseSource pose(mocap_client, 0), target(mocap_client, 1);
   drone_app::hal::Platform platform{clock, nav.imu(), motors, camera, pose, nav.altimeter(), battery, &target};
   drone_app::FlightCore core(control, mission.mission, mission.flight);
@@ -317,10 +303,8 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   std::unique_ptr<protocol::vrpn::MocapClient> mocap_client;
   if (!args.lockstep) {
     auto bodies = {*protocol::vrpn::parse_body_spec(mocap.drone_body), *protocol::vrpn::parse_body_spec(mocap.target_body)};
-    mocap_client = std::make_unique<protocol::vrpn::MocapClient>(
-        io, protocol::vrpn::client_params(mocap, bodies), sim_clock, [&](const protocol::vrpn::BodyPose& p) {
-          if (recorder.is_open()) recorder.mocap(p.body == 0 ? "drone" : "target", p);
-        });
+    mocap_client = std::make_unique<protocol::vrpn::MocapClient>(io, protocol::vrpn::client_params(mocap, bodies),
+                                                                 sim_clock, recorder.pose_handler());
   }
 
   sp::SimFlight* flight_ptr = nullptr;
@@ -334,7 +318,7 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   };
   if (recorder.is_open()) h.on_traffic = [&](bool sent, const protocol::Message& m) { recorder.message(0, sent, m); };
   protocol::LinkClient link(io, link_params, wall, our_hello(drone), h);
-  apply_link_key(link, opts.key_file);
+  if (const auto key = protocol::auth::key_from_options(opts.key_file)) link.set_key(*key);
   sp::SimOptions opt;
   opt.lockstep = args.lockstep;
   opt.speed = args.speed;

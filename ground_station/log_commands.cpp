@@ -13,7 +13,6 @@
 #include <optional>
 
 #include "common/clock.hpp"
-#include "common/quaternion.hpp"
 #include "ground_station/filter_tuning.hpp"
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/ground_setup.hpp"

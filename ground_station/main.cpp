@@ -99,9 +99,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
         io,
         protocol::vrpn::client_params(mocap, {*protocol::vrpn::parse_body_spec(mocap.drone_body),
                                               *protocol::vrpn::parse_body_spec(mocap.target_body)}),
-        clock, [&](const protocol::vrpn::BodyPose& p) {
-          if (recorder.is_open()) recorder.mocap(p.body == 0 ? "drone" : "target", p);
-        });
+        clock, recorder.pose_handler());
     truth->start();
   }
   auto mocap_status = [&]() -> std::string {
@@ -216,11 +214,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
 
   protocol::LinkServer server(io, link_params, clock, hello, h);
   server_ptr = &server;
-  std::optional<protocol::auth::Key> key;
-  if (const auto why = protocol::auth::key_from_options(opts.key_file, key); !why.empty()) {
-    throw common::ConfigError("--key", "", why);
-  }
-  if (key) server.set_key(*key);
+  if (const auto key = protocol::auth::key_from_options(opts.key_file)) server.set_key(*key);
   if (const auto ec = server.start()) {
     spdlog::critical("cannot listen on {}:{}: {}", link_params.bind_address, link_params.port,
                      ec.message());

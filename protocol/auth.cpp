@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "common/params.hpp"
 #include "protocol/wire.hpp"
 
 namespace alight::protocol::auth {
@@ -72,18 +73,16 @@ std::string load_key_file(const std::string& path, Key& out) {
   return why;
 }
 
-std::string key_from_options(const std::string& key_file, std::optional<Key>& out) {
-  out.reset();
+std::optional<Key> key_from_options(const std::string& key_file) {
   if (key_file.empty()) {
     spdlog::warn("link UNSIGNED: anyone on this network can command the drone or feed it false target states; "
                  "make a key with `ground_station keygen FILE` and give both sides --key FILE");
-    return {};
+    return std::nullopt;
   }
   Key k;
-  if (auto why = load_key_file(key_file, k); !why.empty()) return why;
-  out = k;
+  if (auto why = load_key_file(key_file, k); !why.empty()) throw common::ConfigError("--key", "", why);
   spdlog::info("link signed with the key in {} (BLAKE2b-128 tags, replay window per connection)", key_file);
-  return {};
+  return k;
 }
 
 Nonce random_nonce() {

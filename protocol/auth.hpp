@@ -38,9 +38,9 @@ std::string create_key_file(const std::string& path);
 std::string load_key_file(const std::string& path, Key& out);
 Nonce random_nonce();
 
-// What both binaries do with --key at start-up: load it (empty result, key set) or say why not;
-// with no file, warn loudly that the link is open to anyone on the network.
-std::string key_from_options(const std::string& key_file, std::optional<Key>& out);
+// What every program does with --key at start-up: the key, or ConfigError saying why not; with
+// no file, nullopt and a loud warning that the link is open to anyone on the network.
+std::optional<Key> key_from_options(const std::string& key_file);
 
 struct Context {
   uint8_t sender_role = 0;  // protocol::Role of the sender

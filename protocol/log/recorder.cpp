@@ -61,6 +61,12 @@ void Recorder::mocap(const std::string& body, const vrpn::BodyPose& p) {
   writer_.append(r);
 }
 
+std::function<void(const vrpn::BodyPose&)> Recorder::pose_handler() {
+  return [this](const vrpn::BodyPose& p) {
+    if (is_open()) mocap(p.body == 0 ? "drone" : "target", p);
+  };
+}
+
 void Recorder::event(const std::string& text) {
   if (!clock_) return;
   writer_.append(EventRecord{clock_->now().count(), text});

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <functional>
 #include <string>
 
 #include "common/clock.hpp"
@@ -20,6 +21,9 @@ class Recorder {
 
   void message(uint32_t session, bool sent, const Message& m);
   void mocap(const std::string& body, const vrpn::BodyPose& p);
+  // The mocap client's pose callback for the two bodies every program tracks, body 0 the drone
+  // and body 1 the target: records them while the log is open.
+  std::function<void(const vrpn::BodyPose&)> pose_handler();
   void event(const std::string& text);
   void flush() { writer_.flush(); }
   void close() { writer_.close(); }
