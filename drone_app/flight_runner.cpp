@@ -55,7 +55,8 @@ common::LoopStats FlightRunner::loop_stats() const {
   return loop_stats_;
 }
 
-protocol::Telemetry FlightRunner::telemetry(const common::LoopStats& s) const {
+protocol::Telemetry FlightRunner::telemetry(const common::LoopStats& s,
+                                            const std::optional<hal::BatterySample>& battery) const {
   protocol::Telemetry t;
   t.time_ns = hw_.clock.now().count();
   t.mission_phase = static_cast<uint8_t>(state_.load());
@@ -66,6 +67,11 @@ protocol::Telemetry FlightRunner::telemetry(const common::LoopStats& s) const {
   t.loop_jitter_p99_us = static_cast<float>(s.jitter_p99_ns / 1e3);
   t.loop_jitter_max_us = static_cast<float>(s.jitter_max_ns / 1e3);
   t.loop_overruns = static_cast<uint32_t>(s.overruns);
+  if (battery) {
+    t.battery_v = static_cast<float>(battery->volts);
+    t.battery_fraction = static_cast<float>(battery->fraction);
+  }
+  t.link_rtt_ms = static_cast<float>(link_rtt_ns_ / 1e6);
   return t;
 }
 
@@ -118,6 +124,7 @@ void FlightRunner::control_loop() {
     const auto stats = loop.stats();
     std::lock_guard lock(mu_);
     loop_stats_ = stats;
+    battery_ = in.battery;
     if (out.transition) {
       if (ring_size_ == ring_.size()) {
         ++transitions_dropped_;  // the reporter is 64 behind: keep the newest
@@ -137,17 +144,19 @@ void FlightRunner::report_loop() {
     std::array<LoggedTransition, 64> batch;
     size_t n = 0;
     common::LoopStats stats;
+    std::optional<hal::BatterySample> battery;
     {
       std::lock_guard lock(mu_);
       for (; n < ring_size_; ++n) batch[n] = ring_[(ring_head_ + n) % ring_.size()];
       ring_head_ = (ring_head_ + ring_size_) % ring_.size();
       ring_size_ = 0;
       stats = loop_stats_;
+      battery = battery_;
     }
     for (size_t i = 0; i < n; ++i) {
       last_reason_ = std::string(batch[i].t.reason);
       spdlog::info("mission: {} ({})", mission::name(batch[i].t.to), batch[i].t.reason);
-      auto t = telemetry(stats);
+      auto t = telemetry(stats, battery);
       t.mission_phase = static_cast<uint8_t>(batch[i].t.to);
       t.phase_name = std::string(mission::name(batch[i].t.to));
       link_.post(std::move(t));
@@ -155,7 +164,7 @@ void FlightRunner::report_loop() {
     const auto now = hw_.clock.now();
     if (now - last_telemetry >= common::from_seconds(p_.telemetry_period_s)) {
       last_telemetry = now;
-      link_.post(telemetry(stats));
+      link_.post(telemetry(stats, battery));
     }
   }
 }

@@ -45,6 +45,8 @@ class FlightRunner {
   void on_target(const protocol::TargetState& t);
   void on_command(const protocol::Command& c);
   void on_link(bool up);
+  // The link's last heartbeat round trip, for Telemetry (from the thread that reads the link's stats).
+  void on_link_rtt(int64_t rtt_ns) { link_rtt_ns_ = rtt_ns; }
 
   common::LoopStats loop_stats() const;
   mission::State state() const { return state_; }
@@ -60,7 +62,7 @@ class FlightRunner {
   void control_loop();
   void camera_loop();
   void report_loop();
-  protocol::Telemetry telemetry(const common::LoopStats& s) const;
+  protocol::Telemetry telemetry(const common::LoopStats& s, const std::optional<hal::BatterySample>& battery) const;
 
   hal::Platform& hw_;
   FlightCore& core_;
@@ -73,10 +75,12 @@ class FlightRunner {
   std::optional<protocol::TargetState> target_;
   int64_t target_received_ns_ = 0;
   common::LoopStats loop_stats_;
+  std::optional<hal::BatterySample> battery_;  // the loop's last reading, for Telemetry
   CommandLatch commands_;
   std::atomic<bool> link_up_{false};
   bool armed_ = false;  // the control loop's
   std::atomic<int64_t> link_down_since_ns_{0};
+  std::atomic<int64_t> link_rtt_ns_{0};
   std::atomic<mission::State> state_{mission::State::kIdle};
   std::atomic<uint64_t> frames_sent_{0};
   // Transitions from the loop to the reporter (guarded by mu_): a fixed ring, never resized.

@@ -205,6 +205,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
       [&] {
         const auto s = runner.loop_stats();
         const auto b = battery.latest();
+        if (const auto conn = link.connection(); conn && link.connected()) runner.on_link_rtt(conn->stats().last_rtt_ns);
         spdlog::info("status: {}, link {}, loop {:.1f} Hz (p99 jitter {:.0f} us, {} overruns), battery {}{}",
                      drone_app::mission::name(runner.state()), link.connected() ? "up" : "down", s.achieved_rate_hz,
                      s.jitter_p99_ns / 1e3, s.overruns, b ? fmt::format("{:.2f} V", b->volts) : std::string("unknown"),

@@ -1,10 +1,12 @@
 // FlightRunner's threads for real: a 200 Hz control loop on the steady clock flying the
 // rigid-body plant through fake devices, a 60 Hz camera thread streaming to a loopback ground
-// station that answers with the target's state, telemetry and commands on the real link.
+// station that answers with the target's state, telemetry and commands on the real link; and
+// the kill path while that loop is stuck in an overrun.
 #include <gtest/gtest.h>
 
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
+#include <condition_variable>
 #include <cstdlib>
 #include <mutex>
 #include <new>
@@ -46,6 +48,12 @@ struct World {
   std::array<double, 4> cmd{};
   int64_t t_ns = 0;
   int disarms = 0;
+  bool armed = false;
+  // Holds the control loop inside its IMU read while set: a cycle that overruns for as long
+  // as a test wants.
+  std::mutex gate_mu;
+  std::condition_variable gate_cv;
+  bool stall = false, stalled = false;
   control::MixerParams mixer;
   World() {
     plant.floor_z = 0;
@@ -66,24 +74,40 @@ struct FakeImu final : hal::Imu {
   World& w;
   explicit FakeImu(World& world) : w(world) {}
   std::optional<hal::ImuSample> latest() override {
+    {
+      std::unique_lock g(w.gate_mu);
+      if (w.stall) {
+        w.stalled = true;
+        w.gate_cv.wait(g, [&] { return !w.stall; });
+        w.stalled = false;
+      }
+    }
     std::lock_guard l(w.mu);
     w.advance();
     return hal::ImuSample{w.t_ns, w.plant.w, w.plant.specific_force};
   }
   bool calibrated() const override { return true; }
 };
+// Keeps hal::Motors' contract as the AR.Drone 2's board does: a command to disarmed motors is
+// ignored, atomically with a disarm from another thread.
 struct FakeMotors final : hal::Motors {
   World& w;
   explicit FakeMotors(World& world) : w(world) {}
-  bool arm() override { return true; }
+  bool arm() override {
+    std::lock_guard l(w.mu);
+    w.armed = true;
+    return true;
+  }
   void disarm() override {
     std::lock_guard l(w.mu);
     w.advance();
     w.cmd = {};
+    w.armed = false;
     ++w.disarms;
   }
   void command(const std::array<double, 4>& f) override {
     std::lock_guard l(w.mu);
+    if (!w.armed) return;
     w.advance();
     w.cmd = f;
   }
@@ -136,85 +160,130 @@ struct FakeCamera final : hal::Camera {
   }
 };
 
-TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {
+// The fake devices, a loopback ground station that answers each frame with the platform's
+// state (seen when the drone's pose says it is above it), and the drone's runner connected to it.
+struct Rig {
   World world;
   std::atomic<bool> camera_on{true};
-  FakeImu imu(world);
-  FakeMotors motors(world);
-  FakePose pose(world);
-  FakeAltimeter alt(world);
+  FakeImu imu{world};
+  FakeMotors motors{world};
+  FakePose pose{world};
+  FakeAltimeter alt{world};
   FakeBattery battery;
-  FakeCamera camera(world, camera_on);
-  FakeTargetPose target(world);
+  FakeCamera camera{world, camera_on};
+  FakeTargetPose target{world};
   hal::Platform platform{world.clock, imu, motors, camera, pose, alt, battery, &target};
 
-  // The ground station: answers each frame with the platform's state, seen when the drone's
-  // pose says it is above it.
   asio::io_context gio;
-  auto gguard = asio::make_work_guard(gio);
+  asio::executor_work_guard<asio::io_context::executor_type> gguard = asio::make_work_guard(gio);
   std::mutex gmu;
   std::vector<protocol::Telemetry> telemetry;
   std::vector<protocol::CommandAck> acks;
-  protocol::LinkServer* server_ptr = nullptr;
-  protocol::SessionId drone_id = 0;
-  protocol::LinkServer::Handlers sh;
-  sh.on_connected = [&](protocol::SessionId id, const protocol::Hello&) { drone_id = id; };
-  sh.on_message = [&](protocol::SessionId id, protocol::Message&& m) {
-    if (const auto* f = std::get_if<protocol::ImageFrame>(&m)) {
-      protocol::TargetState t;
-      t.capture_time_ns = f->capture_time_ns;
-      t.frame_seq = f->frame_seq;
-      const double h = -0.2 - f->p_world_body.z();
-      t.detected = f->pose_valid && h > 0.05 && (f->p_world_body.head<2>() - Eigen::Vector2d(0.3, -0.2)).norm() < 0.6 * h + 0.2;
-      t.filter_valid = true;
-      t.predicted.head<3>() = Eigen::Vector3d(0.3, -0.2, -0.2);
-      t.covariance_diag.setConstant(0.01);
-      server_ptr->send(id, t);
-    } else if (const auto* tel = std::get_if<protocol::Telemetry>(&m)) {
-      std::lock_guard l(gmu);
-      telemetry.push_back(*tel);
-    } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m)) {
-      std::lock_guard l(gmu);
-      acks.push_back(*ack);
-    }
-  };
-  protocol::ServerParams sp;
-  sp.bind_address = "127.0.0.1";
-  sp.port = 0;
-  protocol::LinkServer server(gio, sp, world.clock, protocol::Hello{protocol::Role::kGroundStation, 1, "", "", "test"}, sh);
-  server_ptr = &server;
-  ASSERT_FALSE(server.start());
-  std::thread gthread([&] { gio.run(); });
+  std::unique_ptr<protocol::LinkServer> server;
+  std::atomic<protocol::SessionId> drone_id{0};
+  std::thread gthread;
 
-  // The drone.
   control::ControlConfig cc;
   mission::Params mp;
-  mp.hover_altitude_m = 1.2;
-  FlightCore core(cc, mp, FlightParams{});
+  std::unique_ptr<FlightCore> core;
   asio::io_context dio;
-  auto dguard = asio::make_work_guard(dio);
-  protocol::ClientParams cp;
-  cp.port = server.port();
-  FlightRunner* runner_ptr = nullptr;
-  protocol::LinkClient::Handlers ch;
-  ch.on_connected = [&](const protocol::Hello&) { runner_ptr->on_link(true); };
-  ch.on_disconnected = [&](const std::string&) { runner_ptr->on_link(false); };
-  ch.on_message = [&](protocol::Message&& m) {
-    if (const auto* t = std::get_if<protocol::TargetState>(&m)) runner_ptr->on_target(*t);
-    if (const auto* c = std::get_if<protocol::Command>(&m)) runner_ptr->on_command(*c);
-  };
-  protocol::LinkClient client(dio, cp, world.clock, protocol::Hello{}, ch);
-  FlightRunner runner(platform, core, client, RunnerParams{});
-  runner_ptr = &runner;
-  client.start();
-  std::thread dthread([&] { dio.run(); });
-  runner.start();
-  ASSERT_TRUE(eventually([&] { return drone_id != 0 && client.connected(); }));
+  asio::executor_work_guard<asio::io_context::executor_type> dguard = asio::make_work_guard(dio);
+  std::unique_ptr<protocol::LinkClient> client;
+  std::unique_ptr<FlightRunner> runner;
+  std::thread dthread;
 
+  Rig() {
+    protocol::LinkServer::Handlers sh;
+    sh.on_connected = [this](protocol::SessionId id, const protocol::Hello&) { drone_id = id; };
+    sh.on_message = [this](protocol::SessionId id, protocol::Message&& m) {
+      if (const auto* f = std::get_if<protocol::ImageFrame>(&m)) {
+        protocol::TargetState t;
+        t.capture_time_ns = f->capture_time_ns;
+        t.frame_seq = f->frame_seq;
+        const double h = -0.2 - f->p_world_body.z();
+        t.detected = f->pose_valid && h > 0.05 && (f->p_world_body.head<2>() - Eigen::Vector2d(0.3, -0.2)).norm() < 0.6 * h + 0.2;
+        t.filter_valid = true;
+        t.predicted.head<3>() = Eigen::Vector3d(0.3, -0.2, -0.2);
+        t.covariance_diag.setConstant(0.01);
+        server->send(id, t);
+      } else if (const auto* tel = std::get_if<protocol::Telemetry>(&m)) {
+        std::lock_guard l(gmu);
+        telemetry.push_back(*tel);
+      } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m)) {
+        std::lock_guard l(gmu);
+        acks.push_back(*ack);
+      }
+    };
+    protocol::ServerParams sp;
+    sp.bind_address = "127.0.0.1";
+    sp.port = 0;
+    server = std::make_unique<protocol::LinkServer>(gio, sp, world.clock,
+                                                    protocol::Hello{protocol::Role::kGroundStation, 1, "", "", "test"}, sh);
+    EXPECT_FALSE(server->start());
+    gthread = std::thread([this] { gio.run(); });
+
+    mp.hover_altitude_m = 1.2;
+    core = std::make_unique<FlightCore>(cc, mp, FlightParams{});
+    protocol::ClientParams cp;
+    cp.port = server->port();
+    protocol::LinkClient::Handlers ch;
+    ch.on_connected = [this](const protocol::Hello&) { runner->on_link(true); };
+    ch.on_disconnected = [this](const std::string&) { runner->on_link(false); };
+    ch.on_message = [this](protocol::Message&& m) {
+      if (const auto* t = std::get_if<protocol::TargetState>(&m)) runner->on_target(*t);
+      if (const auto* c = std::get_if<protocol::Command>(&m)) runner->on_command(*c);
+    };
+    client = std::make_unique<protocol::LinkClient>(dio, cp, world.clock, protocol::Hello{}, ch);
+    RunnerParams rp;
+    rp.telemetry_period_s = 0.2;
+    runner = std::make_unique<FlightRunner>(platform, *core, *client, rp);
+    client->start();
+    dthread = std::thread([this] { dio.run(); });
+    runner->start();
+    EXPECT_TRUE(eventually([&] { return drone_id != 0 && client->connected(); }));
+  }
+  ~Rig() {
+    release();
+    camera_on = false;
+    runner->stop();
+    asio::post(dio, [this] {
+      client->stop();
+      dguard.reset();
+    });
+    dthread.join();
+    asio::post(gio, [this] {
+      server->stop();
+      gguard.reset();
+    });
+    gthread.join();
+  }
+  void command(uint32_t id, protocol::CommandKind kind) {
+    asio::post(gio, [this, id, kind] { server->send(drone_id, protocol::Command{id, kind, ""}); });
+  }
+  std::optional<protocol::CommandAck> ack(uint32_t id) {
+    std::lock_guard l(gmu);
+    for (const auto& a : acks) {
+      if (a.command_id == id) return a;
+    }
+    return std::nullopt;
+  }
+  void release() {
+    {
+      std::lock_guard g(world.gate_mu);
+      world.stall = false;
+    }
+    world.gate_cv.notify_all();
+  }
+};
+
+TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {
+  Rig rig;
+  auto& runner = *rig.runner;
+  auto& world = rig.world;
   // Start, over the link, as an operator would. From here to the landing, every cycle and
   // every transition of the control loop is watched for allocations.
   g_watched = runner.control_thread_id();
-  asio::post(gio, [&] { server.send(drone_id, protocol::Command{1, protocol::CommandKind::kStartMission, ""}); });
+  rig.command(1, protocol::CommandKind::kStartMission);
   EXPECT_TRUE(eventually([&] { return runner.state() == mission::State::kLanded; }, 40000ms)) << mission::name(runner.state());
   g_watched = std::thread::id{};
   EXPECT_EQ(g_watched_allocations.load(), 0u) << "the control loop allocated";
@@ -232,13 +301,16 @@ TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {
     EXPECT_LT((world.plant.p.head<2>() - Eigen::Vector2d(0.3, -0.2)).norm(), 0.05);
   }
   {
-    std::lock_guard l(gmu);
-    ASSERT_FALSE(acks.empty());
-    EXPECT_TRUE(acks.front().accepted);
+    std::lock_guard l(rig.gmu);
+    ASSERT_FALSE(rig.acks.empty());
+    EXPECT_TRUE(rig.acks.front().accepted);
     bool saw_landed = false;
-    for (const auto& t : telemetry) saw_landed = saw_landed || t.phase_name == "Landed";
+    for (const auto& t : rig.telemetry) saw_landed = saw_landed || t.phase_name == "Landed";
     EXPECT_TRUE(saw_landed);
-    EXPECT_GT(telemetry.back().loop_rate_hz, 150.f);
+    const auto& last = rig.telemetry.back();
+    EXPECT_GT(last.loop_rate_hz, 150.f);
+    EXPECT_FLOAT_EQ(last.battery_v, 12.0f);  // the status line's battery comes from here
+    EXPECT_FLOAT_EQ(last.battery_fraction, 0.9f);
   }
   EXPECT_GT(runner.frames_sent(), 100u);
 
@@ -248,11 +320,8 @@ TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {
     std::lock_guard l(world.mu);
     return world.disarms;
   }();
-  asio::post(gio, [&] { server.send(drone_id, protocol::Command{3, protocol::CommandKind::kKill, ""}); });
-  EXPECT_TRUE(eventually([&] {
-    std::lock_guard l(gmu);
-    return acks.size() >= 2;
-  }));
+  rig.command(3, protocol::CommandKind::kKill);
+  EXPECT_TRUE(eventually([&] { return rig.ack(3).has_value(); }));
   {
     std::lock_guard l(world.mu);
     EXPECT_GT(world.disarms, disarms_before);
@@ -262,19 +331,53 @@ TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {
   std::printf("loop: %.1f Hz, jitter p50 %.0f us p99 %.0f us max %.0f us, %llu overruns\n", stats.achieved_rate_hz,
               stats.jitter_p50_ns / 1e3, stats.jitter_p99_ns / 1e3, stats.jitter_max_ns / 1e3,
               static_cast<unsigned long long>(stats.overruns));
+}
 
-  camera_on = false;
-  runner.stop();
-  asio::post(dio, [&] {
-    client.stop();
-    dguard.reset();
-  });
-  dthread.join();
-  asio::post(gio, [&] {
-    server.stop();
-    gguard.reset();
-  });
-  gthread.join();
+// The loop is held inside one cycle (an IMU read that does not return: the worst overrun) with
+// the motors spinning. A kill must stop them and be acknowledged while it is still stuck, and
+// once the loop comes back it must not spin them again.
+TEST(FlightRunner, AKillStopsTheMotorsWhileTheControlLoopIsStuckInAnOverrun) {
+  Rig rig;
+  auto& world = rig.world;
+  rig.command(1, protocol::CommandKind::kStartMission);
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard l(world.mu);
+    return world.armed && world.cmd != std::array<double, 4>{} && world.plant.p.z() < -0.3;
+  }, 20000ms)) << "never took off";
+  {
+    std::lock_guard g(world.gate_mu);
+    world.stall = true;
+  }
+  ASSERT_TRUE(eventually([&] {
+    std::lock_guard g(world.gate_mu);
+    return world.stalled;
+  }));
+  const auto cycles_stuck = rig.runner->loop_stats().cycles;
+  const auto t0 = std::chrono::steady_clock::now();
+  rig.command(7, protocol::CommandKind::kKill);
+  ASSERT_TRUE(eventually([&] { return rig.ack(7).has_value(); }, 2000ms)) << "no acknowledgement while the loop is stuck";
+  const double ack_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_TRUE(rig.ack(7)->accepted);
+  {
+    std::lock_guard l(world.mu);
+    EXPECT_FALSE(world.armed);
+    EXPECT_EQ(world.cmd, (std::array<double, 4>{})) << "the motors still turn";
+  }
+  {
+    std::lock_guard g(world.gate_mu);
+    EXPECT_TRUE(world.stalled) << "the loop moved: this did not test a stuck loop";
+  }
+  EXPECT_EQ(rig.runner->loop_stats().cycles, cycles_stuck);
+  std::printf("kill acknowledged %.1f ms after it was sent, with the control loop stuck\n", ack_ms);
+
+  std::this_thread::sleep_for(100ms);  // twenty periods of 5 ms missed
+  rig.release();
+  EXPECT_TRUE(eventually([&] { return rig.runner->state() == mission::State::kKill; }));
+  EXPECT_GT(rig.runner->loop_stats().overruns, 0u);
+  std::this_thread::sleep_for(100ms);
+  std::lock_guard l(world.mu);
+  EXPECT_FALSE(world.armed) << "the loop re-armed after the kill";
+  EXPECT_EQ(world.cmd, (std::array<double, 4>{}));
 }
 
 }  // namespace

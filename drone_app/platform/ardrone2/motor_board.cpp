@@ -55,7 +55,7 @@ std::string MotorBoard::init() {
     if (!port_.write_all(multicast)) return "motors: " + p_.device + ": write failed";
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  write_speeds({0, 0, 0, 0});
+  port_.write_all(encode_speed_frame({0, 0, 0, 0}));
   latched_ = false;
   running_ = true;
   watchdog_ = std::thread([this] { watchdog_loop(); });
@@ -91,23 +91,26 @@ bool MotorBoard::arm() {
 }
 
 void MotorBoard::disarm() {
-  const bool was_armed = armed_.exchange(false);
-  if (port_.is_open()) write_speeds({0, 0, 0, 0});  // every time: a repeated stop costs 5 bytes
+  bool was_armed = false;
+  {
+    // Under the write lock: a command that read armed_ before this cannot write after the stop.
+    std::lock_guard lock(write_mu_);
+    was_armed = armed_.exchange(false);
+    if (port_.is_open()) port_.write_all(encode_speed_frame({0, 0, 0, 0}));  // every time: a repeated stop costs 5 bytes
+  }
   if (was_armed) gpio_.set_output(pins::kLedGreen, false);
 }
 
 void MotorBoard::command(const std::array<double, 4>& thrust_n) {
-  if (!armed_) return;
   std::array<uint16_t, 4> pwm{};
   for (size_t i = 0; i < 4; ++i) pwm[i] = pwm_from_thrust(thrust_n[i], p_.curve);
-  write_speeds(pwm);
-  last_command_ns_ = clock_.now().count();
-}
-
-void MotorBoard::write_speeds(const std::array<uint16_t, 4>& pwm) {
   const auto frame = encode_speed_frame(pwm);
-  std::lock_guard lock(write_mu_);
-  port_.write_all(frame);
+  {
+    std::lock_guard lock(write_mu_);
+    if (!armed_) return;
+    port_.write_all(frame);
+  }
+  last_command_ns_ = clock_.now().count();
 }
 
 bool MotorBoard::fault() const { return latched_; }

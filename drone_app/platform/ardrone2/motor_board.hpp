@@ -49,7 +49,6 @@ class MotorBoard final : public hal::Motors {
 
  private:
   void select_only(int motor);  // -1: every controller hears the bus
-  void write_speeds(const std::array<uint16_t, 4>& pwm);
   void watchdog_loop();
   MotorSafetyInputs safety_inputs();
 
@@ -59,7 +58,7 @@ class MotorBoard final : public hal::Motors {
   const hal::Imu& imu_;
   MotorSafety safety_;
   SerialPort port_;
-  std::mutex write_mu_;  // one speed frame at a time: the loop and a kill from the link's thread
+  std::mutex write_mu_;  // one speed frame at a time, and armed_'s changes: the loop and a kill from the link's thread
   std::atomic<bool> armed_{false};
   std::atomic<bool> latched_{false};
   std::atomic<int64_t> last_command_ns_{0};

@@ -153,6 +153,8 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   std::string outcome;
   bool landed = false;
   uint64_t step = 0, control_ticks = 0;
+  std::string last_reason = "start-up";
+  double last_telemetry_s = 0;
   if (opt_.lockstep) {
     // Time starts with the ground station there, so that a run does not depend on how long
     // it took to connect.
@@ -236,11 +238,19 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
       if (out.transition) {
         spdlog::info("mission: {} ({}) at t = {:.2f} s", mission::name(out.transition->to), out.transition->reason, t);
         report_.add_event({t, out.transition->to, std::string(out.transition->reason)});
+        last_reason = std::string(out.transition->reason);
+      }
+      // On every transition and once a simulated second, as the real runner does, so that a
+      // console always has the phase and the battery.
+      if (out.transition || t - last_telemetry_s >= 1.0) {
+        last_telemetry_s = t;
         protocol::Telemetry tel;
         tel.time_ns = in.now_ns;
         tel.mission_phase = static_cast<uint8_t>(out.state);
         tel.phase_name = std::string(mission::name(out.state));
-        tel.last_transition = std::string(out.transition->reason);
+        tel.last_transition = last_reason;
+        // The simulated loop keeps its rate exactly: it waits for nothing but the simulation.
+        tel.loop_rate_hz = static_cast<float>(1.0 / control_dt);
         tel.battery_v = static_cast<float>(volts);
         tel.battery_fraction = static_cast<float>(in.battery->fraction);
         links_.link.post(tel);

@@ -429,6 +429,74 @@ TEST(MotorBoard, BringsUpEachControllerArmsOnlyWhenSafeAndStopsOnASilentLoop) {
   EXPECT_FALSE(again.arm()) << "a latched stop holds until the next init";
 }
 
+// The kill path disarms from the link's thread while the loop may be half-way through a command:
+// whatever the interleaving, nothing but stop frames may follow the stop until the next arm.
+// Between each disarm and the re-arm the test writes a marker into the same line, so the
+// stream shows what the board wrote in that interval. 3000 stops under a loop that commands
+// without pause: a command that skips the armed check fails every time; the narrow window of
+// a check made outside the write lock (the bug this guards) shows only now and then.
+TEST(MotorBoard, NoSpeedFrameIsWrittenBetweenADisarmFromAnotherThreadAndTheNextArm) {
+  Pty pty;
+  ASSERT_FALSE(pty.slave.empty());
+  FakeGpio gpio;
+  FakeImu imu;
+  alight::common::SteadyClock clock;
+  MotorBoardParams p;
+  p.device = pty.slave;
+  MotorBoard motors(p, clock, gpio, imu);
+  std::atomic<int> answered{0};
+  std::thread controllers([&] { run_controllers(pty, gpio, answered); });
+  ASSERT_EQ(motors.init(), "");
+  controllers.join();
+  pty.read(5, 1000);
+  const int marker_fd = ::open(pty.slave.c_str(), O_WRONLY | O_NOCTTY);
+  ASSERT_GE(marker_fd, 0);
+  const std::array<uint8_t, 5> marker{0xff, 0xff, 0xff, 0xff, 0xff};
+  std::atomic<bool> reading{true}, commanding{true};
+  std::vector<uint8_t> bytes;
+  std::thread reader([&] {
+    while (reading) {
+      const auto b = pty.read(4096, 5);
+      bytes.insert(bytes.end(), b.begin(), b.end());
+    }
+  });
+  ASSERT_TRUE(motors.arm());
+  std::thread loop([&] {
+    while (commanding) motors.command({1.0, 1.0, 1.0, 1.0});
+  });
+  constexpr int kRounds = 3000;
+  for (int round = 0; round < kRounds; ++round) {
+    std::this_thread::sleep_for(std::chrono::microseconds(20));
+    motors.disarm();
+    ASSERT_EQ(::write(marker_fd, marker.data(), marker.size()), 5);
+    ASSERT_TRUE(motors.arm());
+  }
+  commanding = false;
+  loop.join();
+  motors.disarm();
+  std::this_thread::sleep_for(50ms);
+  reading = false;
+  reader.join();
+  ::close(marker_fd);
+  ASSERT_EQ(bytes.size() % 5, 0u);
+  const std::vector<uint8_t> stop{0x20, 0, 0, 0, 0};
+  int markers = 0, speed_after_stop = 0;
+  bool stopped = false;
+  for (size_t i = 0; i < bytes.size(); i += 5) {
+    const std::vector<uint8_t> f(bytes.begin() + i, bytes.begin() + i + 5);
+    if (f == std::vector<uint8_t>(marker.begin(), marker.end())) {
+      ++markers;
+      stopped = false;
+    } else if (f == stop) {
+      stopped = true;
+    } else if (stopped) {
+      ++speed_after_stop;
+    }
+  }
+  EXPECT_EQ(markers, kRounds);
+  EXPECT_EQ(speed_after_stop, 0) << "speed frames written after a disarm had returned";
+}
+
 TEST(MotorBoard, SaysWhichMotorDidNotAnswer) {
   Pty pty;
   FakeGpio gpio;
