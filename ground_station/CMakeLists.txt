@@ -29,6 +29,8 @@ add_library(alight_ground
   session_pipeline.cpp
   video_sink.cpp
   mocap_command.cpp
+  operator_console.cpp
+  terminal.cpp
   vision_commands.cpp
 )
 add_library(alight::ground ALIAS alight_ground)

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "common/config.hpp"
+#include "ground_station/operator_console.hpp"
 #include "protocol/auth.hpp"
 #include "protocol/link/link_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
@@ -18,11 +19,7 @@ namespace alight::ground_station {
 namespace asio = boost::asio;
 
 int run_command(const common::CommonOptions& opts, const CommandOptions& o) {
-  std::optional<protocol::CommandKind> kind;
-  if (o.kind == "start") kind = protocol::CommandKind::kStartMission;
-  if (o.kind == "land") kind = protocol::CommandKind::kLand;
-  if (o.kind == "abort") kind = protocol::CommandKind::kAbort;
-  if (o.kind == "kill") kind = protocol::CommandKind::kKill;
+  const auto kind = parse_command_word(o.kind);
   if (!kind) throw common::ConfigError("command", "", "'" + o.kind + "': expected start, land, abort or kill");
 
   protocol::ClientParams cp;

@@ -1,11 +1,17 @@
 // ground_station: the TCP server drones connect to; answers each camera frame with a target
 // state.
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <unistd.h>
+
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/posix/stream_descriptor.hpp>
+#include <boost/asio/steady_timer.hpp>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <map>
 #include <set>
@@ -25,7 +31,9 @@
 #include "ground_station/ground_setup.hpp"
 #include "ground_station/log_commands.hpp"
 #include "ground_station/mocap_command.hpp"
+#include "ground_station/operator_console.hpp"
 #include "ground_station/session_pipeline.hpp"
+#include "ground_station/terminal.hpp"
 #include "ground_station/video_sink.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "ground_station/vision_commands.hpp"
@@ -66,6 +74,7 @@ struct ServeOptions {
   std::string video;   // annotated camera view, Motion-JPEG AVI
   bool view = false;   // the same, live in a window
   std::string record;  // flight recorder directory
+  bool no_console = false;  // no keys or status area even in a terminal
 };
 
 int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
@@ -133,6 +142,9 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   // came from, for its acknowledgement.
   std::set<protocol::SessionId> consoles;
   std::map<uint32_t, protocol::SessionId> pending_commands;
+  // The operator's own console: keys in this terminal, and the drones' status lines.
+  ground_station::OperatorConsole console;
+  std::map<protocol::SessionId, uint64_t> images_this_second;
   std::map<protocol::SessionId, std::unique_ptr<ground_station::SessionPipeline>> pipelines;
   AnswerStats second;
   uint64_t frames_total = 0, answered_total = 0, dropped_total = 0;
@@ -157,6 +169,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     }
     if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " connected: drone '" + peer.drone_id + "'");
     drones[id] = peer.drone_id.empty() ? "?" : peer.drone_id;
+    console.drone_connected(id, drones[id]);
     spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", peer.drone_id, id,
                  peer.camera_model_id, peer.software);
     auto handler = std::make_unique<ground_station::FrameHandler>(clock, camera, layout, extrinsics,
@@ -174,14 +187,18 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   h.on_message = [&](protocol::SessionId id, protocol::Message&& m) {
     if (auto* frame = std::get_if<protocol::ImageFrame>(&m)) {
       ++frames_total;
+      ++images_this_second[id];
       const auto it = pipelines.find(id);
       if (it != pipelines.end()) it->second->submit(std::move(*frame));
     } else if (const auto* t = std::get_if<protocol::Telemetry>(&m)) {
       spdlog::debug("drone {}: phase {} ({})", drones[id], t->phase_name, t->last_transition);
+      console.telemetry(id, *t, clock.now().count());
     } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m)) {
       spdlog::info("drone {}: command {} {}: {}", drones[id], ack->command_id,
                    ack->accepted ? "accepted" : "refused", ack->reason);
-      if (const auto it = pending_commands.find(ack->command_id); it != pending_commands.end()) {
+      if (console.acknowledged(*ack, clock.now().count())) {
+        spdlog::info("console: {}", console.feedback());
+      } else if (const auto it = pending_commands.find(ack->command_id); it != pending_commands.end()) {
         server_ptr->send(it->second, *ack);
         pending_commands.erase(it);
       }
@@ -205,6 +222,8 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   };
   h.on_disconnected = [&](protocol::SessionId id, const std::string& reason) {
     if (consoles.erase(id)) return;
+    console.drone_lost(id, reason);
+    images_this_second.erase(id);
     if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " lost: " + reason);
     if (drones.erase(id)) spdlog::warn("drone session {} lost: {}", id, reason);
     if (const auto it = pipelines.find(id); it != pipelines.end())
@@ -221,16 +240,84 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     return 1;
   }
 
+  // The console's edges: keys from this terminal when it is one, the status area below the
+  // log, and a 100 ms tick that resends unacknowledged kills and refreshes the link figures.
+  std::unique_ptr<ground_station::KeyTerminal> keys;
+  std::shared_ptr<ground_station::StatusArea> area;
+  if (!serve_opts.no_console && ::isatty(STDERR_FILENO)) keys = ground_station::KeyTerminal::open(STDIN_FILENO);
+  std::string station_line = "waiting for drones";
+  const auto send_console = [&](const ground_station::OperatorConsole::Send& s) {
+    if (recorder.is_open()) {
+      recorder.event(std::string("console: ") + ground_station::command_word(s.command.kind) + " to drone " + s.command.drone_id);
+    }
+    server.send(s.session, s.command);
+  };
+  const auto redraw = [&] {
+    if (!area) return;
+    auto lines = console.drone_lines(clock.now().count());
+    lines.insert(lines.begin(), station_line);
+    lines.push_back(console.legend());
+    area->set_lines(std::move(lines));
+  };
+  asio::posix::stream_descriptor key_input(io);
+  std::array<char, 16> key_bytes{};
+  std::function<void()> read_keys = [&] {
+    key_input.async_read_some(asio::buffer(key_bytes), [&](const boost::system::error_code& ec, size_t n) {
+      if (ec) return;  // stdin closed: the keys are gone, the server goes on
+      for (size_t i = 0; i < n; ++i) {
+        if (key_bytes[i] == '\033') break;  // an arrow or function key's sequence: not ours
+        const auto r = console.key(key_bytes[i], clock.now().count());
+        if (r.send) {
+          spdlog::info("console: {} {} (command {})", ground_station::command_word(r.send->command.kind),
+                       "to drone " + r.send->command.drone_id, r.send->command.command_id);
+          send_console(*r.send);
+        }
+        if (r.quit) {
+          spdlog::info("console: quit");
+          std::raise(SIGINT);  // the same way out as Ctrl-C
+        }
+      }
+      redraw();
+      read_keys();
+    });
+  };
+  if (keys) {
+    area = ground_station::install_status_area(stderr);
+    key_input.assign(::dup(keys->fd()));
+    read_keys();
+    spdlog::info("console: keys act on the connected drone (the legend below); --no-console for a plain log");
+  }
+  asio::steady_timer console_timer(io);
+  std::function<void()> console_tick = [&] {
+    console_timer.expires_after(std::chrono::milliseconds(100));
+    console_timer.async_wait([&](const boost::system::error_code& ec) {
+      if (ec) return;
+      for (const auto& s : console.tick(clock.now().count())) send_console(s);
+      redraw();
+      console_tick();
+    });
+  };
+  console_tick();
+
   common::run_until_signal(
       io, std::chrono::seconds(1),
       [&] {
+        for (const auto& [id, name] : drones) {
+          const auto conn = server.session(id);
+          if (!conn) continue;
+          const auto& st = conn->stats();
+          console.link(id, {static_cast<double>(images_this_second[id]), st.last_rtt_ns / 1e6,
+                            st.messages_rejected + st.auth_unsigned + st.auth_bad_signature + st.auth_replayed,
+                            conn->signed_link()});
+          images_this_second[id] = 0;
+        }
         uint64_t dropped = 0;
         for (const auto& [id, p] : pipelines) dropped += p->dropped();
         const auto& a = second;
         const char* marker = a.detected == 0
                                  ? "none"
                                  : (a.joint ? "joint" : (a.inner >= a.outer ? "inner" : "outer"));
-        spdlog::info(
+        station_line = fmt::format(
             "status: {} drone(s), {} frames/s, detected {:.0f}%, marker {}, latency p50 {:.2f} ms "
             "p99 {:.2f} ms "
             "(decode {:.2f}, detect {:.2f}, pose {:.2f}, filter {:.3f} ms p50), {} dropped, filter "
@@ -239,13 +326,23 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
             a.total.quantile(0.5) / 1e6, a.total.quantile(0.99) / 1e6, a.decode.quantile(0.5) / 1e6,
             a.detect.quantile(0.5) / 1e6, a.pose.quantile(0.5) / 1e6, a.filter.quantile(0.5) / 1e6,
             dropped, a.last_sigma_xy, mocap_status());
+        if (area) {
+          // The terminal has it in the status area; the log file still gets it at debug level.
+          spdlog::debug("{}", station_line);
+        } else {
+          spdlog::info("{}", station_line);
+          for (const auto& line : console.drone_lines(clock.now().count())) spdlog::info("drone {}", line);
+        }
         second = AnswerStats{};
         recorder.flush();
       },
       [&] {
+        console_timer.cancel();
+        key_input.close();
         server.stop();
         if (truth) truth->stop();
       });
+  if (area) area->clear();
   for (const auto& [id, p] : pipelines) dropped_total += p->dropped();
   pipelines.clear();
   // Answers still queued for the network thread when it stopped are answered but not sent.
@@ -275,6 +372,8 @@ int main(int argc, char** argv) {
   app.add_option("--video", serve_opts.video,
                  "serve: write the annotated camera view (detections, marker used, prediction) to this .avi");
   app.add_flag("--view", serve_opts.view, "serve: show the annotated camera view live, when there is a display");
+  app.add_flag("--no-console", serve_opts.no_console,
+               "serve: no operator keys or status area, even in a terminal (a plain log)");
   app.add_option("--record", serve_opts.record,
                  "serve: record every message, mocap sample and event to DIR/ground_station-<time>.alog");
   auto* mocap_cmd = app.add_subcommand(

@@ -2,11 +2,16 @@
 ports, the drone in the foreground, the station stopped when the drone is done. Shared by the
 demo and the campaign; standard library only."""
 
+import fcntl
 import json
 import os
+import pty
 import signal
 import socket
+import struct
 import subprocess
+import termios
+import threading
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -84,12 +89,45 @@ class Flight:
             self.drone_cmd += ["--seed", str(seed)]
         self.drone_cmd += list(drone_args)
         self.gs = None
+        self.terminal = None
         self.drone = None
         with open(os.path.join(out_dir, "commands.txt"), "w") as f:
             f.write(" ".join(self.gs_cmd) + "\n" + " ".join(self.drone_cmd) + "\n")
 
-    def start_ground(self):
-        self.gs = subprocess.Popen(self.gs_cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    def start_ground(self, terminal=False):
+        """With terminal, the station runs in a pseudo-terminal as an operator would run it: its
+        console reads keys (press()) and draws its status area (screen())."""
+        if not terminal:
+            self.gs = subprocess.Popen(self.gs_cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            return
+        master, slave = pty.openpty()
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 50, 250, 0, 0))
+        self.gs = subprocess.Popen(self.gs_cmd, stdin=slave, stdout=slave, stderr=slave, start_new_session=True)
+        os.close(slave)
+        self.terminal, self.screen_bytes = master, bytearray()
+        self.screen_lock = threading.Lock()
+
+        def read():
+            while True:
+                try:
+                    b = os.read(master, 65536)
+                except OSError:
+                    return
+                if not b:
+                    return
+                with self.screen_lock:
+                    self.screen_bytes += b
+
+        self.screen_reader = threading.Thread(target=read, daemon=True)
+        self.screen_reader.start()
+
+    def press(self, keys):
+        os.write(self.terminal, keys.encode())
+
+    def screen(self):
+        """All the station's terminal has shown so far, escape sequences and all."""
+        with self.screen_lock:
+            return self.screen_bytes.decode(errors="replace")
 
     def stop_ground(self, sig=signal.SIGINT):
         if self.gs is None:
@@ -101,6 +139,10 @@ class Flight:
             self.gs.kill()
             self.gs.wait()
         self.gs = None
+        if getattr(self, "terminal", None) is not None:
+            self.screen_reader.join(timeout=5)
+            os.close(self.terminal)
+            self.terminal = None
 
     def start_drone(self, capture=False):
         # Its log is on stderr, its summary on stdout: both, in order, when captured.

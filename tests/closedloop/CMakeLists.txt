@@ -10,6 +10,7 @@ set(closedloop_cases
   Determinism.test_same_seed_same_logs_and_another_seed_differs
   Recorder.test_replay_of_a_recorded_lockstep_flight_equals_the_live_answers
   Operator.test_a_kill_from_the_command_line_stops_the_motors_in_the_descent
+  Operator.test_keys_in_the_serve_terminal_abort_then_kill_with_the_status_line_showing_the_drone
 )
 foreach(case ${closedloop_cases})
   add_test(NAME closedloop.${case}

@@ -217,6 +217,44 @@ class Operator(unittest.TestCase):
         self.assertNotIn("Landed", st[st.index("Kill"):], "nothing flies after a kill")
         self.assertEqual(code, 3)
 
+    def test_keys_in_the_serve_terminal_abort_then_kill_with_the_status_line_showing_the_drone(self):
+        # The station in a pseudo-terminal, as an operator runs it; paced at 1x.
+        f = alight_sim.Flight(BIN, "paper_static", work_dir("operator_keys"), lockstep=False, speed=1.0, video=False)
+        f.start_ground(terminal=True)
+        f.start_drone(capture=True)
+        try:
+            self.assertIsNotNone(wait_for_line(f, "mission: Descend"), "never descended")
+            time.sleep(1.5)  # a telemetry period, for the status area to show the phase
+            screen = f.screen()
+            self.assertIn("keys: s start  l land  a abort  k k KILL", screen)
+            self.assertRegex(screen, r"ardrone2-01  Descend \(.*\) \| battery \d+\.\d\d V \d+% \| loop \d+ Hz")
+            self.assertRegex(screen, r"link \d+ fps, rtt \d+\.\d ms, signed")
+            f.press("a")
+            self.assertIsNotNone(wait_for_line(f, "mission: Abort"), "the abort key did nothing")
+            # One k only asks; the kill needs the second within a second.
+            f.press("k")
+            time.sleep(1.3)
+            f.press("k")
+            time.sleep(0.5)
+            self.assertIn("KILL drone ardrone2-01's motors? press k again within 1 s", f.screen())
+            f.press("k")
+            self.assertIsNotNone(wait_for_line(f, "mission: Kill"), "k k did not kill")
+            drain(f)
+            code = f.wait_drone()
+            deadline = time.time() + 5
+            while "kill accepted: motors stopped" not in f.screen() and time.time() < deadline:
+                time.sleep(0.1)
+            self.assertIn("drone ardrone2-01: kill accepted: motors stopped", f.screen())
+        finally:
+            f.stop_ground()
+        ev = f.events()
+        st = states(ev)
+        self.assertEqual(st.count("Kill"), 1, ev)
+        self.assertEqual(ev[st.index("Abort")][2], "operator abort")
+        self.assertEqual(ev[st.index("Kill")][2], "operator kill")
+        self.assertLess(st.index("Abort"), st.index("Kill"))
+        self.assertEqual(code, 3)
+
 
 class Failsafes(unittest.TestCase):
     def fly_and_kill_the_station_in_descent(self, name, restart_after_s=None):

@@ -44,6 +44,9 @@ if(ALIGHT_BUILD_GROUND)
   alight_test(filter_tuning_test
     SOURCES ground_station/filter_tuning_test.cpp
     LIBS alight::ground)
+  alight_test(operator_console_test
+    SOURCES ground_station/operator_console_test.cpp
+    LIBS alight::ground util)
   alight_test(frame_annotator_test
     SOURCES ground_station/frame_annotator_test.cpp
     LIBS alight::ground alight::sim_render)

@@ -1,0 +1,90 @@
+#include "ground_station/terminal.hpp"
+
+#include <spdlog/spdlog.h>
+#include <sys/ioctl.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <cstring>
+
+namespace alight::ground_station {
+
+std::unique_ptr<KeyTerminal> KeyTerminal::open(int fd) {
+  termios before{};
+  if (!::isatty(fd) || ::tcgetattr(fd, &before) != 0) return nullptr;
+  termios raw = before;
+  raw.c_lflag &= static_cast<tcflag_t>(~(ICANON | ECHO));
+  raw.c_cc[VMIN] = 1;
+  raw.c_cc[VTIME] = 0;
+  if (::tcsetattr(fd, TCSANOW, &raw) != 0) return nullptr;
+  return std::unique_ptr<KeyTerminal>(new KeyTerminal(fd, &before));
+}
+
+KeyTerminal::KeyTerminal(int fd, const void* saved) : fd_(fd), saved_(sizeof(termios)) {
+  std::memcpy(saved_.data(), saved, sizeof(termios));
+}
+
+KeyTerminal::~KeyTerminal() {
+  termios before{};
+  std::memcpy(&before, saved_.data(), sizeof before);
+  ::tcsetattr(fd_, TCSANOW, &before);
+}
+
+StatusArea::StatusArea(spdlog::sink_ptr inner, std::FILE* out) : inner_(std::move(inner)), out_(out) {}
+
+void StatusArea::set_lines(std::vector<std::string> lines) {
+  std::lock_guard lock(mutex_);
+  if (lines == lines_) return;  // ten refreshes a second would otherwise repaint an unchanged block
+  erase();
+  lines_ = std::move(lines);
+  draw();
+}
+
+void StatusArea::clear() {
+  std::lock_guard lock(mutex_);
+  erase();
+  lines_.clear();
+}
+
+void StatusArea::sink_it_(const spdlog::details::log_msg& msg) {
+  erase();
+  inner_->log(msg);
+  draw();
+}
+
+void StatusArea::flush_() {
+  inner_->flush();
+  std::fflush(out_);
+}
+
+void StatusArea::set_pattern_(const std::string& pattern) { inner_->set_pattern(pattern); }
+
+void StatusArea::set_formatter_(std::unique_ptr<spdlog::formatter> formatter) { inner_->set_formatter(std::move(formatter)); }
+
+void StatusArea::erase() {
+  if (drawn_ == 0) return;
+  // Up to the block's first line, then clear to the end of the screen.
+  std::fprintf(out_, "\033[%dA\r\033[J", drawn_);
+  drawn_ = 0;
+}
+
+void StatusArea::draw() {
+  winsize ws{};
+  const size_t width = ::ioctl(::fileno(out_), TIOCGWINSZ, &ws) == 0 && ws.ws_col > 1 ? ws.ws_col - 1 : 119;
+  for (size_t i = 0; i < lines_.size(); ++i) {
+    const std::string text = lines_[i].substr(0, width);
+    const bool legend = i + 1 == lines_.size();
+    std::fprintf(out_, "%s%s%s\n", legend ? "\033[7m" : "", text.c_str(), legend ? "\033[0m" : "");
+  }
+  drawn_ = static_cast<int>(lines_.size());
+  std::fflush(out_);
+}
+
+std::shared_ptr<StatusArea> install_status_area(std::FILE* out) {
+  auto& sinks = spdlog::default_logger()->sinks();
+  auto area = std::make_shared<StatusArea>(sinks.front(), out);
+  sinks.front() = area;
+  return area;
+}
+
+}  // namespace alight::ground_station
