@@ -268,8 +268,8 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
         if (key_bytes[i] == '\033') break;  // an arrow or function key's sequence: not ours
         const auto r = console.key(key_bytes[i], clock.now().count());
         if (r.send) {
-          spdlog::info("console: {} {} (command {})", ground_station::command_word(r.send->command.kind),
-                       "to drone " + r.send->command.drone_id, r.send->command.command_id);
+          spdlog::info("console: {} to drone {} (command {})", ground_station::command_word(r.send->command.kind),
+                       r.send->command.drone_id, r.send->command.command_id);
           send_console(*r.send);
         }
         if (r.quit) {
@@ -282,7 +282,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     });
   };
   if (keys) {
-    area = ground_station::install_status_area(stderr);
+    area = ground_station::install_status_area(stderr, "status: ");
     key_input.assign(::dup(keys->fd()));
     read_keys();
     spdlog::info("console: keys act on the connected drone (the legend below); --no-console for a plain log");
@@ -326,13 +326,9 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
             a.total.quantile(0.5) / 1e6, a.total.quantile(0.99) / 1e6, a.decode.quantile(0.5) / 1e6,
             a.detect.quantile(0.5) / 1e6, a.pose.quantile(0.5) / 1e6, a.filter.quantile(0.5) / 1e6,
             dropped, a.last_sigma_xy, mocap_status());
-        if (area) {
-          // The terminal has it in the status area; the log file still gets it at debug level.
-          spdlog::debug("{}", station_line);
-        } else {
-          spdlog::info("{}", station_line);
-          for (const auto& line : console.drone_lines(clock.now().count())) spdlog::info("drone {}", line);
-        }
+        // Logged in any case: a terminal's status area leaves these lines to the log file.
+        spdlog::info("{}", station_line);
+        for (const auto& line : console.drone_lines(clock.now().count())) spdlog::info("status: drone {}", line);
         second = AnswerStats{};
         recorder.flush();
       },

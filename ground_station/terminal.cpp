@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <string_view>
 
 namespace alight::ground_station {
 
@@ -30,7 +31,8 @@ KeyTerminal::~KeyTerminal() {
   ::tcsetattr(fd_, TCSANOW, &before);
 }
 
-StatusArea::StatusArea(spdlog::sink_ptr inner, std::FILE* out) : inner_(std::move(inner)), out_(out) {}
+StatusArea::StatusArea(spdlog::sink_ptr inner, std::FILE* out, std::string shown_prefix)
+    : inner_(std::move(inner)), out_(out), shown_prefix_(std::move(shown_prefix)) {}
 
 void StatusArea::set_lines(std::vector<std::string> lines) {
   std::lock_guard lock(mutex_);
@@ -47,6 +49,7 @@ void StatusArea::clear() {
 }
 
 void StatusArea::sink_it_(const spdlog::details::log_msg& msg) {
+  if (!shown_prefix_.empty() && std::string_view(msg.payload.data(), msg.payload.size()).starts_with(shown_prefix_)) return;
   erase();
   inner_->log(msg);
   draw();
@@ -80,9 +83,9 @@ void StatusArea::draw() {
   std::fflush(out_);
 }
 
-std::shared_ptr<StatusArea> install_status_area(std::FILE* out) {
+std::shared_ptr<StatusArea> install_status_area(std::FILE* out, const std::string& shown_prefix) {
   auto& sinks = spdlog::default_logger()->sinks();
-  auto area = std::make_shared<StatusArea>(sinks.front(), out);
+  auto area = std::make_shared<StatusArea>(sinks.front(), out, shown_prefix);
   sinks.front() = area;
   return area;
 }

@@ -30,10 +30,12 @@ class KeyTerminal {
 // A spdlog sink that keeps a block of status lines at the bottom of a terminal, below the
 // scrolling log: each log line erases the block, is written above it by the wrapped sink, and
 // the block is drawn again. Lines are cut to the terminal's width so that none wraps (the
-// erase counts lines). The last line is shown in reverse video (the legend).
+// erase counts lines). The last line is shown in reverse video (the legend). Log lines that
+// begin with `shown_prefix` are what the block already shows: they are left to the logger's
+// other sinks (the log file) and not written above it.
 class StatusArea final : public spdlog::sinks::base_sink<std::mutex> {
  public:
-  StatusArea(spdlog::sink_ptr inner, std::FILE* out);
+  StatusArea(spdlog::sink_ptr inner, std::FILE* out, std::string shown_prefix = "");
   void set_lines(std::vector<std::string> lines);
   // Erases the block for good (at exit, so the shell's prompt follows the log).
   void clear();
@@ -50,12 +52,13 @@ class StatusArea final : public spdlog::sinks::base_sink<std::mutex> {
 
   spdlog::sink_ptr inner_;
   std::FILE* out_;
+  std::string shown_prefix_;
   std::vector<std::string> lines_;
   int drawn_ = 0;
 };
 
 // Puts a StatusArea in front of the default logger's terminal sink (the first; setup_logging's)
 // and returns it.
-std::shared_ptr<StatusArea> install_status_area(std::FILE* out);
+std::shared_ptr<StatusArea> install_status_area(std::FILE* out, const std::string& shown_prefix);
 
 }  // namespace alight::ground_station

@@ -229,6 +229,7 @@ class Operator(unittest.TestCase):
             self.assertIn("keys: s start  l land  a abort  k k KILL", screen)
             self.assertRegex(screen, r"ardrone2-01  Descend \(.*\) \| battery \d+\.\d\d V \d+% \| loop \d+ Hz")
             self.assertRegex(screen, r"link \d+ fps, rtt \d+\.\d ms, signed")
+            self.assertNotIn("status: drone", screen, "the status area's lines also scrolled in the log")
             f.press("a")
             self.assertIsNotNone(wait_for_line(f, "mission: Abort"), "the abort key did nothing")
             # One k only asks; the kill needs the second within a second.
@@ -247,6 +248,8 @@ class Operator(unittest.TestCase):
             self.assertIn("drone ardrone2-01: kill accepted: motors stopped", f.screen())
         finally:
             f.stop_ground()
+        with open(os.path.join(f.out_dir, "ground_station.log")) as log:
+            self.assertIn("status: drone ardrone2-01  Descend", log.read(), "the log file lost the status lines")
         ev = f.events()
         st = states(ev)
         self.assertEqual(st.count("Kill"), 1, ev)

@@ -167,12 +167,12 @@ TEST(StatusArea, KeepsItsLinesBelowTheLogAndCutsThemToTheWidth) {
   ASSERT_NE(out, nullptr);
   std::ostringstream log_text;
   auto inner = std::make_shared<spdlog::sinks::ostream_sink_st>(log_text);
-  StatusArea area(inner, out);
+  StatusArea area(inner, out, "status: ");
   area.set_pattern("%v");
   area.set_lines({"one", std::string(300, 'x'), "legend"});
   area.set_lines({"one", std::string(300, 'x'), "legend"});  // unchanged: not drawn again
-  spdlog::details::log_msg msg("test", spdlog::level::info, "hello");
-  area.log(msg);
+  area.log(spdlog::details::log_msg("test", spdlog::level::info, "status: shown in the block already"));
+  area.log(spdlog::details::log_msg("test", spdlog::level::info, "hello"));
   area.clear();
   std::fflush(out);
   std::rewind(out);
