@@ -10,7 +10,8 @@ namespace alight::drone_app {
 
 // Operator commands on their way from the link's thread to the control loop. Start, land and
 // abort are latched until the loop takes them; a kill is a flag the loop reads every cycle,
-// and the caller stops the motors at once on top of it. Every command is answered.
+// and the caller stops the motors at once on top of it. Every command is answered. After a
+// kill nothing flies again in this run: any other command is refused, saying so.
 class CommandLatch {
  public:
   struct Taken {
@@ -26,6 +27,11 @@ class CommandLatch {
     if (c.kind == protocol::CommandKind::kKill) {
       kill_ = true;
       ack.reason = "motors stopped";
+      return ack;
+    }
+    if (kill_) {
+      ack.accepted = false;
+      ack.reason = "the motors were killed: restart drone_app to fly again";
       return ack;
     }
     std::lock_guard lock(mu_);

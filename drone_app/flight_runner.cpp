@@ -41,8 +41,9 @@ void FlightRunner::on_target(const protocol::TargetState& t) {
 }
 
 void FlightRunner::on_command(const protocol::Command& c) {
-  // A kill goes ahead of everything: the motors stop here, on the link's thread, this instant.
-  if (c.kind == protocol::CommandKind::kKill) hw_.motors.disarm();
+  // A kill goes ahead of everything: the motors stop here, on the link's thread, this instant,
+  // and cannot be armed again whatever the loop is in the middle of.
+  if (c.kind == protocol::CommandKind::kKill) hw_.motors.kill();
   link_.send(commands_.accept(c));
 }
 

@@ -31,8 +31,12 @@ class Imu {
 class Motors {
  public:
   virtual ~Motors() = default;
-  virtual bool arm() = 0;     // false: refused (fault, not calibrated)
-  virtual void disarm() = 0;  // stops the motors at once; safe from any thread (the kill path)
+  virtual bool arm() = 0;     // false: refused (fault, not calibrated, killed)
+  virtual void disarm() = 0;  // stops the motors at once; safe from any thread
+  // The operator's kill: stops the motors at once and refuses every arm() from then on, atomically
+  // with a concurrent arm() or command(), so that no interleaving with the loop spins them again.
+  // Safe from any thread.
+  virtual void kill() = 0;
   // Thrust of each motor (N), in the platform's motor order.
   virtual void command(const std::array<double, 4>& thrust_n) = 0;
   virtual bool fault() const = 0;

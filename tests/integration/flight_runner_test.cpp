@@ -48,7 +48,7 @@ struct World {
   std::array<double, 4> cmd{};
   int64_t t_ns = 0;
   int disarms = 0;
-  bool armed = false;
+  bool armed = false, killed = false;
   // Holds the control loop inside its IMU read while set: a cycle that overruns for as long
   // as a test wants.
   std::mutex gate_mu;
@@ -95,8 +95,16 @@ struct FakeMotors final : hal::Motors {
   explicit FakeMotors(World& world) : w(world) {}
   bool arm() override {
     std::lock_guard l(w.mu);
+    if (w.killed) return false;
     w.armed = true;
     return true;
+  }
+  void kill() override {
+    {
+      std::lock_guard l(w.mu);
+      w.killed = true;
+    }
+    disarm();
   }
   void disarm() override {
     std::lock_guard l(w.mu);
@@ -375,9 +383,16 @@ TEST(FlightRunner, AKillStopsTheMotorsWhileTheControlLoopIsStuckInAnOverrun) {
   EXPECT_TRUE(eventually([&] { return rig.runner->state() == mission::State::kKill; }));
   EXPECT_GT(rig.runner->loop_stats().overruns, 0u);
   std::this_thread::sleep_for(100ms);
-  std::lock_guard l(world.mu);
-  EXPECT_FALSE(world.armed) << "the loop re-armed after the kill";
-  EXPECT_EQ(world.cmd, (std::array<double, 4>{}));
+  {
+    std::lock_guard l(world.mu);
+    EXPECT_FALSE(world.armed) << "the loop re-armed after the kill";
+    EXPECT_EQ(world.cmd, (std::array<double, 4>{}));
+  }
+  // Nothing flies again in this run, and the operator is told why.
+  rig.command(8, protocol::CommandKind::kStartMission);
+  ASSERT_TRUE(eventually([&] { return rig.ack(8).has_value(); }));
+  EXPECT_FALSE(rig.ack(8)->accepted);
+  EXPECT_EQ(rig.ack(8)->reason, "the motors were killed: restart drone_app to fly again");
 }
 
 }  // namespace

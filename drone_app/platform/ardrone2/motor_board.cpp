@@ -85,7 +85,11 @@ bool MotorBoard::arm() {
     return false;
   }
   last_command_ns_ = in.now_ns;
-  armed_ = true;
+  {
+    std::lock_guard lock(write_mu_);
+    if (killed_) return false;
+    armed_ = true;
+  }
   gpio_.set_output(pins::kLedGreen, true);
   return true;
 }
@@ -99,6 +103,15 @@ void MotorBoard::disarm() {
     if (port_.is_open()) port_.write_all(encode_speed_frame({0, 0, 0, 0}));  // every time: a repeated stop costs 5 bytes
   }
   if (was_armed) gpio_.set_output(pins::kLedGreen, false);
+}
+
+void MotorBoard::kill() {
+  {
+    std::lock_guard lock(write_mu_);
+    killed_ = true;
+  }
+  disarm();
+  spdlog::warn("motors: killed by the operator; they will not arm again before drone_app restarts");
 }
 
 void MotorBoard::command(const std::array<double, 4>& thrust_n) {

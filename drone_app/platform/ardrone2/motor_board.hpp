@@ -41,6 +41,7 @@ class MotorBoard final : public hal::Motors {
 
   bool arm() override;
   void disarm() override;
+  void kill() override;
   void command(const std::array<double, 4>& thrust_n) override;
   bool fault() const override;
 
@@ -58,8 +59,9 @@ class MotorBoard final : public hal::Motors {
   const hal::Imu& imu_;
   MotorSafety safety_;
   SerialPort port_;
-  std::mutex write_mu_;  // one speed frame at a time, and armed_'s changes: the loop and a kill from the link's thread
+  std::mutex write_mu_;  // one speed frame at a time, and armed_'s and killed_'s changes: the loop and a kill
   std::atomic<bool> armed_{false};
+  bool killed_ = false;  // under write_mu_
   std::atomic<bool> latched_{false};
   std::atomic<int64_t> last_command_ns_{0};
   mutable std::mutex reason_mu_;

@@ -497,6 +497,33 @@ TEST(MotorBoard, NoSpeedFrameIsWrittenBetweenADisarmFromAnotherThreadAndTheNextA
   EXPECT_EQ(speed_after_stop, 0) << "speed frames written after a disarm had returned";
 }
 
+// The operator's kill: a disarm that no arm undoes in this run.
+TEST(MotorBoard, AKilledBoardStopsAndNeverArmsAgain) {
+  Pty pty;
+  ASSERT_FALSE(pty.slave.empty());
+  FakeGpio gpio;
+  FakeImu imu;
+  alight::common::SteadyClock clock;
+  MotorBoardParams p;
+  p.device = pty.slave;
+  MotorBoard motors(p, clock, gpio, imu);
+  std::atomic<int> answered{0};
+  std::thread controllers([&] { run_controllers(pty, gpio, answered); });
+  ASSERT_EQ(motors.init(), "");
+  controllers.join();
+  pty.read(5, 1000);
+  ASSERT_TRUE(motors.arm());
+  motors.command({1.0, 1.0, 1.0, 1.0});
+  ASSERT_EQ(pty.read(5, 1000).size(), 5u);
+  motors.kill();
+  EXPECT_EQ(pty.read(5, 1000), std::vector<uint8_t>({0x20, 0, 0, 0, 0}));
+  EXPECT_FALSE(motors.armed());
+  EXPECT_FALSE(motors.arm());
+  motors.command({1.0, 1.0, 1.0, 1.0});
+  EXPECT_TRUE(pty.read(5, 100).empty()) << "a killed board wrote a speed frame";
+  EXPECT_FALSE(motors.fault()) << "a kill is the operator's, not a fault of the board";
+}
+
 TEST(MotorBoard, SaysWhichMotorDidNotAnswer) {
   Pty pty;
   FakeGpio gpio;
