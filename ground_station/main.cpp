@@ -359,7 +359,9 @@ int main(int argc, char** argv) {
   bool help_params = false;
   app.add_flag("--help-params", help_params,
                "list every configuration key with its default, unit and range");
-  app.add_subcommand("serve", "run the server (the default command)");
+  app.add_subcommand("serve",
+                     "run the server (the default command); in a terminal, keys command the drone: s start, l land, "
+                     "a abort, k k kill, tab next drone, q q quit");
   ServeOptions serve_opts;
   app.add_option(
          "--kf", serve_opts.kf_file,

@@ -13,6 +13,9 @@ namespace alight::ground_station {
 std::unique_ptr<KeyTerminal> KeyTerminal::open(int fd) {
   termios before{};
   if (!::isatty(fd) || ::tcgetattr(fd, &before) != 0) return nullptr;
+  // Started in the background (`ground_station &`): changing the terminal or reading it would
+  // stop the whole server with SIGTTOU or SIGTTIN. No keys then.
+  if (const pid_t foreground = ::tcgetpgrp(fd); foreground >= 0 && foreground != ::getpgrp()) return nullptr;
   termios raw = before;
   raw.c_lflag &= static_cast<tcflag_t>(~(ICANON | ECHO));
   raw.c_cc[VMIN] = 1;

@@ -14,7 +14,7 @@ namespace alight::ground_station {
 // Ctrl-C still raises SIGINT. The terminal's settings come back when this goes.
 class KeyTerminal {
  public:
-  // Null when fd is not a terminal.
+  // Null when fd is not a terminal, or is one whose foreground is another process group.
   static std::unique_ptr<KeyTerminal> open(int fd);
   ~KeyTerminal();
   KeyTerminal(const KeyTerminal&) = delete;

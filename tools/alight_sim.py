@@ -102,7 +102,9 @@ class Flight:
             return
         master, slave = pty.openpty()
         fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 50, 250, 0, 0))
-        self.gs = subprocess.Popen(self.gs_cmd, stdin=slave, stdout=slave, stderr=slave, start_new_session=True)
+        # Its own session, with the terminal as its controlling one, in the foreground: as from a shell.
+        self.gs = subprocess.Popen(self.gs_cmd, stdin=slave, stdout=slave, stderr=slave, start_new_session=True,
+                                   preexec_fn=lambda: fcntl.ioctl(0, termios.TIOCSCTTY, 0))
         os.close(slave)
         self.terminal, self.screen_bytes = master, bytearray()
         self.screen_lock = threading.Lock()

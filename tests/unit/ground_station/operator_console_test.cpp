@@ -3,10 +3,13 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <pty.h>
+#include <sys/ioctl.h>
+#include <sys/wait.h>
 #include <spdlog/sinks/ostream_sink.h>
 #include <termios.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <sstream>
 
@@ -211,6 +214,36 @@ TEST(KeyTerminal, TakesKeysWithoutEchoAndGivesTheSettingsBack) {
   const int not_a_terminal = ::open("/dev/null", O_RDONLY);
   EXPECT_EQ(KeyTerminal::open(not_a_terminal), nullptr);
   ::close(not_a_terminal);
+}
+
+// `ground_station &` from a shell: a process of a background group of the terminal's session must
+// leave the terminal alone (changing it or reading it would stop the server).
+TEST(KeyTerminal, StaysOffInTheBackgroundOfItsTerminal) {
+  int master = -1, slave = -1;
+  ASSERT_EQ(::openpty(&master, &slave, nullptr, nullptr, nullptr), 0);
+  const pid_t shell = ::fork();
+  ASSERT_GE(shell, 0);
+  if (shell == 0) {
+    // The "shell": its own session with the terminal, its group in the foreground.
+    if (::setsid() < 0 || ::ioctl(slave, TIOCSCTTY, 0) != 0) ::_exit(10);
+    const pid_t job = ::fork();
+    if (job == 0) {
+      ::setpgid(0, 0);  // a job of its own, not the foreground one
+      std::signal(SIGTTOU, SIG_IGN);  // so that a wrong answer shows as one, not as a stopped test
+      const bool off_foreground = ::tcgetpgrp(slave) != ::getpgrp();
+      const auto keys = KeyTerminal::open(slave);
+      ::_exit(!off_foreground ? 11 : keys ? 12 : 0);
+    }
+    int status = 0;
+    ::waitpid(job, &status, 0);
+    ::_exit(WIFEXITED(status) ? WEXITSTATUS(status) : 13);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(shell, &status, 0), shell);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 0) << "10: no session, 11: the job was in the foreground, 12: it took the terminal";
+  ::close(master);
+  ::close(slave);
 }
 
 }  // namespace
