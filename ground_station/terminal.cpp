@@ -20,6 +20,8 @@ std::unique_ptr<KeyTerminal> KeyTerminal::open(int fd) {
   raw.c_lflag &= static_cast<tcflag_t>(~(ICANON | ECHO));
   raw.c_cc[VMIN] = 1;
   raw.c_cc[VTIME] = 0;
+  // A server suspended by a stray Ctrl-Z is a link lost for every drone in the air.
+  raw.c_cc[VSUSP] = _POSIX_VDISABLE;
   if (::tcsetattr(fd, TCSANOW, &raw) != 0) return nullptr;
   return std::unique_ptr<KeyTerminal>(new KeyTerminal(fd, &before));
 }

@@ -11,7 +11,8 @@
 namespace alight::ground_station {
 
 // The terminal serve reads the operator's keys from: each key as it is pressed, not echoed.
-// Ctrl-C still raises SIGINT. The terminal's settings come back when this goes.
+// Ctrl-C still raises SIGINT; Ctrl-Z does nothing. The terminal's settings come back when this
+// goes.
 class KeyTerminal {
  public:
   // Null when fd is not a terminal, or is one whose foreground is another process group.

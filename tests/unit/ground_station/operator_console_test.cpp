@@ -201,6 +201,7 @@ TEST(KeyTerminal, TakesKeysWithoutEchoAndGivesTheSettingsBack) {
     EXPECT_FALSE(now.c_lflag & ICANON);
     EXPECT_FALSE(now.c_lflag & ECHO);
     EXPECT_TRUE(now.c_lflag & ISIG) << "Ctrl-C must still stop the server";
+    EXPECT_EQ(now.c_cc[VSUSP], _POSIX_VDISABLE) << "Ctrl-Z must not suspend it";
     ASSERT_EQ(::write(master, "k", 1), 1);
     char c = 0;
     EXPECT_EQ(::read(slave, &c, 1), 1) << "a key arrives without Enter";
@@ -209,6 +210,7 @@ TEST(KeyTerminal, TakesKeysWithoutEchoAndGivesTheSettingsBack) {
   termios after{};
   ASSERT_EQ(::tcgetattr(slave, &after), 0);
   EXPECT_EQ(after.c_lflag, before.c_lflag);
+  EXPECT_EQ(after.c_cc[VSUSP], before.c_cc[VSUSP]);
   ::close(master);
   ::close(slave);
   const int not_a_terminal = ::open("/dev/null", O_RDONLY);
