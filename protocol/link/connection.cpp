@@ -47,38 +47,42 @@ void Connection::post(Message m) {
 void Connection::send(const Message& m) {
   if (!open_) return;
   if (handlers_.on_traffic) handlers_.on_traffic(true, m);
-  // The frame, signed for the peer's session when there is a key (before its Hello, for none).
-  const auto encode = [&](std::vector<uint8_t>& out) {
-    if (!key_) {
-      encode_frame(m, next_seq_++, out);
-      return;
-    }
-    std::vector<uint8_t> payload;
-    encode_payload(m, payload);
-    const auth::Context c{static_cast<uint8_t>(our_hello_.role), peer_hello_ ? peer_hello_->session_nonce : auth::Nonce{}};
-    auth::append_signed_frame(*key_, c, static_cast<uint8_t>(type_of(m)), next_seq_++, payload, ++send_counter_, out);
-  };
+  Outgoing o;
+  o.type = static_cast<uint8_t>(type_of(m));
+  encode_payload(m, o.payload);
   if (std::holds_alternative<ImageFrame>(m)) {
     if (image_) ++stats_.images_replaced;
-    image_.emplace();
-    encode(*image_);
+    image_ = std::move(o);
   } else {
-    encode(reliable_);
-    if (reliable_.size() > timing_.max_reliable_bytes) {
-      close("peer is not reading: " + std::to_string(reliable_.size()) + " bytes queued");
+    reliable_bytes_ += o.payload.size();
+    reliable_.push_back(std::move(o));
+    if (reliable_bytes_ > timing_.max_reliable_bytes) {
+      close("peer is not reading: " + std::to_string(reliable_bytes_) + " bytes queued");
       return;
     }
   }
   write_more();
 }
 
+void Connection::frame_into(const Outgoing& o, std::vector<uint8_t>& out) {
+  if (!key_) {
+    append_frame(o.type, next_seq_++, o.payload, out);
+    return;
+  }
+  // Signed for the peer's session (before its Hello, for none).
+  const auth::Context c{static_cast<uint8_t>(our_hello_.role), peer_hello_ ? peer_hello_->session_nonce : auth::Nonce{}};
+  auth::append_signed_frame(*key_, c, o.type, next_seq_++, o.payload, ++send_counter_, out);
+}
+
 void Connection::write_more() {
   if (writing_ || !open_) return;
   in_flight_.clear();
   if (!reliable_.empty()) {
-    in_flight_.swap(reliable_);
+    for (const auto& o : reliable_) frame_into(o, in_flight_);
+    reliable_.clear();
+    reliable_bytes_ = 0;
   } else if (image_) {
-    in_flight_.swap(*image_);
+    frame_into(*image_, in_flight_);
     image_.reset();
   } else {
     return;

@@ -101,8 +101,17 @@ class Connection : public std::enable_shared_from_this<Connection> {
   std::optional<Hello> peer_hello_;
   ClockSync sync_;
 
-  std::vector<uint8_t> reliable_;  // encoded frames, in order
-  std::optional<std::vector<uint8_t>> image_;
+  // Messages waiting to be written, as payloads: each is framed (and signed) only when it goes
+  // into the write, so that sequence numbers and signing counters leave in the order they are
+  // sent even when a never-dropped message overtakes a waiting image.
+  struct Outgoing {
+    uint8_t type = 0;
+    std::vector<uint8_t> payload;
+  };
+  void frame_into(const Outgoing& o, std::vector<uint8_t>& out);
+  std::deque<Outgoing> reliable_;  // in order
+  size_t reliable_bytes_ = 0;
+  std::optional<Outgoing> image_;
   std::vector<uint8_t> in_flight_;
   bool writing_ = false;
   uint32_t next_seq_ = 0;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <boost/asio.hpp>
+#include <future>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -43,7 +44,11 @@ class SignedServer {
     };
     h.on_message = [this](SessionId id, Message&& m) {
       if (std::holds_alternative<Command>(m)) ++commands;
-      if (std::holds_alternative<Telemetry>(m)) server->send(id, TargetState{42, 7});
+      if (std::holds_alternative<ImageFrame>(m)) ++images;
+      if (std::holds_alternative<Telemetry>(m)) {
+        ++telemetry;
+        server->send(id, TargetState{42, 7});
+      }
     };
     Hello hello;
     hello.role = Role::kGroundStation;
@@ -69,7 +74,7 @@ class SignedServer {
   std::thread thread;
   std::mutex mu;
   std::map<SessionId, std::shared_ptr<Connection>> sessions;
-  std::atomic<int> commands{0};
+  std::atomic<int> commands{0}, images{0}, telemetry{0};
 };
 
 TEST(SignedLink, OurClientAndServerWithOneKeyTalk) {
@@ -94,6 +99,57 @@ TEST(SignedLink, OurClientAndServerWithOneKeyTalk) {
   const auto s = gs.only_session();
   ASSERT_TRUE(s);
   EXPECT_EQ(s->stats().auth_unsigned + s->stats().auth_bad_signature + s->stats().auth_replayed, 0u);
+  asio::post(io, [&] {
+    client.stop();
+    guard.reset();
+  });
+  t.join();
+}
+
+// Never-dropped messages overtake a waiting image on the wire. The counters must still leave in
+// order, or the station drops the image as a replay: a drone streaming at 60 Hz beside its
+// heartbeats and telemetry would lose frames all the time.
+TEST(SignedLink, AnImageOvertakenByTelemetryIsNotTakenForAReplay) {
+  SignedServer gs(key_of(4));
+  asio::io_context io;
+  auto guard = asio::make_work_guard(io);
+  common::SteadyClock clock;
+  ClientParams cp;
+  cp.port = gs.server->port();
+  LinkClient client(io, cp, clock, Hello{}, {});
+  client.set_key(key_of(4));
+  client.start();
+  std::thread t([&] { io.run(); });
+  ASSERT_TRUE(eventually([&] { return client.connected(); }));
+  // Each round: one image into the write, a second behind it, and telemetry that goes ahead of
+  // the second; then a pause for the link to empty.
+  constexpr int kRounds = 200;
+  for (int i = 0; i < kRounds; ++i) {
+    for (int k = 0; k < 2; ++k) {
+      ImageFrame f;
+      f.frame_seq = static_cast<uint32_t>(2 * i + k);
+      f.width = 320;
+      f.height = 240;
+      f.format = PixelFormat::kGray8;
+      f.pixels.assign(320 * 240, static_cast<uint8_t>(i));
+      client.post(std::move(f));
+    }
+    client.post(Telemetry{});
+    std::this_thread::sleep_for(1ms);
+  }
+  EXPECT_TRUE(eventually([&] { return gs.telemetry == kRounds; }));
+  std::promise<uint64_t> replaced;
+  asio::post(io, [&] { replaced.set_value(client.connection() ? client.connection()->stats().images_replaced.load() : 0); });
+  const uint64_t images_replaced = replaced.get_future().get();
+  const auto s = gs.only_session();
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->stats().auth_replayed.load(), 0u);
+  EXPECT_EQ(s->stats().auth_unsigned + s->stats().auth_bad_signature, 0u);
+  EXPECT_TRUE(eventually([&] { return gs.images + images_replaced == 2 * kRounds; }))
+      << gs.images << " images received, " << images_replaced << " replaced by newer ones at the sender";
+  EXPECT_GT(gs.images, kRounds) << "the second image of a round never got through: this did not test the overtaking";
+  std::printf("%d images received, %llu replaced at the sender (latest wins), %d telemetry\n", gs.images.load(),
+              static_cast<unsigned long long>(images_replaced), gs.telemetry.load());
   asio::post(io, [&] {
     client.stop();
     guard.reset();
