@@ -247,6 +247,7 @@ TEST(PipelineLoopback, KillsGetThroughWhileTheStationIsSaturatedWithFrames) {
   const cv::Mat img = renderer.render(T_cam_target, opt, rng);
   std::atomic<bool> flooding{true};
   std::atomic<uint32_t> posted{0};
+  const auto flood_start = std::chrono::steady_clock::now();
   std::thread flood([&] {
     while (flooding) {
       protocol::ImageFrame f;
@@ -287,6 +288,7 @@ TEST(PipelineLoopback, KillsGetThroughWhileTheStationIsSaturatedWithFrames) {
   waitpid(cmd, &cmd_status, 0);
   flooding = false;
   flood.join();
+  const double flood_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - flood_start).count();
   const uint64_t frames_posted = posted;
   std::this_thread::sleep_for(300ms);
   kill(gs, SIGINT);
@@ -319,10 +321,13 @@ TEST(PipelineLoopback, KillsGetThroughWhileTheStationIsSaturatedWithFrames) {
   ASSERT_EQ(round_trip_ms.size(), kKills) << "acknowledgements lost on the way back";
   std::sort(to_drone_ms.begin(), to_drone_ms.end());
   std::sort(round_trip_ms.begin(), round_trip_ms.end());
-  std::printf("frames: %llu posted, %d received, %d answered, %d dropped by the pipeline (newest wins)\n",
-              static_cast<unsigned long long>(frames_posted), received, answered, dropped);
+  std::printf("frames over %.1f s: %llu posted, %d received (%.0f/s), %d answered (%.0f/s), %d dropped by the pipeline "
+              "(newest wins)\n",
+              flood_s, static_cast<unsigned long long>(frames_posted), received, received / flood_s, answered,
+              answered / flood_s, dropped);
   std::printf("kill console -> drone: p50 %.2f ms, max %.2f ms; acknowledged back: p50 %.2f ms, max %.2f ms (%u kills)\n",
               to_drone_ms[kKills / 2], to_drone_ms.back(), round_trip_ms[kKills / 2], round_trip_ms.back(), kKills);
+  EXPECT_EQ(text.find("dropped a "), std::string::npos) << "the signed link dropped a message unverified";
   // Saturated: the pipeline dropped frames because it could not keep up.
   EXPECT_GT(dropped, answered / 4) << "the station was not saturated: this did not test a kill under load";
   // A kill waits for no frame: far under one frame's handling time would be the ideal, but on a
