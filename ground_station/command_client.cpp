@@ -45,15 +45,19 @@ int run_command(const common::CommonOptions& opts, const CommandOptions& o) {
   asio::io_context io;
   asio::steady_timer resend(io), deadline(io);
   std::optional<protocol::CommandAck> answer;
+  // Set by the answer or the deadline. A resend whose timer had already fired when the deadline
+  // cancelled it still runs: it must not start the cycle again, or io.run() never returns.
+  bool done = false;
   protocol::LinkClient* link_ptr = nullptr;
   std::function<void()> send_again = [&] {
+    if (done) return;
     link_ptr->send(cmd);
     if (cmd.kind != protocol::CommandKind::kKill) return;
     // A kill is repeated until acknowledged: a lost or late first copy must not leave the
     // motors running.
     resend.expires_after(std::chrono::milliseconds(100));
     resend.async_wait([&](const boost::system::error_code& ec) {
-      if (!ec && !answer) send_again();
+      if (!ec) send_again();
     });
   };
   protocol::LinkClient::Handlers h;
@@ -62,6 +66,7 @@ int run_command(const common::CommonOptions& opts, const CommandOptions& o) {
     const auto* ack = std::get_if<protocol::CommandAck>(&m);
     if (!ack || ack->command_id != cmd.command_id || answer) return;
     answer = *ack;
+    done = true;
     resend.cancel();
     deadline.cancel();
     link_ptr->stop();
@@ -72,6 +77,7 @@ int run_command(const common::CommonOptions& opts, const CommandOptions& o) {
   deadline.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(o.timeout_s)));
   deadline.async_wait([&](const boost::system::error_code& ec) {
     if (ec) return;
+    done = true;
     resend.cancel();
     link.stop();
   });

@@ -44,7 +44,12 @@ class SignedServer {
     };
     h.on_message = [this](SessionId id, Message&& m) {
       if (std::holds_alternative<Command>(m)) ++commands;
-      if (std::holds_alternative<ImageFrame>(m)) ++images;
+      if (const auto* f = std::get_if<ImageFrame>(&m)) {
+        ++images;
+        // Two images and one telemetry a round (the overtaking test): an image of a round whose
+        // telemetry is already here was overtaken on the wire.
+        if (static_cast<int>(f->frame_seq / 2) < telemetry) ++overtaken;
+      }
       if (std::holds_alternative<Telemetry>(m)) {
         ++telemetry;
         server->send(id, TargetState{42, 7});
@@ -74,7 +79,7 @@ class SignedServer {
   std::thread thread;
   std::mutex mu;
   std::map<SessionId, std::shared_ptr<Connection>> sessions;
-  std::atomic<int> commands{0}, images{0}, telemetry{0};
+  std::atomic<int> commands{0}, images{0}, telemetry{0}, overtaken{0};
 };
 
 TEST(SignedLink, OurClientAndServerWithOneKeyTalk) {
@@ -147,9 +152,9 @@ TEST(SignedLink, AnImageOvertakenByTelemetryIsNotTakenForAReplay) {
   EXPECT_EQ(s->stats().auth_unsigned + s->stats().auth_bad_signature, 0u);
   EXPECT_TRUE(eventually([&] { return gs.images + images_replaced == 2 * kRounds; }))
       << gs.images << " images received, " << images_replaced << " replaced by newer ones at the sender";
-  EXPECT_GT(gs.images, kRounds) << "the second image of a round never got through: this did not test the overtaking";
-  std::printf("%d images received, %llu replaced at the sender (latest wins), %d telemetry\n", gs.images.load(),
-              static_cast<unsigned long long>(images_replaced), gs.telemetry.load());
+  EXPECT_GT(gs.overtaken, 0) << "no image arrived after the telemetry sent after it: this did not test the overtaking";
+  std::printf("%d images received (%d overtaken by telemetry), %llu replaced at the sender (latest wins), %d telemetry\n",
+              gs.images.load(), gs.overtaken.load(), static_cast<unsigned long long>(images_replaced), gs.telemetry.load());
   asio::post(io, [&] {
     client.stop();
     guard.reset();
