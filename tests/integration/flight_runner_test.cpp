@@ -381,7 +381,8 @@ TEST(FlightRunner, AKillStopsTheMotorsWhileTheControlLoopIsStuckInAnOverrun) {
   std::this_thread::sleep_for(100ms);  // twenty periods of 5 ms missed
   rig.release();
   EXPECT_TRUE(eventually([&] { return rig.runner->state() == mission::State::kKill; }));
-  EXPECT_GT(rig.runner->loop_stats().overruns, 0u);
+  // The overrun is counted when the loop next waits, a moment after the stuck cycle ends.
+  EXPECT_TRUE(eventually([&] { return rig.runner->loop_stats().overruns > 0; })) << "the stuck cycle was not an overrun";
   std::this_thread::sleep_for(100ms);
   {
     std::lock_guard l(world.mu);
