@@ -1,4 +1,4 @@
-alight_test(link_test SOURCES link_loopback_test.cpp signed_link_test.cpp LIBS alight::link)
+alight_test(link_test SOURCES link_loopback_test.cpp signed_link_test.cpp LIBS alight::link SERIAL "*At60Hz*")
 
 if(ALIGHT_BUILD_GROUND)  # the script drives both binaries
   add_test(NAME binaries.start_connect_stop_and_config_errors
@@ -10,7 +10,8 @@ alight_test(vrpn_loopback_test SOURCES vrpn_loopback_test.cpp LIBS alight::vrpn)
 target_compile_definitions(vrpn_loopback_test PRIVATE ALIGHT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 
 if(ALIGHT_BUILD_GROUND)
-  alight_test(pipeline_loopback_test SOURCES pipeline_loopback_test.cpp LIBS alight::link alight::sim_render)
+  alight_test(pipeline_loopback_test SOURCES pipeline_loopback_test.cpp LIBS alight::link alight::sim_render
+    SERIAL "*Saturated*")
   target_compile_definitions(pipeline_loopback_test PRIVATE ALIGHT_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
                                                             ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
   add_dependencies(pipeline_loopback_test ground_station)

@@ -60,7 +60,7 @@ alight_test(drone_control_test
     drone_app/flight_core_test.cpp drone_app/command_latch_test.cpp
   LIBS alight_drone)
 
-alight_test(ardrone2_test SOURCES drone_app/ardrone2_test.cpp LIBS alight_ardrone2)
+alight_test(ardrone2_test SOURCES drone_app/ardrone2_test.cpp LIBS alight_ardrone2 SERIAL "MotorBoard.NoSpeedFrame*")
 
 if(ALIGHT_BUILD_GROUND)
   alight_test(sim_test SOURCES sim/sim_test.cpp LIBS alight::sim)
