@@ -269,13 +269,22 @@ TEST(LinkLoopback, ThousandFramesAt60HzAnsweredWhileMisbehavingClientsAreDropped
     next += period;
     std::this_thread::sleep_until(next);
   }
-  EXPECT_TRUE(eventually([&] { return drone.answers() >= 1000; }))
+  // Under QEMU on a shared 2-core VM the 16.7 ms pace is now and then missed by a frame or two
+  // when the host is busy (reproduced with both cores loaded); the link then does what it is
+  // built to do, newest wins. There, up to 1 % may be replaced, each one accounted for; on the
+  // host, none.
+#ifdef ALIGHT_TEST_UNDER_EMULATOR
+  constexpr uint64_t kMayBeReplaced = 10;
+#else
+  constexpr uint64_t kMayBeReplaced = 0;
+#endif
+  EXPECT_TRUE(eventually([&] { return drone.answers() + drone.images_replaced() >= 1000; }))
       << drone.answers() << " answers, " << drone.images_replaced() << " images replaced, "
       << server.images_.load() << " images at the server";
-  EXPECT_EQ(drone.answers(), 1000u);
-  EXPECT_EQ(drone.answered().size(), 1000u);
-  EXPECT_EQ(*drone.answered().rbegin(), 999u);
-  EXPECT_EQ(drone.images_replaced(), 0u);
+  EXPECT_EQ(drone.answers() + drone.images_replaced(), 1000u);
+  EXPECT_LE(drone.images_replaced(), kMayBeReplaced);
+  EXPECT_EQ(drone.answered().size(), drone.answers());
+  EXPECT_EQ(*drone.answered().rbegin(), 999u) << "the newest frame always goes";
   EXPECT_EQ(drone.connects(), 1u);
   EXPECT_EQ(drone.disconnects_.load(), 0);
 
