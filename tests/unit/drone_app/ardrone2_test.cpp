@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -429,6 +430,28 @@ TEST(MotorBoard, BringsUpEachControllerArmsOnlyWhenSafeAndStopsOnASilentLoop) {
   EXPECT_FALSE(again.arm()) << "a latched stop holds until the next init";
 }
 
+// A motor board brought up on a pseudo-terminal of four fake controllers, the stop frame that
+// ends its init read.
+struct BoardOnPty {
+  Pty pty;
+  FakeGpio gpio;
+  FakeImu imu;
+  alight::common::SteadyClock clock;
+  std::unique_ptr<MotorBoard> motors;
+  std::string init_error = "no pseudo-terminal";
+  BoardOnPty() {
+    if (pty.slave.empty()) return;
+    MotorBoardParams p;
+    p.device = pty.slave;
+    motors = std::make_unique<MotorBoard>(p, clock, gpio, imu);
+    std::atomic<int> answered{0};
+    std::thread controllers([&] { run_controllers(pty, gpio, answered); });
+    init_error = motors->init();
+    controllers.join();
+    pty.read(5, 1000);
+  }
+};
+
 // The kill path disarms from the link's thread while the loop may be half-way through a command:
 // whatever the interleaving, nothing but stop frames may follow the stop until the next arm.
 // Between each disarm and the re-arm the test writes a marker into the same line, so the
@@ -436,19 +459,10 @@ TEST(MotorBoard, BringsUpEachControllerArmsOnlyWhenSafeAndStopsOnASilentLoop) {
 // without pause: a command that skips the armed check fails every time; the narrow window of
 // a check made outside the write lock (the bug this guards) shows only now and then.
 TEST(MotorBoard, NoSpeedFrameIsWrittenBetweenADisarmFromAnotherThreadAndTheNextArm) {
-  Pty pty;
-  ASSERT_FALSE(pty.slave.empty());
-  FakeGpio gpio;
-  FakeImu imu;
-  alight::common::SteadyClock clock;
-  MotorBoardParams p;
-  p.device = pty.slave;
-  MotorBoard motors(p, clock, gpio, imu);
-  std::atomic<int> answered{0};
-  std::thread controllers([&] { run_controllers(pty, gpio, answered); });
-  ASSERT_EQ(motors.init(), "");
-  controllers.join();
-  pty.read(5, 1000);
+  BoardOnPty board;
+  ASSERT_EQ(board.init_error, "");
+  auto& pty = board.pty;
+  auto& motors = *board.motors;
   const int marker_fd = ::open(pty.slave.c_str(), O_WRONLY | O_NOCTTY);
   ASSERT_GE(marker_fd, 0);
   const std::array<uint8_t, 5> marker{0xff, 0xff, 0xff, 0xff, 0xff};
@@ -499,19 +513,10 @@ TEST(MotorBoard, NoSpeedFrameIsWrittenBetweenADisarmFromAnotherThreadAndTheNextA
 
 // The operator's kill: a disarm that no arm undoes in this run.
 TEST(MotorBoard, AKilledBoardStopsAndNeverArmsAgain) {
-  Pty pty;
-  ASSERT_FALSE(pty.slave.empty());
-  FakeGpio gpio;
-  FakeImu imu;
-  alight::common::SteadyClock clock;
-  MotorBoardParams p;
-  p.device = pty.slave;
-  MotorBoard motors(p, clock, gpio, imu);
-  std::atomic<int> answered{0};
-  std::thread controllers([&] { run_controllers(pty, gpio, answered); });
-  ASSERT_EQ(motors.init(), "");
-  controllers.join();
-  pty.read(5, 1000);
+  BoardOnPty board;
+  ASSERT_EQ(board.init_error, "");
+  auto& pty = board.pty;
+  auto& motors = *board.motors;
   ASSERT_TRUE(motors.arm());
   motors.command({1.0, 1.0, 1.0, 1.0});
   ASSERT_EQ(pty.read(5, 1000).size(), 5u);
