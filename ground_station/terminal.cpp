@@ -2,10 +2,8 @@
 
 #include <spdlog/spdlog.h>
 #include <sys/ioctl.h>
-#include <termios.h>
 #include <unistd.h>
 
-#include <cstring>
 #include <string_view>
 
 namespace alight::ground_station {
@@ -23,18 +21,10 @@ std::unique_ptr<KeyTerminal> KeyTerminal::open(int fd) {
   // A server suspended by a stray Ctrl-Z is a link lost for every drone in the air.
   raw.c_cc[VSUSP] = _POSIX_VDISABLE;
   if (::tcsetattr(fd, TCSANOW, &raw) != 0) return nullptr;
-  return std::unique_ptr<KeyTerminal>(new KeyTerminal(fd, &before));
+  return std::unique_ptr<KeyTerminal>(new KeyTerminal(fd, before));
 }
 
-KeyTerminal::KeyTerminal(int fd, const void* saved) : fd_(fd), saved_(sizeof(termios)) {
-  std::memcpy(saved_.data(), saved, sizeof(termios));
-}
-
-KeyTerminal::~KeyTerminal() {
-  termios before{};
-  std::memcpy(&before, saved_.data(), sizeof before);
-  ::tcsetattr(fd_, TCSANOW, &before);
-}
+KeyTerminal::~KeyTerminal() { ::tcsetattr(fd_, TCSANOW, &saved_); }
 
 StatusArea::StatusArea(spdlog::sink_ptr inner, std::FILE* out, std::string shown_prefix)
     : inner_(std::move(inner)), out_(out), shown_prefix_(std::move(shown_prefix)) {}

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <spdlog/sinks/base_sink.h>
+#include <termios.h>
 
 #include <cstdio>
 #include <memory>
@@ -23,9 +24,9 @@ class KeyTerminal {
   int fd() const { return fd_; }
 
  private:
-  KeyTerminal(int fd, const void* saved);
+  KeyTerminal(int fd, const termios& saved) : fd_(fd), saved_(saved) {}
   int fd_;
-  std::vector<unsigned char> saved_;  // the struct termios before, as bytes
+  termios saved_;  // the settings before
 };
 
 // A spdlog sink that keeps a block of status lines at the bottom of a terminal, below the

@@ -30,7 +30,7 @@ std::array<uint8_t, kTagSize> tag(const Key& key, const Context& c, std::span<co
   crypto_generichash_blake2b_update(&st, header.data(), header.size());
   crypto_generichash_blake2b_update(&st, payload.data(), payload.size());
   uint8_t ctr[8];
-  for (int i = 0; i < 8; ++i) ctr[i] = static_cast<uint8_t>(counter >> (8 * i));
+  store_u64(ctr, counter);
   crypto_generichash_blake2b_update(&st, ctr, sizeof ctr);
   std::array<uint8_t, kTagSize> out{};
   crypto_generichash_blake2b_final(&st, out.data(), out.size());
@@ -95,7 +95,7 @@ Nonce random_nonce() {
 std::array<uint8_t, kAuthTrailerSize> make_trailer(const Key& key, const Context& c, std::span<const uint8_t, kHeaderSize> header,
                                                    std::span<const uint8_t> payload, uint64_t counter) {
   std::array<uint8_t, kAuthTrailerSize> t{};
-  for (int i = 0; i < 8; ++i) t[i] = static_cast<uint8_t>(counter >> (8 * i));
+  store_u64(t.data(), counter);
   const auto g = tag(key, c, header, payload, counter);
   std::memcpy(t.data() + 8, g.data(), g.size());
   return t;
@@ -123,8 +123,7 @@ Verdict verify(const Key& key, std::span<const Context> contexts, const FrameVie
   if ((f.header.flags & kFlagAuthTrailer) == 0 || f.trailer.size() != kAuthTrailerSize) return Verdict::kUnsigned;
   std::array<uint8_t, kHeaderSize> header{};
   write_header(header.data(), f.header.type, f.header.flags, f.header.payload_length, f.header.sequence);
-  uint64_t counter = 0;
-  for (int i = 0; i < 8; ++i) counter |= static_cast<uint64_t>(f.trailer[i]) << (8 * i);
+  const uint64_t counter = load_u64(f.trailer.data());
   bool ok = false;
   for (const auto& c : contexts) {
     const auto want = tag(key, c, header, f.payload, counter);

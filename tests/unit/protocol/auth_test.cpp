@@ -58,6 +58,19 @@ TEST(LinkAuth, ASignedFrameVerifiesOnceAndDecodes) {
   EXPECT_EQ(last, 5u);
 }
 
+// The counter is the trailer's first 8 bytes, little-endian, all 64 bits of it.
+TEST(LinkAuth, TheCounterTravelsLittleEndianInTheTrailer) {
+  constexpr uint64_t kCounter = 0x0102030405060708ull;
+  Signed s{command_frame(key_of(7), kGround, kCounter)};
+  const auto f = s.view();
+  ASSERT_EQ(f.trailer.size(), kAuthTrailerSize);
+  EXPECT_EQ(std::vector<uint8_t>(f.trailer.begin(), f.trailer.begin() + 8),
+            (std::vector<uint8_t>{8, 7, 6, 5, 4, 3, 2, 1}));
+  uint64_t last = 0;
+  EXPECT_EQ(verify(key_of(7), std::span(&kGround, 1), f, last), Verdict::kOk);
+  EXPECT_EQ(last, kCounter);
+}
+
 TEST(LinkAuth, ForgeriesAreRefused) {
   uint64_t last = 0;
   // Another key.
