@@ -2,6 +2,8 @@ add_library(alight_drone
   drone_params.cpp
   mission_params.cpp
   control/attitude_estimator.cpp
+  control/land_detector.cpp
+  control/vertical_speed.cpp
   control/control_params.cpp
   control/quadrotor_control.cpp
   mission/mission.cpp

@@ -1,5 +1,6 @@
 #include "drone_app/flight_core.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/quaternion.hpp"
@@ -10,6 +11,56 @@ using mission::State;
 
 namespace {
 constexpr double kDescentOvershootM = 0.03;
+
+// Beyond any of these a sample is not a measurement of this drone in a lab.
+constexpr double kMaxPositionM = 1e4;
+constexpr double kMaxSpeedMps = 100;
+constexpr double kMaxRateRadS = 100;
+constexpr double kMaxAccelMps2 = 500;
+constexpr double kMaxSonarM = 100;
+constexpr double kMaxHorizonS = 10;
+constexpr double kMaxDtS = 1;
+// A stamp this far after the cycle's time is no stamp of this clock, and would stay fresh for
+// ever. Some lead is normal: a sample stamped by another thread may arrive between the cycle's
+// start and its read, and the paced simulator's cycle time trails its clock when the machine
+// is busy.
+constexpr double kMaxFutureS = 1.0;
+// MocapLost's descent: (m/s^2) per m/s of vertical speed error, its integral per second, and
+// the acceleration it may ask. The integral is what lowers the thrust once the drone rests on
+// something and cannot descend, so that the land detector sees it.
+constexpr double kDescentSpeedGain = 2.0;
+constexpr double kDescentIntegralGain = 2.0;
+constexpr double kDescentMaxAccel = 4.0;
+// Without any vertical speed (none from mocap before the loss, no sonar): a little under hover.
+constexpr double kBlindDescentThrust = 0.97;
+
+// Seconds from a to b; in doubles, so that no pair of stamps can overflow.
+double seconds(int64_t a, int64_t b) { return (static_cast<double>(b) - static_cast<double>(a)) * 1e-9; }
+
+template <class V>
+bool within(const V& v, double limit) {
+  return v.allFinite() && v.cwiseAbs().maxCoeff() <= limit;
+}
+bool unit(const Eigen::Quaterniond& q) { return q.coeffs().allFinite() && q.norm() > 0.5 && q.norm() < 1.5; }
+
+bool not_after(int64_t t, int64_t now) { return seconds(now, t) <= kMaxFutureS; }
+// A sample stamped at t is fresh at now: not older than max_age_s, nor from the future.
+bool fresh(int64_t t, int64_t now, double max_age_s) {
+  const double age = seconds(t, now);
+  return age >= -kMaxFutureS && age <= max_age_s;
+}
+
+bool usable(const hal::PoseSample& p) {
+  return within(p.p_world_body, kMaxPositionM) && unit(p.q_world_body) &&
+         (!p.velocity_valid || within(p.v_world_body, kMaxSpeedMps));
+}
+bool usable(const hal::ImuSample& s) { return within(s.gyro, kMaxRateRadS) && within(s.accel, kMaxAccelMps2); }
+bool usable(const protocol::TargetState& t) {
+  return within(t.measured, kMaxPositionM) && within(t.filtered, kMaxPositionM) && within(t.predicted, kMaxPositionM) &&
+         within(t.covariance_diag, kMaxPositionM * kMaxPositionM) && t.covariance_diag.minCoeff() >= 0 &&
+         std::isfinite(t.prediction_horizon_s) && std::abs(t.prediction_horizon_s) <= kMaxHorizonS;
+}
+bool usable(const TargetMocap& m) { return within(m.pose, kMaxPositionM) && within(m.v, kMaxSpeedMps); }
 }  // namespace
 
 FlightCore::FlightCore(const control::ControlConfig& control, const mission::Params& mission, const FlightParams& flight)
@@ -25,7 +76,7 @@ std::optional<Eigen::Vector4d> FlightCore::target_now(const FlightInputs& in) co
   if (fp_.compensate_latency) {
     // The prediction leads the frame's capture by prediction_horizon_s; it is now later than
     // that by the age of the answer: move it on with its own velocities.
-    const double age = (in.now_ns - in.target->capture_time_ns) * 1e-9 - in.target->prediction_horizon_s;
+    const double age = seconds(in.target->capture_time_ns, in.now_ns) - in.target->prediction_horizon_s;
     if (age > 0 && age < 1.0) t += age * in.target->predicted.segment<4>(4);
   }
   t[3] = common::wrap_angle(t[3]);
@@ -46,11 +97,84 @@ TargetMocap to_target_mocap(const hal::PoseSample& p) {
 }
 
 const TargetMocap* FlightCore::platform_mocap(const FlightInputs& in) const {
-  if (!in.target_mocap || (in.now_ns - in.target_mocap->time_ns) * 1e-9 > fp_.mocap_timeout_s) return nullptr;
+  if (!in.target_mocap || !fresh(in.target_mocap->time_ns, in.now_ns, fp_.mocap_timeout_s)) return nullptr;
   return &*in.target_mocap;
 }
 
-mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fresh, double dt) {
+FlightInputs FlightCore::usable(const FlightInputs& raw, std::string_view& fault) {
+  FlightInputs in = raw;
+  if (in.imu && !(alight::drone_app::usable(*in.imu) && not_after(in.imu->time_ns, in.now_ns))) {
+    in.imu.reset();
+    fault = "unusable IMU sample ignored";
+  }
+  if (in.pose && !(alight::drone_app::usable(*in.pose) && not_after(in.pose->time_ns, in.now_ns))) {
+    in.pose = last_pose_;
+    fault = "unusable mocap pose ignored: flying on the last good one";
+  }
+  if (in.pose) last_pose_ = in.pose;
+  if (in.altitude && !(std::isfinite(in.altitude->height_m) && in.altitude->height_m >= 0 && in.altitude->height_m <= kMaxSonarM &&
+                       not_after(in.altitude->time_ns, in.now_ns))) {
+    in.altitude.reset();
+    fault = "unusable sonar echo ignored";
+  }
+  if (in.battery && !(std::isfinite(in.battery->volts) && std::isfinite(in.battery->fraction))) in.battery.reset();
+  if (in.target && !(alight::drone_app::usable(*in.target) && not_after(in.target->capture_time_ns, in.now_ns))) {
+    in.target.reset();
+    fault = "unusable target state ignored";
+  }
+  if (in.target_mocap && !(alight::drone_app::usable(*in.target_mocap) && not_after(in.target_mocap->time_ns, in.now_ns))) {
+    in.target_mocap.reset();
+    fault = "unusable platform pose ignored";
+  }
+  // Not a number of seconds the link has been down: take it as down for long.
+  if (!(in.link_down_s >= 0)) in.link_down_s = std::isnan(in.link_down_s) ? 1e9 : 0;
+  return in;
+}
+
+void FlightCore::track_vertical_speed(const FlightInputs& in, bool pose_fresh, bool sonar_fresh, double dt) {
+  if (pose_fresh && in.pose->velocity_valid) {
+    vz_.reset(in.pose->v_world_body.z());
+  } else if (in.imu && estimator_ready_) {
+    vz_.predict((estimator_.attitude() * in.imu->accel).z() + c_.position.gravity, dt);
+  }
+  if (sonar_fresh) vz_.sonar(in.altitude->time_ns, in.altitude->height_m);
+  if (in.imu) {
+    control::LandDetector::Sample s;
+    s.thrust_fraction = thrust_fraction_;
+    s.vz_known = vz_.valid();
+    s.vz_mps = vz_.vz();
+    s.specific_force = in.imu->accel.norm();
+    s.rate_rad_s = in.imu->gyro.norm();
+    land_.update(s, dt);
+  }
+}
+
+double FlightCore::landing_budget_s() const {
+  const double height = last_pose_ ? std::max(0.0, -last_pose_->p_world_body.z()) : mp_.hover_altitude_m;
+  const double rate = std::min(fp_.land_in_place_rate_mps, fp_.mocap_lost_descent_mps);
+  return 2.0 * (height + 0.5) / rate + 10.0;
+}
+
+control::ThrustCommand FlightCore::mocap_lost_descent(const Eigen::Quaterniond& q, double dt) {
+  control::ThrustCommand cmd;
+  const double weight = c_.position.mass_kg * c_.position.gravity;
+  if (vz_.valid()) {
+    // z is down: a positive acceleration is a faster fall. The rotors push along body -z, so
+    // a tilted drone needs more thrust for the same vertical force.
+    const double error = fp_.mocap_lost_descent_mps - vz_.vz();
+    descent_integral_ = std::clamp(descent_integral_ + kDescentIntegralGain * error * dt, -kDescentMaxAccel, kDescentMaxAccel);
+    const double a_z = std::clamp(kDescentSpeedGain * error + descent_integral_, -kDescentMaxAccel, kDescentMaxAccel);
+    const double cos_tilt = std::max(0.7, -(q * Eigen::Vector3d(0, 0, -1)).z());
+    cmd.thrust_n = c_.position.mass_kg * (c_.position.gravity - a_z) / cos_tilt;
+  } else {
+    cmd.thrust_n = kBlindDescentThrust * weight;
+  }
+  cmd.thrust_n = std::clamp(cmd.thrust_n, c_.position.min_thrust_n, c_.position.max_thrust_n);
+  cmd.q_d = common::from_yaw(common::yaw_of(q));
+  return cmd;
+}
+
+mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fresh, bool sonar_fresh, double dt) {
   mission::Inputs m;
   m.time_in_state_s = time_in_state_s_;
   m.start = in.start;
@@ -70,8 +194,8 @@ mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fre
     last_detection_ns_ = in.target->capture_time_ns;
     detected_once_ = true;
   }
-  const double since_detection = detected_once_ ? (in.now_ns - last_detection_ns_) * 1e-9 : 1e9;
-  m.target_fresh = since_detection <= fp_.target_timeout_s;
+  const double since_detection = detected_once_ ? seconds(last_detection_ns_, in.now_ns) : 1e9;
+  m.target_fresh = detected_once_ && fresh(last_detection_ns_, in.now_ns, fp_.target_timeout_s);
   m.target_lost_s = since_detection;
   m.filter_converged = in.target && in.target->filter_valid &&
                        std::sqrt(std::max(in.target->covariance_diag[0], in.target->covariance_diag[1])) < fp_.filter_sigma_ok_m;
@@ -92,14 +216,27 @@ mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fre
   horizontal_error_m_ = m.horizontal_error_m;
   aligned_for_s_ = m.horizontal_error_m < mp_.align_error_m ? aligned_for_s_ + dt : 0;
   m.aligned_for_s = aligned_for_s_;
-  m.on_ground = in.altitude ? in.altitude->height_m < fp_.ground_height_m : m.altitude_m < fp_.ground_height_m;
+  // A stale echo says nothing of the height now: the sonar may have stopped near the ground.
+  // Near the ground is not on it: a drone that stopped its motors a few centimetres up, still
+  // descending, would drop the rest of the way.
+  const bool near = sonar_fresh ? in.altitude->height_m < fp_.ground_height_m : pose_fresh && m.altitude_m < fp_.ground_height_m;
+  const bool still = !vz_.valid() || std::abs(vz_.vz()) < land_.params().max_vz_mps;
+  m.on_ground = (near && still) || land_.landed();
   m.search_tries = search_tries_;
+  m.numeric_fault = numeric_fault_;
+  m.landing_overdue = (state_ == State::kLandInPlace || state_ == State::kMocapLost) && time_in_state_s_ > landing_budget_s_;
   return m;
 }
 
-FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
+FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
   FlightOutputs out;
-  const bool pose_fresh = in.pose && (in.now_ns - in.pose->time_ns) * 1e-9 <= fp_.mocap_timeout_s;
+  if (!(dt >= 0 && dt <= kMaxDtS)) {
+    dt = 0;
+    out.fault = "unusable cycle time ignored";
+  }
+  const FlightInputs in = usable(raw, out.fault);
+  const bool pose_fresh = in.pose && fresh(in.pose->time_ns, in.now_ns, fp_.mocap_timeout_s);
+  const bool sonar_fresh = in.altitude && fresh(in.altitude->time_ns, in.now_ns, fp_.sonar_timeout_s);
   if (in.imu) {
     // A fresh mocap attitude always corrects the estimate (it is the only heading reference);
     // attitude_from_mocap decides which of the two the laws fly on.
@@ -111,13 +248,17 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
       estimator_.update(in.imu->gyro, in.imu->accel, q_mocap, dt);
     }
   }
-  const auto m = mission_inputs(in, pose_fresh, dt);
+  track_vertical_speed(in, pose_fresh, sonar_fresh, dt);
+  const auto m = mission_inputs(in, pose_fresh, sonar_fresh, dt);
   if (const auto t = mission::next(state_, m, mp_)) {
     if (t->to == State::kSearch) ++search_tries_;
     if (t->to == State::kAlign || t->to == State::kDescend) search_tries_ = 0;
     state_ = t->to;
     time_in_state_s_ = 0;
     out.transition = t;
+    land_.reset();
+    descent_integral_ = 0;
+    if (state_ == State::kLandInPlace || state_ == State::kMocapLost) landing_budget_s_ = landing_budget_s();
     // Each state starts from where the drone is.
     if (in.pose) {
       hold_ = in.pose->p_world_body;
@@ -213,25 +354,39 @@ FlightOutputs FlightCore::step(const FlightInputs& in, double dt) {
   }
   out.p_d = p_d;
   out.psi_d = psi_d;
+  numeric_fault_ = false;
   if (!fly || (!pose_fresh && !level_descent)) {
     // Motors off, or nothing to fly on (a stale pose is the MocapLost state's business).
     out.motors_on = fly && state_ == State::kArmed;
+    thrust_fraction_ = 0;
     return out;
   }
-  const Eigen::Quaterniond q = c_.attitude_from_mocap && pose_fresh ? in.pose->q_world_body : estimator_.attitude();
-  const Eigen::Vector3d w = in.imu ? estimator_.rate(in.imu->gyro) : Eigen::Vector3d::Zero();
+  if (!estimator_.attitude().coeffs().allFinite()) estimator_ready_ = false;  // starts again on the next sample
+  const Eigen::Quaterniond q = c_.attitude_from_mocap && pose_fresh ? in.pose->q_world_body
+                               : estimator_ready_                   ? estimator_.attitude()
+                                                                    : Eigen::Quaterniond::Identity();
+  const Eigen::Vector3d w = in.imu && estimator_ready_ ? estimator_.rate(in.imu->gyro) : Eigen::Vector3d::Zero();
   control::ThrustCommand cmd;
   if (level_descent) {
-    // No position: stay level and lose height slowly (a little under hover thrust).
-    cmd.thrust_n = 0.9 * c_.position.mass_kg * c_.position.gravity;
-    cmd.q_d = common::from_yaw(common::yaw_of(q));
+    cmd = mocap_lost_descent(q, dt);
   } else {
     const Eigen::Vector3d v = in.pose->velocity_valid ? in.pose->v_world_body : Eigen::Vector3d::Zero();
     cmd = control::position_control(in.pose->p_world_body, v, p_d, v_d, psi_d, c_.position);
   }
-  const auto mixed = mixer_.mix(cmd.thrust_n, control::attitude_torque(q, cmd.q_d, w, c_.attitude));
+  auto mixed = mixer_.mix(cmd.thrust_n, control::attitude_torque(q, cmd.q_d, w, c_.attitude));
+  const auto finite = [](const std::array<double, 4>& f) { return std::all_of(f.begin(), f.end(), [](double x) { return std::isfinite(x); }); };
+  if (!finite(mixed.motor_n) || !std::isfinite(cmd.thrust_n)) {
+    numeric_fault_ = true;
+    out.fault = "non-finite command replaced by the level descent";
+    cmd = mocap_lost_descent(q, 0);
+    mixed = mixer_.mix(cmd.thrust_n, control::attitude_torque(q, cmd.q_d, w, c_.attitude));
+    // Even the attitude law gives no number (a broken configuration): level thrust alone.
+    if (!finite(mixed.motor_n)) mixed = mixer_.mix(kBlindDescentThrust * c_.position.mass_kg * c_.position.gravity, Eigen::Vector3d::Zero());
+    if (!finite(mixed.motor_n)) mixed.motor_n.fill(kBlindDescentThrust * c_.position.mass_kg * c_.position.gravity / 4);
+  }
   out.motor_n = mixed.motor_n;
   out.motors_on = true;
+  thrust_fraction_ = cmd.thrust_n / (c_.position.mass_kg * c_.position.gravity);
   return out;
 }
 

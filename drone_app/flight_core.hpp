@@ -5,6 +5,8 @@
 #include <string_view>
 
 #include "drone_app/control/control_params.hpp"
+#include "drone_app/control/land_detector.hpp"
+#include "drone_app/control/vertical_speed.hpp"
 #include "drone_app/hal/hal.hpp"
 #include "drone_app/mission/mission.hpp"
 #include "protocol/messages.hpp"
@@ -26,6 +28,8 @@ struct FlightParams {
   bool follow_target_heading = false;
   bool compensate_latency = true;    // move the prediction on by its age, with its velocity
   double ground_height_m = 0.05;     // sonar below this: on the ground
+  double sonar_timeout_s = 0.2;      // an older echo is no echo: the sonar has stopped
+  double mocap_lost_descent_mps = 0.4;  // vertical speed of the descent without mocap
 };
 
 struct TargetMocap {
@@ -64,10 +68,20 @@ struct FlightOutputs {
   std::optional<mission::Transition> transition;  // taken this cycle, with its reason
   Eigen::Vector3d p_d = Eigen::Vector3d::Zero();  // the position setpoint flown
   double psi_d = 0;
+  // Non-empty when an input was not usable this cycle (non-finite, or beyond what the drone
+  // can do) and was ignored, or the command came out non-finite and was replaced by the level
+  // descent: why, for the runner's log.
+  std::string_view fault;
 };
 
 // The flight application's pure step (STYLE item 1): estimator, mission, setpoints, laws and
 // mixer, with no threads, clocks or I/O. The runner calls step() once a loop period.
+//
+// Nothing a sensor, the mocap or the link hands it can make it command something that is not
+// a finite thrust: a sample with a non-finite or impossible value is ignored (a pose is then
+// the last good one, which ages out into the mocap-loss failsafe), and a command that comes
+// out non-finite all the same is replaced by the level descent of MocapLost, to which the
+// mission then goes. Zero thrust in the air is never the answer to a bad number.
 class FlightCore {
  public:
   FlightCore(const control::ControlConfig& control, const mission::Params& mission, const FlightParams& flight);
@@ -78,7 +92,14 @@ class FlightCore {
   const control::AttitudeEstimator& estimator() const { return estimator_; }
 
  private:
-  mission::Inputs mission_inputs(const FlightInputs& in, bool pose_fresh, double dt);
+  mission::Inputs mission_inputs(const FlightInputs& in, bool pose_fresh, bool sonar_fresh, double dt);
+  // The inputs with every unusable sample removed (the pose: the last good one); why in fault.
+  FlightInputs usable(const FlightInputs& in, std::string_view& fault);
+  void track_vertical_speed(const FlightInputs& in, bool pose_fresh, bool sonar_fresh, double dt);
+  // MocapLost's command: level, descending at mocap_lost_descent_mps on the vertical speed.
+  control::ThrustCommand mocap_lost_descent(const Eigen::Quaterniond& q, double dt);
+  // A landing in place or after mocap loss that has taken far longer than its height needs.
+  double landing_budget_s() const;
   std::optional<Eigen::Vector4d> target_now(const FlightInputs& in) const;  // x y z psi, latency-compensated
   Eigen::Vector2d target_velocity(const FlightInputs& in) const;            // predicted vx vy, or zero
   const TargetMocap* platform_mocap(const FlightInputs& in) const;          // when fresh, else null
@@ -100,6 +121,13 @@ class FlightCore {
   int64_t last_detection_ns_ = 0;  // capture time of the newest answer with a detection
   bool detected_once_ = false;
   double horizontal_error_m_ = 1e9;
+  std::optional<hal::PoseSample> last_pose_;  // the newest usable pose
+  control::VerticalSpeedEstimator vz_;
+  control::LandDetector land_;
+  double thrust_fraction_ = 0;  // last cycle's thrust over the hover thrust
+  bool numeric_fault_ = false;  // last cycle's command was not finite
+  double descent_integral_ = 0;  // MocapLost's descent: m/s^2
+  double landing_budget_s_ = 0;
 };
 
 }  // namespace alight::drone_app

@@ -126,6 +126,10 @@ void FlightRunner::control_loop() {
     std::lock_guard lock(mu_);
     loop_stats_ = stats;
     battery_ = in.battery;
+    if (!out.fault.empty()) {
+      ++faults_;
+      last_fault_ = out.fault;
+    }
     if (out.transition) {
       if (ring_size_ == ring_.size()) {
         ++transitions_dropped_;  // the reporter is 64 behind: keep the newest
@@ -139,7 +143,8 @@ void FlightRunner::control_loop() {
 }
 
 void FlightRunner::report_loop() {
-  common::Nanos last_telemetry{0};
+  common::Nanos last_telemetry{0}, last_fault_report{0};
+  uint64_t faults_reported = 0;
   while (running_) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::array<LoggedTransition, 64> batch;
@@ -153,6 +158,12 @@ void FlightRunner::report_loop() {
       ring_size_ = 0;
       stats = loop_stats_;
       battery = battery_;
+      if (faults_ != faults_reported && hw_.clock.now() - last_fault_report >= std::chrono::seconds(1)) {
+        spdlog::warn("flight core: {} unusable input(s) or command(s) since the last report; the last: {}",
+                     faults_ - faults_reported, last_fault_);
+        faults_reported = faults_;
+        last_fault_report = hw_.clock.now();
+      }
     }
     for (size_t i = 0; i < n; ++i) {
       last_reason_ = std::string(batch[i].t.reason);

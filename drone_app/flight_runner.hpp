@@ -87,6 +87,10 @@ class FlightRunner {
   std::array<LoggedTransition, 64> ring_{};
   size_t ring_head_ = 0, ring_size_ = 0;
   std::atomic<uint64_t> transitions_dropped_{0};
+  // FlightCore's faults (unusable inputs, a replaced command), guarded by mu_; the reporter
+  // logs them at most once a second.
+  uint64_t faults_ = 0;
+  std::string_view last_fault_;
   std::string last_reason_ = "start-up";  // the reporter's
 };
 

@@ -45,6 +45,9 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
         .add("descent_pause_error_m", &F::descent_pause_error_m, f.descent_pause_error_m, "m",
              "the descent waits while the horizontal error to the prediction is larger", {0.01, 5.0})
         .add("ground_height_m", &F::ground_height_m, f.ground_height_m, "m", "sonar under this: on the ground", {0.0, 0.5})
+        .add("sonar_timeout_s", &F::sonar_timeout_s, f.sonar_timeout_s, "s", "an older sonar echo is no echo", {0.02, 5.0})
+        .add("mocap_lost_descent_mps", &F::mocap_lost_descent_mps, f.mocap_lost_descent_mps, "m/s",
+             "vertical speed of the level descent after mocap loss (accelerometer and sonar)", {0.1, 1.0})
         .add("follow_target_heading", &F::follow_target_heading, f.follow_target_heading, "",
              "turn with the target's heading while landing")
         .add("compensate_latency", &F::compensate_latency, f.compensate_latency, "",
@@ -74,6 +77,8 @@ MissionConfig to_config(const MissionParamsFlat& f) {
   c.flight.follow_target_heading = f.follow_target_heading;
   c.flight.compensate_latency = f.compensate_latency;
   c.flight.ground_height_m = f.ground_height_m;
+  c.flight.sonar_timeout_s = f.sonar_timeout_s;
+  c.flight.mocap_lost_descent_mps = f.mocap_lost_descent_mps;
   return c;
 }
 

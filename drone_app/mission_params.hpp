@@ -19,6 +19,7 @@ struct MissionParamsFlat {
   int search_max_tries;
   double climb_rate_mps, descent_rate_mps, land_in_place_rate_mps, search_climb_m, mocap_timeout_s, target_timeout_s;
   double filter_sigma_ok_m, filter_agree_m, trust_sigma_m, descent_pause_error_m, ground_height_m;
+  double sonar_timeout_s, mocap_lost_descent_mps;
   bool follow_target_heading, compensate_latency;
 };
 

@@ -42,7 +42,13 @@ constexpr Row kRows[] = {
     // Position feedback gone while flying: nothing else can be flown.
     {[](S s) { return airborne(s) && s != S::kMocapLost; }, [](S, const Inputs& i, const Params&) { return !i.mocap_fresh; },
      S::kMocapLost, "mocap pose stale: descending level on the sonar"},
+    {[](S s) { return airborne(s) && s != S::kMocapLost; }, [](S, const Inputs& i, const Params&) { return i.numeric_fault; },
+     S::kMocapLost, "non-finite flight command: descending level"},
     {in<S::kMocapLost>, [](S, const Inputs& i, const Params&) { return i.on_ground; }, S::kLanded, "on the ground after mocap loss"},
+    // The last wall of a landing whose contact is never seen (a dead sonar, say): the time
+    // its height needs, twice over and then some.
+    {in<S::kMocapLost, S::kLandInPlace>, [](S, const Inputs& i, const Params&) { return i.landing_overdue; }, S::kLanded,
+     "landing timed out: motors stopped"},
     // Battery: a landing already under way goes on; anything else lands in place.
     {[](S s) { return airborne(s) && !landing_on_target(s) && s != S::kBatteryLow && s != S::kLandInPlace; },
      [](S, const Inputs& i, const Params&) { return i.battery_low; }, S::kBatteryLow, "battery low: landing in place"},
@@ -53,7 +59,9 @@ constexpr Row kRows[] = {
     {in<S::kAbort>, [](S, const Inputs& i, const Params& p) { return i.time_in_state_s >= p.abort_hold_s; }, S::kLandInPlace,
      "abort hold over: landing in place"},
     // Ground station gone: hold on mocap; land in place if it stays away; resume if it comes back.
-    {[](S s) { return airborne(s) && s != S::kLinkLost && s != S::kLandInPlace; },
+    // Not from Abort: it already holds and lands in place sooner than a lost link would, and
+    // the resume through Hover would undo the operator's abort when the link came back.
+    {[](S s) { return airborne(s) && s != S::kLinkLost && s != S::kLandInPlace && s != S::kAbort; },
      [](S, const Inputs& i, const Params&) { return !i.link_up; }, S::kLinkLost, "ground station link lost: holding"},
     {in<S::kLinkLost>, [](S, const Inputs& i, const Params& p) { return !i.link_up && i.link_down_s >= p.link_lost_land_after_s; },
      S::kLandInPlace, "link still lost: landing in place"},

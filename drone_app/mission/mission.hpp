@@ -50,8 +50,10 @@ struct Inputs {
   double height_over_target_m = 0;
   double horizontal_error_m = 1e9;  // to the predicted target
   double aligned_for_s = 0;         // time the error has stayed under align_error_m
-  bool on_ground = true;            // contact (sonar at its minimum, or motors at idle and still)
+  bool on_ground = true;            // contact: a fresh sonar echo at its minimum, or at rest at low thrust
   int search_tries = 0;             // climbs done since the target was lost
+  bool numeric_fault = false;       // the last command was not finite and was replaced
+  bool landing_overdue = false;     // a landing in place has lasted far longer than its height needs
 };
 
 struct Params {

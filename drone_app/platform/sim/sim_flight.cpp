@@ -155,6 +155,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   uint64_t step = 0, control_ticks = 0;
   std::string last_reason = "start-up";
   double last_telemetry_s = 0;
+  double last_fault_log_s = -1e9;
   if (opt_.lockstep) {
     // Time starts with the ground station there, so that a run does not depend on how long
     // it took to connect.
@@ -235,6 +236,10 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
         state_ = out.state;
       }
       cmd = out.motors_on && !in.kill ? out.motor_n : std::array<double, 4>{};
+      if (!out.fault.empty() && t - last_fault_log_s >= 1.0) {
+        last_fault_log_s = t;
+        spdlog::warn("flight core at t = {:.2f} s: {}", t, out.fault);
+      }
       if (out.transition) {
         spdlog::info("mission: {} ({}) at t = {:.2f} s", mission::name(out.transition->to), out.transition->reason, t);
         report_.add_event({t, out.transition->to, std::string(out.transition->reason)});

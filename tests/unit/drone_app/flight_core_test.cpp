@@ -3,6 +3,9 @@
 // the estimator would give it), and the failsafes.
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <limits>
+
 #include "drone_app/flight_core.hpp"
 #include "rigid_body_plant.hpp"
 
@@ -27,6 +30,17 @@ struct Flight {
   double sigma_m = 0.1;  // the filter's position sigma in the answers
   int frames = 0;
   FlightOutputs last;
+  // A sonar like the AR.Drone 2's instead of the two-valued stand-in: echoes at 25 Hz of the
+  // height over what is below, none at all below sonar_dead_below_m (the last one stays, with
+  // its old stamp, as the navboard's view keeps it).
+  bool real_sonar = false;
+  double sonar_dead_below_m = 0;
+  std::optional<hal::AltitudeSample> echo;
+  bool mocap = true;  // false: the last pose stays as it was, stamped when it came
+  std::optional<hal::PoseSample> pose;
+  double touchdown_speed = 0;  // the fastest vertical speed at a contact
+  std::function<void(FlightInputs&, double& dt)> corrupt;  // applied to each cycle's inputs
+  Eigen::Vector3d mean_specific_force = Eigen::Vector3d(0, 0, -9.81);
 
   Flight() {
     plant.floor_z = 0;
@@ -39,9 +53,17 @@ struct Flight {
   void cycle(bool start = false, bool kill = false, bool abort = false) {
     FlightInputs in;
     in.now_ns = now_ns;
-    in.imu = hal::ImuSample{now_ns, plant.w, plant.specific_force};
-    in.pose = hal::PoseSample{now_ns, plant.p, plant.q, plant.v, true};
-    in.altitude = hal::AltitudeSample{now_ns, plant.contact ? 0.0 : 0.5};
+    in.imu = hal::ImuSample{now_ns, plant.w, mean_specific_force};
+    if (mocap || !pose) pose = hal::PoseSample{now_ns, plant.p, plant.q, plant.v, true};
+    in.pose = pose;
+    if (!real_sonar) {
+      in.altitude = hal::AltitudeSample{now_ns, plant.contact ? 0.0 : 0.5};
+    } else {
+      const bool over_platform = (plant.p.head<2>() - plant.platform_xy).cwiseAbs().maxCoeff() < plant.platform_half_m;
+      const double h = (over_platform ? std::min(plant.platform_z, plant.floor_z) : plant.floor_z) - plant.p.z();
+      if (now_ns % 40'000'000 == 0 && h >= sonar_dead_below_m) echo = hal::AltitudeSample{now_ns, h};
+      in.altitude = echo;
+    }
     in.link_up = link_up;
     in.link_down_s = link_down_s;
     in.start = start;
@@ -63,15 +85,26 @@ struct Flight {
       in.target = *last_target;  // the last answer again: it ages, and stops being fresh
     }
     if (in.target) last_target = in.target;
-    last = core.step(in, 0.005);
+    double dt = 0.005;
+    if (corrupt) corrupt(in, dt);
+    last = core.step(in, dt);
     if (last.transition) log.emplace_back(last.transition->to, std::string(last.transition->reason));
+    Eigen::Vector3d force_sum = Eigen::Vector3d::Zero();
     for (int k = 0; k < 5; ++k) {
+      const bool was_in_air = !plant.contact;
+      const double vz = plant.v.z();
+      const Eigen::Vector3d v_before = plant.v;
       if (last.motors_on) {
         plant.step_motors(last.motor_n, control.mixer.arm_m, control.mixer.yaw_per_thrust_m, 0.001);
       } else {
         plant.step(0, Eigen::Vector3d::Zero(), 0.001);
       }
+      if (was_in_air && plant.contact) touchdown_speed = std::max(touchdown_speed, vz);
+      // The stop on contact is an acceleration too, which an accelerometer feels.
+      const Eigen::Vector3d stop = plant.contact ? Eigen::Vector3d(-(plant.v - v_before) / 0.001) : Eigen::Vector3d::Zero();
+      force_sum += plant.specific_force - (was_in_air ? plant.q.conjugate() * stop : Eigen::Vector3d::Zero());
     }
+    mean_specific_force = force_sum / 5;  // as the IMU averages its samples over a cycle
     now_ns += 5'000'000;
   }
   std::optional<protocol::TargetState> last_target;
@@ -218,6 +251,186 @@ TEST(FlightCore, AbortHoldsThenLandsInPlace) {
   f.run_for(20);
   EXPECT_EQ(f.core.state(), State::kLanded);
   EXPECT_FALSE(f.last.motors_on);
+}
+
+// Every number FlightCore takes, made NaN, infinite or absurd for a fifth of a second in
+// flight: it never commands a non-finite, out-of-range or zero thrust while airborne.
+TEST(FlightCore, NoBadInputNumberMakesItCommandAnythingButAFiniteThrust) {
+  Flight base;
+  base.cycle(true);
+  for (int k = 0; k < 12000 && base.core.state() != State::kDescend; ++k) base.cycle();
+  ASSERT_EQ(base.core.state(), State::kDescend);
+  using In = FlightInputs;
+  auto target = [](In& in) -> protocol::TargetState& {
+    if (!in.target) in.target = protocol::TargetState{};
+    return *in.target;
+  };
+  auto platform = [](In& in) -> TargetMocap& {
+    if (!in.target_mocap) in.target_mocap = TargetMocap{in.now_ns, Eigen::Vector4d::Zero(), Eigen::Vector2d::Zero()};
+    return *in.target_mocap;
+  };
+  std::vector<std::pair<std::string, std::function<void(In&, double&, double)>>> reals;
+  for (int i = 0; i < 3; ++i) {
+    const std::string a = std::to_string(i);
+    reals.push_back({"imu.gyro" + a, [i](In& in, double&, double x) { in.imu->gyro[i] = x; }});
+    reals.push_back({"imu.accel" + a, [i](In& in, double&, double x) { in.imu->accel[i] = x; }});
+    reals.push_back({"pose.p" + a, [i](In& in, double&, double x) { in.pose->p_world_body[i] = x; }});
+    reals.push_back({"pose.v" + a, [i](In& in, double&, double x) { in.pose->v_world_body[i] = x; }});
+  }
+  for (int i = 0; i < 4; ++i) {
+    const std::string a = std::to_string(i);
+    reals.push_back({"pose.q" + a, [i](In& in, double&, double x) { in.pose->q_world_body.coeffs()[i] = x; }});
+    reals.push_back({"target.measured" + a, [&, i](In& in, double&, double x) { target(in).measured[i] = x; }});
+    reals.push_back({"platform.pose" + a, [&, i](In& in, double&, double x) { platform(in).pose[i] = x; }});
+  }
+  for (int i = 0; i < 8; ++i) {
+    const std::string a = std::to_string(i);
+    reals.push_back({"target.filtered" + a, [&, i](In& in, double&, double x) { target(in).filtered[i] = x; }});
+    reals.push_back({"target.predicted" + a, [&, i](In& in, double&, double x) { target(in).predicted[i] = x; }});
+    reals.push_back({"target.covariance" + a, [&, i](In& in, double&, double x) { target(in).covariance_diag[i] = x; }});
+  }
+  for (int i = 0; i < 2; ++i) {
+    reals.push_back({"platform.v" + std::to_string(i), [&, i](In& in, double&, double x) { platform(in).v[i] = x; }});
+  }
+  reals.push_back({"target.horizon", [&](In& in, double&, double x) { target(in).prediction_horizon_s = x; }});
+  reals.push_back({"altitude", [](In& in, double&, double x) { in.altitude->height_m = x; }});
+  reals.push_back({"battery.volts", [](In& in, double&, double x) { in.battery = hal::BatterySample{in.now_ns, x, 0.5}; }});
+  reals.push_back({"battery.fraction", [](In& in, double&, double x) { in.battery = hal::BatterySample{in.now_ns, 12, x}; }});
+  reals.push_back({"link_down_s", [](In& in, double&, double x) { in.link_down_s = x; }});
+  reals.push_back({"dt", [](In&, double& dt, double x) { dt = x; }});
+  std::vector<std::pair<std::string, std::function<void(In&, int64_t)>>> stamps = {
+      {"now", [](In& in, int64_t t) { in.now_ns = t; }},
+      {"imu.time", [](In& in, int64_t t) { in.imu->time_ns = t; }},
+      {"pose.time", [](In& in, int64_t t) { in.pose->time_ns = t; }},
+      {"altitude.time", [](In& in, int64_t t) { in.altitude->time_ns = t; }},
+      {"target.capture", [&](In& in, int64_t t) { target(in).capture_time_ns = t; }},
+      {"target.received", [](In& in, int64_t t) { in.target_received_ns = t; }},
+      {"platform.time", [&](In& in, int64_t t) { platform(in).time_ns = t; }},
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  const double bad_reals[] = {std::numeric_limits<double>::quiet_NaN(), inf, -inf, 1e300, -1e300};
+  const int64_t bad_stamps[] = {std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max(), 0};
+  const double max_n = base.control.mixer.max_motor_n;
+  const double weight = base.control.position.mass_kg * base.control.position.gravity;
+  int cases = 0;
+  auto fly_corrupted = [&](const std::string& what, const std::function<void(In&, double&)>& corrupt) {
+    Flight f = base;
+    f.corrupt = corrupt;
+    for (int k = 0; k < 40; ++k) {
+      f.cycle();
+      const auto& o = f.last;
+      ASSERT_TRUE(o.motors_on) << what << ", cycle " << k << ", " << mission::name(o.state);
+      double sum = 0;
+      for (double n : o.motor_n) {
+        ASSERT_TRUE(std::isfinite(n) && n >= 0 && n <= max_n) << what << ": motor " << n;
+        sum += n;
+      }
+      ASSERT_GT(sum, 0.5 * weight) << what << ", cycle " << k << ": no thrust in the air";
+      ASSERT_TRUE(o.p_d.allFinite() && std::isfinite(o.psi_d)) << what;
+    }
+    ++cases;
+  };
+  for (const auto& [name, set] : reals) {
+    for (const double x : bad_reals) {
+      fly_corrupted(name + "=" + std::to_string(x), [&set, x](In& in, double& dt) { set(in, dt, x); });
+    }
+  }
+  for (const auto& [name, set] : stamps) {
+    for (const int64_t t : bad_stamps) {
+      fly_corrupted(name + "=" + std::to_string(t), [&set, t](In& in, double&) { set(in, t); });
+    }
+  }
+  EXPECT_EQ(cases, static_cast<int>(reals.size() * std::size(bad_reals) + stamps.size() * std::size(bad_stamps)));
+}
+
+TEST(FlightCore, OneBadPoseIsIgnoredAndTheFlightGoesOn) {
+  Flight f;
+  f.cycle(true);
+  for (int k = 0; k < 12000 && f.core.state() != State::kDescend; ++k) f.cycle();
+  ASSERT_EQ(f.core.state(), State::kDescend);
+  f.corrupt = [](FlightInputs& in, double&) { in.pose->v_world_body.x() = std::numeric_limits<double>::quiet_NaN(); };
+  f.cycle();
+  EXPECT_EQ(f.last.fault, "unusable mocap pose ignored: flying on the last good one");
+  EXPECT_EQ(f.core.state(), State::kDescend);
+  f.corrupt = nullptr;
+  f.run_for(30);
+  EXPECT_EQ(f.core.state(), State::kLanded);
+  EXPECT_LT((f.plant.p.head<2>() - f.target.head<2>()).norm(), 0.05);
+}
+
+// The second wall: a command that comes out non-finite all the same (here from a broken
+// attitude gain) is flown as the level descent, and the mission goes to MocapLost.
+TEST(FlightCore, ANonFiniteCommandIsFlownAsTheLevelDescent) {
+  control::ControlConfig broken;
+  broken.attitude.k_eta.x() = std::numeric_limits<double>::quiet_NaN();
+  FlightCore core(broken, mission::Params{}, FlightParams{});
+  FlightInputs in;
+  in.now_ns = 1'000'000'000;
+  in.imu = hal::ImuSample{in.now_ns, Eigen::Vector3d(0.1, 0, 0), Eigen::Vector3d(0, 0, -9.81)};
+  in.pose = hal::PoseSample{in.now_ns, Eigen::Vector3d(0, 0, -1.0), Eigen::Quaterniond(Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitX())),
+                            Eigen::Vector3d::Zero(), true};
+  in.start = true;
+  FlightOutputs out;
+  for (int k = 0; k < 3 && out.fault.empty(); ++k) {
+    out = core.step(in, 0.005);
+    in.start = false;
+  }
+  ASSERT_EQ(out.state, State::kTakingOff);
+  EXPECT_EQ(out.fault, "non-finite command replaced by the level descent");
+  ASSERT_TRUE(out.motors_on);
+  for (double n : out.motor_n) EXPECT_TRUE(std::isfinite(n) && n > 0) << n;
+  out = core.step(in, 0.005);
+  ASSERT_TRUE(out.transition);
+  EXPECT_EQ(out.state, State::kMocapLost);
+  EXPECT_EQ(out.transition->reason, "non-finite flight command: descending level");
+}
+
+// Mocap gone at the hover height: the level descent follows its vertical speed on the
+// accelerometer and the sonar, and touches down slowly, not at the 1.7 m/s of a fixed
+// fraction of hover thrust.
+TEST(FlightCore, AfterMocapLossTheDescentTouchesDownSlowly) {
+  for (const bool sonar : {true, false}) {
+    Flight f;
+    f.real_sonar = true;
+    f.sonar_dead_below_m = sonar ? 0 : 1e9;
+    f.cycle(true);
+    for (int k = 0; k < 4000 && f.core.state() != State::kHover; ++k) f.cycle();
+    ASSERT_EQ(f.core.state(), State::kHover);
+    f.run_for(2);
+    ASSERT_NEAR(f.plant.p.z(), -1.5, 0.1);
+    f.mocap = false;
+    f.run_for(20);
+    EXPECT_EQ(f.core.state(), State::kLanded) << (sonar ? "with" : "without") << " the sonar";
+    EXPECT_FALSE(f.last.motors_on);
+    EXPECT_TRUE(f.plant.contact);
+    std::printf("%s the sonar: touchdown at %.2f m/s\n", sonar ? "with" : "without", f.touchdown_speed);
+    EXPECT_GT(f.touchdown_speed, 0.2);
+    EXPECT_LT(f.touchdown_speed, 0.6);
+  }
+}
+
+// The sonar stops answering at 0.4 m during a landing in place over the plate, where mocap's
+// height never reaches the ground threshold: the land detector sees the rest and stops the
+// motors, where before the last echo (0.4 m) kept them running for ever.
+TEST(FlightCore, ALandingInPlaceEndsWhenTheSonarDiesNearTheGround) {
+  Flight f;
+  f.real_sonar = true;
+  f.cycle(true);
+  for (int k = 0; k < 12000 && !(f.core.state() == State::kDescend && f.target.z() - f.plant.p.z() < 0.8); ++k) f.cycle();
+  ASSERT_EQ(f.core.state(), State::kDescend);
+  f.cycle(false, false, true);
+  ASSERT_EQ(f.core.state(), State::kAbort);
+  f.sonar_dead_below_m = 0.4;
+  double t = 0;
+  while (t < 20 && f.core.state() != State::kLanded) {
+    f.cycle();
+    t += 0.005;
+  }
+  EXPECT_EQ(f.core.state(), State::kLanded);
+  EXPECT_LT(t, 10.0);
+  EXPECT_EQ(f.log.back().second, "landed in place");
+  EXPECT_FALSE(f.last.motors_on);
+  EXPECT_NEAR(f.plant.p.z(), f.target.z(), 1e-9);  // on the plate
 }
 
 }  // namespace

@@ -205,6 +205,47 @@ TEST(Mission, LinkLostHoldsThenLandsInPlaceOrResumes) {
   EXPECT_EQ(m.s, State::kLanded);
 }
 
+// An abort, once given, holds: a link lost during its hold and back again must not resume the
+// landing on the target through Hover.
+TEST(Mission, AnAbortOutlivesAShortLinkLoss) {
+  Script m;
+  m.s = State::kAlign;
+  Inputs i = healthy();
+  i.abort = true;
+  m.cycle(i);
+  ASSERT_EQ(m.s, State::kAbort);
+  i.abort = false;
+  i.link_up = false;
+  i.link_down_s = 0.3;
+  m.cycle(i);
+  EXPECT_EQ(m.s, State::kAbort);
+  i.link_up = true;
+  i.link_down_s = 0;
+  m.cycle(i);
+  EXPECT_EQ(m.s, State::kAbort);
+  for (int k = 0; k < 25; ++k) m.cycle(i);
+  EXPECT_EQ(m.s, State::kLandInPlace);
+  i.link_up = false;
+  m.cycle(i);
+  i.link_up = true;
+  m.cycle(i);
+  EXPECT_EQ(m.s, State::kLandInPlace);
+  const std::vector<State> want = {State::kIdle, State::kAbort, State::kLandInPlace};
+  EXPECT_EQ(m.visited, want);
+}
+
+TEST(Mission, ALandingThatNeverSeesTheGroundTimesOut) {
+  Inputs i = healthy();
+  i.landing_overdue = true;
+  expect(State::kLandInPlace, i, State::kLanded, "timed out");
+  i.mocap_fresh = false;
+  expect(State::kMocapLost, i, State::kLanded, "timed out");
+  i = healthy();
+  i.numeric_fault = true;
+  expect(State::kDescend, i, State::kMocapLost, "non-finite");
+  expect(State::kIdle, i, std::nullopt);
+}
+
 TEST(Mission, TargetLostSearchesTwiceThenLandsInPlace) {
   Script m;
   m.s = State::kDescend;

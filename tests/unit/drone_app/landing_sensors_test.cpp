@@ -1,0 +1,54 @@
+#include <gtest/gtest.h>
+
+#include "drone_app/control/land_detector.hpp"
+#include "drone_app/control/vertical_speed.hpp"
+
+namespace alight::drone_app::control {
+namespace {
+
+TEST(VerticalSpeed, IntegratesTheAccelerometerAndFollowsTheSonarRate) {
+  VerticalSpeedEstimator v;
+  EXPECT_FALSE(v.valid());
+  v.predict(1.0, 0.1);
+  EXPECT_FALSE(v.valid());  // nothing to integrate from yet
+  v.reset(0.2);
+  v.predict(1.0, 0.1);
+  EXPECT_DOUBLE_EQ(v.vz(), 0.3);
+  // Echoes 40 ms apart falling 2 cm each: 0.5 m/s down. The estimate goes there.
+  for (int k = 0; k < 40; ++k) v.sonar(k * 40'000'000LL, 1.0 - 0.02 * k);
+  EXPECT_NEAR(v.vz(), 0.5, 1e-3);
+  v.sonar(39 * 40'000'000LL, 0.0);  // the same echo again changes nothing
+  EXPECT_NEAR(v.vz(), 0.5, 1e-3);
+}
+
+TEST(VerticalSpeed, ASurfaceStepUnderTheSonarIsNotASpeed) {
+  VerticalSpeedEstimator v;
+  v.reset(0.0);
+  v.sonar(0, 1.2);
+  v.sonar(40'000'000, 1.0);  // the plate's 20 cm edge passed under the drone: 5 m/s
+  EXPECT_DOUBLE_EQ(v.vz(), 0.0);
+  v.sonar(400'000'000, 0.9);  // and echoes too far apart are not differenced
+  EXPECT_DOUBLE_EQ(v.vz(), 0.0);
+}
+
+TEST(LandDetector, RestAtLowThrustForItsHoldTimeOnly) {
+  LandDetector d;
+  LandDetector::Sample hover;  // about its weight, still: flying
+  for (int k = 0; k < 400; ++k) EXPECT_FALSE(d.update(hover, 0.005));
+  LandDetector::Sample falling;  // low thrust in the air: the accelerometer reads little
+  falling.thrust_fraction = 0.5;
+  falling.specific_force = 0.5 * 9.81;
+  for (int k = 0; k < 400; ++k) EXPECT_FALSE(d.update(falling, 0.005));
+  LandDetector::Sample resting;  // low thrust, and the ground holds it up
+  resting.thrust_fraction = 0.5;
+  resting.vz_known = true;
+  resting.vz_mps = 0.02;
+  for (int k = 0; k < 199; ++k) EXPECT_FALSE(d.update(resting, 0.005)) << k;
+  EXPECT_TRUE(d.update(resting, 0.005));
+  LandDetector::Sample sinking = resting;  // still descending: not yet
+  sinking.vz_mps = 0.3;
+  EXPECT_FALSE(d.update(sinking, 0.005));
+}
+
+}  // namespace
+}  // namespace alight::drone_app::control
