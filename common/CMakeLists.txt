@@ -8,6 +8,7 @@ add_library(alight_common
   histogram.cpp
   logging.cpp
   marker_layout.cpp
+  printable.cpp
   quaternion.cpp
   realtime.cpp
   service_loop.cpp

@@ -7,6 +7,8 @@ namespace alight::protocol::vrpn {
 namespace {
 // A server velocity older than this (server time) is not used for a new pose.
 constexpr double kServerVelocityMaxAge = 0.5;
+// Nor one stamped later than the pose by more than this: it would be "fresh" for ever.
+constexpr double kServerVelocityMaxLead = 0.05;
 // Positions further apart than this in time are not differenced (a dropout, a restart).
 constexpr double kMaxDifferenceInterval = 0.5;
 // Seconds from stamp a to stamp b, exact to the microsecond.
@@ -43,7 +45,13 @@ std::optional<BodyPose> ClientSession::on_message(const Header& h, std::span<con
   if (h.type == kSenderDescription || h.type == kTypeDescription) {
     auto name = parse_description(payload);
     if (!name) return fail(Errc::kBadDescription);
-    (h.type == kSenderDescription ? senders_ : types_)[h.sender] = std::move(*name);
+    auto& table = h.type == kSenderDescription ? senders_ : types_;
+    if (name->size() > kMaxNameBytes || (table.size() >= kMaxIds && !table.count(h.sender))) {
+      ++stats_.names_dropped;
+      if (error) *error = Errc::kNameBeyondBounds;
+      return std::nullopt;
+    }
+    table[h.sender] = std::move(*name);
     return std::nullopt;
   }
   if (h.type < 0) {
@@ -75,6 +83,7 @@ std::optional<BodyPose> ClientSession::on_message(const Header& h, std::span<con
   }
   Track& tr = tracks_[static_cast<size_t>(body)];
   if (is_velocity) {
+    if (!t->vec.allFinite()) return fail(Errc::kBadPayload);
     tr.v_server = axes_.vector(t->vec);
     tr.v_server_time = h;
     return std::nullopt;
@@ -105,7 +114,12 @@ std::optional<BodyPose> ClientSession::on_message(const Header& h, std::span<con
   tr.have_prev = true;
   tr.p_prev = pose.p_world;
   tr.t_prev = h;
-  if (tr.v_server && interval(tr.v_server_time, h) <= kServerVelocityMaxAge) {
+  const double v_age = tr.v_server ? interval(tr.v_server_time, h) : 0;
+  if (tr.v_server && (v_age > kServerVelocityMaxAge || v_age < -kServerVelocityMaxLead)) {
+    ++stats_.stale_velocity;
+    tr.v_server.reset();
+  }
+  if (tr.v_server) {
     pose.v_world = *tr.v_server;
     pose.velocity_valid = pose.velocity_from_server = true;
   } else if (tr.v_est_valid) {

@@ -21,7 +21,14 @@ struct ClientSessionStats {
   uint64_t unknown_type = 0;       // a type id never described: ignored
   uint64_t ignored_types = 0;      // described, but not a type we use (pings, text, ...)
   uint64_t malformed = 0;          // descriptions or tracker payloads that do not parse
+  uint64_t names_dropped = 0;      // descriptions past kMaxNameBytes or kMaxIds: not kept
+  uint64_t stale_velocity = 0;     // server velocities stamped after the pose, or too old: not used
 };
+
+// VRPN's own bounds (vrpn_CNAME_LENGTH, vrpn_CONNECTION_MAX_SENDERS and _TYPES): a server
+// that describes more, or longer, names is not a VRPN server, and the tables never grow past.
+inline constexpr size_t kMaxNameBytes = 99;  // 100 with the terminating NUL
+inline constexpr size_t kMaxIds = 2000;      // per direction: sender ids, type ids
 
 // What a VRPN client makes of the server's messages, with no sockets (STYLE item 8): it keeps
 // the server's sender and type names (which may be described at any time, and may be

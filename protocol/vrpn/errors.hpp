@@ -12,6 +12,7 @@ enum class Errc {
   kBadDescription,      // a sender/type/UDP description whose name is malformed
   kBadPayload,          // a tracker payload too short for its type
   kTruncatedDatagram,   // a UDP datagram ending inside a message
+  kNameBeyondBounds,    // a name longer than VRPN's, or one id more than VRPN keeps
 };
 const std::error_category& vrpn_category();
 inline std::error_code make_error_code(Errc e) { return {static_cast<int>(e), vrpn_category()}; }

@@ -60,6 +60,7 @@ void MocapClient::connect() {
   if (!running_) return;
   const uint64_t gen = ++gen_;
   decoder_ = StreamDecoder{};
+  server_datagrams_.reset();
   {
     std::lock_guard lock(mu_);
     session_.reset();
@@ -105,18 +106,36 @@ void MocapClient::start_lob() {
   }
   lob_request_ = local.to_string() + " " + std::to_string(acceptor_.local_endpoint().port());
   lob_request_.push_back('\0');
+  accept_connect_back(gen);
+  send_lob();
+}
+
+void MocapClient::accept_connect_back(uint64_t gen) {
   acceptor_.async_accept([this, gen](const boost::system::error_code& aec, tcp::socket socket) {
     if (gen != gen_) return;
-    lob_timer_.cancel();
-    boost::system::error_code ignored;
-    acceptor_.close(ignored);
     if (aec) {
       drop("accept failed: " + aec.message());
       return;
     }
+    // VRPN has no authentication: the one thing that tells the server's connect-back from
+    // anyone else's is where it comes from.
+    boost::system::error_code rec;
+    const auto from = socket.remote_endpoint(rec);
+    if (rec || from.address() != server_.address()) {
+      ++foreign_connects_;
+      if (foreign_log_.allow(now_ns())) {
+        spdlog::warn("mocap: refused a connection to our VRPN listener from {}, not the server {} ({} more not logged)",
+                     rec ? std::string("?") : from.address().to_string(), params_.server_address, foreign_log_.take_suppressed());
+      }
+      socket.close(rec);
+      accept_connect_back(gen);
+      return;
+    }
+    lob_timer_.cancel();
+    boost::system::error_code ignored;
+    acceptor_.close(ignored);
     on_connected(std::move(socket));
   });
-  send_lob();
 }
 
 void MocapClient::send_lob() {
@@ -173,6 +192,9 @@ void MocapClient::read_tcp(uint64_t gen) {
         spdlog::info("mocap: connected to VRPN server {}:{} ({})", params_.server_address, params_.server_port,
                      params_.mode == TransportMode::kUdp ? "UDP" : "TCP");
       } else if (r.status == StreamDecoder::Status::kMessage) {
+        if (decoder_.header().type == kUdpDescription && params_.mode == TransportMode::kUdp) {
+          note_udp_description(decoder_.header(), decoder_.payload());
+        }
         on_message(decoder_.header(), decoder_.payload());
       } else if (r.status == StreamDecoder::Status::kInvalid) {
         drop("bad data from the server: " + r.error.message());
@@ -193,17 +215,38 @@ void MocapClient::read_udp(uint64_t gen) {
       drop("UDP receive failed: " + ec.message());
       return;
     }
-    if (from->address() != server_.address()) {
-      spdlog::debug("mocap: ignored a datagram from {}", from->address().to_string());
-    } else if (!connected_) {
-      spdlog::debug("mocap: ignored a datagram before the server's cookie");
+    if (!connected_ || !server_datagrams_ || from->address() != *server_datagrams_) {
+      ++foreign_datagrams_;
+      if (foreign_log_.allow(now_ns())) {
+        spdlog::warn("mocap: ignored a datagram from {}:{}: the server's come from {} ({} more not logged)",
+                     from->address().to_string(), from->port(),
+                     server_datagrams_ ? server_datagrams_->to_string() : std::string("the address it has not described yet"),
+                     foreign_log_.take_suppressed());
+      }
     } else {
       const auto err = for_each_message({udp_buf_.data(), n},
                                         [this](const Header& h, std::span<const uint8_t> p) { on_message(h, p); });
-      if (err) spdlog::warn("mocap: bad datagram from the server ({} bytes): {}", n, err.message());
+      if (err && rejected_log_.allow(now_ns())) {
+        spdlog::warn("mocap: bad datagram from the server ({} bytes): {} ({} more not logged)", n, err.message(),
+                     rejected_log_.take_suppressed());
+      }
     }
     read_udp(gen);
   });
+}
+
+void MocapClient::note_udp_description(const Header& h, std::span<const uint8_t> payload) {
+  boost::system::error_code ec;
+  const auto text = parse_udp_description(payload);
+  auto address = text ? asio::ip::make_address(*text, ec) : asio::ip::address();
+  if (!text || ec || h.sender <= 0 || h.sender > 65535) {
+    spdlog::warn("mocap: the server's UDP description is malformed: its datagrams will be ignored");
+    return;
+  }
+  // A server bound to every interface may describe itself as such; its datagrams still come
+  // from the address we reach it at.
+  if (address.is_unspecified()) address = server_.address();
+  server_datagrams_ = address;
 }
 
 void MocapClient::on_message(const Header& h, std::span<const uint8_t> payload) {
@@ -215,7 +258,10 @@ void MocapClient::on_message(const Header& h, std::span<const uint8_t> payload) 
     pose = session_.on_message(h, payload, last_message_ns_, &ec);
     if (pose) latest_[pose->body] = pose;
   }
-  if (ec) spdlog::warn("mocap: rejected a message (type {}, sender {}): {}", h.type, h.sender, ec.message());
+  if (ec && rejected_log_.allow(last_message_ns_)) {
+    spdlog::warn("mocap: rejected a message (type {}, sender {}): {} ({} more not logged)", h.type, h.sender, ec.message(),
+                 rejected_log_.take_suppressed());
+  }
   if (pose && on_pose_) on_pose_(*pose);
 }
 

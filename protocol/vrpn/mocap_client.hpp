@@ -13,6 +13,7 @@
 
 #include "common/backoff.hpp"
 #include "common/clock.hpp"
+#include "common/log_limiter.hpp"
 #include "protocol/vrpn/client_session.hpp"
 #include "protocol/vrpn/mocap_types.hpp"
 
@@ -56,12 +57,18 @@ class MocapClient {
   bool stale(size_t body, int64_t now_ns) const;
   bool connected() const { return connected_; }
   uint64_t connects() const { return connects_; }
+  // UDP mode: connections to our listener from another host than the server, closed; and
+  // datagrams from another address than the server's UDP description, ignored.
+  uint64_t foreign_connects() const { return foreign_connects_; }
+  uint64_t foreign_datagrams() const { return foreign_datagrams_; }
   ClientSessionStats stats() const;
   const MocapClientParams& params() const { return params_; }
 
  private:
   void connect();
   void start_lob();
+  void accept_connect_back(uint64_t gen);
+  void note_udp_description(const Header& h, std::span<const uint8_t> payload);
   void send_lob();
   void on_connected(boost::asio::ip::tcp::socket socket);
   void read_tcp(uint64_t gen);
@@ -100,6 +107,13 @@ class MocapClient {
   std::vector<std::optional<BodyPose>> latest_;
   std::atomic<bool> connected_{false};
   std::atomic<uint64_t> connects_{0};
+  std::atomic<uint64_t> foreign_connects_{0};
+  std::atomic<uint64_t> foreign_datagrams_{0};
+  // UDP mode: the address of the server's UDP description (on TCP), which its datagrams come
+  // from. Not the port: the real server sends them from another socket than the one it
+  // describes, on a port of the system's choosing.
+  std::optional<boost::asio::ip::address> server_datagrams_;
+  common::LogLimiter rejected_log_, foreign_log_;
 };
 
 }  // namespace alight::protocol::vrpn

@@ -20,6 +20,7 @@ class Category final : public std::error_category {
       case Errc::kBadDescription: return "malformed description";
       case Errc::kBadPayload: return "tracker payload too short";
       case Errc::kTruncatedDatagram: return "datagram ends inside a message";
+      case Errc::kNameBeyondBounds: return "description beyond VRPN's bounds (a name over 99 bytes, or over 2000 ids): dropped";
     }
     return "unknown VRPN error " + std::to_string(c);
   }

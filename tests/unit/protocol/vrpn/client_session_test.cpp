@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <numbers>
 
 #include "common/quaternion.hpp"
@@ -122,6 +123,67 @@ TEST(VrpnClientSession, MalformedInputIsCountedAndReported) {
   EXPECT_EQ(s.stats().malformed, 3u);
   // And a good one still goes through.
   EXPECT_TRUE(s.on_message({88, 0, 0, 1, 4, 0}, pos_quat_payload({}), 0));
+}
+
+// A server (or whoever speaks as one: VRPN has no authentication) that describes thousands
+// of long names: the tables stop at VRPN's own bounds, and every name past them is counted.
+TEST(VrpnClientSession, NameTablesStopAtVrpnsBounds) {
+  ClientSession s({{"Tracker0", 0}}, *axis_preset("ned"));
+  std::error_code ec;
+  const std::string huge(63000, 'n');
+  for (int32_t id = 0; id < 6144; ++id) {
+    ec.clear();
+    s.on_message({0, 0, 0, id, kSenderDescription, 0}, description_payload(huge + std::to_string(id)), 0, &ec);
+    EXPECT_EQ(ec, Errc::kNameBeyondBounds);
+  }
+  EXPECT_EQ(s.stats().names_dropped, 6144u);
+  // Short names fill the table to its bound, and no further; a re-description of a kept id
+  // still replaces it.
+  for (int32_t id = 0; id < 3000; ++id) {
+    ec.clear();
+    s.on_message({0, 0, 0, id, kTypeDescription, 0}, description_payload("t" + std::to_string(id)), 0, &ec);
+    EXPECT_EQ(static_cast<bool>(ec), id >= static_cast<int32_t>(kMaxIds)) << id;
+  }
+  EXPECT_EQ(s.stats().names_dropped, 6144u + 1000u);
+  ec.clear();
+  s.on_message({0, 0, 0, 4, kTypeDescription, 0}, description_payload(std::string(kPosQuatType)), 0, &ec);
+  EXPECT_FALSE(ec);
+  s.on_message({0, 0, 0, 1, kSenderDescription, 0}, description_payload("Tracker0"), 0, &ec);
+  EXPECT_TRUE(s.on_message({88, 0, 0, 1, 4, 0}, pos_quat_payload({}), 0));
+  // A name of exactly VRPN's 99 bytes is kept.
+  ec.clear();
+  s.on_message({0, 0, 0, 2, kSenderDescription, 0}, description_payload(std::string(kMaxNameBytes, 'a')), 0, &ec);
+  EXPECT_FALSE(ec);
+}
+
+// A non-finite server velocity is rejected where it arrives; before, one NaN went straight
+// into the drone's velocity feedback. And a velocity stamped in the future is not taken for
+// fresh for ever.
+TEST(VrpnClientSession, ServerVelocitiesMustBeFiniteAndNotFromTheFuture) {
+  ClientSession s({{"Tracker0", 0}}, *axis_preset("ned"));
+  s.on_message({0, 0, 0, 1, kSenderDescription, 0}, description_payload("Tracker0"), 0);
+  s.on_message({0, 0, 0, 4, kTypeDescription, 0}, description_payload(std::string(kPosQuatType)), 0);
+  s.on_message({0, 0, 0, 5, kTypeDescription, 0}, description_payload(std::string(kVelocityType)), 0);
+  for (const double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    TrackerPayload v;
+    v.vec = {0.1, bad, 0};
+    std::error_code ec;
+    EXPECT_FALSE(s.on_message({0, 100, 0, 1, 5, 0}, velocity_payload(v), 0, &ec));
+    EXPECT_EQ(ec, Errc::kBadPayload);
+    const auto pose = s.on_message({0, 100, 0, 1, 4, 0}, pos_quat_payload({}), 0);
+    ASSERT_TRUE(pose);
+    EXPECT_FALSE(pose->velocity_from_server);
+    EXPECT_TRUE(pose->v_world.allFinite());
+  }
+  TrackerPayload v;
+  v.vec = {5, 0, 0};
+  s.on_message({0, 4000000000u, 0, 1, 5, 0}, velocity_payload(v), 0);  // stamped 2096
+  for (uint32_t sec = 101; sec < 105; ++sec) {
+    const auto pose = s.on_message({0, sec, 0, 1, 4, 0}, pos_quat_payload({}), 0);
+    ASSERT_TRUE(pose);
+    EXPECT_FALSE(pose->velocity_from_server) << sec;
+  }
+  EXPECT_EQ(s.stats().stale_velocity, 1u);
 }
 
 TEST(VrpnAxes, PresetsMapTheLabsAxesOntoForwardRightDown) {
