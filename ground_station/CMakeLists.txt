@@ -29,6 +29,7 @@ add_library(alight_ground
   session_pipeline.cpp
   video_sink.cpp
   mocap_command.cpp
+  drone_sessions.cpp
   operator_console.cpp
   terminal.cpp
   vision_commands.cpp

@@ -14,19 +14,22 @@
 #include <csignal>
 #include <cstdio>
 #include <map>
-#include <set>
 #include <memory>
 #include <mutex>
+#include <random>
 
 #include "common/cli.hpp"
 #include "common/config.hpp"
 #include "common/histogram.hpp"
+#include "common/log_limiter.hpp"
 #include "common/logging.hpp"
+#include "common/printable.hpp"
 #include "common/service_loop.hpp"
 #include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/frame_annotator.hpp"
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/command_client.hpp"
+#include "ground_station/drone_sessions.hpp"
 #include "ground_station/filter_tuning.hpp"
 #include "ground_station/ground_setup.hpp"
 #include "ground_station/log_commands.hpp"
@@ -137,13 +140,16 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     };
   }
 
-  std::map<protocol::SessionId, std::string> drones;
-  // Operator consoles (`ground_station command`), and which console each forwarded command
-  // came from, for its acknowledgement.
-  std::set<protocol::SessionId> consoles;
-  std::map<uint32_t, protocol::SessionId> pending_commands;
+  // Drones and `ground_station command` consoles, and where commands and answers go. Command
+  // ids start at random each run: an answer for a command cannot be guessed.
+  std::random_device entropy;
+  ground_station::DroneSessions sessions(entropy());
   // The operator's own console: keys in this terminal, and the drones' status lines.
-  ground_station::OperatorConsole console;
+  ground_station::OperatorConsole::Params console_params;
+  console_params.first_command_id = entropy();
+  ground_station::OperatorConsole console(console_params);
+  const auto& drones = sessions.drones();
+  common::LogLimiter stray_log;
   std::map<protocol::SessionId, uint64_t> images_this_second;
   std::map<protocol::SessionId, std::unique_ptr<ground_station::SessionPipeline>> pipelines;
   AnswerStats second;
@@ -161,17 +167,25 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     };
   }
   h.on_connected = [&](protocol::SessionId id, const protocol::Hello& peer) {
+    const std::string drone_id = common::printable(peer.drone_id);
     if (peer.role == protocol::Role::kConsole) {
-      consoles.insert(id);
-      spdlog::info("console connected (session {}, {})", id, peer.software);
+      sessions.console_ready(id);
+      spdlog::info("console connected (session {}, {})", id, common::printable(peer.software));
       if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " connected: console");
       return;
     }
-    if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " connected: drone '" + peer.drone_id + "'");
-    drones[id] = peer.drone_id.empty() ? "?" : peer.drone_id;
-    console.drone_connected(id, drones[id]);
-    spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", peer.drone_id, id,
-                 peer.camera_model_id, peer.software);
+    if (peer.role != protocol::Role::kDrone) {
+      server_ptr->close(id, "a peer in the ground station's role is not a drone");
+      return;
+    }
+    if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " connected: drone '" + drone_id + "'");
+    if (const auto older = sessions.drone_ready(id, peer.drone_id)) {
+      spdlog::warn("drone '{}' connected again (session {}): its session {} is replaced", drone_id, id, *older);
+      server_ptr->close(*older, "replaced by a newer session of the same drone");
+    }
+    console.drone_connected(id, sessions.name(id));
+    spdlog::info("drone '{}' (session {}, camera '{}', {}) connected", drone_id, id,
+                 common::printable(peer.camera_model_id), common::printable(peer.software));
     auto handler = std::make_unique<ground_station::FrameHandler>(clock, camera, layout, extrinsics,
                                                                   filter_params);
     pipelines[id] = std::make_unique<ground_station::SessionPipeline>(
@@ -190,42 +204,43 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
       ++images_this_second[id];
       const auto it = pipelines.find(id);
       if (it != pipelines.end()) it->second->submit(std::move(*frame));
-    } else if (const auto* t = std::get_if<protocol::Telemetry>(&m)) {
-      spdlog::debug("drone {}: phase {} ({})", drones[id], t->phase_name, t->last_transition);
+    } else if (const auto* t = std::get_if<protocol::Telemetry>(&m); t && sessions.is_drone(id)) {
+      spdlog::debug("drone {}: phase {} ({})", common::printable(sessions.name(id)), common::printable(t->phase_name),
+                    common::printable(t->last_transition));
       console.telemetry(id, *t, clock.now().count());
-    } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m)) {
-      spdlog::info("drone {}: command {} {}: {}", drones[id], ack->command_id,
-                   ack->accepted ? "accepted" : "refused", ack->reason);
-      if (console.acknowledged(*ack, clock.now().count())) {
+    } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m); ack && sessions.is_drone(id)) {
+      const auto now = clock.now().count();
+      if (console.acknowledged(id, *ack, now)) {
         spdlog::info("console: {}", console.feedback());
-      } else if (const auto it = pending_commands.find(ack->command_id); it != pending_commands.end()) {
-        server_ptr->send(it->second, *ack);
-        pending_commands.erase(it);
+      } else if (const auto f = sessions.acknowledged(id, *ack)) {
+        spdlog::info("drone {}: command {} {}: {}", common::printable(sessions.name(id)), ack->command_id,
+                     ack->accepted ? "accepted" : "refused", common::printable(ack->reason));
+        server_ptr->send(f->to, f->ack);
+      } else if (stray_log.allow(now)) {
+        spdlog::warn("session {}: dropped an answer to command {}, which was not sent there ({} more not logged)", id,
+                     ack->command_id, stray_log.take_suppressed());
       }
-    } else if (const auto* cmd = std::get_if<protocol::Command>(&m); cmd && consoles.count(id)) {
+    } else if (const auto* cmd = std::get_if<protocol::Command>(&m); cmd && sessions.is_console(id)) {
       // On the network thread, ahead of any frame still in a pipeline: a kill waits for nothing.
-      std::vector<protocol::SessionId> targets;
-      for (const auto& [sid, name] : drones) {
-        if (cmd->drone_id.empty() || name == cmd->drone_id) targets.push_back(sid);
-      }
-      if (targets.size() != 1) {
-        protocol::CommandAck refused{cmd->command_id, cmd->kind, false,
-                                     targets.empty() ? "no drone '" + cmd->drone_id + "' is connected"
-                                                     : "several drones are connected: name one with --drone"};
-        server_ptr->send(id, refused);
+      const auto routed = sessions.route(id, *cmd);
+      if (const auto* refused = std::get_if<protocol::CommandAck>(&routed)) {
+        server_ptr->send(id, *refused);
         return;
       }
-      spdlog::info("console {}: command {} to drone {}", id, cmd->command_id, drones[targets.front()]);
-      pending_commands[cmd->command_id] = id;
-      server_ptr->send(targets.front(), *cmd);
+      const auto& send = std::get<ground_station::DroneSessions::Send>(routed);
+      spdlog::info("console {}: command {} to drone {} (as {})", id, cmd->command_id, common::printable(sessions.name(send.to)),
+                   send.command.command_id);
+      server_ptr->send(send.to, send.command);
     }
   };
   h.on_disconnected = [&](protocol::SessionId id, const std::string& reason) {
-    if (consoles.erase(id)) return;
+    const bool was_drone = sessions.is_drone(id);
+    for (const auto& f : sessions.lost(id)) server_ptr->send(f.to, f.ack);
+    if (!was_drone) return;
     console.drone_lost(id, reason);
     images_this_second.erase(id);
     if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " lost: " + reason);
-    if (drones.erase(id)) spdlog::warn("drone session {} lost: {}", id, reason);
+    spdlog::warn("drone session {} lost: {}", id, reason);
     if (const auto it = pipelines.find(id); it != pipelines.end())
       dropped_total += it->second->dropped();
     pipelines.erase(id);

@@ -1,5 +1,7 @@
 #include "ground_station/operator_console.hpp"
 
+#include "common/printable.hpp"
+
 #include <fmt/format.h>
 
 #include <cctype>
@@ -34,7 +36,7 @@ void OperatorConsole::drone_connected(protocol::SessionId session, const std::st
 void OperatorConsole::drone_lost(protocol::SessionId session, const std::string& reason) {
   const auto it = drones_.find(session);
   if (it == drones_.end()) return;
-  feedback_ = "drone " + it->second.id + " lost: " + reason;
+  feedback_ = "drone " + common::printable(it->second.id) + " lost: " + common::printable(reason);
   for (auto p = pending_.begin(); p != pending_.end();) {
     if (p->second.send.session != session) {
       ++p;
@@ -62,13 +64,17 @@ void OperatorConsole::link(protocol::SessionId session, const LinkFigures& f) {
   if (const auto it = drones_.find(session); it != drones_.end()) it->second.link = f;
 }
 
-bool OperatorConsole::acknowledged(const protocol::CommandAck& ack, int64_t now_ns) {
+bool OperatorConsole::acknowledged(protocol::SessionId from, const protocol::CommandAck& ack, int64_t now_ns) {
   if (!ours(ack.command_id)) return false;
   const auto it = pending_.find(ack.command_id);
   if (it == pending_.end()) return true;  // a second answer to a resent kill
   const auto& p = it->second;
+  if (p.send.session != from) {
+    ++stray_acks_;  // another peer answering for the drone: it stops no resend
+    return true;
+  }
   feedback_ = fmt::format("{}: {} {}: {} ({:.0f} ms{})", name(p.send.session), command_word(ack.kind),
-                          ack.accepted ? "accepted" : "REFUSED", ack.reason, (now_ns - p.first_ns) / 1e6,
+                          ack.accepted ? "accepted" : "REFUSED", common::printable(ack.reason), (now_ns - p.first_ns) / 1e6,
                           p.sends > 1 ? fmt::format(", sent {} times", p.sends) : std::string());
   pending_.erase(it);
   return true;
@@ -170,18 +176,18 @@ std::vector<OperatorConsole::Send> OperatorConsole::tick(int64_t now_ns) {
 
 std::string OperatorConsole::name(protocol::SessionId session) const {
   const auto it = drones_.find(session);
-  return it == drones_.end() ? "drone ?" : "drone " + it->second.id;
+  return it == drones_.end() ? "drone ?" : "drone " + common::printable(it->second.id);
 }
 
 std::vector<std::string> OperatorConsole::drone_lines(int64_t now_ns) const {
   std::vector<std::string> lines;
   for (const auto& [session, d] : drones_) {
-    std::string line = (selected_ == session && drones_.size() > 1 ? "> " : "") + d.id + "  ";
+    std::string line = (selected_ == session && drones_.size() > 1 ? "> " : "") + common::printable(d.id) + "  ";
     if (!d.telemetry) {
       line += "no telemetry yet";
     } else {
       const auto& t = *d.telemetry;
-      line += fmt::format("{} ({})", t.phase_name, t.last_transition);
+      line += fmt::format("{} ({})", common::printable(t.phase_name), common::printable(t.last_transition));
       if (t.battery_v > 0) {
         line += fmt::format(" | battery {:.2f} V {:.0f}%{}", t.battery_v, 100.0 * t.battery_fraction,
                             t.battery_fraction < 0.2f ? " LOW" : "");

@@ -30,6 +30,7 @@ class OperatorConsole {
     int64_t resend_ns = 100'000'000;
     int64_t answer_timeout_ns = 3'000'000'000;
     int64_t telemetry_stale_ns = 3'000'000'000;
+    uint32_t first_command_id = 1;  // the station draws it at random each run
   };
   // The link as the ground station sees one drone's session.
   struct LinkFigures {
@@ -48,15 +49,17 @@ class OperatorConsole {
   };
 
   OperatorConsole() : OperatorConsole(Params{}) {}
-  explicit OperatorConsole(Params p) : p_(p) {}
+  explicit OperatorConsole(Params p) : p_(p), next_id_(p.first_command_id) {}
 
   void drone_connected(protocol::SessionId session, const std::string& id);
   void drone_lost(protocol::SessionId session, const std::string& reason);
   void telemetry(protocol::SessionId session, const protocol::Telemetry& t, int64_t now_ns);
   void link(protocol::SessionId session, const LinkFigures& f);
   // False when the acknowledgement is not for a command of this console (a `ground_station
-  // command` client's, say).
-  bool acknowledged(const protocol::CommandAck& ack, int64_t now_ns);
+  // command` client's, say). One from another session than the command went to is dropped
+  // (counted in stray_acks()): it neither stops a kill's resends nor says "accepted".
+  bool acknowledged(protocol::SessionId from, const protocol::CommandAck& ack, int64_t now_ns);
+  uint64_t stray_acks() const { return stray_acks_; }
 
   KeyResult key(char c, int64_t now_ns);
   // What is due again now (unacknowledged kills); notes unanswered commands in the feedback.
@@ -90,7 +93,8 @@ class OperatorConsole {
   std::map<protocol::SessionId, Drone> drones_;
   std::optional<protocol::SessionId> selected_;
   std::map<uint32_t, Pending> pending_;
-  uint32_t next_id_ = 1;
+  uint32_t next_id_;
+  uint64_t stray_acks_ = 0;
   int64_t kill_armed_ns_ = -1, quit_armed_ns_ = -1;
   std::optional<protocol::SessionId> kill_target_;
   std::string feedback_;

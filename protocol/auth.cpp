@@ -119,22 +119,24 @@ const char* name_of(Verdict v) {
   return "?";
 }
 
-Verdict verify(const Key& key, std::span<const Context> contexts, const FrameView& f, uint64_t& last_counter) {
+Verdict verify(const Key& key, std::span<const Context> contexts, const FrameView& f, uint64_t& last_counter,
+               size_t* matched) {
   if ((f.header.flags & kFlagAuthTrailer) == 0 || f.trailer.size() != kAuthTrailerSize) return Verdict::kUnsigned;
   std::array<uint8_t, kHeaderSize> header{};
   write_header(header.data(), f.header.type, f.header.flags, f.header.payload_length, f.header.sequence);
   const uint64_t counter = load_u64(f.trailer.data());
-  bool ok = false;
-  for (const auto& c : contexts) {
-    const auto want = tag(key, c, header, f.payload, counter);
+  size_t match = contexts.size();
+  for (size_t i = 0; i < contexts.size(); ++i) {
+    const auto want = tag(key, contexts[i], header, f.payload, counter);
     if (sodium_memcmp(want.data(), f.trailer.data() + 8, kTagSize) == 0) {
-      ok = true;
+      match = i;
       break;
     }
   }
-  if (!ok) return Verdict::kBadTag;
+  if (match == contexts.size()) return Verdict::kBadTag;
   if (counter <= last_counter) return Verdict::kReplayed;
   last_counter = counter;
+  if (matched) *matched = match;
   return Verdict::kOk;
 }
 

@@ -20,7 +20,9 @@
 // The context is the sender's role and the receiver's session nonce (16 random bytes in its
 // Hello), so a frame cannot be replayed to the other side, nor into another connection, and
 // within one connection the counter refuses a repeat. Hellos, and heartbeats sent before the
-// peer's Hello arrived, are signed with an all-zero nonce; they carry no command.
+// peer's Hello arrived, are signed with an all-zero nonce; they carry no command, and since
+// they verify on any connection, they prove nothing: a peer has proved the key on a
+// connection once a frame of it verifies under the nonce this side sent there.
 namespace alight::protocol::auth {
 
 inline constexpr size_t kKeySize = 32;
@@ -59,8 +61,9 @@ enum class Verdict { kOk, kUnsigned, kBadTag, kReplayed };
 const char* name_of(Verdict v);
 
 // Checks a decoded frame against the key, for the given contexts (the first that matches
-// wins), and the replay window: the counter must exceed last_counter, which an accepted frame
-// advances.
-Verdict verify(const Key& key, std::span<const Context> contexts, const FrameView& f, uint64_t& last_counter);
+// wins, and its index goes to *matched), and the replay window: the counter must exceed
+// last_counter, which an accepted frame advances.
+Verdict verify(const Key& key, std::span<const Context> contexts, const FrameView& f, uint64_t& last_counter,
+               size_t* matched = nullptr);
 
 }  // namespace alight::protocol::auth

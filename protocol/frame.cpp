@@ -47,9 +47,14 @@ void append_frame(uint8_t type, uint32_t sequence, std::span<const uint8_t> payl
   append_crc(out, start);
 }
 
+namespace {
+// What a decoder holds before any frame asks for more: every message but an image fits.
+constexpr size_t kInitialBuffer = 16 * 1024;
+}  // namespace
+
 FrameDecoder::FrameDecoder(uint32_t max_payload)
     : max_payload_(std::min(max_payload, kMaxPayload)),
-      buf_(kHeaderSize + max_payload_ + kAuthTrailerSize + kCrcSize) {}
+      buf_(std::min(kInitialBuffer, kHeaderSize + max_payload_ + kAuthTrailerSize + kCrcSize)) {}
 
 DecodeResult FrameDecoder::feed(std::span<const uint8_t> input) {
   if (begin_ > 0 && !input.empty()) {
@@ -120,7 +125,19 @@ DecodeResult FrameDecoder::parse() {
   }
   const size_t trailer = (header.flags & kFlagAuthTrailer) ? kAuthTrailerSize : 0;
   const size_t total = kHeaderSize + header.payload_length + trailer + kCrcSize;
-  if (end_ - begin_ < total) return {};
+  if (end_ - begin_ < total) {
+    // Grown to what a checked header announces, never further than the maximum frame: a
+    // connection that never sends a large frame never costs one.
+    if (total > buf_.size()) {
+      if (begin_ > 0) {
+        std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
+        end_ -= begin_;
+        begin_ = 0;
+      }
+      buf_.resize(total);
+    }
+    return {};
+  }
 
   if (load_u32(h + total - kCrcSize) != crc32c({h, total - kCrcSize})) {
     ++stats_.bad_crc;

@@ -86,9 +86,10 @@ struct DecoderStats {
 };
 
 // Incremental frame decoder (STYLE item 8): fed arbitrary chunks, it answers complete,
-// need-more or invalid. Its buffer is allocated once, at construction, to the largest frame
-// it accepts; nothing is allocated while decoding. After an invalid frame start it drops one
-// byte and looks for the next magic, so a later good frame is never lost.
+// need-more or invalid. Its buffer starts small and grows only to what a header (its check
+// word verified) announces, up to the largest frame it accepts; once a connection's largest
+// frame has come, nothing more is allocated. After an invalid frame start it drops one byte
+// and looks for the next magic, so a later good frame is never lost.
 //
 // Use:
 //   while (true) {
@@ -111,6 +112,7 @@ class FrameDecoder {
   const FrameView& frame() const { return frame_; }
   const DecoderStats& stats() const { return stats_; }
   size_t buffered() const { return end_ - begin_; }
+  size_t capacity() const { return buf_.size(); }
   // Forgets any partial frame (after a reconnect, say).
   void reset() { begin_ = end_ = 0; }
 

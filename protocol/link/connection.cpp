@@ -33,7 +33,8 @@ void Connection::start(Handlers handlers) {
   open_ = true;
   boost::system::error_code ec;
   socket_.set_option(asio::ip::tcp::no_delay(true), ec);
-  last_rx_ns_ = now_ns();
+  last_rx_ns_ = opened_ns_ = now_ns();
+  reject_window_ns_ = opened_ns_;
   send(our_hello_);
   read_more();
   heartbeat_tick();
@@ -129,54 +130,107 @@ void Connection::on_bytes(std::span<const uint8_t> bytes) {
   }
 }
 
+bool Connection::reject(std::atomic<uint64_t>& counter, const std::string& what) {
+  const uint64_t n = ++counter;
+  const int64_t now = now_ns();
+  if (reject_log_.allow(now)) {
+    spdlog::warn("{}: {} ({} such so far; {} not logged since the last)", name_, what, n, reject_log_.take_suppressed());
+  }
+  if (now - reject_window_ns_ >= 1'000'000'000) {
+    reject_window_ns_ = now;
+    rejects_in_window_ = 0;
+  }
+  if (++rejects_in_window_ > timing_.max_rejected_per_s) {
+    stats_.malformed_closes = 1;
+    close("more than " + std::to_string(timing_.max_rejected_per_s) + " malformed or unverified frames in a second (the last: " +
+          what + ")");
+    return false;
+  }
+  return true;
+}
+
+void Connection::become_ready() {
+  if (ready_ || !peer_hello_) return;
+  ready_ = true;
+  if (handlers_.on_hello) handlers_.on_hello(*peer_hello_);
+}
+
 void Connection::on_frame(const FrameView& f) {
   ++stats_.frames_in;
-  Message m;
-  if (const auto ec = decode_message(f, m)) {
-    ++stats_.messages_rejected;
-    spdlog::warn("{}: rejected a {} message (type {}, seq {}): {}", name_,
-                 name_of(static_cast<MessageType>(f.header.type)), f.header.type, f.header.sequence,
-                 ec.message());
+  const auto type = static_cast<MessageType>(f.header.type);
+  // Whatever comes first must be a Hello; nothing else is decoded, or verified, before it.
+  if (!peer_hello_ && type != MessageType::kHello) {
+    close(std::string("protocol error: first message is ") + name_of(type) + ", not Hello");
     return;
   }
+  const auto describe = [&](const std::string& why) {
+    return std::string("dropped a ") + name_of(type) + " message: " + why + " (seq " + std::to_string(f.header.sequence) + ")";
+  };
+  Message m;
   if (key_) {
-    // Signed by the peer for this session: with our nonce, from its role. A Hello, and a
-    // heartbeat sent before ours reached it, carry the all-zero nonce and nothing to act on.
-    const bool harmless = std::holds_alternative<Hello>(m) || std::holds_alternative<Heartbeat>(m);
-    const auto* hello = std::get_if<Hello>(&m);
-    const uint8_t role = static_cast<uint8_t>(hello ? hello->role : (peer_hello_ ? peer_hello_->role : Role::kDrone));
+    // Verified before decoding, so that an unkeyed peer costs a hash per frame and no more.
+    // A Hello carries its sender's role, which its signature covers: it is decoded first
+    // (a few hundred bytes at most). A Hello, and a heartbeat sent before ours reached the
+    // peer, are signed under the all-zero nonce: they carry nothing to act on, and prove
+    // nothing either.
+    uint8_t role = static_cast<uint8_t>(peer_hello_ ? peer_hello_->role : Role::kDrone);
+    if (type == MessageType::kHello) {
+      if (const auto ec = decode_message(f, m)) {
+        if (!peer_hello_) {
+          close("protocol error: a malformed Hello: " + ec.message());
+          return;
+        }
+        reject(stats_.messages_rejected, describe(ec.message()));
+        return;
+      }
+      role = static_cast<uint8_t>(std::get<Hello>(m).role);
+    }
+    const bool harmless = type == MessageType::kHello || type == MessageType::kHeartbeat;
     const auth::Context contexts[] = {{role, our_hello_.session_nonce}, {role, auth::Nonce{}}};
-    const auto v = auth::verify(*key_, std::span(contexts, harmless ? 2 : 1), f, receive_counter_);
+    size_t matched = 0;
+    const auto v = auth::verify(*key_, std::span(contexts, harmless ? 2 : 1), f, receive_counter_, &matched);
     if (v != auth::Verdict::kOk) {
       auto& counter = v == auth::Verdict::kUnsigned  ? stats_.auth_unsigned
                       : v == auth::Verdict::kReplayed ? stats_.auth_replayed
                                                       : stats_.auth_bad_signature;
-      const uint64_t n = ++counter;
-      if (n == 1 || n % 100 == 0) {
-        spdlog::warn("{}: dropped a {} message: {} (seq {}; {} such so far)", name_, name_of(type_of(m)), auth::name_of(v),
-                     f.header.sequence, n);
-      }
+      reject(counter, describe(auth::name_of(v)));
       return;
     }
-  } else if ((f.header.flags & kFlagAuthTrailer) != 0 && !warned_peer_signs_) {
-    warned_peer_signs_ = true;
-    spdlog::warn("{}: the peer signs its messages but we have no key: they are taken unverified", name_);
+    if (type != MessageType::kHello) {
+      if (const auto ec = decode_message(f, m)) {
+        reject(stats_.messages_rejected, describe(ec.message()));
+        return;
+      }
+    }
+    if (matched == 0 && peer_hello_) become_ready();
+  } else {
+    if (const auto ec = decode_message(f, m)) {
+      if (!peer_hello_) {
+        close("protocol error: a malformed Hello: " + ec.message());
+        return;
+      }
+      reject(stats_.messages_rejected, describe(ec.message()));
+      return;
+    }
+    if ((f.header.flags & kFlagAuthTrailer) != 0 && !warned_peer_signs_) {
+      warned_peer_signs_ = true;
+      spdlog::warn("{}: the peer signs its messages but we have no key: they are taken unverified", name_);
+    }
   }
   last_rx_ns_ = now_ns();
   if (handlers_.on_traffic) handlers_.on_traffic(false, m);
   if (!peer_hello_) {
-    const auto* hello = std::get_if<Hello>(&m);
-    if (hello == nullptr) {
-      close(std::string("protocol error: first message is ") + name_of(type_of(m)) + ", not Hello");
-      return;
-    }
-    if (hello->protocol_version != kProtocolVersion) {
-      close("peer speaks protocol version " + std::to_string(hello->protocol_version) + ", we speak " +
+    const auto& hello = std::get<Hello>(m);
+    if (hello.protocol_version != kProtocolVersion) {
+      close("peer speaks protocol version " + std::to_string(hello.protocol_version) + ", we speak " +
             std::to_string(kProtocolVersion));
       return;
     }
-    peer_hello_ = *hello;
-    if (handlers_.on_hello) handlers_.on_hello(*peer_hello_);
+    peer_hello_ = hello;
+    // Signed under the peer's nonce, now known: our proof to it, sent at once rather than at
+    // the next heartbeat.
+    send(sync_.make_heartbeat(now_ns()));
+    if (!key_) become_ready();
     return;
   }
   if (const auto* hb = std::get_if<Heartbeat>(&m)) {
@@ -187,11 +241,11 @@ void Connection::on_frame(const FrameView& f) {
     return;
   }
   if (std::holds_alternative<Hello>(m)) {
-    ++stats_.messages_rejected;
-    spdlog::warn("{}: rejected a second Hello", name_);
+    reject(stats_.messages_rejected, describe("a second Hello"));
     return;
   }
-  if (handlers_.on_message) handlers_.on_message(std::move(m));
+  // Only a peer that has proved itself is heard.
+  if (ready_ && handlers_.on_message) handlers_.on_message(std::move(m));
 }
 
 void Connection::heartbeat_tick() {
@@ -204,7 +258,8 @@ void Connection::heartbeat_tick() {
 }
 
 void Connection::arm_deadline() {
-  const int64_t due = last_rx_ns_ + common::from_seconds(timing_.peer_timeout_s).count();
+  int64_t due = last_rx_ns_ + common::from_seconds(timing_.peer_timeout_s).count();
+  if (!ready_) due = std::min(due, opened_ns_ + common::from_seconds(timing_.hello_timeout_s).count());
   deadline_timer_.expires_after(common::Nanos(std::max<int64_t>(0, due - now_ns())));
   deadline_timer_.async_wait([self = shared_from_this()](const boost::system::error_code& ec) {
     if (!ec) self->on_deadline();
@@ -213,6 +268,12 @@ void Connection::arm_deadline() {
 
 void Connection::on_deadline() {
   if (!open_) return;
+  if (!ready_ && now_ns() - opened_ns_ >= common::from_seconds(timing_.hello_timeout_s).count()) {
+    close(!peer_hello_ ? "no Hello within " + std::to_string(timing_.hello_timeout_s) + " s"
+                       : "the peer did not prove the key on this connection within " +
+                             std::to_string(timing_.hello_timeout_s) + " s (a replayed Hello?)");
+    return;
+  }
   const int64_t silent = now_ns() - last_rx_ns_;
   if (silent >= common::from_seconds(timing_.peer_timeout_s).count()) {
     close("peer silent for " + std::to_string(silent / 1000000) + " ms");

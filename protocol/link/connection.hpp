@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "common/clock.hpp"
+#include "common/log_limiter.hpp"
 #include "protocol/auth.hpp"
 #include "protocol/clock_sync.hpp"
 #include "protocol/frame.hpp"
@@ -31,6 +32,7 @@ struct ConnectionStats {
   std::atomic<uint64_t> auth_unsigned{0};
   std::atomic<uint64_t> auth_bad_signature{0};
   std::atomic<uint64_t> auth_replayed{0};
+  std::atomic<uint64_t> malformed_closes{0};  // 1 when closed for sending malformed frames
   std::atomic<int64_t> last_rtt_ns{0};
   std::atomic<int64_t> clock_offset_ns{0};     // peer clock minus ours, from ClockSync
 };
@@ -42,13 +44,19 @@ struct ConnectionStats {
 //  - Writes: never-dropped messages go first; images are latest-wins, with at most one waiting
 //    behind the write in flight, so latency cannot build up on a slow link.
 //  - A framing error (garbage, bad CRC, ...) closes the connection: a TCP peer that sends one
-//    does not speak this protocol. A well-framed message with a malformed payload is rejected,
-//    counted and logged, and the connection goes on.
+//    does not speak this protocol. A well-framed message with a malformed payload, or one that
+//    does not verify, is rejected, counted and logged (at most once a second), and the
+//    connection goes on, unless such frames keep coming (LinkTiming::max_rejected_per_s).
+//  - On a signed link a frame is verified before its payload is decoded, and a peer that has
+//    not proved the key within hello_timeout_s is closed.
 // All member functions run on the io_context's thread except post(), which any thread may call.
 class Connection : public std::enable_shared_from_this<Connection> {
  public:
   struct Handlers {
-    std::function<void(const Hello&)> on_hello;             // the peer's Hello arrived
+    // The peer's Hello arrived and, on a signed link, the peer has proved the key on this
+    // connection: a frame of it verified under the nonce we sent here. A Hello alone proves
+    // nothing, since it is signed under the all-zero nonce and would verify again anywhere.
+    std::function<void(const Hello&)> on_hello;
     std::function<void(Message&&)> on_message;              // any message after Hello but heartbeats
     std::function<void(const std::string& reason)> on_closed;  // once, whatever closed it
     // Every message this connection sends (when it is handed to send) and every valid one it
@@ -70,6 +78,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
   bool open() const { return open_; }
   bool hello_received() const { return peer_hello_.has_value(); }
+  // The peer is who it says: its Hello is in and, signed, it has proved the key here.
+  bool ready() const { return ready_; }
   const std::optional<Hello>& peer_hello() const { return peer_hello_; }
   const ConnectionStats& stats() const { return stats_; }
   const ClockSync& clock_sync() const { return sync_; }
@@ -79,6 +89,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
   void read_more();
   void on_bytes(std::span<const uint8_t> bytes);
   void on_frame(const FrameView& f);
+  // A frame dropped unverified or malformed: counted, logged at most once a second, and past
+  // max_rejected_per_s the connection is closed. False when it was.
+  bool reject(std::atomic<uint64_t>& counter, const std::string& what);
+  void become_ready();
   void write_more();
   void heartbeat_tick();
   void arm_deadline();
@@ -119,6 +133,11 @@ class Connection : public std::enable_shared_from_this<Connection> {
   uint64_t send_counter_ = 0;
   uint64_t receive_counter_ = 0;  // the newest verified counter of the peer
   bool warned_peer_signs_ = false;
+  bool ready_ = false;
+  int64_t opened_ns_ = 0;
+  common::LogLimiter reject_log_;
+  int64_t reject_window_ns_ = 0;  // start of the current second of rejections
+  uint32_t rejects_in_window_ = 0;
   ConnectionStats stats_;
 };
 

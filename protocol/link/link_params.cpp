@@ -20,7 +20,11 @@ void add_timing(common::ParamTable<S>& t) {
            "a peer silent this long is dropped (server) or reconnected to (client)", {0.02, 60.0})
       .add("max_reliable_bytes", &S::max_reliable_bytes, uint32_t{8u << 20}, "B",
            "queued never-dropped messages for a peer that does not read; above it the peer is dropped",
-           {uint32_t{1u << 16}, uint32_t{1u << 30}});
+           {uint32_t{1u << 16}, uint32_t{1u << 30}})
+      .add("hello_timeout_s", &S::hello_timeout_s, 2.0, "s",
+           "a peer whose Hello (and, signed, its proof of the key) has not come by then is dropped", {0.05, 60.0})
+      .add("max_rejected_per_s", &S::max_rejected_per_s, uint32_t{50}, "",
+           "malformed or unverified frames in one second past which the peer is dropped", {uint32_t{1}, uint32_t{100000}});
 }
 
 }  // namespace
@@ -30,7 +34,12 @@ const common::ParamTable<ServerParams>& server_param_table() {
     common::ParamTable<ServerParams> t("link");
     t.add("bind_address", &ServerParams::bind_address, std::string("0.0.0.0"), "",
           "numeric address to listen on (0.0.0.0: every interface)")
-        .add("port", &ServerParams::port, uint16_t{5760}, "", "TCP port to listen on", {uint16_t{1}, uint16_t{65535}});
+        .add("port", &ServerParams::port, uint16_t{5760}, "", "TCP port to listen on", {uint16_t{1}, uint16_t{65535}})
+        .add("max_sessions", &ServerParams::max_sessions, uint32_t{32}, "",
+             "drones and consoles connected at once; further connections are refused", {uint32_t{1}, uint32_t{1000}})
+        .add("max_unproven_sessions", &ServerParams::max_unproven_sessions, uint32_t{8}, "",
+             "connections not yet past their Hello and the key's proof; past it the oldest is dropped",
+             {uint32_t{1}, uint32_t{1000}});
     add_timing(t);
     t.require("bind_address", [](const ServerParams& p) { return numeric_address(p.bind_address); },
               "a numeric IPv4 or IPv6 address");

@@ -12,11 +12,15 @@ struct LinkTiming {
   double heartbeat_period_s = 0.1;
   double peer_timeout_s = 0.5;             // no valid frame for this long: the peer is gone
   uint32_t max_reliable_bytes = 8u << 20;  // unsent never-dropped messages queued for a peer
+  double hello_timeout_s = 2.0;            // the peer's Hello, and on a signed link its proof of the key
+  uint32_t max_rejected_per_s = 50;        // more malformed or unverified frames in a second: closed
 };
 
 struct ServerParams : LinkTiming {
   std::string bind_address = "0.0.0.0";
   uint16_t port = 5760;
+  uint32_t max_sessions = 32;         // drones and consoles; more connections are refused
+  uint32_t max_unproven_sessions = 8;  // not yet past Hello and the key's proof: the oldest goes first
 };
 
 struct ClientParams : LinkTiming {

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <boost/asio/post.hpp>
+#include <cerrno>
 
 namespace alight::protocol {
 
@@ -15,7 +16,8 @@ LinkServer::LinkServer(asio::io_context& io, ServerParams params, const common::
       params_(std::move(params)),
       clock_(clock),
       our_hello_(std::move(our_hello)),
-      handlers_(std::move(handlers)) {}
+      handlers_(std::move(handlers)),
+      accept_backoff_(io) {}
 
 std::error_code LinkServer::start() {
   boost::system::error_code ec;
@@ -39,6 +41,7 @@ std::error_code LinkServer::start() {
 void LinkServer::stop() {
   boost::system::error_code ec;
   acceptor_.close(ec);
+  accept_backoff_.cancel();
   // close() calls on_closed, which erases from sessions_: iterate over a copy.
   auto sessions = sessions_;
   for (auto& [id, conn] : sessions) conn->close("server stopping");
@@ -46,46 +49,100 @@ void LinkServer::stop() {
 }
 
 void LinkServer::accept_next() {
-  acceptor_.async_accept([this](const boost::system::error_code& ec, asio::ip::tcp::socket socket) {
-    if (ec == asio::error::operation_aborted || !acceptor_.is_open()) return;
-    if (ec) {
-      spdlog::warn("link: accept failed: {}", ec.message());
-    } else {
-      const SessionId id = next_id_++;
-      ++accepted_;
-      boost::system::error_code rec;
-      const auto remote = socket.remote_endpoint(rec);
-      const std::string name = "session " + std::to_string(id) + " (" +
-                               (rec ? std::string("?") : remote.address().to_string() + ":" + std::to_string(remote.port())) +
-                               ")";
-      auto conn = std::make_shared<Connection>(std::move(socket), params_, clock_, our_hello_, name);
-      if (key_) conn->set_key(*key_);
-      sessions_[id] = conn;
-      spdlog::info("link: {} connected", name);
-      Connection::Handlers h;
-      h.on_hello = [this, id](const Hello& hello) {
-        if (handlers_.on_connected) handlers_.on_connected(id, hello);
-      };
-      if (handlers_.on_traffic) {
-        h.on_traffic = [this, id](bool sent, const Message& m) { handlers_.on_traffic(id, sent, m); };
-      }
-      h.on_message = [this, id](Message&& m) {
-        if (handlers_.on_message) handlers_.on_message(id, std::move(m));
-      };
-      h.on_closed = [this, id, name](const std::string& reason) {
-        spdlog::info("link: {} dropped: {}", name, reason);
-        sessions_.erase(id);
-        if (handlers_.on_disconnected) handlers_.on_disconnected(id, reason);
-      };
-      conn->start(std::move(h));
+  acceptor_.async_accept(
+      [this](const boost::system::error_code& ec, asio::ip::tcp::socket socket) { on_accept(ec, std::move(socket)); });
+}
+
+void LinkServer::evict_unproven() {
+  size_t unproven = 0;
+  std::shared_ptr<Connection> oldest;
+  for (const auto& [id, conn] : sessions_) {
+    if (conn->ready()) continue;
+    ++unproven;
+    if (!oldest) oldest = conn;  // ids grow with time: the first is the oldest
+  }
+  if (oldest && unproven >= params_.max_unproven_sessions) {
+    ++evicted_;
+    oldest->close("dropped for a newer connection: " + std::to_string(unproven) +
+                  " connections had not yet proved themselves (link.max_unproven_sessions)");
+  }
+}
+
+void LinkServer::on_accept(const boost::system::error_code& ec, asio::ip::tcp::socket socket) {
+  if (ec == asio::error::operation_aborted || !acceptor_.is_open()) return;
+  const int64_t now = clock_.now().count();
+  if (ec) {
+    if (accept_log_.allow(now)) {
+      spdlog::warn("link: accept failed: {} ({} more not logged); waiting before the next", ec.message(),
+                   accept_log_.take_suppressed());
     }
+    // Out of descriptors the pending connection stays queued, so an immediate retry fails
+    // again at once: that loop would take a whole core.
+    const bool no_descriptors = ec == asio::error::no_descriptors || ec.value() == ENFILE;
+    accept_backoff_.expires_after(std::chrono::milliseconds(no_descriptors ? 100 : 10));
+    accept_backoff_.async_wait([this](const boost::system::error_code& tec) {
+      if (!tec) accept_next();
+    });
+    return;
+  }
+  if (sessions_.size() >= params_.max_sessions) {
+    ++refused_;
+    if (accept_log_.allow(now)) {
+      spdlog::warn("link: refused a connection: {} sessions already (link.max_sessions; {} more not logged)", sessions_.size(),
+                   accept_log_.take_suppressed());
+    }
+    boost::system::error_code ignored;
+    socket.close(ignored);
     accept_next();
-  });
+    return;
+  }
+  evict_unproven();
+  const SessionId id = next_id_++;
+  ++accepted_;
+  boost::system::error_code rec;
+  const auto remote = socket.remote_endpoint(rec);
+  const std::string name = "session " + std::to_string(id) + " (" +
+                           (rec ? std::string("?") : remote.address().to_string() + ":" + std::to_string(remote.port())) + ")";
+  auto conn = std::make_shared<Connection>(std::move(socket), params_, clock_, our_hello_, name);
+  if (key_) conn->set_key(*key_);
+  sessions_[id] = conn;
+  spdlog::debug("link: {} connected", name);
+  Connection::Handlers h;
+  h.on_hello = [this, id, name](const Hello& hello) {
+    spdlog::info("link: {} is ready", name);
+    if (handlers_.on_connected) handlers_.on_connected(id, hello);
+  };
+  if (handlers_.on_traffic) {
+    h.on_traffic = [this, id](bool sent, const Message& m) { handlers_.on_traffic(id, sent, m); };
+  }
+  h.on_message = [this, id](Message&& m) {
+    if (handlers_.on_message) handlers_.on_message(id, std::move(m));
+  };
+  h.on_closed = [this, id, name](const std::string& reason) {
+    const auto it = sessions_.find(id);
+    const bool was_ready = it != sessions_.end() && it->second->ready();
+    if (was_ready) {
+      spdlog::info("link: {} dropped: {}", name, reason);
+    } else {
+      spdlog::debug("link: {} dropped before it was ready: {}", name, reason);
+    }
+    sessions_.erase(id);
+    if (handlers_.on_disconnected) handlers_.on_disconnected(id, reason);
+  };
+  conn->start(std::move(h));
+  accept_next();
 }
 
 void LinkServer::send(SessionId id, const Message& m) {
   const auto it = sessions_.find(id);
   if (it != sessions_.end()) it->second->send(m);
+}
+
+void LinkServer::close(SessionId id, const std::string& reason) {
+  if (const auto it = sessions_.find(id); it != sessions_.end()) {
+    const auto conn = it->second;  // close() erases it from the map
+    conn->close(reason);
+  }
 }
 
 void LinkServer::post(SessionId id, Message m) {

@@ -200,7 +200,10 @@ TEST(PipelineLoopback, KillsGetThroughWhileTheStationIsSaturatedWithFrames) {
 
   // The drone: acknowledges each kill at once, as FlightRunner's kill path does, and notes when.
   std::mutex mu;
-  std::map<uint32_t, int64_t> kill_at_drone_ns, ack_at_console_ns, sent_ns;
+  // The station sends each command under an id of its own: at the drone, kills are told
+  // apart by their order of arrival.
+  std::vector<int64_t> kill_at_drone_ns;
+  std::map<uint32_t, int64_t> ack_at_console_ns, sent_ns;
   std::atomic<uint64_t> answers{0};
   protocol::LinkClient* drone_ptr = nullptr;
   protocol::LinkClient::Handlers dh;
@@ -209,7 +212,7 @@ TEST(PipelineLoopback, KillsGetThroughWhileTheStationIsSaturatedWithFrames) {
     if (const auto* c = std::get_if<protocol::Command>(&m)) {
       {
         std::lock_guard l(mu);
-        kill_at_drone_ns.emplace(c->command_id, clock.now().count());
+        kill_at_drone_ns.push_back(clock.now().count());
       }
       drone_ptr->send(protocol::CommandAck{c->command_id, c->kind, true, "motors stopped"});
     }
@@ -313,7 +316,7 @@ TEST(PipelineLoopback, KillsGetThroughWhileTheStationIsSaturatedWithFrames) {
   {
     std::lock_guard l(mu);
     for (uint32_t i = 1; i <= kKills; ++i) {
-      if (kill_at_drone_ns.count(i)) to_drone_ms.push_back((kill_at_drone_ns[i] - sent_ns[i]) / 1e6);
+      if (kill_at_drone_ns.size() >= i) to_drone_ms.push_back((kill_at_drone_ns[i - 1] - sent_ns[i]) / 1e6);
       if (ack_at_console_ns.count(i)) round_trip_ms.push_back((ack_at_console_ns[i] - sent_ns[i]) / 1e6);
     }
   }

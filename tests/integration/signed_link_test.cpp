@@ -203,6 +203,7 @@ TEST(SignedLink, ForgedReplayedOtherKeyAndFlippedCommandsAreDroppedAndTheSession
   SignedServer gs(key);
   HandDrone drone(gs.server->port());
   drone.write(drone.frame(Hello{}, key, 1, true));
+  drone.write(drone.frame(Heartbeat{}, key, 2));  // signed for this session: the proof of the key
   ASSERT_TRUE(eventually([&] { return gs.only_session() != nullptr; }));
   const auto s = gs.only_session();
   const Command kill{9, CommandKind::kKill, ""};

@@ -47,11 +47,11 @@ TEST(OperatorConsole, SingleKeysCommandTheDroneAndTheAnswerIsShown) {
     EXPECT_EQ(r.send->command.kind, kind);
     EXPECT_EQ(r.send->command.drone_id, "ardrone2-01");
     EXPECT_TRUE(OperatorConsole::ours(r.send->command.command_id));
-    EXPECT_TRUE(c.acknowledged(ack_of(r.send->command, true, "queued for the mission"), 13 * kMs));
+    EXPECT_TRUE(c.acknowledged(r.send->session, ack_of(r.send->command, true, "queued for the mission"), 13 * kMs));
     EXPECT_EQ(c.feedback(), std::string("drone ardrone2-01: ") + command_word(kind) + " accepted: queued for the mission (3 ms)");
   }
   // Another console's acknowledgement is not ours to show.
-  EXPECT_FALSE(c.acknowledged(protocol::CommandAck{12345, CommandKind::kLand, true, ""}, 0));
+  EXPECT_FALSE(c.acknowledged(1, protocol::CommandAck{12345, CommandKind::kLand, true, ""}, 0));
   // A key that is no command says so.
   EXPECT_FALSE(c.key('x', 0).send);
   EXPECT_EQ(c.feedback(), "key 'x' does nothing");
@@ -75,10 +75,29 @@ TEST(OperatorConsole, AKillNeedsTwoPressesWithinASecondAndIsResentUntilAcknowled
   ASSERT_EQ(again.size(), 1u);
   EXPECT_EQ(again[0].command.command_id, r.send->command.command_id);
   EXPECT_EQ(c.tick(1700 * kMs).size(), 1u);
-  EXPECT_TRUE(c.acknowledged(ack_of(r.send->command, true, "motors stopped"), 1720 * kMs));
+  EXPECT_TRUE(c.acknowledged(r.send->session, ack_of(r.send->command, true, "motors stopped"), 1720 * kMs));
   EXPECT_EQ(c.feedback(), "drone d1: kill accepted: motors stopped (220 ms, sent 3 times)");
   EXPECT_TRUE(c.tick(1900 * kMs).empty());
-  EXPECT_TRUE(c.acknowledged(ack_of(r.send->command, true, "motors stopped"), 1950 * kMs)) << "a late second answer is ours too";
+  EXPECT_TRUE(c.acknowledged(r.send->session, ack_of(r.send->command, true, "motors stopped"), 1950 * kMs)) << "a late second answer is ours too";
+}
+
+// Another peer that answers for the drone (it can read the command id off nothing, but it
+// may guess): its "accepted" neither ends the kill's resends nor reaches the operator.
+TEST(OperatorConsole, AnAnswerFromAnotherSessionThanTheDronesIsDropped) {
+  OperatorConsole c;
+  c.drone_connected(1, "d1");
+  c.drone_connected(2, "d2");
+  c.key('k', 0);
+  const auto r = c.key('k', 10 * kMs);
+  ASSERT_TRUE(r.send);
+  ASSERT_EQ(r.send->session, 1u);
+  EXPECT_TRUE(c.acknowledged(2, ack_of(r.send->command, true, "motors stopped"), 20 * kMs));
+  EXPECT_EQ(c.stray_acks(), 1u);
+  EXPECT_EQ(c.feedback(), "drone d1: kill sent");
+  EXPECT_EQ(c.tick(120 * kMs).size(), 1u) << "still resent";
+  EXPECT_TRUE(c.acknowledged(1, ack_of(r.send->command, true, "motors stopped"), 130 * kMs));
+  EXPECT_NE(c.feedback().find("kill accepted"), std::string::npos);
+  EXPECT_TRUE(c.tick(300 * kMs).empty());
 }
 
 TEST(OperatorConsole, AnUnansweredCommandIsReportedAndALostDroneTakesItsPendingKillWithIt) {
