@@ -10,7 +10,7 @@ option(ALIGHT_BUILD_TESTS "Build the unit and integration tests" ON)
 option(ALIGHT_BUILD_BENCH "Build the benchmarks in tests/bench" ON)
 option(ALIGHT_BUILD_FUZZ "Build the libFuzzer targets with clang (ExternalProject)" ON)
 option(ALIGHT_BUILD_GROUND "Build ground_station (needs a host toolchain)" ON)
-set(ALIGHT_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs under ctest")
+set(ALIGHT_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs under ctest")
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

@@ -11,6 +11,8 @@ void add_common_options(CLI::App& app, CommonOptions& o, const std::string& defa
   app.add_option("--log-file", o.log_file, "also write the log to this file");
   app.add_option("--key", o.key_file,
                  "sign and verify every link message with this pre-shared key file (ground_station keygen FILE)");
+  app.add_flag("--insecure", o.insecure,
+               "allow an unsigned link off loopback (without --key, anyone on the network could command the drone)");
 }
 
 }  // namespace alight::common

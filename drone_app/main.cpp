@@ -83,7 +83,7 @@ bool open_recorder(protocol::log::Recorder& rec, const std::string& dir, const c
 }
 
 // Link only: no mission runs, so every command is refused with the reason.
-int run_link_only(common::Config& cfg, const std::string& key_file) {
+int run_link_only(common::Config& cfg, const common::CommonOptions& opts) {
   const auto drone = cfg.get(drone_app::drone_param_table());
   const auto link_params = cfg.get(protocol::client_param_table());
   cfg.get(drone_app::mission_param_table());
@@ -107,7 +107,7 @@ int run_link_only(common::Config& cfg, const std::string& key_file) {
   };
   protocol::LinkClient client(io, link_params, clock, our_hello(drone), h);
   client_ptr = &client;
-  if (const auto key = protocol::auth::key_from_options(key_file)) client.set_key(*key);
+  if (const auto key = protocol::auth::key_from_options(opts.key_file, opts.insecure, link_params.host)) client.set_key(*key);
   spdlog::info("drone '{}': connecting to the ground station at {}:{}", drone.id, link_params.host, link_params.port);
   client.start();
   common::run_until_signal(
@@ -146,7 +146,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
   const auto hw = a2::to_config(hw_flat, control.mixer.max_motor_n);
   runner_params.loop_rate_hz = control.loop_rate_hz;
   // The key before any device: a bad key file must not cost a calibration.
-  const auto key = protocol::auth::key_from_options(opts.key_file);
+  const auto key = protocol::auth::key_from_options(opts.key_file, opts.insecure, link_params.host);
 
   common::SteadyClock clock;
   protocol::log::Recorder recorder;
@@ -319,7 +319,7 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   };
   if (recorder.is_open()) h.on_traffic = [&](bool sent, const protocol::Message& m) { recorder.message(0, sent, m); };
   protocol::LinkClient link(io, link_params, wall, our_hello(drone), h);
-  if (const auto key = protocol::auth::key_from_options(opts.key_file)) link.set_key(*key);
+  if (const auto key = protocol::auth::key_from_options(opts.key_file, opts.insecure, link_params.host)) link.set_key(*key);
   sp::SimOptions opt;
   opt.lockstep = args.lockstep;
   opt.speed = args.speed;
@@ -424,7 +424,7 @@ int main(int argc, char** argv) {
 #endif
     cfg.add_overrides(opts.overrides);
     if (platform == "ardrone2") return run_ardrone2(cfg, control_file, opts, sim.record_dir);
-    return run_link_only(cfg, opts.key_file);
+    return run_link_only(cfg, opts);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());
     return 2;

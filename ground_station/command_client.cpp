@@ -31,7 +31,7 @@ int run_command(const common::CommonOptions& opts, const CommandOptions& o) {
   if (!o.server.empty() && !protocol::vrpn::parse_server(o.server, cp.host, cp.port)) {
     throw common::ConfigError("--server", "", "'" + o.server + "': expected a numeric HOST[:PORT]");
   }
-  const auto key = protocol::auth::key_from_options(opts.key_file);
+  const auto key = protocol::auth::key_from_options(opts.key_file, opts.insecure, cp.host);
 
   protocol::Command cmd;
   cmd.command_id = static_cast<uint32_t>(std::chrono::steady_clock::now().time_since_epoch().count() & 0x7fffffff);

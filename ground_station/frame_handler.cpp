@@ -50,21 +50,25 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
     return answer;
   };
   detections_ = {};
-  if (const auto ec = decoder_.to_gray(frame, gray_)) {
-    ++stats_.undecodable;
-    spdlog::warn("frame {}: pixels not decodable: {}", frame.frame_seq, ec.message());
-    return finish();
-  }
-  const auto t1 = clock_.now();
-  answer.decode_ns = (t1 - t0).count();
+  // The size first: a frame the calibration does not fit costs no decoding (and a JPEG's own
+  // header must agree with it, which the decoder checks before any pixel).
   if (frame.width != camera_.width || frame.height != camera_.height) {
     ++stats_.wrong_size;
-    if (stats_.wrong_size == 1 || stats_.wrong_size % 100 == 0) {
+    if (log_.allow(t0.count())) {
       spdlog::warn("frame {}: {}x{} image, the calibration is for {}x{} ({} such frames)", frame.frame_seq, frame.width,
                    frame.height, camera_.width, camera_.height, stats_.wrong_size);
     }
     return finish();
   }
+  if (const auto ec = decoder_.to_gray(frame, gray_)) {
+    ++stats_.undecodable;
+    if (log_.allow(t0.count())) {
+      spdlog::warn("frame {}: pixels not decodable: {} ({} such frames)", frame.frame_seq, ec.message(), stats_.undecodable);
+    }
+    return finish();
+  }
+  const auto t1 = clock_.now();
+  answer.decode_ns = (t1 - t0).count();
   const cv::Mat img(frame.height, frame.width, CV_8UC1, gray_.data());
   detections_ = detector_.detect(img, roi_);
   const auto& found = detections_;

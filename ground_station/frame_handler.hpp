@@ -6,6 +6,7 @@
 
 #include "common/camera_model.hpp"
 #include "common/clock.hpp"
+#include "common/log_limiter.hpp"
 #include "common/marker_layout.hpp"
 #include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/vision/marker_detector.hpp"
@@ -60,6 +61,7 @@ class FrameHandler {
   std::optional<Eigen::Isometry3d> previous_;
   int misses_ = 0;
   FrameHandlerStats stats_;
+  common::LogLimiter log_;  // a peer's bad frames: at most a warning a second
 };
 
 }  // namespace alight::ground_station

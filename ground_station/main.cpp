@@ -248,7 +248,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
 
   protocol::LinkServer server(io, link_params, clock, hello, h);
   server_ptr = &server;
-  if (const auto key = protocol::auth::key_from_options(opts.key_file)) server.set_key(*key);
+  if (const auto key = protocol::auth::key_from_options(opts.key_file, opts.insecure, link_params.bind_address)) server.set_key(*key);
   if (const auto ec = server.start()) {
     spdlog::critical("cannot listen on {}:{}: {}", link_params.bind_address, link_params.port,
                      ec.message());

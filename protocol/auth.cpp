@@ -6,6 +6,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <boost/asio/ip/address.hpp>
 #include <cerrno>
 #include <cstring>
 
@@ -73,10 +74,23 @@ std::string load_key_file(const std::string& path, Key& out) {
   return why;
 }
 
-std::optional<Key> key_from_options(const std::string& key_file) {
+std::optional<Key> key_from_options(const std::string& key_file, bool insecure, const std::string& address) {
   if (key_file.empty()) {
-    spdlog::warn("link UNSIGNED: anyone on this network can command the drone or feed it false target states; "
-                 "make a key with `ground_station keygen FILE` and give both sides --key FILE");
+    boost::system::error_code ec;
+    const auto a = boost::asio::ip::make_address(address, ec);
+    if (!ec && a.is_loopback()) {
+      spdlog::warn("link UNSIGNED, on loopback ({}): only programs on this machine can reach it", address);
+      return std::nullopt;
+    }
+    if (!insecure) {
+      throw common::ConfigError("--key", "",
+                                "the link on " + address + " would be unsigned: anyone on that network could command the "
+                                "drone or feed it false target states. Make a key with `ground_station keygen FILE` and "
+                                "give both sides --key FILE, or give --insecure to run unsigned all the same");
+    }
+    spdlog::warn("link UNSIGNED (--insecure) on {}: anyone on this network can command the drone or feed it false "
+                 "target states; make a key with `ground_station keygen FILE` and give both sides --key FILE",
+                 address);
     return std::nullopt;
   }
   Key k;

@@ -40,9 +40,11 @@ std::string create_key_file(const std::string& path);
 std::string load_key_file(const std::string& path, Key& out);
 Nonce random_nonce();
 
-// What every program does with --key at start-up: the key, or ConfigError saying why not; with
-// no file, nullopt and a loud warning that the link is open to anyone on the network.
-std::optional<Key> key_from_options(const std::string& key_file);
+// What every program does with --key at start-up: the key, or ConfigError saying why not.
+// With no file the link is unsigned, which is allowed only where nobody else can reach it: on
+// loopback (address, the one listened on or connected to, in 127.0.0.0/8 or ::1), or with
+// --insecure (insecure true), and then with a loud warning; anywhere else it is a ConfigError.
+std::optional<Key> key_from_options(const std::string& key_file, bool insecure, const std::string& address);
 
 struct Context {
   uint8_t sender_role = 0;  // protocol::Role of the sender

@@ -9,10 +9,15 @@ bool ClockSync::on_heartbeat(const Heartbeat& hb, int64_t now_ns) {
   peer_received_ns_ = now_ns;
   have_peer_ = true;
   if (hb.echo_time_ns == 0) return false;
-  const int64_t rtt = (now_ns - hb.echo_time_ns) - hb.echo_hold_ns;
+  // The peer's stamps are whatever it sends: a difference that would overflow is a bogus
+  // sample, not undefined behaviour.
+  int64_t rtt = 0, mid = 0, offset = 0;
+  if (__builtin_sub_overflow(now_ns, hb.echo_time_ns, &rtt) || __builtin_sub_overflow(rtt, hb.echo_hold_ns, &rtt)) {
+    return false;
+  }
   if (rtt < 0) return false;  // an echo from before a restart of ours, or a bogus one
   // The peer's send time corresponds to our time now - rtt/2.
-  const int64_t offset = hb.send_time_ns - (now_ns - rtt / 2);
+  if (__builtin_sub_overflow(now_ns, rtt / 2, &mid) || __builtin_sub_overflow(hb.send_time_ns, mid, &offset)) return false;
   samples_[next_] = {rtt, offset};
   next_ = (next_ + 1) % kWindow;
   if (count_ < kWindow) ++count_;

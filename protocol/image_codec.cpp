@@ -75,9 +75,10 @@ std::error_code ImageDecoder::to_gray(const ImageFrame& frame, std::vector<uint8
       if (w != frame.width || ht != frame.height) return Errc::kCorruptJpeg;
       out.resize(area);
       // STOPONWARNING: truncated or damaged entropy data is a warning to libjpeg (it fills the
-      // rest grey); for us it is a rejected frame.
+      // rest grey); for us it is a rejected frame. LIMITSCANS: a progressive JPEG of thousands
+      // of scans would cost seconds of CPU for one small frame; it is refused instead.
       if (tjDecompress2(h, frame.pixels.data(), frame.pixels.size(), out.data(), w, w, ht, TJPF_GRAY,
-                        TJFLAG_STOPONWARNING | TJFLAG_FASTDCT) != 0) {
+                        TJFLAG_STOPONWARNING | TJFLAG_FASTDCT | TJFLAG_LIMITSCANS) != 0) {
         return Errc::kCorruptJpeg;
       }
       return {};

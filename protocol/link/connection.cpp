@@ -133,8 +133,9 @@ void Connection::on_bytes(std::span<const uint8_t> bytes) {
 bool Connection::reject(std::atomic<uint64_t>& counter, const std::string& what) {
   const uint64_t n = ++counter;
   const int64_t now = now_ns();
-  if (reject_log_.allow(now)) {
-    spdlog::warn("{}: {} ({} such so far; {} not logged since the last)", name_, what, n, reject_log_.take_suppressed());
+  if (reject_log_->allow(now)) {
+    spdlog::warn("{}: {} ({} such on this connection; {} not logged since the last)", name_, what, n,
+                 reject_log_->take_suppressed());
   }
   if (now - reject_window_ns_ >= 1'000'000'000) {
     reject_window_ns_ = now;
@@ -204,6 +205,16 @@ void Connection::on_frame(const FrameView& f) {
     }
     if (matched == 0 && peer_hello_) become_ready();
   } else {
+    // A signature we cannot check is no signature: taking the frame would let anyone who
+    // strips or forges one in.
+    if ((f.header.flags & kFlagAuthTrailer) != 0) {
+      if (!peer_hello_) {
+        close("the peer signs its messages and we have no key to check them: give --key FILE (the peer's key)");
+        return;
+      }
+      reject(stats_.auth_unsigned, describe("signed, and we have no key to check it"));
+      return;
+    }
     if (const auto ec = decode_message(f, m)) {
       if (!peer_hello_) {
         close("protocol error: a malformed Hello: " + ec.message());
@@ -211,10 +222,6 @@ void Connection::on_frame(const FrameView& f) {
       }
       reject(stats_.messages_rejected, describe(ec.message()));
       return;
-    }
-    if ((f.header.flags & kFlagAuthTrailer) != 0 && !warned_peer_signs_) {
-      warned_peer_signs_ = true;
-      spdlog::warn("{}: the peer signs its messages but we have no key: they are taken unverified", name_);
     }
   }
   last_rx_ns_ = now_ns();
@@ -230,9 +237,11 @@ void Connection::on_frame(const FrameView& f) {
     // Signed under the peer's nonce, now known: our proof to it, sent at once rather than at
     // the next heartbeat.
     send(sync_.make_heartbeat(now_ns()));
-    if (!key_) become_ready();
     return;
   }
+  // Unsigned, a peer counts once it has sent one good frame after its Hello (our heartbeat's
+  // answer, at once): a stream of a Hello and junk never does.
+  if (!key_) become_ready();
   if (const auto* hb = std::get_if<Heartbeat>(&m)) {
     if (sync_.on_heartbeat(*hb, last_rx_ns_)) {
       stats_.last_rtt_ns = sync_.last_rtt_ns();

@@ -70,6 +70,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // Signs everything this connection sends and drops whatever it receives that does not verify
   // (protocol/auth.hpp). Before start().
   void set_key(const auth::Key& key);
+  // The limiter of this connection's rejection warnings; a server shares one among its
+  // sessions, so that a peer reconnecting again and again floods the log no more than one
+  // connection does. Before start(); it must outlive the connection's handlers.
+  void set_reject_log(common::LogLimiter* limiter) { reject_log_ = limiter; }
   bool signed_link() const { return key_.has_value(); }
   void start(Handlers handlers);
   void send(const Message& m);
@@ -132,10 +136,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
   std::optional<auth::Key> key_;
   uint64_t send_counter_ = 0;
   uint64_t receive_counter_ = 0;  // the newest verified counter of the peer
-  bool warned_peer_signs_ = false;
   bool ready_ = false;
   int64_t opened_ns_ = 0;
-  common::LogLimiter reject_log_;
+  common::LogLimiter own_reject_log_;
+  common::LogLimiter* reject_log_ = &own_reject_log_;
   int64_t reject_window_ns_ = 0;  // start of the current second of rejections
   uint32_t rejects_in_window_ = 0;
   ConnectionStats stats_;

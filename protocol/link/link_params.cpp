@@ -34,7 +34,8 @@ const common::ParamTable<ServerParams>& server_param_table() {
     common::ParamTable<ServerParams> t("link");
     t.add("bind_address", &ServerParams::bind_address, std::string("0.0.0.0"), "",
           "numeric address to listen on (0.0.0.0: every interface)")
-        .add("port", &ServerParams::port, uint16_t{5760}, "", "TCP port to listen on", {uint16_t{1}, uint16_t{65535}})
+        .add("port", &ServerParams::port, uint16_t{5760}, "", "TCP port to listen on (0: any free one, named in the log)",
+             {uint16_t{0}, uint16_t{65535}})
         .add("max_sessions", &ServerParams::max_sessions, uint32_t{32}, "",
              "drones and consoles connected at once; further connections are refused", {uint32_t{1}, uint32_t{1000}})
         .add("max_unproven_sessions", &ServerParams::max_unproven_sessions, uint32_t{8}, "",

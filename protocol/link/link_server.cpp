@@ -105,6 +105,7 @@ void LinkServer::on_accept(const boost::system::error_code& ec, asio::ip::tcp::s
                            (rec ? std::string("?") : remote.address().to_string() + ":" + std::to_string(remote.port())) + ")";
   auto conn = std::make_shared<Connection>(std::move(socket), params_, clock_, our_hello_, name);
   if (key_) conn->set_key(*key_);
+  conn->set_reject_log(&reject_log_);
   sessions_[id] = conn;
   spdlog::debug("link: {} connected", name);
   Connection::Handlers h;
@@ -123,8 +124,9 @@ void LinkServer::on_accept(const boost::system::error_code& ec, asio::ip::tcp::s
     const bool was_ready = it != sessions_.end() && it->second->ready();
     if (was_ready) {
       spdlog::info("link: {} dropped: {}", name, reason);
-    } else {
-      spdlog::debug("link: {} dropped before it was ready: {}", name, reason);
+    } else if (unready_log_.allow(clock_.now().count())) {
+      spdlog::warn("link: {} dropped before it was ready: {} ({} more such not logged)", name, reason,
+                   unready_log_.take_suppressed());
     }
     sessions_.erase(id);
     if (handlers_.on_disconnected) handlers_.on_disconnected(id, reason);

@@ -82,7 +82,7 @@ class LinkServer {
   std::optional<auth::Key> key_;
   // Out of file descriptors: accepting again at once would spin; wait a little first.
   boost::asio::steady_timer accept_backoff_;
-  common::LogLimiter accept_log_;
+  common::LogLimiter accept_log_, reject_log_, unready_log_;
 };
 
 }  // namespace alight::protocol

@@ -211,6 +211,14 @@ bool read_log_bytes(std::span<const uint8_t> bytes, std::vector<Record>& out, Re
   size_t at = 0;
   bool finishing = false;
   const auto offset = [&] { return at - dec.buffered(); };
+  uint64_t unlisted = 0;
+  const auto warn = [&](std::string line) {
+    if (stats.warnings.size() < kMaxLogWarnings) {
+      stats.warnings.push_back(std::move(line));
+    } else {
+      ++unlisted;
+    }
+  };
   while (true) {
     const DecodeResult r = finishing ? dec.finish() : dec.feed(bytes.subspan(at));
     at += r.consumed;
@@ -224,8 +232,8 @@ bool read_log_bytes(std::span<const uint8_t> bytes, std::vector<Record>& out, Re
         ++stats.records;
       } else {
         ++stats.corrupt;
-        stats.warnings.push_back("record " + std::to_string(f.header.sequence) + " near byte " +
-                                 std::to_string(offset()) + ": its payload does not decode; skipped");
+        warn("record " + std::to_string(f.header.sequence) + " near byte " + std::to_string(offset()) +
+             ": its payload does not decode; skipped");
       }
       continue;
     }
@@ -233,21 +241,21 @@ bool read_log_bytes(std::span<const uint8_t> bytes, std::vector<Record>& out, Re
       if (r.error == make_error_code(Errc::kTruncatedFrame)) {
         if (stats.truncated_bytes == 0) {
           stats.truncated_bytes = dec.buffered() + r.skipped;
-          stats.warnings.push_back("a record cut short at byte " + std::to_string(offset() - r.skipped) + " (" +
-                                   std::to_string(stats.truncated_bytes) + " bytes): the log ends mid-write");
+          warn("a record cut short at byte " + std::to_string(offset() - r.skipped) + " (" +
+               std::to_string(stats.truncated_bytes) + " bytes): the log ends mid-write");
         }
       } else if (r.error == make_error_code(Errc::kGarbage) || r.error == make_error_code(Errc::kBadHeaderCheck)) {
         stats.garbage_bytes += r.skipped;  // bytes between records, or a false start in them
       } else {
         ++stats.corrupt;
-        stats.warnings.push_back("a damaged record near byte " + std::to_string(offset()) + " (" + r.error.message() +
-                                 "); skipped");
+        warn("a damaged record near byte " + std::to_string(offset()) + " (" + r.error.message() + "); skipped");
       }
       continue;
     }
     if (finishing) break;
     if (at >= bytes.size() || r.consumed == 0) finishing = true;
   }
+  if (unlisted > 0) stats.warnings.push_back("and " + std::to_string(unlisted) + " more problems like those above");
   if (out.empty() || !std::holds_alternative<Header>(out.front())) {
     stats.warnings.push_back("no header record at the start: versions and configuration unknown");
   }

@@ -103,8 +103,11 @@ struct ReadStats {
   uint64_t unknown = 0;          // whole frames of a type this version does not know
   uint64_t truncated_bytes = 0;  // a cut record at the end (or before an append after a crash)
   uint64_t garbage_bytes = 0;
-  std::vector<std::string> warnings;  // one line per problem, with its byte offset
+  std::vector<std::string> warnings;  // one line per problem, with its byte offset, up to kMaxLogWarnings
 };
+// Past this many, a damaged file's problems are counted in one last line, not listed: a
+// crafted file of a million bad records must not cost a million strings.
+inline constexpr size_t kMaxLogWarnings = 100;
 
 // Reads a whole log: the records in file order, whatever is damaged skipped and counted.
 // Returns false only when the file cannot be read at all (why in `error`); a log without its

@@ -9,6 +9,9 @@ namespace {
 constexpr double kServerVelocityMaxAge = 0.5;
 // Nor one stamped later than the pose by more than this: it would be "fresh" for ever.
 constexpr double kServerVelocityMaxLead = 0.05;
+// Bounds of a pose or velocity of anything tracked in a lab, m and m/s.
+constexpr double kMaxPositionM = 1e4;
+constexpr double kMaxSpeedMps = 100;
 // Positions further apart than this in time are not differenced (a dropout, a restart).
 constexpr double kMaxDifferenceInterval = 0.5;
 // Seconds from stamp a to stamp b, exact to the microsecond.
@@ -83,12 +86,17 @@ std::optional<BodyPose> ClientSession::on_message(const Header& h, std::span<con
   }
   Track& tr = tracks_[static_cast<size_t>(body)];
   if (is_velocity) {
-    if (!t->vec.allFinite()) return fail(Errc::kBadPayload);
+    if (!(axes_.vector(t->vec).cwiseAbs().maxCoeff() <= kMaxSpeedMps)) return fail(Errc::kBadPayload);
     tr.v_server = axes_.vector(t->vec);
     tr.v_server_time = h;
     return std::nullopt;
   }
-  if (!t->q.coeffs().allFinite() || !t->vec.allFinite() || t->q.norm() < 0.5) return fail(Errc::kBadPayload);
+  // Servers send unit quaternions; one far from unit (its square could even overflow) is
+  // broken, not a rotation. Positions past kMaxPositionM are not of anything in a lab.
+  if (!t->q.coeffs().allFinite() || !t->vec.allFinite() || t->q.norm() < 0.5 || t->q.norm() > 2.0) {
+    return fail(Errc::kBadPayload);
+  }
+  if (!(axes_.position(t->vec).cwiseAbs().maxCoeff() <= kMaxPositionM)) return fail(Errc::kBadPayload);
   ++stats_.reports;
   BodyPose pose;
   pose.body = static_cast<size_t>(body);
@@ -106,7 +114,9 @@ std::optional<BodyPose> ClientSession::on_message(const Header& h, std::span<con
       const Eigen::Vector3d v_raw = (pose.p_world - tr.p_prev) / dt;
       const double alpha = tr.v_est_valid ? dt / (tau_ + dt) : 1.0;
       tr.v_est += alpha * (v_raw - tr.v_est);
-      tr.v_est_valid = true;
+      // A jump over a microsecond is no speed: the estimate starts again.
+      tr.v_est_valid = tr.v_est.cwiseAbs().maxCoeff() <= kMaxSpeedMps;
+      if (!tr.v_est_valid) tr.v_est.setZero();
     } else if (dt >= kMaxDifferenceInterval || dt < 0) {
       tr.v_est_valid = false;
     }

@@ -24,3 +24,10 @@ alight_test(flight_runner_test SOURCES flight_runner_test.cpp LIBS alight_drone)
 # The test replaces operator new to count the control loop's allocations; GCC 12 then warns
 # that the matching delete frees what "another" new returned, which is the point.
 target_compile_options(flight_runner_test PRIVATE -Wno-mismatched-new-delete)
+
+if(ALIGHT_BUILD_GROUND)
+  alight_test(station_hardening_test SOURCES station_hardening_test.cpp LIBS alight::link SERIAL "*Flood*")
+  target_compile_definitions(station_hardening_test PRIVATE ALIGHT_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
+                                                            ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
+  add_dependencies(station_hardening_test ground_station)
+endif()

@@ -49,6 +49,7 @@ wait_for "$work/gss.log" "drone 'signed-drone'" 10 || fail "the signed drone did
 di=$!
 wait_for "$work/gss.log" "dropped a Hello message: unsigned" 10 || fail "the unsigned drone's Hello was not dropped"
 grep -q "link UNSIGNED" "$work/intruder.log" || fail "the unsigned drone did not warn that it is unsigned"
+wait_for "$work/intruder.log" "we have no key to check them" 10 || fail "the keyless drone took the signing station's frames"
 sleep 0.5
 grep -q "drone 'intruder'" "$work/gss.log" && fail "the unsigned drone got a session"
 kill -INT $ds $di; wait $ds $di
@@ -93,10 +94,20 @@ expect_config_error() {  # expected-substring command...
   [ $rc -eq 2 ] || fail "'$*' exited $rc, expected 2"
   grep -qF -- "$want" "$work/err.log" || { fail "'$*' did not say: $want"; cat "$work/err.log"; }
 }
-expect_config_error "key 'link.port': expected an integer in [1, 65535], got '70000'" \
+expect_config_error "key 'link.port': expected an integer in [0, 65535], got '70000'" \
   "$bin/ground_station" --set link.port=70000
 expect_config_error "key 'link.host': expected a numeric IPv4 or IPv6 address" \
   "$bin/drone_app" --set link.host=groundstation.local
+# Unsigned off loopback: refused at start-up unless --insecure, which warns.
+expect_config_error "would be unsigned" "$bin/ground_station" --set link.port=$((port + 3))
+expect_config_error "would be unsigned" "$bin/drone_app" --set link.host=192.0.2.1
+expect_config_error "would be unsigned" "$bin/ground_station" command kill --server 192.0.2.1:5760
+"$bin/ground_station" --insecure --set link.port=$((port + 3)) > "$work/gsi.log" 2>&1 &
+gsi=$!
+wait_for "$work/gsi.log" "listening on" 10 || fail "ground_station --insecure did not start"
+grep -q "link UNSIGNED (--insecure)" "$work/gsi.log" || fail "--insecure did not warn"
+kill -INT $gsi; wait $gsi
+
 printf 'link:\n  peer_timeout_s: soon\n' > "$work/bad.yaml"
 expect_config_error "$work/bad.yaml: key 'link.peer_timeout_s': expected a number" \
   "$bin/ground_station" --config "$work/bad.yaml"

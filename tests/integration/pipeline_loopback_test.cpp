@@ -19,12 +19,11 @@
 #include <thread>
 
 #include "common/quaternion.hpp"
+#include "child_process.hpp"
 #include "eventually.hpp"
 #include "protocol/auth.hpp"
 #include "protocol/link/link_client.hpp"
 #include "sim/marker_renderer.hpp"
-
-extern char** environ;
 
 namespace alight {
 namespace {
@@ -32,24 +31,8 @@ namespace {
 namespace asio = boost::asio;
 using namespace std::chrono_literals;
 
-pid_t spawn(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  pid_t pid = 0;
-  EXPECT_EQ(posix_spawn(&pid, argv[0], &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
-}
-
-std::string read_file(const std::string& path) {
-  std::ifstream f(path);
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
-}
+using alight::testing::read_file;
+using alight::testing::spawn;
 
 TEST(PipelineLoopback, MovingPlatformIsTrackedAndEveryFrameAccountedFor) {
   const std::string log = std::string(ALIGHT_TEST_OUTPUT_DIR) + "/pipeline_ground_station.log";

@@ -45,7 +45,7 @@ if(ALIGHT_BUILD_GROUND)
     SOURCES ground_station/filter_tuning_test.cpp
     LIBS alight::ground)
   alight_test(operator_console_test
-    SOURCES ground_station/operator_console_test.cpp
+    SOURCES ground_station/operator_console_test.cpp ground_station/drone_sessions_test.cpp
     LIBS alight::ground util)
   alight_test(frame_annotator_test
     SOURCES ground_station/frame_annotator_test.cpp

@@ -124,5 +124,22 @@ TEST_F(FrameHandlerTest, BadFramesAreCountedAndAnswered) {
   EXPECT_EQ(handler_.stats().no_marker, 1u);
 }
 
+// A frame of another size than the calibration's is refused before any decoding: a peer cannot
+// make the station decompress images it will not use.
+TEST_F(FrameHandlerTest, AWrongSizeJpegIsNotDecoded) {
+  auto s = make_scene(cam_, ext_, 0.0, 0.0, rng_);
+  protocol::JpegEncoder enc;
+  auto big = s.frame;
+  big.width = 1280;
+  big.height = 720;
+  std::vector<uint8_t> gray(1280 * 720, 100);
+  ASSERT_FALSE(enc.encode_gray(gray, 1280, 720, big.pixels));
+  big.format = protocol::PixelFormat::kJpeg;
+  const auto a = handler_.handle(big);
+  EXPECT_EQ(handler_.stats().wrong_size, 1u);
+  EXPECT_EQ(handler_.stats().undecodable, 0u);
+  EXPECT_EQ(a.decode_ns, 0);
+}
+
 }  // namespace
 }  // namespace alight::ground_station

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <random>
 
 #include "protocol/clock_sync.hpp"
@@ -48,6 +50,20 @@ TEST(ClockSync, NoEchoNoSampleAndBogusEchoIgnored) {
   const Heartbeat hb = s.make_heartbeat(700);
   EXPECT_EQ(hb.echo_time_ns, 100);
   EXPECT_EQ(hb.echo_hold_ns, 200);
+}
+
+// Stamps at the ends of int64: each difference would overflow (undefined behaviour, which the
+// UBSan build reported); they are bogus samples and change nothing.
+TEST(ClockSync, ExtremeStampsAreIgnoredWithoutOverflow) {
+  constexpr int64_t lo = std::numeric_limits<int64_t>::min(), hi = std::numeric_limits<int64_t>::max();
+  ClockSync s;
+  const int64_t now = 1'000'000'000;
+  for (const auto& hb : {Heartbeat{0, lo, 0}, Heartbeat{0, 1, lo}, Heartbeat{lo, 1, 0},
+                         Heartbeat{0, hi, hi}, Heartbeat{lo, lo, lo}}) {
+    EXPECT_FALSE(s.on_heartbeat(hb, now)) << hb.send_time_ns << " " << hb.echo_time_ns << " " << hb.echo_hold_ns;
+  }
+  EXPECT_FALSE(s.valid());
+  EXPECT_TRUE(s.on_heartbeat(Heartbeat{now, now - 1000, 0}, now));
 }
 
 }  // namespace

@@ -238,5 +238,32 @@ TEST(FrameDecoder, LargeImagesInSmallChunks) {
   EXPECT_EQ(out.messages, ms);
 }
 
+// A connection costs what its frames need: an idle or chatty one keeps a small buffer, and
+// only a header (its check word right) that announces a large frame grows it, to that frame.
+TEST(FrameDecoder, TheBufferGrowsOnlyToWhatAHeaderAnnounces) {
+  FrameDecoder d;
+  const size_t initial = d.capacity();
+  EXPECT_LE(initial, 16u * 1024);
+  std::vector<uint8_t> small;
+  append_frame(1, 0, std::vector<uint8_t>(100, 1), small);
+  for (int i = 0; i < 100; ++i) {
+    const auto r = d.feed(small);
+    EXPECT_EQ(r.status, DecodeStatus::kComplete);
+  }
+  EXPECT_EQ(d.capacity(), initial);
+  std::vector<uint8_t> big;
+  append_frame(3, 1, std::vector<uint8_t>(320 * 240, 2), big);
+  std::span<const uint8_t> in(big);
+  DecodeResult r;
+  while (!in.empty()) {
+    r = d.feed(in.first(std::min<size_t>(in.size(), 4096)));
+    in = in.subspan(r.consumed);
+    if (r.status == DecodeStatus::kComplete) break;
+  }
+  EXPECT_EQ(r.status, DecodeStatus::kComplete);
+  EXPECT_EQ(d.frame().payload.size(), 320u * 240);
+  EXPECT_EQ(d.capacity(), big.size());
+}
+
 }  // namespace
 }  // namespace alight::protocol

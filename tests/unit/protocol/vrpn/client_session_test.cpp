@@ -121,6 +121,15 @@ TEST(VrpnClientSession, MalformedInputIsCountedAndReported) {
   EXPECT_EQ(s.stats().unknown_sender, 1u);
   EXPECT_EQ(s.stats().unknown_type, 1u);
   EXPECT_EQ(s.stats().malformed, 3u);
+  // A quaternion far from unit (its square overflows: normalised, it was zero), a position
+  // past any lab: both found by the fuzz target.
+  TrackerPayload huge_q;
+  huge_q.q = Eigen::Quaterniond(1e200, 0, 0, 0);
+  EXPECT_FALSE(s.on_message({88, 0, 0, 1, 4, 0}, pos_quat_payload(huge_q), 0, &ec));
+  TrackerPayload far;
+  far.vec = {1e300, 0, 0};
+  EXPECT_FALSE(s.on_message({88, 0, 0, 1, 4, 0}, pos_quat_payload(far), 0, &ec));
+  EXPECT_EQ(s.stats().malformed, 5u);
   // And a good one still goes through.
   EXPECT_TRUE(s.on_message({88, 0, 0, 1, 4, 0}, pos_quat_payload({}), 0));
 }
