@@ -11,7 +11,8 @@ void VerticalSpeedEstimator::predict(double accel_z, double dt) {
 void VerticalSpeedEstimator::sonar(int64_t time_ns, double height_m) {
   if (echo_ns_ && time_ns == *echo_ns_) return;  // the same echo again: nothing new
   if (echo_ns_ && time_ns > *echo_ns_) {
-    const double gap = static_cast<double>(time_ns - *echo_ns_) * 1e-9;
+    // In doubles: stamps are the sensor's, and their difference must not overflow.
+    const double gap = (static_cast<double>(time_ns) - static_cast<double>(*echo_ns_)) * 1e-9;
     const double vz_sonar = -(height_m - echo_m_) / gap;  // the height falls as z grows
     if (gap <= p_.max_sonar_gap_s && std::abs(vz_sonar) <= p_.max_sonar_rate_mps) {
       if (valid_) {

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "drone_app/control/land_detector.hpp"
 #include "drone_app/control/vertical_speed.hpp"
 
@@ -29,6 +31,16 @@ TEST(VerticalSpeed, ASurfaceStepUnderTheSonarIsNotASpeed) {
   EXPECT_DOUBLE_EQ(v.vz(), 0.0);
   v.sonar(400'000'000, 0.9);  // and echoes too far apart are not differenced
   EXPECT_DOUBLE_EQ(v.vz(), 0.0);
+}
+
+// Echo stamps from the ends of int64 (the flight core fuzz target found their difference
+// overflowing): no speed, no undefined behaviour.
+TEST(VerticalSpeed, EchoStampsFarApartAreNotDifferenced) {
+  VerticalSpeedEstimator v;
+  v.reset(0.1);
+  v.sonar(std::numeric_limits<int64_t>::min() + 1, 1.0);
+  v.sonar(std::numeric_limits<int64_t>::max(), 0.5);
+  EXPECT_DOUBLE_EQ(v.vz(), 0.1);
 }
 
 TEST(LandDetector, RestAtLowThrustForItsHoldTimeOnly) {
