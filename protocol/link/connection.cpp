@@ -168,6 +168,17 @@ void Connection::on_frame(const FrameView& f) {
     return std::string("dropped a ") + name_of(type) + " message: " + why + " (seq " + std::to_string(f.header.sequence) + ")";
   };
   Message m;
+  // A malformed first Hello ends the connection; anything else malformed is dropped.
+  const auto decoded = [&] {
+    const auto ec = decode_message(f, m);
+    if (!ec) return true;
+    if (!peer_hello_) {
+      close("protocol error: a malformed Hello: " + ec.message());
+    } else {
+      reject(stats_.messages_rejected, describe(ec.message()));
+    }
+    return false;
+  };
   if (key_) {
     // Verified before decoding, so that an unkeyed peer costs a hash per frame and no more.
     // A Hello carries its sender's role, which its signature covers: it is decoded first
@@ -176,14 +187,7 @@ void Connection::on_frame(const FrameView& f) {
     // nothing either.
     uint8_t role = static_cast<uint8_t>(peer_hello_ ? peer_hello_->role : Role::kDrone);
     if (type == MessageType::kHello) {
-      if (const auto ec = decode_message(f, m)) {
-        if (!peer_hello_) {
-          close("protocol error: a malformed Hello: " + ec.message());
-          return;
-        }
-        reject(stats_.messages_rejected, describe(ec.message()));
-        return;
-      }
+      if (!decoded()) return;
       role = static_cast<uint8_t>(std::get<Hello>(m).role);
     }
     const bool harmless = type == MessageType::kHello || type == MessageType::kHeartbeat;
@@ -197,12 +201,7 @@ void Connection::on_frame(const FrameView& f) {
       reject(counter, describe(auth::name_of(v)));
       return;
     }
-    if (type != MessageType::kHello) {
-      if (const auto ec = decode_message(f, m)) {
-        reject(stats_.messages_rejected, describe(ec.message()));
-        return;
-      }
-    }
+    if (type != MessageType::kHello && !decoded()) return;
     if (matched == 0 && peer_hello_) become_ready();
   } else {
     // A signature we cannot check is no signature: taking the frame would let anyone who
@@ -215,14 +214,7 @@ void Connection::on_frame(const FrameView& f) {
       reject(stats_.auth_unsigned, describe("signed, and we have no key to check it"));
       return;
     }
-    if (const auto ec = decode_message(f, m)) {
-      if (!peer_hello_) {
-        close("protocol error: a malformed Hello: " + ec.message());
-        return;
-      }
-      reject(stats_.messages_rejected, describe(ec.message()));
-      return;
-    }
+    if (!decoded()) return;
   }
   last_rx_ns_ = now_ns();
   if (handlers_.on_traffic) handlers_.on_traffic(false, m);
