@@ -210,8 +210,14 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
       console.telemetry(id, *t, clock.now().count());
     } else if (const auto* ack = std::get_if<protocol::CommandAck>(&m); ack && sessions.is_drone(id)) {
       const auto now = clock.now().count();
+      const uint64_t strays = console.stray_acks();
       if (console.acknowledged(id, *ack, now)) {
-        spdlog::info("console: {}", console.feedback());
+        if (console.stray_acks() == strays) {
+          spdlog::info("console: {}", console.feedback());
+        } else if (stray_log.allow(now)) {
+          spdlog::warn("session {}: dropped an answer to the console's command {}, which was sent to another session ({} more "
+                       "not logged)", id, ack->command_id, stray_log.take_suppressed());
+        }
       } else if (const auto f = sessions.acknowledged(id, *ack)) {
         spdlog::info("drone {}: command {} {}: {}", common::printable(sessions.name(id)), ack->command_id,
                      ack->accepted ? "accepted" : "refused", common::printable(ack->reason));

@@ -32,6 +32,8 @@ endif()
 # The drone's kernel is 2.6.32 and QEMU is not: every system call the cross-built binaries
 # make is checked against what that kernel has (toolchain/syscall-audit). The 60 Hz pacing test
 # is left out of it: the tracer slows the emulated binary below 60 Hz; it runs untraced above.
+# So are FlightCore's closed-loop flights: pure computation, no system call, and minutes under
+# the tracer.
 if(CMAKE_CROSSCOMPILING AND ALIGHT_QEMU_ARM)
   set(_t ${PROJECT_BINARY_DIR}/tests)
   add_test(NAME syscall_audit.linux_2_6_32
@@ -39,7 +41,7 @@ if(CMAKE_CROSSCOMPILING AND ALIGHT_QEMU_ARM)
       --source-root ${PROJECT_SOURCE_DIR} --report ${PROJECT_BINARY_DIR}/syscall-audit.txt
       -- $<TARGET_FILE:drone_app>@4 --platform none
       -- $<TARGET_FILE:drone_app>\#1 --platform ardrone2
-      -- ${_t}/common_test -- ${_t}/protocol_test -- ${_t}/vrpn_test -- ${_t}/drone_control_test
+      -- ${_t}/common_test -- ${_t}/protocol_test -- ${_t}/vrpn_test -- ${_t}/drone_control_test --gtest_filter=-FlightCore.*
       -- ${_t}/ardrone2_test -- ${_t}/link_test --gtest_filter=-*At60Hz*
       -- ${_t}/vrpn_loopback_test -- ${_t}/flight_runner_test)
   # Alone: it runs eight binaries under QEMU's tracer, and beside it the 60 Hz link tests
