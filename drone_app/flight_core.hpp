@@ -93,8 +93,9 @@ class FlightCore {
 
  private:
   mission::Inputs mission_inputs(const FlightInputs& in, bool pose_fresh, bool sonar_fresh, double dt);
-  // The inputs with every unusable sample removed (the pose: the last good one); why in fault.
-  FlightInputs usable(const FlightInputs& in, std::string_view& fault);
+  // The inputs with every unusable sample removed (the pose: the last good one), why in fault:
+  // in itself when all is well, else a corrected copy in scratch_.
+  const FlightInputs& usable(const FlightInputs& in, std::string_view& fault);
   void track_vertical_speed(const FlightInputs& in, bool pose_fresh, bool sonar_fresh, double dt);
   // MocapLost's command: level, descending at mocap_lost_descent_mps on the vertical speed.
   control::ThrustCommand mocap_lost_descent(const Eigen::Quaterniond& q, double dt);
@@ -122,6 +123,7 @@ class FlightCore {
   bool detected_once_ = false;
   double horizontal_error_m_ = 1e9;
   std::optional<hal::PoseSample> last_pose_;  // the newest usable pose
+  FlightInputs scratch_;
   control::VerticalSpeedEstimator vz_;
   control::LandDetector land_;
   double thrust_fraction_ = 0;  // last cycle's thrust over the hover thrust

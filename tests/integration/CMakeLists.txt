@@ -21,6 +21,9 @@ if(ALIGHT_BUILD_GROUND)
 endif()
 
 alight_test(flight_runner_test SOURCES flight_runner_test.cpp LIBS alight_drone)
+if(CMAKE_CROSSCOMPILING)
+  target_compile_definitions(flight_runner_test PRIVATE ALIGHT_TEST_UNDER_EMULATOR=1)
+endif()
 # The test replaces operator new to count the control loop's allocations; GCC 12 then warns
 # that the matching delete frees what "another" new returned, which is the point.
 target_compile_options(flight_runner_test PRIVATE -Wno-mismatched-new-delete)
