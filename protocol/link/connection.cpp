@@ -142,7 +142,6 @@ bool Connection::reject(std::atomic<uint64_t>& counter, const std::string& what)
     rejects_in_window_ = 0;
   }
   if (++rejects_in_window_ > timing_.max_rejected_per_s) {
-    stats_.malformed_closes = 1;
     close("more than " + std::to_string(timing_.max_rejected_per_s) + " malformed or unverified frames in a second (the last: " +
           what + ")");
     return false;

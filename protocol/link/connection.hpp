@@ -32,7 +32,6 @@ struct ConnectionStats {
   std::atomic<uint64_t> auth_unsigned{0};
   std::atomic<uint64_t> auth_bad_signature{0};
   std::atomic<uint64_t> auth_replayed{0};
-  std::atomic<uint64_t> malformed_closes{0};  // 1 when closed for sending malformed frames
   std::atomic<int64_t> last_rtt_ns{0};
   std::atomic<int64_t> clock_offset_ns{0};     // peer clock minus ours, from ClockSync
 };

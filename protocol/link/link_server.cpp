@@ -62,7 +62,6 @@ void LinkServer::evict_unproven() {
     if (!oldest) oldest = conn;  // ids grow with time: the first is the oldest
   }
   if (oldest && unproven >= params_.max_unproven_sessions) {
-    ++evicted_;
     oldest->close("dropped for a newer connection: " + std::to_string(unproven) +
                   " connections had not yet proved themselves (link.max_unproven_sessions)");
   }
@@ -86,7 +85,6 @@ void LinkServer::on_accept(const boost::system::error_code& ec, asio::ip::tcp::s
     return;
   }
   if (sessions_.size() >= params_.max_sessions) {
-    ++refused_;
     if (accept_log_.allow(now)) {
       spdlog::warn("link: refused a connection: {} sessions already (link.max_sessions; {} more not logged)", sessions_.size(),
                    accept_log_.take_suppressed());

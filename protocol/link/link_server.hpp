@@ -58,10 +58,6 @@ class LinkServer {
   size_t session_count() const { return sessions_.size(); }
   std::shared_ptr<Connection> session(SessionId id) const;
   uint64_t accepted() const { return accepted_; }
-  // Connections refused at max_sessions, and unproven ones dropped for newer at
-  // max_unproven_sessions.
-  uint64_t refused() const { return refused_; }
-  uint64_t evicted() const { return evicted_; }
 
  private:
   void accept_next();
@@ -78,7 +74,7 @@ class LinkServer {
   std::map<SessionId, std::shared_ptr<Connection>> sessions_;
   SessionId next_id_ = 1;
   uint16_t bound_port_ = 0;
-  uint64_t accepted_ = 0, refused_ = 0, evicted_ = 0;
+  uint64_t accepted_ = 0;
   std::optional<auth::Key> key_;
   // Out of file descriptors: accepting again at once would spin; wait a little first.
   boost::asio::steady_timer accept_backoff_;
