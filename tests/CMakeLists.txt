@@ -32,8 +32,9 @@ endif()
 # The drone's kernel is 2.6.32 and QEMU is not: every system call the cross-built binaries
 # make is checked against what that kernel has (toolchain/syscall-audit). The 60 Hz pacing test
 # is left out of it: the tracer slows the emulated binary below 60 Hz; it runs untraced above.
-# So are FlightCore's closed-loop flights: pure computation, no system call, and minutes under
-# the tracer.
+# So are FlightCore's closed-loop flights (pure computation, no system call, and minutes under
+# the tracer) and FlightRunner's whole landing, whose loop-rate checks the tracer's slowing
+# fails; the runner's calls are traced in its kill test, and the landing runs untraced above.
 if(CMAKE_CROSSCOMPILING AND ALIGHT_QEMU_ARM)
   set(_t ${PROJECT_BINARY_DIR}/tests)
   add_test(NAME syscall_audit.linux_2_6_32
@@ -43,7 +44,7 @@ if(CMAKE_CROSSCOMPILING AND ALIGHT_QEMU_ARM)
       -- $<TARGET_FILE:drone_app>\#1 --platform ardrone2
       -- ${_t}/common_test -- ${_t}/protocol_test -- ${_t}/vrpn_test -- ${_t}/drone_control_test --gtest_filter=-FlightCore.*
       -- ${_t}/ardrone2_test -- ${_t}/link_test --gtest_filter=-*At60Hz*
-      -- ${_t}/vrpn_loopback_test -- ${_t}/flight_runner_test)
+      -- ${_t}/vrpn_loopback_test -- ${_t}/flight_runner_test --gtest_filter=-*FliesAWholeLanding*)
   # Alone: it runs eight binaries under QEMU's tracer, and beside it the 60 Hz link tests
   # under emulation miss their pacing.
   set_tests_properties(syscall_audit.linux_2_6_32 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
