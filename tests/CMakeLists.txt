@@ -6,16 +6,24 @@ include(GoogleTest)
 # SERIAL: a gtest filter of the tests that run alone. Either they are paced and miss their pace
 # when the other core is busy (most under QEMU), or they load both cores on purpose and would
 # make the paced ones miss theirs.
+# Under QEMU (the AR.Drone 2 build) floating point is emulated in software: a closed-loop
+# control test that takes a second on the host takes minutes there.
+if(CMAKE_CROSSCOMPILING)
+  set(alight_test_timeout 900)
+else()
+  set(alight_test_timeout 300)
+endif()
 function(alight_test name)
   cmake_parse_arguments(ARG "" "SERIAL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main alight_warnings)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   if(ARG_SERIAL)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SERIAL}" PROPERTIES TIMEOUT 300)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SERIAL}" PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SERIAL}" PROPERTIES TIMEOUT ${alight_test_timeout})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SERIAL}" PROPERTIES TIMEOUT ${alight_test_timeout}
+                         RUN_SERIAL TRUE)
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${alight_test_timeout})
   endif()
 endfunction()
 
@@ -47,7 +55,7 @@ if(CMAKE_CROSSCOMPILING AND ALIGHT_QEMU_ARM)
       -- ${_t}/vrpn_loopback_test -- ${_t}/flight_runner_test --gtest_filter=-*FliesAWholeLanding*)
   # Alone: it runs eight binaries under QEMU's tracer, and beside it the 60 Hz link tests
   # under emulation miss their pacing.
-  set_tests_properties(syscall_audit.linux_2_6_32 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  set_tests_properties(syscall_audit.linux_2_6_32 PROPERTIES TIMEOUT 1200 RUN_SERIAL TRUE)
   add_executable(syscall_probe tools/syscall_probe.cpp)
   add_test(NAME syscall_audit.rejects_accept4
     COMMAND ${PROJECT_SOURCE_DIR}/toolchain/syscall-audit --qemu ${ALIGHT_QEMU_ARM} -- $<TARGET_FILE:syscall_probe>)
