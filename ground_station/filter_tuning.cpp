@@ -77,40 +77,34 @@ std::optional<Eigen::Vector3d> MocapTruth::at(int64_t t) const {
   return a.second + u * (b.second - a.second);
 }
 
-std::vector<Sequence> sequences_from_log(const std::vector<lg::Record>& records, const std::string& name,
-                                         MocapTruth& truth) {
-  std::map<uint32_t, Sequence> by_session;
-  std::map<uint32_t, std::string> phase;
-  std::map<uint32_t, bool> detected_once;
-  std::map<std::pair<uint32_t, std::pair<int64_t, uint32_t>>, size_t> index;  // (session, frame) -> sample
-  std::optional<int64_t> last_target_ns;
-  for (const auto& r : records) {
-    if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
-      auto& seq = by_session[m->session];
-      if (m->direction == lg::Direction::kReceived) {
-        if (const auto* f = std::get_if<protocol::ImageFrame>(&m->message)) {
-          FrameSample s;
-          s.frame = f;
-          s.capture_time_ns = f->capture_time_ns;
-          s.truth_time_ns = last_target_ns;
-          s.judged = flies_on_prediction(phase[m->session]);
-          index[{m->session, {f->capture_time_ns, f->frame_seq}}] = seq.frames.size();
-          seq.frames.push_back(s);
-        } else if (const auto* te = std::get_if<protocol::Telemetry>(&m->message)) {
-          phase[m->session] = te->phase_name;
-        }
-      } else if (const auto* t = std::get_if<protocol::TargetState>(&m->message)) {
-        const auto it = index.find({m->session, {t->capture_time_ns, t->frame_seq}});
-        if (it != index.end() && t->detected) seq.frames[it->second].measurement = t->measured;
+void SequenceBuilder::add(const lg::Record& r) {
+  if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
+    auto& seq = by_session_[m->session];
+    if (m->direction == lg::Direction::kReceived) {
+      if (const auto* f = std::get_if<protocol::ImageFrame>(&m->message)) {
+        FrameSample s;
+        s.capture_time_ns = f->capture_time_ns;
+        s.truth_time_ns = last_target_ns_;
+        s.judged = flies_on_prediction(phase_[m->session]);
+        index_[{m->session, {f->capture_time_ns, f->frame_seq}}] = seq.frames.size();
+        seq.frames.push_back(s);
+      } else if (const auto* te = std::get_if<protocol::Telemetry>(&m->message)) {
+        phase_[m->session] = te->phase_name;
       }
-    } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r); mo && mo->body == "target") {
-      last_target_ns = static_cast<int64_t>(std::llround(mo->server_time_s * 1e9));
-      truth.add(*last_target_ns, mo->p_world);
+    } else if (const auto* t = std::get_if<protocol::TargetState>(&m->message)) {
+      const auto it = index_.find({m->session, {t->capture_time_ns, t->frame_seq}});
+      if (it != index_.end() && t->detected) seq.frames[it->second].measurement = t->measured;
     }
+  } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r); mo && mo->body == "target") {
+    last_target_ns_ = static_cast<int64_t>(std::llround(mo->server_time_s * 1e9));
+    truth_.add(*last_target_ns_, mo->p_world);
   }
-  truth.sort();
+}
+
+std::vector<Sequence> SequenceBuilder::finish(const std::string& name) {
+  truth_.sort();
   std::vector<Sequence> out;
-  for (auto& [session, seq] : by_session) {
+  for (auto& [session, seq] : by_session_) {
     if (seq.frames.empty()) continue;
     // Judged from the first detection on, as the demo does.
     bool seen = false;
@@ -120,9 +114,11 @@ std::vector<Sequence> sequences_from_log(const std::vector<lg::Record>& records,
     }
     seq.session = session;
     seq.name = name + " session " + std::to_string(session);
-    seq.truth = &truth;
+    seq.truth = &truth_;
     out.push_back(std::move(seq));
   }
+  by_session_.clear();
+  index_.clear();
   return out;
 }
 

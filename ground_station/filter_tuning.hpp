@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <optional>
 #include <string>
 #include <utility>
@@ -31,7 +32,6 @@ class MocapTruth {
 
 // One frame as the filter sees it, with where it sits on the truth's timeline.
 struct FrameSample {
-  const protocol::ImageFrame* frame = nullptr;  // in the records it was read from
   int64_t capture_time_ns = 0;
   std::optional<estimation::Vector4d> measurement;  // the live answer's, when it detected
   std::optional<int64_t> truth_time_ns;             // the mocap server time the frame shows
@@ -46,10 +46,23 @@ struct Sequence {
   const MocapTruth* truth = nullptr;
 };
 
-// Reads the sequences of a ground-station log: frames in arrival order with the measurements
-// of the live answers. `truth` must outlive the sequences.
-std::vector<Sequence> sequences_from_log(const std::vector<protocol::log::Record>& records, const std::string& name,
-                                         MocapTruth& truth);
+// The sequences of a ground-station log, built from its records one at a time as a
+// protocol::log::Reader gives them: each session's camera frames in arrival order (the k-th
+// frame received from a session is its sequence's frames[k]) with the measurements of the
+// live answers. No pixels are kept. `truth` must outlive the sequences.
+class SequenceBuilder {
+ public:
+  explicit SequenceBuilder(MocapTruth& truth) : truth_(truth) {}
+  void add(const protocol::log::Record& r);
+  std::vector<Sequence> finish(const std::string& name);
+
+ private:
+  MocapTruth& truth_;
+  std::map<uint32_t, Sequence> by_session_;
+  std::map<uint32_t, std::string> phase_;
+  std::map<std::pair<uint32_t, std::pair<int64_t, uint32_t>>, size_t> index_;  // (session, frame) -> sample
+  std::optional<int64_t> last_target_ns_;
+};
 
 struct ErrorStats {
   size_t n = 0;

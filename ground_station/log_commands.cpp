@@ -6,7 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <deque>
+#include <functional>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -23,20 +24,46 @@ namespace {
 
 namespace lg = protocol::log;
 
-struct Loaded {
-  std::vector<lg::Record> records;
-  lg::ReadStats stats;
-};
-
-std::optional<Loaded> load(const std::string& file) {
-  Loaded l;
+// Gives every record of a log to `each`, in file order, reading it as a stream (memory stays
+// bounded however long the log), then logs what was skipped unless told not to (a second pass
+// over the same file). nullopt when the file cannot be opened.
+std::optional<lg::ReadStats> each_record(const std::string& file, const std::function<void(const lg::Record&)>& each,
+                                         bool warn = true) {
+  lg::Reader reader;
   std::string error;
-  if (!lg::read_log(file, l.records, l.stats, error)) {
+  if (!reader.open(file, error)) {
     spdlog::critical("{}", error);
     return std::nullopt;
   }
-  for (const auto& w : l.stats.warnings) spdlog::warn("{}: {}", file, w);
-  return l;
+  lg::Record r;
+  while (reader.next(r)) each(r);
+  if (warn) {
+    for (const auto& w : reader.stats().warnings) spdlog::warn("{}: {}", file, w);
+  }
+  return reader.stats();
+}
+
+// What a first pass over a ground-station log keeps: its header, the sequences the filter sees
+// and the target's truth, but no pixels.
+struct Pass {
+  std::optional<lg::Header> header;
+  std::unique_ptr<tuning::MocapTruth> truth = std::make_unique<tuning::MocapTruth>();  // the sequences point at it
+  std::vector<tuning::Sequence> seqs;
+};
+
+std::optional<Pass> first_pass(const std::string& file, const std::function<void(const lg::Record&)>& also = {}) {
+  Pass p;
+  tuning::SequenceBuilder builder(*p.truth);
+  bool first = true;
+  const auto stats = each_record(file, [&](const lg::Record& r) {
+    if (const auto* h = std::get_if<lg::Header>(&r); h && first) p.header = *h;
+    first = false;
+    builder.add(r);
+    if (also) also(r);
+  });
+  if (!stats) return std::nullopt;
+  p.seqs = builder.finish(file);
+  return p;
 }
 
 int64_t time_of(const lg::Record& r) {
@@ -89,18 +116,15 @@ struct AxisErrors {
 }  // namespace
 
 int run_log_info(const LogInfoOptions& o) {
-  const auto l = load(o.file);
-  if (!l) return 1;
-  const auto& rs = l->records;
   std::map<std::string, uint64_t> counts;
   std::map<std::string, std::pair<int64_t, int64_t>> gap;  // stream -> (last time, largest gap)
   int64_t first = INT64_MAX, last = INT64_MIN;
-  const lg::Header* header = nullptr;
-  for (const auto& r : rs) {
+  std::optional<lg::Header> header;
+  const auto stats = each_record(o.file, [&](const lg::Record& r) {
     std::string stream;
     if (const auto* h = std::get_if<lg::Header>(&r)) {
-      header = h;
-      continue;
+      header = *h;
+      return;
     } else if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
       stream = std::string(protocol::name_of(protocol::type_of(m->message))) + " " + dir_name(m->direction);
     } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r)) {
@@ -115,7 +139,8 @@ int run_log_info(const LogInfoOptions& o) {
     auto& [prev, largest] = gap.try_emplace(stream, t, 0).first->second;
     largest = std::max(largest, t - prev);
     prev = t;
-  }
+  });
+  if (!stats) return 1;
   std::printf("file        %s\n", o.file.c_str());
   if (header) {
     const std::time_t unix_s = static_cast<std::time_t>(header->unix_at_start_ns / 1'000'000'000);
@@ -127,10 +152,9 @@ int run_log_info(const LogInfoOptions& o) {
                 header->format_version, header->protocol_version, when, header->clock.c_str());
   }
   const double duration = first <= last ? (last - first) * 1e-9 : 0;
-  std::printf("duration    %.3f s, %zu records (%llu damaged, %llu of unknown types, %llu bytes cut at the end)\n",
-              duration, rs.size(), static_cast<unsigned long long>(l->stats.corrupt),
-              static_cast<unsigned long long>(l->stats.unknown),
-              static_cast<unsigned long long>(l->stats.truncated_bytes));
+  std::printf("duration    %.3f s, %llu records (%llu damaged, %llu of unknown types, %llu bytes cut at the end)\n",
+              duration, static_cast<unsigned long long>(stats->records), static_cast<unsigned long long>(stats->corrupt),
+              static_cast<unsigned long long>(stats->unknown), static_cast<unsigned long long>(stats->truncated_bytes));
   std::printf("\n  %-28s %8s %10s %12s\n", "stream", "count", "rate /s", "largest gap");
   for (const auto& [stream, n] : counts) {
     std::printf("  %-28s %8llu %10.1f %10.3f s\n", stream.c_str(), static_cast<unsigned long long>(n),
@@ -140,8 +164,6 @@ int run_log_info(const LogInfoOptions& o) {
 }
 
 int run_log_export(const LogExportOptions& o) {
-  const auto l = load(o.file);
-  if (!l) return 1;
   std::error_code ec;
   std::filesystem::create_directories(o.csv_dir, ec);
   if (ec) {
@@ -158,7 +180,7 @@ int run_log_export(const LogExportOptions& o) {
     }
     return it->second;
   };
-  for (const auto& r : l->records) {
+  const auto stats = each_record(o.file, [&](const lg::Record& r) {
     if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
       const std::string pre = std::to_string(m->time_ns) + "," + dir_name(m->direction) + "," + std::to_string(m->session);
       if (const auto* f = std::get_if<protocol::ImageFrame>(&m->message)) {
@@ -214,7 +236,8 @@ int run_log_export(const LogExportOptions& o) {
     } else if (const auto* e = std::get_if<lg::EventRecord>(&r)) {
       out("events", "time_ns,text") << e->time_ns << "," << csv_text(e->text) << "\n";
     }
-  }
+  });
+  if (!stats) return 1;
   for (auto& [name, f] : files) {
     f.close();
     if (!f) {
@@ -252,25 +275,23 @@ int run_log_plot(const LogPlotOptions& o) {
 }
 
 int run_replay(const ReplayOptions& o) {
-  const auto l = load(o.file);
-  if (!l) return 1;
-  const lg::Header* header = l->records.empty() ? nullptr : std::get_if<lg::Header>(&l->records.front());
-  if (!header) {
-    spdlog::critical("{}: no header record: the configuration of the run is unknown", o.file);
-    return 2;
-  }
-  const auto setup = setup_from_snapshot(header->config, o.kf_file, o.overrides);
-
-  // The live answers by session and frame, to compare with; the frames and their places on
-  // the truth's timeline as the tuner sees them (tuning::sequences_from_log).
+  // First pass: the configuration, the live answers by session and frame (to compare with),
+  // the frames' places on the truth's timeline as the tuner sees them. Second pass: the frames
+  // themselves, one at a time.
   std::map<uint32_t, std::map<std::pair<int64_t, uint32_t>, protocol::TargetState>> live;
-  for (const auto& r : l->records) {
+  const auto pass = first_pass(o.file, [&](const lg::Record& r) {
     if (const auto* m = std::get_if<lg::MessageRecord>(&r); m && m->direction == lg::Direction::kSent) {
       if (const auto* t = std::get_if<protocol::TargetState>(&m->message)) live[m->session][{t->capture_time_ns, t->frame_seq}] = *t;
     }
+  });
+  if (!pass) return 1;
+  if (!pass->header) {
+    spdlog::critical("{}: no header record: the configuration of the run is unknown", o.file);
+    return 2;
   }
-  tuning::MocapTruth truth;
-  const auto seqs = tuning::sequences_from_log(l->records, o.file, truth);
+  const auto setup = setup_from_snapshot(pass->header->config, o.kf_file, o.overrides);
+  const auto& seqs = pass->seqs;
+  const auto& truth = *pass->truth;
   size_t total = 0;
   for (const auto& s : seqs) total += s.frames.size();
   if (total == 0) {
@@ -289,30 +310,48 @@ int run_replay(const ReplayOptions& o) {
     a.total_ns = b.total_ns;
     return a == b;
   };
-  size_t done = 0;
-  for (const auto& seq : seqs) {
-    FrameHandler handler(clock, setup.camera, setup.layout, setup.extrinsics, setup.filter);
+  struct Replaying {
+    const tuning::Sequence& seq;
+    std::unique_ptr<FrameHandler> handler;  // it holds a decoder that cannot move
     protocol::MarkerUsed last_marker = protocol::MarkerUsed::kNone;
-    const auto& answers = live[seq.session];
-    for (const auto& s : seq.frames) {
-      const auto a = handler.handle(*s.frame);
-      detected += a.detected;
-      if (a.detected) {
-        if (last_marker != protocol::MarkerUsed::kNone && last_marker != a.marker_used) ++switches;
-        last_marker = a.marker_used;
-      }
-      if (const auto it = answers.find({a.capture_time_ns, a.frame_seq}); it != answers.end()) {
-        ++compared;
-        identical += same_state(a, it->second);
-      }
-      if (s.truth_time_ns && s.judged && a.filter_valid) {
-        if (const auto tr = truth.at(*s.truth_time_ns)) estimate.add((a.filtered.head<2>() - tr->head<2>()).eval());
-        const auto ahead = *s.truth_time_ns + static_cast<int64_t>(std::llround(a.prediction_horizon_s * 1e9));
-        if (const auto tr = truth.at(ahead)) prediction.add((a.predicted.head<2>() - tr->head<2>()).eval());
-      }
-      if (++done % 200 == 0 || done == total) std::fprintf(stderr, "\rreplay: %zu/%zu frames", done, total);
-    }
+    size_t next = 0;  // the sample of the next frame
+  };
+  std::map<uint32_t, Replaying> sessions;
+  for (const auto& seq : seqs) {
+    sessions.try_emplace(seq.session, seq,
+                         std::make_unique<FrameHandler>(clock, setup.camera, setup.layout, setup.extrinsics, setup.filter));
   }
+  size_t done = 0;
+  const auto replayed = each_record(
+      o.file,
+      [&](const lg::Record& r) {
+        const auto* m = std::get_if<lg::MessageRecord>(&r);
+        if (!m || m->direction != lg::Direction::kReceived) return;
+        const auto* frame = std::get_if<protocol::ImageFrame>(&m->message);
+        const auto it = sessions.find(m->session);
+        if (!frame || it == sessions.end() || it->second.next >= it->second.seq.frames.size()) return;
+        auto& [seq, handler, last_marker, next] = it->second;
+        const auto& s = seq.frames[next++];
+        const auto a = handler->handle(*frame);
+        detected += a.detected;
+        if (a.detected) {
+          if (last_marker != protocol::MarkerUsed::kNone && last_marker != a.marker_used) ++switches;
+          last_marker = a.marker_used;
+        }
+        const auto& answers = live[seq.session];
+        if (const auto at = answers.find({a.capture_time_ns, a.frame_seq}); at != answers.end()) {
+          ++compared;
+          identical += same_state(a, at->second);
+        }
+        if (s.truth_time_ns && s.judged && a.filter_valid) {
+          if (const auto tr = truth.at(*s.truth_time_ns)) estimate.add((a.filtered.head<2>() - tr->head<2>()).eval());
+          const auto ahead = *s.truth_time_ns + static_cast<int64_t>(std::llround(a.prediction_horizon_s * 1e9));
+          if (const auto tr = truth.at(ahead)) prediction.add((a.predicted.head<2>() - tr->head<2>()).eval());
+        }
+        if (++done % 200 == 0 || done == total) std::fprintf(stderr, "\rreplay: %zu/%zu frames", done, total);
+      },
+      false);
+  if (!replayed) return 1;
   std::fprintf(stderr, "\n");
   std::printf("replayed    %zu frames of %zu session(s) with %s\n", total, seqs.size(), setup.kf_file.c_str());
   std::printf("detected    %.1f %% of frames, %llu marker switches\n", 100.0 * double(detected) / double(total),
@@ -357,16 +396,13 @@ int run_tune(const TuneOptions& o) {
   opt.holdout = o.holdout;
   opt.max_evals = o.max_evals;
   opt.jobs = o.jobs;
-  std::vector<Loaded> logs;
-  std::deque<tuning::MocapTruth> truths;  // stable addresses: the sequences point at them
+  std::vector<Pass> logs;
   std::vector<tuning::Sequence> seqs;
   for (const auto& f : o.files) {
-    auto l = load(f);
-    if (!l) return 1;
-    logs.push_back(std::move(*l));
-    truths.emplace_back();
-    auto more = tuning::sequences_from_log(logs.back().records, f, truths.back());
-    seqs.insert(seqs.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
+    auto pass = first_pass(f);
+    if (!pass) return 1;
+    seqs.insert(seqs.end(), std::make_move_iterator(pass->seqs.begin()), std::make_move_iterator(pass->seqs.end()));
+    logs.push_back(std::move(*pass));
   }
   estimation::FilterParams start;
   std::string start_name = o.kf_file;
@@ -375,7 +411,7 @@ int run_tune(const TuneOptions& o) {
     start = kf.get(estimation::filter_param_table());
     kf.check_all_used();
   } else {
-    const auto* header = logs.front().records.empty() ? nullptr : std::get_if<lg::Header>(&logs.front().records.front());
+    const auto& header = logs.front().header;
     if (!header) {
       spdlog::critical("{}: no header record, so no recorded preset to start from: give --kf", o.files.front());
       return 2;

@@ -12,4 +12,10 @@ namespace alight::protocol {
 // on a path the AR.Drone's Cortex-A8 runs at 60 Hz.
 uint32_t crc32c(std::span<const uint8_t> bytes, uint32_t crc = 0);
 
+// The CRC-32C of A followed by B from the CRCs of A and of B and the length of B, in time
+// logarithmic in that length: crc32c_combine(crc32c(A), crc32c(B), B.size()) == crc32c(A ‖ B).
+// It is linear in its CRC arguments, so the CRC of a slice [a, b) of a stream follows from the
+// CRCs of the stream's prefixes: crc32c(S[a, b)) == P(b) ^ crc32c_combine(P(a), 0, b - a).
+uint32_t crc32c_combine(uint32_t crc_a, uint32_t crc_b, uint64_t length_b);
+
 }  // namespace alight::protocol

@@ -50,23 +50,55 @@ void append_frame(uint8_t type, uint32_t sequence, std::span<const uint8_t> payl
 namespace {
 // What a decoder holds before any frame asks for more: every message but an image fits.
 constexpr size_t kInitialBuffer = 16 * 1024;
+constexpr size_t kCheckpointStride = 64;
 }  // namespace
 
-FrameDecoder::FrameDecoder(uint32_t max_payload)
-    : max_payload_(std::min(max_payload, kMaxPayload)),
-      buf_(std::min(kInitialBuffer, kHeaderSize + max_payload_ + kAuthTrailerSize + kCrcSize)) {}
+FrameDecoder::FrameDecoder(uint32_t max_payload) : max_payload_(std::min(max_payload, kMaxPayload)) {
+  capacity_ = std::min(kInitialBuffer, max_capacity());
+  buf_ = std::make_unique_for_overwrite<uint8_t[]>(capacity_);
+}
+
+size_t FrameDecoder::max_capacity() const {
+  return 2 * (kHeaderSize + size_t{max_payload_} + kAuthTrailerSize + kCrcSize);
+}
+
+void FrameDecoder::reset() {
+  begin_ = end_ = 0;
+  prefix_.clear();
+}
+
+void FrameDecoder::move_to(std::unique_ptr<uint8_t[]> to, size_t capacity) {
+  const size_t n = end_ - begin_;
+  std::memmove(to ? to.get() : buf_.get(), buf_.get() + begin_, n);
+  if (to) {
+    buf_ = std::move(to);
+    capacity_ = capacity;
+  }
+  stats_.moved_bytes += n;
+  begin_ = 0;
+  end_ = n;
+  prefix_.clear();  // the checkpoints were of the bytes where they were
+}
+
+void FrameDecoder::make_room(size_t total) {
+  if (capacity_ < 2 * total) {
+    const size_t grown = std::min(max_capacity(), std::max(2 * total, 2 * capacity_));
+    move_to(std::make_unique_for_overwrite<uint8_t[]>(grown), grown);
+  } else if (begin_ + total > capacity_) {
+    // Here begin_ > capacity_ - total >= capacity_ / 2: fewer bytes are moved than were read
+    // since the last move.
+    move_to(nullptr, capacity_);
+  }
+}
 
 DecodeResult FrameDecoder::feed(std::span<const uint8_t> input) {
-  if (begin_ > 0 && !input.empty()) {
-    // Move the partial frame to the front so a whole maximum-size frame always fits.
-    std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
-    end_ -= begin_;
-    begin_ = 0;
-  }
-  const size_t n = std::min(input.size(), buf_.size() - end_);
-  if (n > 0) std::memcpy(buf_.data() + end_, input.data(), n);
-  end_ += n;
   DecodeResult r = parse();
+  if (r.status != DecodeStatus::kNeedMore || input.empty()) return r;
+  if (end_ == capacity_) move_to(nullptr, capacity_);  // only a part of a header is left there
+  const size_t n = std::min(input.size(), capacity_ - end_);
+  std::memcpy(buf_.get() + end_, input.data(), n);
+  end_ += n;
+  r = parse();
   r.consumed = n;
   return r;
 }
@@ -87,6 +119,19 @@ DecodeResult FrameDecoder::invalid(Errc e, size_t skipped) {
   return r;
 }
 
+uint32_t FrameDecoder::prefix_crc(size_t pos) {
+  if (prefix_.empty()) prefix_.push_back(0);
+  const size_t k = pos / kCheckpointStride;
+  while (prefix_.size() <= k) {
+    const size_t from = (prefix_.size() - 1) * kCheckpointStride;
+    prefix_.push_back(crc32c({buf_.get() + from, kCheckpointStride}, prefix_.back()));
+    stats_.crc_bytes += kCheckpointStride;
+  }
+  const size_t from = k * kCheckpointStride;
+  stats_.crc_bytes += pos - from;
+  return crc32c({buf_.get() + from, pos - from}, prefix_[k]);
+}
+
 DecodeResult FrameDecoder::parse() {
   // Find the next magic. A lone kMagic0 at the very end may be the start of one, so it stays.
   size_t pos = begin_;
@@ -100,7 +145,7 @@ DecodeResult FrameDecoder::parse() {
   }
   if (end_ - begin_ < kHeaderSize) return {};
 
-  const uint8_t* h = buf_.data() + begin_;
+  const uint8_t* h = buf_.get() + begin_;
   if (load_u16(h + 14) != header_check({h, 14})) {
     ++stats_.bad_header;
     return invalid(Errc::kBadHeaderCheck, 1);
@@ -126,20 +171,15 @@ DecodeResult FrameDecoder::parse() {
   const size_t trailer = (header.flags & kFlagAuthTrailer) ? kAuthTrailerSize : 0;
   const size_t total = kHeaderSize + header.payload_length + trailer + kCrcSize;
   if (end_ - begin_ < total) {
-    // Grown to what a checked header announces, never further than the maximum frame: a
-    // connection that never sends a large frame never costs one.
-    if (total > buf_.size()) {
-      if (begin_ > 0) {
-        std::memmove(buf_.data(), buf_.data() + begin_, end_ - begin_);
-        end_ -= begin_;
-        begin_ = 0;
-      }
-      buf_.resize(total);
-    }
+    if (begin_ + total > capacity_) make_room(total);
     return {};
   }
 
-  if (load_u32(h + total - kCrcSize) != crc32c({h, total - kCrcSize})) {
+  // The frame's CRC from the prefixes' (crc32c_combine): a false start costs the same small
+  // amount whatever length it announces.
+  const size_t crc_at = begin_ + total - kCrcSize;
+  const uint32_t crc = prefix_crc(crc_at) ^ crc32c_combine(prefix_crc(begin_), 0, crc_at - begin_);
+  if (load_u32(h + total - kCrcSize) != crc) {
     ++stats_.bad_crc;
     return invalid(Errc::kBadCrc, 1);
   }

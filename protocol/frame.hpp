@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <system_error>
 #include <vector>
@@ -83,13 +84,26 @@ struct DecoderStats {
   uint64_t oversize = 0;
   uint64_t bad_crc = 0;
   uint64_t truncated = 0;
+  // The decoder's work, for the tests that bound it: bytes run through the CRC-32C and bytes
+  // moved inside the buffer.
+  uint64_t crc_bytes = 0;
+  uint64_t moved_bytes = 0;
 };
 
-// Incremental frame decoder (STYLE item 8): fed arbitrary chunks, it answers complete,
-// need-more or invalid. Its buffer starts small and grows only to what a header (its check
-// word verified) announces, up to the largest frame it accepts; once a connection's largest
-// frame has come, nothing more is allocated. After an invalid frame start it drops one byte
-// and looks for the next magic, so a later good frame is never lost.
+// Incremental frame decoder: fed arbitrary chunks, it answers complete,
+// need-more or invalid. After an invalid frame start it drops one byte and looks for the next
+// magic, so a later good frame is never lost.
+//
+// Its work is linear in its input, however the input was crafted. A false start whose header
+// check passes (a crafted stream can have one every 16 bytes, each announcing 2 MiB) costs a
+// bounded amount: the CRC of a candidate frame comes from CRCs of the buffer's prefixes, kept at
+// every 64th byte and each computed once (crc32c_combine), not from a pass over the frame; and
+// bytes are moved to the front of the buffer only once at least half of it has been read.
+//
+// Its buffer starts small and grows, by doubling, to twice the largest frame a checked header
+// announces (so that the rule above holds), never to more than twice the largest frame it
+// accepts. The memory is allocated unfilled: pages that no byte arrived in are never touched,
+// so a connection that never sends a large frame never costs one.
 //
 // Use:
 //   while (true) {
@@ -104,6 +118,8 @@ class FrameDecoder {
  public:
   explicit FrameDecoder(uint32_t max_payload = kMaxPayload);
 
+  // A frame already buffered is answered without taking input (consumed 0); input is taken
+  // only when more is needed.
   DecodeResult feed(std::span<const uint8_t> input);
   // The input has ended (end of a log file): a partial frame can never complete, so it is
   // reported as kTruncatedFrame and the bytes after its first are searched for whole frames
@@ -112,18 +128,27 @@ class FrameDecoder {
   const FrameView& frame() const { return frame_; }
   const DecoderStats& stats() const { return stats_; }
   size_t buffered() const { return end_ - begin_; }
-  size_t capacity() const { return buf_.size(); }
+  size_t capacity() const { return capacity_; }
+  // The most the buffer grows to.
+  size_t max_capacity() const;
   // Forgets any partial frame (after a reconnect, say).
-  void reset() { begin_ = end_ = 0; }
+  void reset();
 
  private:
   DecodeResult parse();
   DecodeResult invalid(Errc e, size_t skipped);
+  // Makes room behind begin_ for a frame of `total` bytes, growing or compacting.
+  void make_room(size_t total);
+  void move_to(std::unique_ptr<uint8_t[]> to, size_t capacity);
+  // The CRC-32C of buf_[0, pos), from the nearest checkpoint below pos.
+  uint32_t prefix_crc(size_t pos);
 
   uint32_t max_payload_;
-  std::vector<uint8_t> buf_;
+  std::unique_ptr<uint8_t[]> buf_;
+  size_t capacity_ = 0;
   size_t begin_ = 0;
   size_t end_ = 0;
+  std::vector<uint32_t> prefix_;  // prefix_[i]: the CRC of buf_[0, i * 64)
   FrameView frame_;
   DecoderStats stats_;
 };

@@ -3,8 +3,6 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 
 #include "protocol/codec.hpp"
 #include "protocol/wire.hpp"
@@ -206,70 +204,101 @@ uint64_t Writer::write_errors() const {
   return write_errors_;
 }
 
-bool read_log_bytes(std::span<const uint8_t> bytes, std::vector<Record>& out, ReadStats& stats) {
-  FrameDecoder dec;
-  size_t at = 0;
-  bool finishing = false;
-  const auto offset = [&] { return at - dec.buffered(); };
-  uint64_t unlisted = 0;
-  const auto warn = [&](std::string line) {
-    if (stats.warnings.size() < kMaxLogWarnings) {
-      stats.warnings.push_back(std::move(line));
-    } else {
-      ++unlisted;
-    }
-  };
-  while (true) {
-    const DecodeResult r = finishing ? dec.finish() : dec.feed(bytes.subspan(at));
-    at += r.consumed;
-    if (r.status == DecodeStatus::kComplete) {
-      const auto& f = dec.frame();
-      Record rec;
-      if (!known_type(f.header.type)) {
-        ++stats.unknown;
-      } else if (decode_record(f, rec)) {
-        out.push_back(std::move(rec));
-        ++stats.records;
-      } else {
-        ++stats.corrupt;
-        warn("record " + std::to_string(f.header.sequence) + " near byte " + std::to_string(offset()) +
-             ": its payload does not decode; skipped");
-      }
-      continue;
-    }
-    if (r.status == DecodeStatus::kInvalid) {
-      if (r.error == make_error_code(Errc::kTruncatedFrame)) {
-        if (stats.truncated_bytes == 0) {
-          stats.truncated_bytes = dec.buffered() + r.skipped;
-          warn("a record cut short at byte " + std::to_string(offset() - r.skipped) + " (" +
-               std::to_string(stats.truncated_bytes) + " bytes): the log ends mid-write");
-        }
-      } else if (r.error == make_error_code(Errc::kGarbage) || r.error == make_error_code(Errc::kBadHeaderCheck)) {
-        stats.garbage_bytes += r.skipped;  // bytes between records, or a false start in them
-      } else {
-        ++stats.corrupt;
-        warn("a damaged record near byte " + std::to_string(offset()) + " (" + r.error.message() + "); skipped");
-      }
-      continue;
-    }
-    if (finishing) break;
-    if (at >= bytes.size() || r.consumed == 0) finishing = true;
-  }
-  if (unlisted > 0) stats.warnings.push_back("and " + std::to_string(unlisted) + " more problems like those above");
-  if (out.empty() || !std::holds_alternative<Header>(out.front())) {
-    stats.warnings.push_back("no header record at the start: versions and configuration unknown");
-  }
-  return true;
+Reader::Reader(std::span<const uint8_t> bytes) : pending_(bytes) {}
+
+Reader::~Reader() {
+  if (file_) std::fclose(file_);
 }
 
-bool read_log(const std::string& path, std::vector<Record>& out, ReadStats& stats, std::string& error) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+bool Reader::open(const std::string& path, std::string& error) {
+  file_ = std::fopen(path.c_str(), "rb");
+  if (!file_) {
     error = path + ": " + std::strerror(errno);
     return false;
   }
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return read_log_bytes(bytes, out, stats);
+  chunk_.resize(256 * 1024);
+  return true;
+}
+
+void Reader::refill() {
+  const size_t n = std::fread(chunk_.data(), 1, chunk_.size(), file_);
+  pending_ = {chunk_.data(), n};
+  if (n > 0) return;
+  if (std::ferror(file_)) {
+    stats_.warnings.push_back("a read error at byte " + std::to_string(consumed_) + " (" + std::strerror(errno) +
+                              "): the rest of the file is not read");
+  }
+  std::fclose(file_);
+  file_ = nullptr;
+}
+
+bool Reader::take(const DecodeResult& r, Record& out) {
+  const auto offset = [&] { return consumed_ - decoder_.buffered(); };
+  const auto warn = [&](std::string line) {
+    if (stats_.warnings.size() < kMaxLogWarnings) {
+      stats_.warnings.push_back(std::move(line));
+    } else {
+      ++unlisted_;
+    }
+  };
+  if (r.status == DecodeStatus::kComplete) {
+    const auto& f = decoder_.frame();
+    if (!known_type(f.header.type)) {
+      ++stats_.unknown;
+    } else if (decode_record(f, out)) {
+      if (stats_.records++ == 0) first_is_header_ = std::holds_alternative<Header>(out);
+      return true;
+    } else {
+      ++stats_.corrupt;
+      warn("record " + std::to_string(f.header.sequence) + " near byte " + std::to_string(offset()) +
+           ": its payload does not decode; skipped");
+    }
+  } else if (r.status == DecodeStatus::kInvalid) {
+    if (r.error == make_error_code(Errc::kTruncatedFrame)) {
+      if (stats_.truncated_bytes == 0) {
+        stats_.truncated_bytes = decoder_.buffered() + r.skipped;
+        warn("a record cut short at byte " + std::to_string(offset() - r.skipped) + " (" +
+             std::to_string(stats_.truncated_bytes) + " bytes): the log ends mid-write");
+      }
+    } else if (r.error == make_error_code(Errc::kGarbage) || r.error == make_error_code(Errc::kBadHeaderCheck)) {
+      stats_.garbage_bytes += r.skipped;  // bytes between records, or a false start in them
+    } else {
+      ++stats_.corrupt;
+      warn("a damaged record near byte " + std::to_string(offset()) + " (" + r.error.message() + "); skipped");
+    }
+  }
+  return false;
+}
+
+void Reader::finish_stats() {
+  ended_ = true;
+  if (unlisted_ > 0) stats_.warnings.push_back("and " + std::to_string(unlisted_) + " more problems like those above");
+  if (!first_is_header_) stats_.warnings.push_back("no header record at the start: versions and configuration unknown");
+}
+
+bool Reader::next(Record& out) {
+  while (!ended_) {
+    if (finishing_) {
+      const DecodeResult r = decoder_.finish();
+      if (take(r, out)) return true;
+      if (r.status == DecodeStatus::kNeedMore) finish_stats();
+      continue;
+    }
+    if (pending_.empty() && file_) refill();
+    const DecodeResult r = decoder_.feed(pending_);
+    pending_ = pending_.subspan(r.consumed);
+    consumed_ += r.consumed;
+    if (take(r, out)) return true;
+    if (r.status == DecodeStatus::kNeedMore && pending_.empty() && !file_) finishing_ = true;
+  }
+  return false;
+}
+
+void read_log_bytes(std::span<const uint8_t> bytes, std::vector<Record>& out, ReadStats& stats) {
+  Reader reader(bytes);
+  Record r;
+  while (reader.next(r)) out.push_back(std::move(r));
+  stats = reader.stats();
 }
 
 }  // namespace alight::protocol::log

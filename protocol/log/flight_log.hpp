@@ -109,10 +109,41 @@ struct ReadStats {
 // crafted file of a million bad records must not cost a million strings.
 inline constexpr size_t kMaxLogWarnings = 100;
 
-// Reads a whole log: the records in file order, whatever is damaged skipped and counted.
-// Returns false only when the file cannot be read at all (why in `error`); a log without its
-// header reads, with a warning.
-bool read_log(const std::string& path, std::vector<Record>& out, ReadStats& stats, std::string& error);
-bool read_log_bytes(std::span<const uint8_t> bytes, std::vector<Record>& out, ReadStats& stats);
+// Reads a log record by record. It holds the decoder's buffer and one read chunk, however long
+// the file (ten minutes of 60 Hz camera frames is about 2.8 GB), and its work is linear in the
+// file's size whatever the bytes are (see FrameDecoder). Whatever is damaged is skipped and
+// counted; a log without its header reads, with a warning.
+class Reader {
+ public:
+  // Bytes in memory, which must outlive the reader.
+  explicit Reader(std::span<const uint8_t> bytes = {});
+  ~Reader();
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  // A file instead; false, with why in `error`, when it cannot be opened.
+  bool open(const std::string& path, std::string& error);
+  // The next record in file order; false at the end (or at a read error, with a warning).
+  bool next(Record& out);
+  // What was skipped; whole once next() has returned false.
+  const ReadStats& stats() const { return stats_; }
+
+ private:
+  bool take(const DecodeResult& r, Record& out);
+  void refill();
+  void finish_stats();
+
+  std::FILE* file_ = nullptr;
+  std::vector<uint8_t> chunk_;
+  std::span<const uint8_t> pending_;
+  uint64_t consumed_ = 0;  // bytes of the input given to the decoder
+  bool finishing_ = false, ended_ = false, first_is_header_ = false;
+  uint64_t unlisted_ = 0;
+  FrameDecoder decoder_;
+  ReadStats stats_;
+};
+
+// A whole log in memory, for the tests and the fuzz target: every record of Reader(bytes).
+void read_log_bytes(std::span<const uint8_t> bytes, std::vector<Record>& out, ReadStats& stats);
 
 }  // namespace alight::protocol::log

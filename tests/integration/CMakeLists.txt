@@ -34,3 +34,10 @@ if(ALIGHT_BUILD_GROUND)
                                                             ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
   add_dependencies(station_hardening_test ground_station)
 endif()
+
+if(ALIGHT_BUILD_GROUND)  # a 400 MB generated log and a crafted one through ground_station's log commands
+  add_test(NAME log_files.large_and_crafted_logs_read_in_bounded_memory
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bench/bench_log_files.py --bin ${PROJECT_BINARY_DIR}/bin
+            --tools ${PROJECT_BINARY_DIR}/tests --megabytes 400 --limit-mb 200 --work ${CMAKE_CURRENT_BINARY_DIR}/log_files)
+  set_tests_properties(log_files.large_and_crafted_logs_read_in_bounded_memory PROPERTIES TIMEOUT 600)
+endif()

@@ -1,3 +1,9 @@
 add_executable(vrpn_test_server vrpn_test_server.cpp)
 target_link_libraries(vrpn_test_server PRIVATE alight::vrpn CLI11::CLI11 alight_warnings)
 set_target_properties(vrpn_test_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+
+if(ALIGHT_BUILD_GROUND)  # for the tests and benchmarks of ground_station's log commands
+  add_executable(make_flight_log make_flight_log.cpp)
+  target_link_libraries(make_flight_log PRIVATE alight::protocol CLI11::CLI11 alight_warnings)
+  set_target_properties(make_flight_log PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+endif()

@@ -48,7 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const DecodeResult r = decoder.feed(in);
       check(r.consumed <= in.size());
       check(decoder.buffered() <= capacity);
-      check(decoder.capacity() <= capacity);
+      check(decoder.capacity() <= decoder.max_capacity());
       in = in.subspan(r.consumed);
       if (r.status == DecodeStatus::kComplete) on_frame(decoder.frame());
       if (r.status == DecodeStatus::kInvalid) check(r.skipped > 0 && r.error);

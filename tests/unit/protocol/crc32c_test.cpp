@@ -40,5 +40,22 @@ TEST(Crc32c, CanBeComputedInPieces) {
   EXPECT_EQ(crc32c(all.subspan(300), crc32c(all.first(300))), crc32c(all));
 }
 
+// Checked against Boost.CRC over the whole, and with the slice identity the frame decoder
+// relies on.
+TEST(Crc32c, CombinesTheCrcsOfTwoPiecesAndGivesASliceFromTwoPrefixes) {
+  std::mt19937 rng(3);
+  std::vector<uint8_t> buf(70000);
+  for (auto& b : buf) b = static_cast<uint8_t>(rng());
+  const std::span<const uint8_t> all(buf);
+  for (int i = 0; i < 300; ++i) {
+    const size_t a = rng() % buf.size();
+    const size_t b = a + rng() % (buf.size() - a + 1);
+    const auto head = all.first(a), tail = all.subspan(a, b - a);
+    ASSERT_EQ(crc32c_combine(crc32c(head), crc32c(tail), tail.size()), reference(all.first(b))) << a << " " << b;
+    ASSERT_EQ(crc32c(all.first(b)) ^ crc32c_combine(crc32c(head), 0, b - a), reference(tail)) << a << " " << b;
+  }
+  EXPECT_EQ(crc32c_combine(0x12345678, 0x9abcdef0, 0), 0x12345678u ^ 0x9abcdef0u);
+}
+
 }  // namespace
 }  // namespace alight::protocol

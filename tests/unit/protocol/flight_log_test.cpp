@@ -62,7 +62,7 @@ TEST(FlightLog, EveryRecordKindRoundTrips) {
   const auto bytes = encode_all(rs, ends);
   std::vector<Record> back;
   ReadStats st;
-  ASSERT_TRUE(read_log_bytes(bytes, back, st));
+  read_log_bytes(bytes, back, st);
   ASSERT_EQ(back.size(), rs.size());
   EXPECT_TRUE(st.warnings.empty());
   EXPECT_EQ(std::get<Header>(back[0]), std::get<Header>(rs[0]));
@@ -89,7 +89,7 @@ TEST(FlightLog, ALogCutAtAnyByteReadsItsWholeRecords) {
     while (whole < ends.size() && ends[whole] <= cut) ++whole;
     std::vector<Record> back;
     ReadStats st;
-    ASSERT_TRUE(read_log_bytes(std::span(bytes).first(cut), back, st));
+    read_log_bytes(std::span(bytes).first(cut), back, st);
     ASSERT_EQ(back.size(), whole) << "cut at byte " << cut;
     EXPECT_EQ(st.corrupt, 0u) << "cut at byte " << cut;
     const bool mid_record = whole < ends.size() && cut > (whole == 0 ? 0 : ends[whole - 1]);
@@ -108,7 +108,7 @@ TEST(FlightLog, ACorruptRecordIsSkippedAndTheRestRead) {
     damaged[start + (ends[k] - start) / 2] ^= 0x10;
     std::vector<Record> back;
     ReadStats st;
-    ASSERT_TRUE(read_log_bytes(damaged, back, st));
+    read_log_bytes(damaged, back, st);
     EXPECT_EQ(back.size(), rs.size() - 1) << "record " << k;
     EXPECT_EQ(st.corrupt, 1u) << "record " << k;
     EXPECT_FALSE(st.warnings.empty());
@@ -118,7 +118,7 @@ TEST(FlightLog, ACorruptRecordIsSkippedAndTheRestRead) {
   spliced.insert(spliced.end(), bytes.begin() + static_cast<long>(ends[2]), bytes.end());
   std::vector<Record> back;
   ReadStats st;
-  ASSERT_TRUE(read_log_bytes(spliced, back, st));
+  read_log_bytes(spliced, back, st);
   EXPECT_EQ(back.size(), rs.size() - 1);
 }
 
@@ -130,7 +130,7 @@ TEST(FlightLog, UnknownRecordTypesAreCountedNotFatal) {
   encode_record(EventRecord{5, "after"}, 2, bytes);
   std::vector<Record> back;
   ReadStats st;
-  ASSERT_TRUE(read_log_bytes(bytes, back, st));
+  read_log_bytes(bytes, back, st);
   EXPECT_EQ(back.size(), 2u);
   EXPECT_EQ(st.unknown, 1u);
 }
@@ -150,15 +150,62 @@ TEST(FlightLog, WriterCreatesNeverOverwritesAndReadsBack) {
     Writer again;
     EXPECT_NE(again.open(path, Header{}).find("File exists"), std::string::npos);
   }
-  std::vector<Record> back;
-  ReadStats st;
   std::string error;
-  ASSERT_TRUE(read_log(path, back, st, error)) << error;
-  EXPECT_EQ(back.size(), rs.size());
-  EXPECT_FALSE(read_log((dir / "missing.alog").string(), back, st, error));
+  Reader reader;
+  ASSERT_TRUE(reader.open(path, error)) << error;
+  Record r;
+  size_t n = 0;
+  while (reader.next(r)) ++n;
+  EXPECT_EQ(n, rs.size());
+  EXPECT_EQ(reader.stats().records, rs.size());
+  Reader nothing;
+  EXPECT_FALSE(nothing.open((dir / "missing.alog").string(), error));
   EXPECT_NE(error.find("missing.alog"), std::string::npos);
   Writer nowhere;
   EXPECT_NE(nowhere.open((dir / "no/such/dir/x.alog").string(), Header{}), "");
+  std::filesystem::remove_all(dir);
+}
+
+// A file read in chunks, its records crossing the chunks' edges, damage and all, reads as the
+// same bytes in memory do.
+TEST(FlightLog, AFileReadAsAStreamGivesWhatItsBytesGiveInMemory) {
+  const auto dir = std::filesystem::temp_directory_path() / ("alight_log_stream_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir);
+  const std::string path = (dir / "big.alog").string();
+  std::vector<uint8_t> bytes;
+  const auto rs = sample_records();
+  uint32_t seq = 0;
+  for (int i = 0; i < 3000; ++i) {
+    for (const auto& r : rs) encode_record(r, seq++, bytes);
+    if (i % 500 == 7) bytes[bytes.size() - 9] ^= 0x40;  // a damaged record now and then
+  }
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(std::fwrite(bytes.data(), 1, bytes.size(), f), bytes.size());
+  std::fclose(f);
+  ASSERT_GT(bytes.size(), 2u * 256 * 1024);
+
+  std::vector<Record> in_memory;
+  ReadStats memory_stats;
+  read_log_bytes(bytes, in_memory, memory_stats);
+  Reader reader;
+  std::string error;
+  ASSERT_TRUE(reader.open(path, error)) << error;
+  std::vector<uint8_t> a, b;
+  size_t i = 0;
+  Record r;
+  while (reader.next(r)) {
+    ASSERT_LT(i, in_memory.size());
+    a.clear();
+    b.clear();
+    encode_record(r, 0, a);
+    encode_record(in_memory[i++], 0, b);
+    ASSERT_EQ(a, b) << "record " << i - 1;
+  }
+  EXPECT_EQ(i, in_memory.size());
+  EXPECT_EQ(reader.stats().corrupt, memory_stats.corrupt);
+  EXPECT_EQ(reader.stats().corrupt, 6u);
+  EXPECT_EQ(reader.stats().warnings, memory_stats.warnings);
   std::filesystem::remove_all(dir);
 }
 

@@ -239,7 +239,8 @@ TEST(FrameDecoder, LargeImagesInSmallChunks) {
 }
 
 // A connection costs what its frames need: an idle or chatty one keeps a small buffer, and
-// only a header (its check word right) that announces a large frame grows it, to that frame.
+// only a header (its check word right) that announces a large frame grows it, to twice that
+// frame (room to read the next one behind it).
 TEST(FrameDecoder, TheBufferGrowsOnlyToWhatAHeaderAnnounces) {
   FrameDecoder d;
   const size_t initial = d.capacity();
@@ -262,7 +263,44 @@ TEST(FrameDecoder, TheBufferGrowsOnlyToWhatAHeaderAnnounces) {
   }
   EXPECT_EQ(r.status, DecodeStatus::kComplete);
   EXPECT_EQ(d.frame().payload.size(), 320u * 240);
-  EXPECT_EQ(d.capacity(), big.size());
+  EXPECT_EQ(d.capacity(), 2 * big.size());
+}
+
+// A header whose check word is right but whose frame is not, every 16 bytes, each announcing
+// a large frame: before, every one of them cost a CRC over the whole frame it announced (a
+// 512 KiB log took 2.4 s to read, 2 MiB ones did not finish). The work is now bounded by a
+// small multiple of the input, and the good frame after them is still found.
+TEST(FrameDecoder, CraftedFalseStartsCostWorkLinearInTheInput) {
+  std::vector<uint8_t> stream;
+  constexpr uint32_t kAnnounced = 256 * 1024;
+  for (uint32_t i = 0; i < 32 * 1024; ++i) {  // 512 KiB of false starts
+    uint8_t h[kHeaderSize];
+    write_header(h, 0x21, 0, kAnnounced, i);
+    stream.insert(stream.end(), h, h + kHeaderSize);
+  }
+  const size_t crafted = stream.size();
+  stream.resize(crafted + kAnnounced, 0x55);  // so that each announced frame is all there
+  const auto good = encode_frame(testing::RandomMessages(7).hello(), 99);
+  stream.insert(stream.end(), good.begin(), good.end());
+
+  FrameDecoder d;
+  std::span<const uint8_t> in(stream);
+  std::vector<uint32_t> sequences;
+  size_t bad_crc = 0;
+  for (int guard = 0; guard < 10'000'000; ++guard) {
+    const auto r = d.feed(in.first(std::min<size_t>(in.size(), 64 * 1024)));
+    in = in.subspan(r.consumed);
+    if (r.status == DecodeStatus::kComplete) sequences.push_back(d.frame().header.sequence);
+    if (r.status == DecodeStatus::kInvalid && r.error == make_error_code(Errc::kBadCrc)) ++bad_crc;
+    if (r.status == DecodeStatus::kNeedMore && in.empty()) break;
+  }
+  EXPECT_EQ(bad_crc, 32u * 1024);
+  EXPECT_EQ(sequences, std::vector<uint32_t>{99});
+  std::printf("%zu bytes in: %llu through the CRC, %llu moved\n", stream.size(),
+              static_cast<unsigned long long>(d.stats().crc_bytes),
+              static_cast<unsigned long long>(d.stats().moved_bytes));
+  EXPECT_LT(d.stats().crc_bytes, 12 * stream.size());
+  EXPECT_LT(d.stats().moved_bytes, 2 * stream.size());
 }
 
 }  // namespace
