@@ -29,13 +29,13 @@ struct CameraFlat {
 };
 
 struct MocapFlat {
-  double rate_hz, position_noise_m, angle_noise_rad, dropout_probability, dropout_mean_s, latency_s;
+  double rate_hz, position_noise_m, angle_noise_rad, dropout_probability, dropout_mean_s, latency_s, drone_lost_below_m;
 };
 
 struct AirframeFlat {
   double mass_kg, arm_m, yaw_per_thrust_m, motor_tau_s, max_motor_n, gravity;
   Eigen::Vector3d inertia, drag;
-  double gyro_noise, accel_noise, gyro_bias, gyro_bias_walk, accel_bias, accel_bias_walk, sonar_noise_m;
+  double gyro_noise, accel_noise, gyro_bias, gyro_bias_walk, accel_bias, accel_bias_walk, sonar_noise_m, sonar_dead_below_m;
 };
 
 bool all_non_negative(const std::vector<double>& v) {
@@ -143,7 +143,10 @@ const common::ParamTable<MocapFlat>& mocap_table() {
         .add("dropout_probability", &F::dropout_probability, d.dropout_probability, "",
              "chance that a due sample starts a dropout", {0.0, 1.0})
         .add("dropout_mean_s", &F::dropout_mean_s, d.dropout_mean_s, "s", "mean dropout length", {0.0, 10.0})
-        .add("latency_s", &F::latency_s, 0.005, "s", "lockstep: delay from a sample to the drone", {0.0, 1.0});
+        .add("latency_s", &F::latency_s, 0.005, "s", "lockstep: delay from a sample to the drone", {0.0, 1.0})
+        .add("drone_lost_below_m", &F::drone_lost_below_m, 0.0, "m",
+             "the drone's body is lost for good once it comes down through this height after being above it (0: never)",
+             {0.0, 10.0});
     return t;
   }();
   return table;
@@ -171,7 +174,9 @@ const common::ParamTable<AirframeFlat>& airframe_table() {
         .add("accel_bias", &F::accel_bias, i.accel_bias_mps2, "m/s^2", "initial accelerometer bias", {0.0, 2.0})
         .add("accel_bias_walk", &F::accel_bias_walk, i.accel_bias_walk, "m/s^2/sqrt(s)", "accelerometer bias walk",
              {0.0, 0.5})
-        .add("sonar_noise_m", &F::sonar_noise_m, 0.005, "m", "sonar noise", {0.0, 0.5});
+        .add("sonar_noise_m", &F::sonar_noise_m, 0.005, "m", "sonar noise", {0.0, 0.5})
+        .add("sonar_dead_below_m", &F::sonar_dead_below_m, 0.0, "m",
+             "the sonar answers no more echoes once it reads below this after reading above it (0: never)", {0.0, 10.0});
     return t;
   }();
   return table;
@@ -247,6 +252,7 @@ Scenario load_scenario(common::Config& cfg) {
   s.mocap.dropout_probability = m.dropout_probability;
   s.mocap.dropout_mean_s = m.dropout_mean_s;
   s.mocap_latency_s = m.latency_s;
+  s.drone_mocap_lost_below_m = m.drone_lost_below_m;
 
   const auto a = cfg.get(airframe_table());
   s.airframe.mass_kg = a.mass_kg;
@@ -259,6 +265,7 @@ Scenario load_scenario(common::Config& cfg) {
   s.airframe.drag = a.drag;
   s.imu = {a.gyro_noise, a.accel_noise, a.gyro_bias, a.gyro_bias_walk, a.accel_bias, a.accel_bias_walk};
   s.sonar_noise_m = a.sonar_noise_m;
+  s.sonar_dead_below_m = a.sonar_dead_below_m;
   return s;
 }
 

@@ -32,6 +32,11 @@ struct Scenario {
   CameraSimParams camera;
   protocol::vrpn::FeedParams mocap;
   double mocap_latency_s = 0.005;  // lockstep: a mocap sample reaches the drone this much later
+  // Sensor failures, for the failsafe tests: once the drone has been above the height and comes
+  // down through it, its mocap samples stop for good (mocap_sim.drone_lost_below_m), or the sonar
+  // answers no more echoes (airframe.sonar_dead_below_m). 0: never.
+  double drone_mocap_lost_below_m = 0;
+  double sonar_dead_below_m = 0;
   QuadrotorParams airframe;
   ImuParams imu;
   double sonar_noise_m = 0.005;

@@ -36,6 +36,8 @@ World::World(const Scenario& s, const common::CameraModel& camera, const common:
   T_body_cam_ = Eigen::Isometry3d::Identity();
   T_body_cam_.linear() = mount.q_body_cam.toRotationMatrix();
   T_body_cam_.translation() = mount.t_body_cam;
+  mocap_lost_.height_m = s.drone_mocap_lost_below_m;
+  sonar_dead_.height_m = s.sonar_dead_below_m;
 }
 
 Surface World::surface_below() const {
@@ -68,6 +70,8 @@ WorldStep World::step(const std::array<double, 4>& motor_n, double dt) {
   t_ += dt;
   const auto& d = drone_.state();
   out.drone_mocap = drone_feed_.step(t_, d.p, d.q);
+  mocap_lost_.update(surface_below().z - d.p.z(), d.v.z());
+  if (mocap_lost_.struck) out.drone_mocap.reset();
   const auto& v = vehicle_.state();
   out.ugv_mocap = ugv_feed_.step(t_, v.plate_centre(vehicle_.params().plate_height_m), v.attitude());
   past_.push_back({t_, T_cam_target()});
@@ -79,9 +83,12 @@ void World::imu(double dt, Eigen::Vector3d& gyro, Eigen::Vector3d& accel) {
   imu_.sample(drone_.state().w, drone_.specific_force(), dt, gyro, accel);
 }
 
-double World::sonar() {
+std::optional<double> World::sonar() {
   const double h = surface_below().z - drone_.state().p.z();
-  return std::max(0.0, h + sc_.sonar_noise_m * unit_(rng_));
+  const double echo = std::max(0.0, h + sc_.sonar_noise_m * unit_(rng_));
+  sonar_dead_.update(echo, drone_.state().v.z());
+  if (sonar_dead_.struck) return std::nullopt;
+  return echo;
 }
 
 CameraShot World::capture() {

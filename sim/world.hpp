@@ -43,8 +43,12 @@ class World {
   const GroundVehicle& vehicle() const { return vehicle_; }
   // IMU sample, dt after the previous one.
   void imu(double dt, Eigen::Vector3d& gyro, Eigen::Vector3d& accel);
-  // Sonar: height of the drone above whatever is under it, with noise.
-  double sonar();
+  // Sonar: height of the drone above whatever is under it, with noise; nothing once the
+  // scenario's sonar failure has struck.
+  std::optional<double> sonar();
+  // Whether the scenario's failures have struck.
+  bool drone_mocap_lost() const { return mocap_lost_.struck; }
+  bool sonar_dead() const { return sonar_dead_.struck; }
   // Whether a camera frame ends its exposure now, and that frame.
   bool camera_due() const { return t_ + 1e-9 >= next_frame_s_; }
   CameraShot capture();
@@ -53,6 +57,17 @@ class World {
   Surface surface_below() const;
 
  private:
+  // A failure at a height: armed once above it, struck for good on coming down through it
+  // (not on a climb past the plate's edge, where the height over what is below drops too).
+  struct FailureBelow {
+    double height_m = 0;
+    bool armed = false, struck = false;
+    void update(double h, double vz_down) {
+      if (height_m <= 0 || struck) return;
+      armed = armed || h > height_m;
+      struck = armed && h < height_m && vz_down > 0.05;
+    }
+  };
   struct Past {
     double t;
     Eigen::Isometry3d T_cam_target;
@@ -71,6 +86,7 @@ class World {
   double next_frame_s_;
   uint32_t frame_seq_ = 0;
   std::deque<Past> past_;  // the last exposure's worth of camera poses
+  FailureBelow mocap_lost_, sonar_dead_;
 };
 
 }  // namespace alight::sim

@@ -12,7 +12,11 @@ namespace alight::drone_app::control {
 class VerticalSpeedEstimator {
  public:
   struct Params {
-    double sonar_gain = 0.2;       // share of the sonar rate's disagreement taken per new echo
+    double sonar_gain = 0.2;  // share of the sonar rate's disagreement taken per sonar rate
+    // The rate is taken between echoes at least this far apart: over one of a fast sonar's
+    // few-millisecond gaps, centimetre noise is metres a second, and the cut below (symmetric
+    // about zero, not about the true rate) would then bias the estimate towards zero.
+    double min_sonar_baseline_s = 0.04;
     double max_sonar_gap_s = 0.2;  // echoes further apart than this are not differenced
     // A faster rate is the surface below changing (the plate's edge passing under the
     // drone), not the drone moving.

@@ -260,10 +260,11 @@ class Operator(unittest.TestCase):
 
 
 class Failsafes(unittest.TestCase):
-    def fly_and_kill_the_station_in_descent(self, name, restart_after_s=None):
+    def fly_and_kill_the_station_in_descent(self, name, restart_after_s=None, drone_args=(), lines=None):
         """Kills the ground station (SIGKILL) once the drone descends; restarts it on the same
-        port restart_after_s after the drone noticed, if given. Returns the flight, finished."""
-        f = alight_sim.Flight(BIN, "paper_static", work_dir(name), video=False)
+        port restart_after_s after the drone noticed, if given. Returns the flight, finished;
+        the drone's console lines after the kill go to the list `lines`, if given."""
+        f = alight_sim.Flight(BIN, "paper_static", work_dir(name), video=False, drone_args=drone_args)
         f.start_ground()
         f.start_drone(capture=True)
         try:
@@ -273,7 +274,9 @@ class Failsafes(unittest.TestCase):
                 self.assertIsNotNone(wait_for_line(f, "mission: LinkLost"), "the drone did not notice")
                 time.sleep(restart_after_s)
                 f.start_ground()
-            drain(f)
+            for line in f.lines():
+                if lines is not None:
+                    lines.append(line)
             f.wait_drone()
         finally:
             f.stop_ground()
@@ -289,6 +292,38 @@ class Failsafes(unittest.TestCase):
         held = ev[i + 1][0] - ev[i][0]
         self.assertAlmostEqual(held, 5.0, delta=0.2)  # mission.link_lost_land_after_s
         self.assertIn("link still lost", ev[i + 1][2])
+
+    def test_sonar_dead_at_40_cm_in_the_landing_in_place_and_it_still_lands(self):
+        # The sonar's last echo stays, stamped when it came: it expires, and the touchdown is
+        # found from the accelerometer and the thrust. Before, the motors ran on.
+        lines = []
+        f = self.fly_and_kill_the_station_in_descent("sonar_dead", drone_args=(
+            "--set", "airframe.sonar_dead_below_m=0.4"), lines=lines)
+        ev = f.events()
+        st = states(ev)
+        dead = [ln for ln in lines if "the sonar is dead from t = " in ln]
+        self.assertTrue(dead, "the sonar never died")
+        dead_t = float(dead[0].split("t = ")[1].split(" ")[0])
+        i = st.index("LandInPlace")
+        self.assertLess(ev[i][0], dead_t, "the sonar died before the landing in place")
+        self.assertEqual(st[i + 1], "Landed", ev)
+        self.assertLess(ev[i + 1][0] - dead_t, 10.0, ev)
+        s = f.summary()
+        self.assertEqual(s["outcome"], "landed", s)
+
+    def test_mocap_lost_at_1_25_m_and_the_descent_touches_down_slowly(self):
+        # The drone's body lost 1.25 m above the plate in the descent (1.45 m above the floor):
+        # before, the blind descent was open loop at 0.9 of hover thrust and touched down at
+        # about 1.7 m/s from 1.5 m. Now it holds a slow vertical speed.
+        s, _ = alight_sim.run_flight(BIN, "paper_static", work_dir("mocap_lost"), lockstep=True, video=False,
+                                     drone_args=("--set", "mocap_sim.drone_lost_below_m=1.25"))
+        ev = alight_sim.Flight.events(type("F", (), {"out_dir": os.path.join(WORK, "mocap_lost")})())
+        st = states(ev)
+        self.assertIn("MocapLost", st, ev)
+        i = st.index("MocapLost")
+        self.assertEqual(st[i - 1], "Descend", ev)
+        self.assertEqual(st[i + 1], "Landed", ev)
+        self.assertLess(abs(s["touchdown_speed_mps"]), 0.6, s)
 
     def test_ground_station_back_within_the_timeout_and_the_landing_resumes(self):
         f = self.fly_and_kill_the_station_in_descent("link_back", restart_after_s=1.5)

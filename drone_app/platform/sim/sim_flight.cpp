@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <thread>
+#include <utility>
 
 #include "common/quaternion.hpp"
 #include "drone_app/image_frame_builder.hpp"
@@ -89,11 +90,14 @@ std::optional<TargetMocap> SimFlight::target_mocap() const {
   return to_target_mocap(to_pose_sample(*p));
 }
 
-void SimFlight::send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose, double sonar) {
+void SimFlight::send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose,
+                           std::optional<double> sonar) {
   const auto capture_ns = SimClock::at(shot.capture_time_s).count();
+  std::optional<hal::AltitudeSample> altitude;
+  if (sonar) altitude = hal::AltitudeSample{capture_ns, *sonar};
   auto f = make_image_frame(capture_ns, shot.seq, shot.image.cols, shot.image.rows,
-                            std::span<const uint8_t>(shot.image.data, shot.image.total()), pose,
-                            hal::AltitudeSample{capture_ns, sonar}, opt_.jpeg ? &encoder_ : nullptr);
+                            std::span<const uint8_t>(shot.image.data, shot.image.total()), pose, altitude,
+                            opt_.jpeg ? &encoder_ : nullptr);
   {
     std::lock_guard l(mu_);
     sent_[shot.seq] = Sent{wall_.now(), state_};
@@ -156,6 +160,8 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   std::string last_reason = "start-up";
   double last_telemetry_s = 0;
   double last_fault_log_s = -1e9;
+  std::optional<hal::AltitudeSample> last_echo;
+  bool mocap_lost_told = false, sonar_dead_told = false;
   if (opt_.lockstep) {
     // Time starts with the ground station there, so that a run does not depend on how long
     // it took to connect.
@@ -173,6 +179,12 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     const auto ws = world_.step(cmd, dt);
     ++step;
     const double t = world_.time();
+    if (world_.drone_mocap_lost() && !std::exchange(mocap_lost_told, true)) {
+      spdlog::warn("sim: the drone's mocap body is lost from t = {:.2f} s (scenario)", t);
+    }
+    if (world_.sonar_dead() && !std::exchange(sonar_dead_told, true)) {
+      spdlog::warn("sim: the sonar is dead from t = {:.2f} s (scenario)", t);
+    }
     const auto& d = world_.drone().state();
     const auto& v = world_.vehicle().state();
     if (ws.contact.touched_down) {
@@ -211,7 +223,9 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
       in.imu = imu;
       in.pose = pose_now(t);
       in.target_mocap = target_mocap();
-      in.altitude = hal::AltitudeSample{in.now_ns, world_.sonar()};
+      // A dead sonar leaves its last echo, stamped when it came, as the navboard's does.
+      if (const auto echo = world_.sonar()) last_echo = hal::AltitudeSample{in.now_ns, *echo};
+      in.altitude = last_echo;
       const double volts = opt_.battery_full_v - (opt_.battery_full_v - opt_.battery_empty_v) * std::min(1.0, t / opt_.battery_life_s);
       in.battery = hal::BatterySample{in.now_ns, volts, (volts - opt_.battery_empty_v) / (opt_.battery_full_v - opt_.battery_empty_v)};
       in.battery_low = volts < opt_.battery_low_v;

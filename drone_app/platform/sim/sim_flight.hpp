@@ -98,7 +98,7 @@ class SimFlight {
     common::Nanos wall;    // handed to the link, wall clock
     mission::State state;  // the mission's state when it was taken
   };
-  void send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose, double sonar);
+  void send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose, std::optional<double> sonar);
   bool wait_answer(uint32_t seq);
   void take_answers(double now_s);
   std::optional<hal::PoseSample> pose_now(double now_s);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <random>
 
 #include "drone_app/control/land_detector.hpp"
 #include "drone_app/control/vertical_speed.hpp"
@@ -31,6 +32,28 @@ TEST(VerticalSpeed, ASurfaceStepUnderTheSonarIsNotASpeed) {
   EXPECT_DOUBLE_EQ(v.vz(), 0.0);
   v.sonar(400'000'000, 0.9);  // and echoes too far apart are not differenced
   EXPECT_DOUBLE_EQ(v.vz(), 0.0);
+}
+
+// A sonar echoing every 5 ms with 5 mm of noise, falling at 0.5 m/s. Differenced echo to
+// echo, the rates had 1.4 m/s of noise, the cut at 3 m/s took more of their upper tail than of
+// the lower, and the estimate sat some 0.1 m/s slow: the simulated blind descent sped up to
+// 0.56 m/s against its 0.4. Over the 40 ms baseline the estimate is the true rate.
+TEST(VerticalSpeed, AFastNoisySonarGivesAnUnbiasedRate) {
+  VerticalSpeedEstimator v;
+  v.reset(0.5);
+  std::mt19937 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.005);
+  double sum = 0;
+  int n = 0;
+  for (int k = 0; k < 4000; ++k) {  // 20 s
+    v.predict(0.0, 0.005);
+    v.sonar(k * 5'000'000LL, 20.0 - 0.5 * k * 0.005 + noise(rng));
+    if (k >= 400) {
+      sum += v.vz();
+      ++n;
+    }
+  }
+  EXPECT_NEAR(sum / n, 0.5, 0.02);
 }
 
 // Echo stamps from the ends of int64 (the flight core fuzz target found their difference
