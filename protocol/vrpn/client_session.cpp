@@ -86,7 +86,7 @@ std::optional<BodyPose> ClientSession::on_message(const Header& h, std::span<con
   }
   Track& tr = tracks_[static_cast<size_t>(body)];
   if (is_velocity) {
-    if (!(axes_.vector(t->vec).cwiseAbs().maxCoeff() <= kMaxSpeedMps)) return fail(Errc::kBadPayload);
+    if (!(axes_.vector(t->vec).cwiseAbs().maxCoeff() <= kMaxSpeedMps)) return fail(Errc::kValueBeyondBounds);
     tr.v_server = axes_.vector(t->vec);
     tr.v_server_time = h;
     return std::nullopt;
@@ -94,9 +94,9 @@ std::optional<BodyPose> ClientSession::on_message(const Header& h, std::span<con
   // Servers send unit quaternions; one far from unit (its square could even overflow) is
   // broken, not a rotation. Positions past kMaxPositionM are not of anything in a lab.
   if (!t->q.coeffs().allFinite() || !t->vec.allFinite() || t->q.norm() < 0.5 || t->q.norm() > 2.0) {
-    return fail(Errc::kBadPayload);
+    return fail(Errc::kValueBeyondBounds);
   }
-  if (!(axes_.position(t->vec).cwiseAbs().maxCoeff() <= kMaxPositionM)) return fail(Errc::kBadPayload);
+  if (!(axes_.position(t->vec).cwiseAbs().maxCoeff() <= kMaxPositionM)) return fail(Errc::kValueBeyondBounds);
   ++stats_.reports;
   BodyPose pose;
   pose.body = static_cast<size_t>(body);

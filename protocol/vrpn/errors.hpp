@@ -13,6 +13,7 @@ enum class Errc {
   kBadPayload,          // a tracker payload too short for its type
   kTruncatedDatagram,   // a UDP datagram ending inside a message
   kNameBeyondBounds,    // a name longer than VRPN's, or one id more than VRPN keeps
+  kValueBeyondBounds,   // a report's value not finite, or not of anything in a lab
 };
 const std::error_category& vrpn_category();
 inline std::error_code make_error_code(Errc e) { return {static_cast<int>(e), vrpn_category()}; }

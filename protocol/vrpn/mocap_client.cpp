@@ -123,9 +123,10 @@ void MocapClient::accept_connect_back(uint64_t gen) {
     const auto from = socket.remote_endpoint(rec);
     if (rec || from.address() != server_.address()) {
       ++foreign_connects_;
-      if (foreign_log_.allow(now_ns())) {
+      if (foreign_connect_log_.allow(now_ns())) {
         spdlog::warn("mocap: refused a connection to our VRPN listener from {}, not the server {} ({} more not logged)",
-                     rec ? std::string("?") : from.address().to_string(), params_.server_address, foreign_log_.take_suppressed());
+                     rec ? std::string("?") : from.address().to_string(), params_.server_address,
+                     foreign_connect_log_.take_suppressed());
       }
       socket.close(rec);
       accept_connect_back(gen);
@@ -217,11 +218,11 @@ void MocapClient::read_udp(uint64_t gen) {
     }
     if (!connected_ || !server_datagrams_ || from->address() != *server_datagrams_) {
       ++foreign_datagrams_;
-      if (foreign_log_.allow(now_ns())) {
+      if (foreign_datagram_log_.allow(now_ns())) {
         spdlog::warn("mocap: ignored a datagram from {}:{}: the server's come from {} ({} more not logged)",
                      from->address().to_string(), from->port(),
                      server_datagrams_ ? server_datagrams_->to_string() : std::string("the address it has not described yet"),
-                     foreign_log_.take_suppressed());
+                     foreign_datagram_log_.take_suppressed());
       }
     } else {
       const auto err = for_each_message({udp_buf_.data(), n},

@@ -113,7 +113,8 @@ class MocapClient {
   // from. Not the port: the real server sends them from another socket than the one it
   // describes, on a port of the system's choosing.
   std::optional<boost::asio::ip::address> server_datagrams_;
-  common::LogLimiter rejected_log_, foreign_log_;
+  // One each, so that a burst of one kind does not hide the first of another.
+  common::LogLimiter rejected_log_, foreign_connect_log_, foreign_datagram_log_;
 };
 
 }  // namespace alight::protocol::vrpn

@@ -21,6 +21,9 @@ class Category final : public std::error_category {
       case Errc::kBadPayload: return "tracker payload too short";
       case Errc::kTruncatedDatagram: return "datagram ends inside a message";
       case Errc::kNameBeyondBounds: return "description beyond VRPN's bounds (a name over 99 bytes, or over 2000 ids): dropped";
+      case Errc::kValueBeyondBounds:
+        return "a report not finite or beyond a lab's bounds (position over 10 km, speed over 100 m/s, quaternion far "
+               "from unit): dropped";
     }
     return "unknown VRPN error " + std::to_string(c);
   }

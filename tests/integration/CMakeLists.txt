@@ -41,3 +41,11 @@ if(ALIGHT_BUILD_GROUND)  # a 400 MB generated log and a crafted one through grou
             --tools ${PROJECT_BINARY_DIR}/tests --megabytes 400 --limit-mb 200 --work ${CMAKE_CURRENT_BINARY_DIR}/log_files)
   set_tests_properties(log_files.large_and_crafted_logs_read_in_bounded_memory PROPERTIES TIMEOUT 600)
 endif()
+
+if(ALIGHT_BUILD_GROUND)
+  alight_test(mocap_hardening_test SOURCES mocap_hardening_test.cpp LIBS alight::vrpn)
+  target_compile_definitions(mocap_hardening_test PRIVATE ALIGHT_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
+                                                          ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests"
+                                                          ALIGHT_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+  add_dependencies(mocap_hardening_test ground_station)
+endif()

@@ -178,7 +178,7 @@ TEST(VrpnClientSession, ServerVelocitiesMustBeFiniteAndNotFromTheFuture) {
     v.vec = {0.1, bad, 0};
     std::error_code ec;
     EXPECT_FALSE(s.on_message({0, 100, 0, 1, 5, 0}, velocity_payload(v), 0, &ec));
-    EXPECT_EQ(ec, Errc::kBadPayload);
+    EXPECT_EQ(ec, Errc::kValueBeyondBounds);
     const auto pose = s.on_message({0, 100, 0, 1, 4, 0}, pos_quat_payload({}), 0);
     ASSERT_TRUE(pose);
     EXPECT_FALSE(pose->velocity_from_server);
