@@ -1,6 +1,6 @@
 // The real ground_station against hostile and broken peers over loopback: a drone's Hello
-// replayed from other connections, a flood of connections, and a client that sends nothing
-// but bad frames. Each test states what it measured.
+// replayed from other connections, a flood of connections, and clients that send nothing
+// but bad frames while a drone flies. Each test states what it measured.
 #include <gtest/gtest.h>
 #include <dirent.h>
 #include <sys/resource.h>
@@ -59,7 +59,7 @@ size_t count(const std::string& text, const std::string& needle) {
 // and times the station's answer to each frame it posts.
 class TestDrone {
  public:
-  TestDrone(int port, const protocol::auth::Key& key, const std::string& id) {
+  TestDrone(int port, const protocol::auth::Key* key, const std::string& id) {
     protocol::ClientParams cp;
     cp.port = static_cast<uint16_t>(port);
     protocol::LinkClient::Handlers h;
@@ -75,7 +75,7 @@ class TestDrone {
     protocol::Hello hello;
     hello.drone_id = id;
     client_ = std::make_unique<protocol::LinkClient>(io_, cp, clock_, hello, h);
-    client_->set_key(key);
+    if (key) client_->set_key(*key);
     client_->start();
     thread_ = std::thread([this] { io_.run(); });
   }
@@ -122,12 +122,25 @@ class TestDrone {
   uint32_t seq_ = 0;
 };
 
+// Posts a frame every 33 ms for that long; the reply latencies, sorted.
+std::vector<double> fly_for(TestDrone& drone, std::chrono::milliseconds how_long) {
+  const auto end = std::chrono::steady_clock::now() + how_long;
+  while (std::chrono::steady_clock::now() < end) {
+    drone.post_frame();
+    std::this_thread::sleep_for(33ms);
+  }
+  std::this_thread::sleep_for(100ms);
+  return drone.take_latencies();
+}
+
+double p99(const std::vector<double>& v) { return v.empty() ? 1e9 : v[std::min(v.size() - 1, v.size() * 99 / 100)]; }
+
 // What a signed drone sends first, before it has the station's Hello: its Hello and its
 // heartbeats, all under the all-zero nonce. Taken off the wire from our own link client.
 std::vector<uint8_t> capture_first_frames(const protocol::auth::Key& key, const std::string& drone_id) {
   asio::io_context io;
   tcp::acceptor acceptor(io, tcp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
-  TestDrone drone(acceptor.local_endpoint().port(), key, drone_id);
+  TestDrone drone(acceptor.local_endpoint().port(), &key, drone_id);
   tcp::socket s(io);
   acceptor.accept(s);
   std::vector<uint8_t> bytes;
@@ -160,7 +173,7 @@ TEST(StationHardening, AReplayedHelloMakesNoPhantomDroneAndTheKillGoesThrough) {
   const auto captured = capture_first_frames(key, "real-drone");
   ASSERT_GT(captured.size(), 100u);
   testing::Station gs(kBin, kOut + "/replay_ground_station.log", {"--key", key_file});
-  TestDrone drone(gs.port, key, "real-drone");
+  TestDrone drone(gs.port, &key, "real-drone");
   ASSERT_TRUE(eventually([&] { return drone.connected(); }));
   asio::io_context io;
   std::vector<tcp::socket> replays;
@@ -208,18 +221,9 @@ TEST(StationHardening, AFloodOfConnectionsIsBoundedAndTheDroneIsStillAnswered) {
   const std::string key_file = new_key("flood", key);
   const auto hello_bytes = capture_first_frames(key, "someone");
   testing::Station gs(kBin, kOut + "/flood_ground_station.log", {"--key", key_file});
-  TestDrone drone(gs.port, key, "flood-drone");
+  TestDrone drone(gs.port, &key, "flood-drone");
   ASSERT_TRUE(eventually([&] { return drone.connected(); }));
-  const auto fly = [&](std::chrono::milliseconds how_long) {
-    const auto end = std::chrono::steady_clock::now() + how_long;
-    while (std::chrono::steady_clock::now() < end) {
-      drone.post_frame();
-      std::this_thread::sleep_for(33ms);
-    }
-    std::this_thread::sleep_for(100ms);
-    return drone.take_latencies();
-  };
-  const auto p99 = [](const std::vector<double>& v) { return v.empty() ? 1e9 : v[std::min(v.size() - 1, v.size() * 99 / 100)]; };
+  const auto fly = [&](std::chrono::milliseconds how_long) { return fly_for(drone, how_long); };
   fly(1000ms);  // the pipeline warms up
   const auto unloaded = fly(3000ms);
   const long idle_kb = testing::proc_status(gs.pid, "VmRSS");
@@ -335,6 +339,10 @@ TEST(StationHardening, AFloodOfBadFramesIsDroppedAndBarelyLogged) {
     std::vector<std::string> extra;
     if (signed_station) extra = {"--key", key_file};
     testing::Station gs(kBin, kOut + "/badframes_ground_station.log", extra);
+    TestDrone drone(gs.port, signed_station ? &key : nullptr, "well-behaved");
+    ASSERT_TRUE(eventually([&] { return drone.connected(); }));
+    fly_for(drone, 1000ms);  // the pipeline warms up
+    const auto unloaded = fly_for(drone, 3000ms);
     // An unsigned Hello, then well-framed messages whose payloads are garbage.
     std::vector<uint8_t> hello = protocol::encode_frame(protocol::Hello{}, 0);
     std::vector<uint8_t> junk;
@@ -342,32 +350,45 @@ TEST(StationHardening, AFloodOfBadFramesIsDroppedAndBarelyLogged) {
       const std::vector<uint8_t> payload(40, static_cast<uint8_t>(i));
       protocol::append_frame(static_cast<uint8_t>(protocol::MessageType::kTelemetry), i, payload, junk);
     }
-    asio::io_context io;
     int connections = 0, closed = 0;
     uint64_t frames = 0;
-    const auto end = std::chrono::steady_clock::now() + 3s;
-    while (std::chrono::steady_clock::now() < end) {
-      tcp::socket s(io);
-      boost::system::error_code ec;
-      s.connect({asio::ip::make_address("127.0.0.1"), static_cast<uint16_t>(gs.port)}, ec);
-      if (ec) continue;
-      ++connections;
-      asio::write(s, asio::buffer(hello), ec);
-      while (!ec && std::chrono::steady_clock::now() < end) {
-        asio::write(s, asio::buffer(junk), ec);
-        if (!ec) frames += 200;
+    std::thread flooder([&] {
+      asio::io_context io;
+      const auto end = std::chrono::steady_clock::now() + 3s;
+      while (std::chrono::steady_clock::now() < end) {
+        tcp::socket s(io);
+        boost::system::error_code ec;
+        s.connect({asio::ip::make_address("127.0.0.1"), static_cast<uint16_t>(gs.port)}, ec);
+        if (ec) continue;
+        ++connections;
+        asio::write(s, asio::buffer(hello), ec);
+        while (!ec && std::chrono::steady_clock::now() < end) {
+          asio::write(s, asio::buffer(junk), ec);
+          if (!ec) frames += 200;
+        }
+        closed += ec ? 1 : 0;
       }
-      closed += ec ? 1 : 0;
-    }
+    });
+    const auto loaded = fly_for(drone, 3000ms);
+    flooder.join();
     std::this_thread::sleep_for(200ms);
     const std::string log = read_file(gs.log);
     const size_t lines = count(log, "\n");
-    std::printf("%s: %d connections, %d closed by the station, %llu bad frames sent, %zu log lines\n",
-                signed_station ? "signed" : "unsigned", connections, closed, static_cast<unsigned long long>(frames), lines);
+    std::printf("%s: %d connections, %d closed by the station, %llu bad frames sent, %zu log lines; drone reply "
+                "p50 %.2f ms p99 %.2f ms (%zu) unloaded, p50 %.2f ms p99 %.2f ms (%zu) during the flood\n",
+                signed_station ? "signed" : "unsigned", connections, closed, static_cast<unsigned long long>(frames), lines,
+                unloaded[unloaded.size() / 2], p99(unloaded), unloaded.size(), loaded[loaded.size() / 2], p99(loaded),
+                loaded.size());
     EXPECT_GT(connections, 10) << "the station did not drop a client that sends only bad frames";
     EXPECT_GE(closed, connections - 1);
     EXPECT_GT(frames, 1000u);
     EXPECT_LT(lines, 200u) << log.substr(0, 4000);
+    ASSERT_GT(unloaded.size(), 60u);
+    ASSERT_GT(loaded.size(), 60u);
+    // Before, the drone's replies went from p50 19 ms to p50 148 ms, p99 454 ms. The flooder
+    // here reconnects thousands of times a second from this process, on the same two cores as
+    // the station and the drone: the drone's p99 is held to one frame period at 30 Hz.
+    EXPECT_LT(p99(loaded), 33.0) << "the flood slowed the drone's replies";
   }
 }
 
