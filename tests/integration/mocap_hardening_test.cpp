@@ -5,7 +5,6 @@
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
-#include <boost/asio/ip/udp.hpp>
 #include <boost/asio/read.hpp>
 #include <boost/asio/write.hpp>
 #include <chrono>
@@ -13,9 +12,9 @@
 #include <sstream>
 #include <thread>
 
-#include "../unit/protocol/vrpn/vrpn_vectors.hpp"
 #include "child_process.hpp"
 #include "eventually.hpp"
+#include "vrpn_udp_peers.hpp"
 #include "protocol/vrpn/wire.hpp"
 
 namespace alight::protocol::vrpn {
@@ -23,7 +22,6 @@ namespace {
 
 namespace asio = boost::asio;
 using asio::ip::tcp;
-using asio::ip::udp;
 using namespace std::chrono_literals;
 using alight::testing::eventually;
 
@@ -104,80 +102,25 @@ size_t poses_printed(const std::string& output, const std::string& body) { retur
 // the client keeps listening, takes the real server's connection, ignores the impostor's
 // datagrams and prints the server's poses.
 TEST(MocapHardening, TheRealCommandRefusesAConnectBackAndDatagramsFromAnotherHost) {
-  const std::string session = "02_spin_printdevices_udp";
-  const auto dir = testing::vector_dir(session);
-  const auto server_bytes = testing::read_bytes(dir + "/tcp_server_to_client.bin");
-  const auto datagrams = testing::read_bytes(dir + "/udp_server_to_client_datagrams_concatenated.bin");
-  const auto sizes = testing::read_datagram_sizes(session);
-  asio::io_context io;
-  udp::socket lob(io, udp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
-  MocapCommand cmd("spoofed_connect_back", "127.0.0.1:" + std::to_string(lob.local_endpoint().port()), "udp",
-                   {"Tracker0"});
-  std::vector<uint8_t> req(256);
-  udp::endpoint from;
-  const size_t n = lob.receive_from(asio::buffer(req), from);
-  const std::string text(reinterpret_cast<const char*>(req.data()), n - 1);
-  const tcp::endpoint listener(asio::ip::make_address("127.0.0.1"),
-                               static_cast<uint16_t>(std::stoi(text.substr(text.find(' ') + 1))));
-  const auto impostor_address = asio::ip::make_address("127.0.0.2");
-  {
-    tcp::socket impostor(io);
-    impostor.open(tcp::v4());
-    impostor.bind(tcp::endpoint(impostor_address, 0));
-    impostor.connect(listener);
-    boost::system::error_code ec;
-    asio::write(impostor, asio::buffer(server_bytes), ec);
-    std::vector<uint8_t> buf(4096);
-    size_t got = 0;
-    while (!ec) got += impostor.read_some(asio::buffer(buf), ec);
-    EXPECT_EQ(got, 0u) << "the client spoke to the impostor";
-  }
+  testing::RecordedUdpServer server("02_spin_printdevices_udp");
+  MocapCommand cmd("spoofed_connect_back", "127.0.0.1:" + std::to_string(server.request_port()), "udp", {"Tracker0"});
+  server.take_request();
+  EXPECT_EQ(server.impostor_connects(), 0u) << "the client spoke to the impostor";
   ASSERT_TRUE(eventually([&] { return cmd.output().find("refused a connection to our VRPN listener from 127.0.0.2") !=
                                       std::string::npos; }))
       << cmd.output();
   EXPECT_EQ(cmd.output().find("connected to VRPN server"), std::string::npos) << cmd.output();
   EXPECT_EQ(poses_printed(cmd.output(), "Tracker0"), 0u);
 
-  tcp::socket server(io);
-  server.connect(listener);
-  std::vector<uint8_t> cookie_and_description(1024);
-  size_t have = 0;
-  udp::endpoint data_to;
-  // The client's cookie and then its UDP description, which names its datagram port.
-  while (data_to.port() == 0) {
-    have += server.read_some(asio::buffer(cookie_and_description.data() + have, cookie_and_description.size() - have));
-    StreamDecoder d;
-    std::span<const uint8_t> in(cookie_and_description.data(), have);
-    while (true) {
-      const auto r = d.feed(in);
-      in = in.subspan(r.consumed);
-      if (r.status == StreamDecoder::Status::kMessage && d.header().type == kUdpDescription) {
-        data_to = udp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<uint16_t>(d.header().sender));
-        break;
-      }
-      ASSERT_NE(r.status, StreamDecoder::Status::kInvalid);
-      if (r.status == StreamDecoder::Status::kNeedMore && in.empty()) break;
-    }
-  }
-  asio::write(server, asio::buffer(server_bytes));
+  server.connect_back();
   ASSERT_TRUE(eventually([&] { return cmd.output().find("connected to VRPN server") != std::string::npos; }))
       << cmd.output();
   std::this_thread::sleep_for(300ms);  // the descriptions are in before the datagrams
-  udp::socket forger(io, udp::endpoint(impostor_address, 0));
-  size_t at = 0;
-  for (size_t size : sizes) {
-    forger.send_to(asio::buffer(datagrams.data() + at, size), data_to);
-    at += size;
-  }
+  server.send_datagrams(true);
   ASSERT_TRUE(eventually([&] { return cmd.output().find("ignored a datagram from 127.0.0.2") != std::string::npos; }))
       << cmd.output();
   EXPECT_EQ(poses_printed(cmd.output(), "Tracker0"), 0u) << cmd.output();
-  at = 0;
-  for (size_t size : sizes) {
-    lob.send_to(asio::buffer(datagrams.data() + at, size), data_to);
-    at += size;
-    std::this_thread::sleep_for(1ms);
-  }
+  server.send_datagrams(false);
   EXPECT_TRUE(eventually([&] { return poses_printed(cmd.output(), "Tracker0") > 0; })) << cmd.output();
 }
 
@@ -193,7 +136,7 @@ TEST(MocapHardening, TheRealCommandDropsNonFiniteReportsAndKeepsTheGoodOnes) {
   server.describe(2, kTypeDescription, kVelocityType);
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   double t = 1000.0;
-  for (const Eigen::Vector3d bad : {Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(0, inf, 0), Eigen::Vector3d(0, 0, -inf),
+  for (const Eigen::Vector3d& bad : {Eigen::Vector3d(nan, 0, 0), Eigen::Vector3d(0, inf, 0), Eigen::Vector3d(0, 0, -inf),
                                     Eigen::Vector3d(1e300, 0, 0)}) {
     server.report(0, 1, {1, 2, -1}, t);
     server.report(0, 2, bad, t);  // a bad velocity

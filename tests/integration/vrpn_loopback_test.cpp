@@ -17,6 +17,7 @@
 #include "protocol/vrpn/mocap_client.hpp"
 #include "protocol/vrpn/mocap_server.hpp"
 #include "../unit/protocol/vrpn/vrpn_vectors.hpp"
+#include "vrpn_udp_peers.hpp"
 
 namespace alight::protocol::vrpn {
 namespace {
@@ -203,83 +204,29 @@ TEST_P(Replay, RecordedServerBytesThroughARealSocketDecodeExactly) {
 // than the server's are ignored.
 TEST(VrpnUdp, AConnectBackOrADatagramFromAnotherHostIsRefused) {
   const std::string session = "02_spin_printdevices_udp";
-  const auto dir = testing::vector_dir(session);
-  const auto server_bytes = testing::read_bytes(dir + "/tcp_server_to_client.bin");
   const auto bodies = bodies_of(testing::read_expected(session));
-  asio::io_context io;
-  udp::socket lob(io, udp::endpoint(asio::ip::make_address("127.0.0.1"), 0));
+  testing::RecordedUdpServer server(session);
   MocapClientParams p;
   p.bodies = bodies;
   p.axes = *axis_preset("ned");
   p.silence_timeout_s = 10;
-  p.server_port = lob.local_endpoint().port();
+  p.server_port = server.request_port();
   p.mode = TransportMode::kUdp;
   ClientRunner runner(p);
-  std::vector<uint8_t> req(256);
-  udp::endpoint from;
-  const size_t n = lob.receive_from(asio::buffer(req), from);
-  const std::string text(reinterpret_cast<const char*>(req.data()), n - 1);
-  const tcp::endpoint listener(asio::ip::make_address("127.0.0.1"),
-                               static_cast<uint16_t>(std::stoi(text.substr(text.find(' ') + 1))));
-  const auto impostor_address = asio::ip::make_address("127.0.0.2");
-  {
-    tcp::socket impostor(io);
-    impostor.open(tcp::v4());
-    impostor.bind(tcp::endpoint(impostor_address, 0));
-    impostor.connect(listener);
-    boost::system::error_code ec;
-    asio::write(impostor, asio::buffer(server_bytes), ec);
-    std::vector<uint8_t> buf(4096);
-    size_t got = 0;
-    while (!ec) got += impostor.read_some(asio::buffer(buf), ec);
-    EXPECT_EQ(got, 0u) << "the client spoke to the impostor";
-  }
+  server.take_request();
+  EXPECT_EQ(server.impostor_connects(), 0u) << "the client spoke to the impostor";
   ASSERT_TRUE(eventually([&] { return runner.client().foreign_connects() == 1; }));
   EXPECT_FALSE(runner.client().connected());
   EXPECT_TRUE(runner.poses().empty());
 
   // The real server now connects back to the same listener and is taken.
-  tcp::socket peer(io);
-  peer.connect(listener);
-  std::vector<uint8_t> cookie_and_description(1024);
-  peer.read_some(asio::buffer(cookie_and_description));
-  write_in_random_splits(peer, server_bytes, 3);
+  server.connect_back();
   ASSERT_TRUE(eventually([&] { return runner.client().connected(); }));
   std::this_thread::sleep_for(300ms);  // the descriptions must be in before the data
-  udp::endpoint data_to;
-  {
-    // Where the client's datagram socket listens: its UDP description names the port.
-    StreamDecoder d;
-    std::span<const uint8_t> in(cookie_and_description);
-    while (true) {
-      const auto r = d.feed(in);
-      in = in.subspan(r.consumed);
-      if (r.status == StreamDecoder::Status::kMessage && d.header().type == kUdpDescription) {
-        data_to = udp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<uint16_t>(d.header().sender));
-        break;
-      }
-      ASSERT_NE(r.status, StreamDecoder::Status::kInvalid);
-      ASSERT_FALSE(r.status == StreamDecoder::Status::kNeedMore && in.empty()) << "no UDP description from the client";
-    }
-  }
-  const auto datagrams = testing::read_bytes(dir + "/udp_server_to_client_datagrams_concatenated.bin");
-  const auto sizes = testing::read_datagram_sizes(session);
-  udp::socket forger(io, udp::endpoint(impostor_address, 0));
-  size_t at = 0;
-  for (size_t size : sizes) {
-    forger.send_to(asio::buffer(datagrams.data() + at, size), data_to);
-    at += size;
-  }
-  ASSERT_TRUE(eventually([&] { return runner.client().foreign_datagrams() == sizes.size(); }));
+  server.send_datagrams(true);
+  ASSERT_TRUE(eventually([&] { return runner.client().foreign_datagrams() == server.datagram_count(); }));
   EXPECT_TRUE(runner.poses().empty());
-  // The same datagrams from the server's address, from a port it did not describe, as the
-  // real server sends them.
-  at = 0;
-  for (size_t size : sizes) {
-    lob.send_to(asio::buffer(datagrams.data() + at, size), data_to);
-    at += size;
-    std::this_thread::sleep_for(1ms);
-  }
+  server.send_datagrams(false);
   std::this_thread::sleep_for(300ms);
   expect_poses_match(session, runner.poses(), bodies);
 }
