@@ -72,13 +72,23 @@ void BM_EncodeFrame(benchmark::State& state, ImageFrame f) {
 BENCHMARK_CAPTURE(BM_EncodeFrame, gray8_320x240, gray_frame());
 BENCHMARK_CAPTURE(BM_EncodeFrame, jpeg_320x240, jpeg_frame());
 
+// Feeds one whole frame; whether the decoder completed it. The first frame takes several
+// calls, while the buffer grows, as on a connection.
+bool feed_whole(FrameDecoder& d, std::span<const uint8_t> in) {
+  while (true) {
+    const auto r = d.feed(in);
+    in = in.subspan(r.consumed);
+    if (r.status == DecodeStatus::kComplete) return true;
+    if (r.status == DecodeStatus::kInvalid || in.empty()) return false;
+  }
+}
+
 void BM_DecodeFrame(benchmark::State& state, ImageFrame f) {
   const auto bytes = encode_frame(f, 1);
   FrameDecoder decoder;
   Message m;
   for (auto _ : state) {
-    const auto r = decoder.feed(bytes);
-    if (r.status != DecodeStatus::kComplete || decode_message(decoder.frame(), m)) state.SkipWithError("decode failed");
+    if (!feed_whole(decoder, bytes) || decode_message(decoder.frame(), m)) state.SkipWithError("decode failed");
     benchmark::DoNotOptimize(m);
   }
   state.SetBytesProcessed(static_cast<int64_t>(state.iterations() * bytes.size()));
@@ -115,9 +125,8 @@ void BM_DecodeVerifySignedFrame(benchmark::State& state, ImageFrame f) {
   FrameDecoder decoder;
   Message m;
   for (auto _ : state) {
-    const auto r = decoder.feed(bytes);
     uint64_t last = 0;
-    if (r.status != DecodeStatus::kComplete || auth::verify(key, std::span(&c, 1), decoder.frame(), last) != auth::Verdict::kOk ||
+    if (!feed_whole(decoder, bytes) || auth::verify(key, std::span(&c, 1), decoder.frame(), last) != auth::Verdict::kOk ||
         decode_message(decoder.frame(), m)) {
       state.SkipWithError("decode or verify failed");
     }
