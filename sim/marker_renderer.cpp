@@ -118,6 +118,23 @@ void MarkerRenderer::warp(const Texture& t, const Eigen::Isometry3d& T, double s
                       cv::Scalar(60));
 }
 
+const MarkerRenderer::DistortionMap& MarkerRenderer::distortion_map(int s) const {
+  std::lock_guard lock(maps_->mu);
+  auto [it, fresh] = maps_->by_supersample.try_emplace(s);
+  if (!fresh) return it->second;
+  auto& m = it->second;
+  m.x.create(camera_.height * s, camera_.width * s, CV_32FC1);
+  m.y.create(m.x.size(), CV_32FC1);
+  for (int v = 0; v < m.x.rows; ++v) {
+    for (int u = 0; u < m.x.cols; ++u) {
+      const Eigen::Vector2d n = camera_.undistort({(u + 0.5) / s - 0.5, (v + 0.5) / s - 0.5});
+      m.x.at<float>(v, u) = static_cast<float>((camera_.fx * n.x() + camera_.cx + 0.5) * s - 0.5);
+      m.y.at<float>(v, u) = static_cast<float>((camera_.fy * n.y() + camera_.cy + 0.5) * s - 0.5);
+    }
+  }
+  return m;
+}
+
 cv::Mat MarkerRenderer::render(const Eigen::Isometry3d& T, const RenderOptions& o, std::mt19937& rng) const {
   const int s = std::max(1, o.supersample);
   cv::Mat ideal(camera_.height * s, camera_.width * s, CV_8UC1, cv::Scalar(60));
@@ -133,17 +150,9 @@ cv::Mat MarkerRenderer::render(const Eigen::Isometry3d& T, const RenderOptions& 
 
   cv::Mat img;
   if (camera_.has_distortion()) {
-    // Each distorted output pixel samples the ideal image where its undistorted ray lands.
-    cv::Mat mapx(ideal.size(), CV_32FC1), mapy(ideal.size(), CV_32FC1);
-    for (int v = 0; v < ideal.rows; ++v) {
-      for (int u = 0; u < ideal.cols; ++u) {
-        const Eigen::Vector2d n = camera_.undistort({(u + 0.5) / s - 0.5, (v + 0.5) / s - 0.5});
-        mapx.at<float>(v, u) = static_cast<float>((camera_.fx * n.x() + camera_.cx + 0.5) * s - 0.5);
-        mapy.at<float>(v, u) = static_cast<float>((camera_.fy * n.y() + camera_.cy + 0.5) * s - 0.5);
-      }
-    }
+    const auto& map = distortion_map(s);
     cv::Mat distorted;
-    cv::remap(ideal, distorted, mapx, mapy, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(60));
+    cv::remap(ideal, distorted, map.x, map.y, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(60));
     ideal = distorted;
   }
   if (s > 1) {

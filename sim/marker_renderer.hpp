@@ -2,6 +2,9 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <random>
 #include <vector>
 
@@ -43,6 +46,13 @@ class MarkerRenderer {
     double half_width_m;    // the texture spans [-half, half] in x and y of the target frame
   };
   void warp(const Texture& t, const Eigen::Isometry3d& T_cam_target, double scale, cv::Mat& dst, bool opaque) const;
+  // For each distorted pixel of the image supersampled s times, where its ray lands in the
+  // ideal one. Built on first use for each s and kept: building it undistorts every pixel
+  // (0.7 million at 3x of 320x240), which took longer than all the rest of a frame.
+  struct DistortionMap {
+    cv::Mat x, y;  // CV_32FC1
+  };
+  const DistortionMap& distortion_map(int s) const;
   void build_levels(Texture fine);
   void build_floor();
 
@@ -50,6 +60,11 @@ class MarkerRenderer {
   common::MarkerLayout layout_;
   std::vector<Texture> plate_levels_;  // a pyramid, finest first: picked to match the view's scale
   Texture floor_;
+  struct MapCache {
+    std::mutex mu;  // renders may run on several threads
+    std::map<int, DistortionMap> by_supersample;
+  };
+  std::unique_ptr<MapCache> maps_ = std::make_unique<MapCache>();
 };
 
 // Adds zero-mean Gaussian noise of `sigma` to a CV_32FC1 image, from the generator's next draw.

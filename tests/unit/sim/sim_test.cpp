@@ -186,6 +186,28 @@ TEST_F(CameraFixture, MotionDuringTheExposureBlursTheImage) {
   EXPECT_LT(sharpness(blurred), 0.7 * sharpness(sharp));
 }
 
+// The distortion map is built once a supersampling and kept. One renderer drawing many
+// poses at two supersamplings gives, frame for frame, what a fresh renderer (building its map
+// for that one frame, as every frame did before) gives; and the lens does bend the image.
+TEST_F(CameraFixture, ADistortedCamerasKeptMapDrawsWhatAFreshOneDraws) {
+  common::CameraModel wide = camera;
+  wide.dist = {-0.25, 0.08, 0.001, -0.0005, 0};
+  const MarkerRenderer kept(wide, layout);
+  RenderOptions o;
+  for (int k = 0; k < 4; ++k) {
+    o.supersample = k % 2 ? 3 : 2;
+    const auto T = camera_above_target(0.8 + 0.2 * k, 0.1 * std::sin(k), 0.1 * std::cos(k), k);
+    std::mt19937 a(k), b(k);
+    const cv::Mat got = kept.render(T, o, a);
+    const cv::Mat fresh = MarkerRenderer(wide, layout).render(T, o, b);
+    EXPECT_EQ(cv::norm(got, fresh, cv::NORM_L1), 0.0) << k;
+  }
+  std::mt19937 a(1), b(1);
+  const auto T = camera_above_target(0.6, 0.15, 0.1);
+  const cv::Mat bent = kept.render(T, o, a), straight = MarkerRenderer(camera, layout).render(T, o, b);
+  EXPECT_GT(cv::norm(bent, straight, cv::NORM_L1) / bent.total(), 1.0) << "the lens did not change the image";
+}
+
 TEST_F(CameraFixture, OcclusionsExposureChangesAndNoiseApplyOnlyInTheirWindows) {
   CameraSimParams p;
   p.noise_sigma = 0;
