@@ -1,6 +1,6 @@
 // The simulator's costs on this machine: one physics step (RK4 airframe, vehicle, mocap
 // feeds), and one camera frame rendered sharp, with the paper scenario's blur, and with the
-// heavy-blur scenario's. A lockstep run renders 60 frames and steps 1000 times per simulated
+// heavy-blur scenario's, through the shipped lens and through a distorted one. A lockstep run renders 60 frames and steps 1000 times per simulated
 // second, so these bound its real-time factor.
 #include <benchmark/benchmark.h>
 
@@ -26,10 +26,12 @@ void BM_PhysicsStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PhysicsStep);
 
-// Renders at 1.2 m over the plate while the camera moves `speed` m/s across it.
-void render(benchmark::State& state, const char* name, double speed) {
+// Renders at 1.2 m over the plate while the camera moves `speed` m/s across it; with
+// `distorted`, through a lens with barrel distortion.
+void render(benchmark::State& state, const char* name, double speed, bool distorted = false) {
   const auto s = scenario(name);
-  const auto camera = common::load_camera_model(common::config_path(s.camera_files.calibration));
+  auto camera = common::load_camera_model(common::config_path(s.camera_files.calibration));
+  if (distorted) camera.dist = {-0.25, 0.08, 0.001, -0.0005, 0};
   const auto layout = common::load_marker_layout(common::config_path(s.camera_files.layout));
   sim::CameraSim cam(camera, layout, s.camera, 1);
   std::vector<Eigen::Isometry3d> poses;
@@ -41,9 +43,13 @@ void render(benchmark::State& state, const char* name, double speed) {
 void BM_RenderStill(benchmark::State& state) { render(state, "paper_moving", 0.0); }
 void BM_RenderPaperBlur(benchmark::State& state) { render(state, "paper_moving", 0.3); }
 void BM_RenderHeavyBlur(benchmark::State& state) { render(state, "blur_dropouts", 0.6); }
+void BM_RenderPaperBlurDistorted(benchmark::State& state) { render(state, "paper_moving", 0.3, true); }
+void BM_RenderHeavyBlurDistorted(benchmark::State& state) { render(state, "blur_dropouts", 0.6, true); }
 BENCHMARK(BM_RenderStill)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderPaperBlur)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RenderHeavyBlur)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderPaperBlurDistorted)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RenderHeavyBlurDistorted)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
