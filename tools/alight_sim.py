@@ -41,18 +41,28 @@ def scenario_info(name_or_file):
     }
 
 
+_ports_given = set()
+_ports_lock = threading.Lock()
+
+
 def free_port():
-    """A port free for both TCP and UDP now (VRPN uses both on one number)."""
-    for _ in range(50):
-        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as t:
-            t.bind(("127.0.0.1", 0))
-            port = t.getsockname()[1]
-            try:
-                with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as u:
-                    u.bind(("127.0.0.1", port))
+    """A port free for both TCP and UDP now (VRPN uses both on one number), and never one this
+    process has handed out before: a campaign's parallel runs, each asking before its binaries
+    bind, would otherwise be given the same one."""
+    with _ports_lock:
+        for _ in range(200):
+            with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as t:
+                t.bind(("127.0.0.1", 0))
+                port = t.getsockname()[1]
+                if port in _ports_given:
+                    continue
+                try:
+                    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as u:
+                        u.bind(("127.0.0.1", port))
+                except OSError:
+                    continue
+                _ports_given.add(port)
                 return port
-            except OSError:
-                continue
     raise RuntimeError("no free local port")
 
 

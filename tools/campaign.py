@@ -5,29 +5,29 @@ campaign's."""
 import argparse
 import json
 import os
-import statistics
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import alight_sim  # noqa: E402
-
-
-def quantile(values, q):
-    if not values:
-        return float("nan")
-    v = sorted(values)
-    return v[min(len(v) - 1, int(q * len(v)))]
+from campaign_stats import percentile, wilson_interval  # noqa: E402
 
 
 def progress(done, total, landed, started):
     width = 30
     filled = int(width * done / total)
     elapsed = time.time() - started
+    eta = f", {elapsed / done * (total - done):.0f} s to go" if done else ""
     sys.stderr.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs, {landed} landed, "
-                     f"{elapsed:.0f} s")
+                     f"{elapsed:.0f} s{eta}   ")
     sys.stderr.flush()
+
+
+def spread(values):
+    """Median, p95, p99 and max of a list; None each without values."""
+    return {"median": percentile(values, 50), "p95": percentile(values, 95), "p99": percentile(values, 99),
+            "max": max(values, default=None)}
 
 
 def main():
@@ -76,29 +76,34 @@ def main():
     rx = [r["prediction_rms_m"][0] for r in ok]
     ry = [r["prediction_rms_m"][1] for r in ok]
     tl = [r["time_to_land_s"] for r in ok]
+    lo, hi = wilson_interval(len(ok), len(seeds))
     report = {
         "scenario": info["name"], "runs": len(seeds), "landed": len(ok),
-        "success_rate": len(ok) / len(seeds),
-        "touchdown_error_m": {"median": quantile(td, 0.5), "p95": quantile(td, 0.95), "max": max(td, default=None)},
-        "prediction_mean_x_m": {"median": quantile(px, 0.5), "max_abs": max(map(abs, px), default=None)},
-        "prediction_mean_y_m": {"median": quantile(py, 0.5), "max_abs": max(map(abs, py), default=None)},
-        "prediction_rms_x_m": {"median": quantile(rx, 0.5), "p95": quantile(rx, 0.95)},
-        "prediction_rms_y_m": {"median": quantile(ry, 0.5), "p95": quantile(ry, 0.95)},
-        "time_to_land_s": {"median": quantile(tl, 0.5), "max": max(tl, default=None)},
-        "failures": {str(s): r.get("outcome") for s, r in sorted(results.items()) if not r.get("landed")},
+        "success_rate": len(ok) / len(seeds), "success_rate_95": [lo, hi],
+        "touchdown_error_m": spread(td),
+        "prediction_mean_x_m": {"median": percentile(px, 50), "max_abs": max(map(abs, px), default=None)},
+        "prediction_mean_y_m": {"median": percentile(py, 50), "max_abs": max(map(abs, py), default=None)},
+        "prediction_rms_x_m": spread(rx),
+        "prediction_rms_y_m": spread(ry),
+        "time_to_land_s": spread(tl),
+        "failures": [{"seed": s, "outcome": r.get("outcome"),
+                      "replay": f"./alight demo --scenario {a.scenario} --seed {s} --lockstep"}
+                     for s, r in sorted(results.items()) if not r.get("landed")],
         "wall_time_s": time.time() - started,
     }
     with open(os.path.join(out, "campaign.json"), "w") as f:
-        json.dump(report, f, indent=2)
-    print(f"\n  landed                {len(ok)}/{len(seeds)} ({100 * report['success_rate']:.0f} %)")
+        json.dump(report, f, indent=2, allow_nan=False)  # no run landed: nulls, never NaN
+    print(f"\n  landed                {len(ok)}/{len(seeds)} ({100 * report['success_rate']:.0f} %, "
+          f"95 % interval {100 * lo:.1f} to {100 * hi:.1f} %)")
     if ok:
-        print(f"  touchdown error       median {100 * quantile(td, 0.5):.1f} cm, p95 {100 * quantile(td, 0.95):.1f} cm,"
-              f" max {100 * max(td):.1f} cm")
-        print(f"  prediction mean x     median {quantile(px, 0.5):+.3f} m; RMS median {quantile(rx, 0.5):.3f} m")
-        print(f"  prediction mean y     median {quantile(py, 0.5):+.3f} m; RMS median {quantile(ry, 0.5):.3f} m")
-        print(f"  time to land          median {statistics.median(tl):.1f} s")
-    for s, why in report["failures"].items():
-        print(f"  seed {s}: {why}")
+        t = report["touchdown_error_m"]
+        print(f"  touchdown error       median {100 * t['median']:.1f} cm, p95 {100 * t['p95']:.1f} cm,"
+              f" p99 {100 * t['p99']:.1f} cm, max {100 * t['max']:.1f} cm")
+        print(f"  prediction mean x     median {percentile(px, 50):+.3f} m; RMS median {percentile(rx, 50):.3f} m")
+        print(f"  prediction mean y     median {percentile(py, 50):+.3f} m; RMS median {percentile(ry, 50):.3f} m")
+        print(f"  time to land          median {percentile(tl, 50):.1f} s, p95 {percentile(tl, 95):.1f} s")
+    for fail in report["failures"]:
+        print(f"  seed {fail['seed']}: {fail['outcome']}\n    replay: {fail['replay']}")
     print(f"  {report['wall_time_s']:.0f} s; report in {out}/campaign.json\n")
     if a.min_landed is not None and len(ok) < a.min_landed:
         return 1

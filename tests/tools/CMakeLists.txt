@@ -7,3 +7,5 @@ if(ALIGHT_BUILD_GROUND)  # for the tests and benchmarks of ground_station's log 
   target_link_libraries(make_flight_log PRIVATE alight::protocol CLI11::CLI11 alight_warnings)
   set_target_properties(make_flight_log PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 endif()
+
+add_test(NAME tools.campaign_stats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/campaign_stats_test.py)
