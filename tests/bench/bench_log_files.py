@@ -2,8 +2,8 @@
 `log info`, `log export`, `replay` and `tune` on a generated flight log of the size asked for,
 and the time `log info` takes over false frame starts.
     bench_log_files.py --bin BUILD/bin --tools BUILD/tests [--megabytes 3072] [--limit-mb 200] [--work DIR]
-It prints the figures; with --limit-mb it fails when a command exits non-zero or peaks above
-the limit (ctest runs it so, on a smaller log).
+It prints the figures, and fails when a command exits non-zero or, with --limit-mb, peaks
+above the limit (ctest runs it so, on a smaller log).
 """
 
 import argparse

@@ -36,9 +36,16 @@ if(ALIGHT_BUILD_GROUND)
 endif()
 
 if(ALIGHT_BUILD_GROUND)  # a 400 MB generated log and a crafted one through ground_station's log commands
+  # Under AddressSanitizer the freed buffers it holds in quarantine (256 MB) count in the RSS:
+  # the commands run, the memory bound is not checked.
+  if(CMAKE_CXX_FLAGS MATCHES "sanitize=address")
+    set(_log_limit)
+  else()
+    set(_log_limit --limit-mb 200)
+  endif()
   add_test(NAME log_files.large_and_crafted_logs_read_in_bounded_memory
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bench/bench_log_files.py --bin ${PROJECT_BINARY_DIR}/bin
-            --tools ${PROJECT_BINARY_DIR}/tests --megabytes 400 --limit-mb 200 --work ${CMAKE_CURRENT_BINARY_DIR}/log_files)
+            --tools ${PROJECT_BINARY_DIR}/tests --megabytes 400 ${_log_limit} --work ${CMAKE_CURRENT_BINARY_DIR}/log_files)
   set_tests_properties(log_files.large_and_crafted_logs_read_in_bounded_memory PROPERTIES TIMEOUT 600)
 endif()
 

@@ -179,7 +179,9 @@ TEST(MocapHardening, AFloodOfLongSenderNamesCostsTheRealCommandNoMemory) {
   ASSERT_TRUE(eventually([&] { return poses_printed(cmd.output(), "drone") >= 10; }, 20s)) << cmd.output().substr(0, 4000);
   const long after_kb = alight::testing::proc_status(cmd.pid, "VmRSS");
   std::printf("ground_station mocap: %ld kB before 6144 names of 63 kB, %ld kB after\n", before_kb, after_kb);
+#ifndef __SANITIZE_ADDRESS__  // AddressSanitizer's quarantine keeps freed buffers resident for a while
   EXPECT_LT(after_kb, before_kb + 20 * 1024);
+#endif
   EXPECT_NE(cmd.output().find("beyond"), std::string::npos) << cmd.output().substr(0, 4000);
 }
 
