@@ -211,6 +211,7 @@ Reader::~Reader() {
 }
 
 bool Reader::open(const std::string& path, std::string& error) {
+  if (file_) std::fclose(file_);
   file_ = std::fopen(path.c_str(), "rb");
   if (!file_) {
     error = path + ": " + std::strerror(errno);
