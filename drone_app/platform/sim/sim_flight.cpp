@@ -142,7 +142,19 @@ void SimFlight::take_answers(double now_s) {
 
 void SimFlight::pace(double t_s, bool link_up) {
   if (opt_.lockstep && link_up) return;
-  clock_.sleep_until(SimClock::at(t_s));
+  // A world slower than its pace (a slow machine, a sanitizer build) would fall ever further
+  // behind the clock that the link's and the mocap's threads stamp with, until the drone took
+  // its own poses for ones from the future and dropped them. Past 100 ms behind, the clock is
+  // set back to the world's time: the run goes slower than asked, and its real-time factor
+  // says so.
+  const auto world_now = SimClock::at(t_s);
+  if (clock_.now() - world_now > std::chrono::milliseconds(100)) {
+    clock_.anchor(world_now, opt_.lockstep ? 1.0 : opt_.speed);
+    if (!std::exchange(behind_told_, true)) {
+      spdlog::warn("sim: the world runs behind its pace at t = {:.2f} s; the clock follows it (slower than asked)", t_s);
+    }
+  }
+  clock_.sleep_until(world_now);
 }
 
 Summary SimFlight::run(const std::atomic<bool>& stop) {

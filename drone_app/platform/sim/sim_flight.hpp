@@ -133,6 +133,7 @@ class SimFlight {
   std::optional<protocol::TargetState> target_;
   int64_t target_received_ns_ = 0;
   double link_down_since_s_ = -1;
+  bool behind_told_ = false;  // the world fell behind its pace: said once
   bool was_link_up_ = false;
   mission::State state_ = mission::State::kIdle;
   int frames_sent_ = 0, answers_lost_ = 0;
