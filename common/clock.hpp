@@ -14,7 +14,7 @@ inline Nanos from_seconds(double s) {
   return std::chrono::duration_cast<Nanos>(std::chrono::duration<double>(s));
 }
 
-// The only way code reads "now" (STYLE item 2): injected at the composition root so that tests
+// The only way code reads "now": injected at the composition root so that tests
 // and the simulator own time.
 class Clock {
  public:

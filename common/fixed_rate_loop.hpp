@@ -26,7 +26,7 @@ struct LoopTick {
   Nanos dt{0};           // deadline minus the previous cycle's deadline (a multiple of period)
 };
 
-// A loop on absolute deadlines (STYLE item 6): next += period; sleep_until(next). A cycle whose
+// A loop on absolute deadlines: next += period; sleep_until(next). A cycle whose
 // work overran one or more deadlines does not make them up in a burst: they are counted as
 // skipped and the loop resumes at the first deadline still in the future.
 class FixedRateLoop {

@@ -16,7 +16,7 @@ struct MarkerSpec {
   double rotation_rad = 0;                             // about the target's z
 };
 
-// The landing target (DESIGN section 4): the paper's nested eArUco by default, but any layout
+// The landing target: the paper's nested eArUco by default, but any layout
 // of markers of one dictionary, nested or side by side.
 struct MarkerLayout {
   std::string dictionary = "DICT_4X4_1000";

@@ -17,7 +17,7 @@
 #include <utility>
 #include <vector>
 
-// Parameters are declared once (STYLE item 10): key, member of a plain struct, default, unit,
+// Parameters are declared once: key, member of a plain struct, default, unit,
 // range and description. Loading validates every value and fails with the file, the key and
 // what was expected; algorithms only ever see the plain struct.
 namespace alight::common {

@@ -2,7 +2,7 @@
 
 #include <Eigen/Geometry>
 
-// Quaternion helpers on Eigen (DESIGN section 3): Hamilton convention, unit norm, rotating body
+// Quaternion helpers on Eigen: Hamilton convention, unit norm, rotating body
 // to world. Yaw is the first angle of the Z-Y-X (yaw-pitch-roll) sequence about the world's z
 // axis, which points down, so positive yaw turns the nose from x (forward) towards y (right).
 namespace alight::common {

@@ -1,4 +1,4 @@
-# The paper's Kalman filter for the moving platform (DESIGN.md section 4), state order
+# The paper's Kalman filter for the moving platform, state order
 # [x y z psi vx vy vz omega]: world position (m) and heading (rad) of the target, then rates.
 kf:
   x0: [-0.5, -0.5, -0.2, 0.15, 0.0, 0.0, 0.0, 0.0]

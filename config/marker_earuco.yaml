@@ -1,4 +1,4 @@
-# The landing target: the paper's nested eArUco (DESIGN.md section 4). Target frame: origin at
+# The landing target: the paper's nested eArUco. Target frame: origin at
 # the centre, x to the right and y up on the printed page, z out of the page.
 dictionary: DICT_4X4_1000     # id 979 exists only in this dictionary
 quiet_zone_cells: 1           # white margin around the outer marker, in its cells (>= 1)

@@ -74,7 +74,7 @@ struct FlightOutputs {
   std::string_view fault;
 };
 
-// The flight application's pure step (STYLE item 1): estimator, mission, setpoints, laws and
+// The flight application's pure step: estimator, mission, setpoints, laws and
 // mixer, with no threads, clocks or I/O. The runner calls step() once a loop period.
 //
 // Nothing a sensor, the mocap or the link hands it can make it command something that is not

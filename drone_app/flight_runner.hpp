@@ -26,7 +26,7 @@ struct RunnerParams {
   double telemetry_period_s = 1.0;
 };
 
-// The edges of the flight application (STYLE items 1 and 6): one fixed-rate control loop that
+// The edges of the flight application: one fixed-rate control loop that
 // pulls the newest samples of every device and steps FlightCore, and one camera thread that
 // stamps each image with the drone's pose at capture, encodes it and hands it to the link
 // (latest-wins). Target states and commands arrive from the link's thread into latest-value

@@ -1,6 +1,6 @@
 // drone_app: the flight application. `--platform none` runs the link alone (a bench check of
-// the network); `--platform sim` flies the whole landing in the simulated world (DESIGN
-// section 5) against an ordinary ground station; `--platform ardrone2` flies the real drone
+// the network); `--platform sim` flies the whole landing in the simulated world against an
+// ordinary ground station; `--platform ardrone2` flies the real drone
 // on the lab's motion capture.
 #include <spdlog/spdlog.h>
 

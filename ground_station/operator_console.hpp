@@ -13,7 +13,7 @@ namespace alight::ground_station {
 
 // The operator's console in `ground_station serve`'s terminal, as pure steps: key presses in,
 // commands out; drones, their telemetry and the link's figures in, status lines out. The
-// terminal, the socket and the clock are the caller's (STYLE item 1).
+// terminal, the socket and the clock are the caller's.
 //
 // Keys: s start the mission, l land now, a abort (hold, then land in place), k twice within a
 // second kill the motors, tab (or n) the next drone, 1-9 a drone by its place, q quit (twice

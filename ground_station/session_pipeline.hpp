@@ -14,7 +14,7 @@
 namespace alight::ground_station {
 
 // One drone's frames, handled on a worker thread of their own so that OpenCV and the filter
-// never block the network thread (STYLE item 9). Newest frame wins: a frame that arrives while
+// never block the network thread. Newest frame wins: a frame that arrives while
 // another waits replaces it, and each replaced frame is counted. The answer callback runs on
 // the worker thread; it is expected to post the answer to the network thread.
 class SessionPipeline {

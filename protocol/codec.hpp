@@ -8,7 +8,7 @@
 #include "protocol/frame.hpp"
 #include "protocol/messages.hpp"
 
-// One encode/decode pair a message (STYLE item 7). Payload layouts are in codec.cpp, field by
+// One encode/decode pair a message. Payload layouts are in codec.cpp, field by
 // field, in the order of the structs in messages.hpp.
 namespace alight::protocol {
 

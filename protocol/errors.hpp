@@ -4,7 +4,7 @@
 
 namespace alight::protocol {
 
-// Why a frame or a message was rejected (STYLE item 11: the network layer speaks error_code).
+// Why a frame or a message was rejected (the network layer speaks error_code).
 enum class Errc {
   kGarbage = 1,          // bytes skipped while looking for the next frame's magic
   kBadHeaderCheck,       // header check word does not match: not a frame start

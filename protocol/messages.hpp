@@ -8,7 +8,7 @@
 #include <variant>
 #include <vector>
 
-// The messages between drone_app and ground_station (STYLE item 7): plain structs with units
+// The messages between drone_app and ground_station: plain structs with units
 // and frames in the comments. Times are nanoseconds on the clock named in the field; positions
 // in the world frame (x forward, y right, z down, metres); quaternions rotate body to world.
 namespace alight::protocol {

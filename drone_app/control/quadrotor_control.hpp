@@ -4,8 +4,8 @@
 #include <Eigen/Geometry>
 #include <array>
 
-// The quaternion controller of Cariño, Abaunza and Castillo (ICUAS 2015), as the paper and
-// DESIGN section 4 give it. Pure functions of the state: no time, threads or I/O. World frame
+// The quaternion controller of Cariño, Abaunza and Castillo (ICUAS 2015), as the paper
+// gives it. Pure functions of the state: no time, threads or I/O. World frame
 // x forward, y right, z down; body frame forward-right-down; the rotors push along body -z.
 namespace alight::drone_app::control {
 

@@ -9,7 +9,7 @@
 
 #include "common/clock.hpp"
 
-// The drone's hardware, as the flight application sees it (STYLE item 4): small interfaces of
+// The drone's hardware, as the flight application sees it: small interfaces of
 // pure virtuals only, so a new platform (sim, ardrone2) fails to compile until it provides
 // everything. Every sample carries its capture time on the drone's Clock.
 namespace alight::drone_app::hal {

@@ -5,7 +5,7 @@
 #include <span>
 #include <string_view>
 
-// The landing mission as data (STYLE item 3): states, a table of transitions with their
+// The landing mission as data: states, a table of transitions with their
 // triggers and reasons, and a pure next(). Which setpoints each state flies is the runner's
 // business; what may spin the motors is the safety gate's.
 namespace alight::drone_app::mission {

@@ -22,7 +22,7 @@ enum class FilterInit {
   kFirstMeasurement,  // position and heading from the first measurement, the rest from x0
 };
 
-// The paper's constant-velocity Kalman filter of the target (DESIGN section 4), state
+// The paper's constant-velocity Kalman filter of the target, state
 // s = [x y z psi vx vy vz omega] in the world frame (m, rad, m/s, rad/s).
 struct FilterParams {
   Vector8d x0 = Vector8d::Zero();

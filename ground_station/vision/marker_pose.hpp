@@ -73,7 +73,7 @@ struct SelectorParams {
   double hysteresis_m = 0.1;
 };
 
-// Chooses which marker's pose is the measurement (DESIGN section 4). Stateful only for
+// Chooses which marker's pose is the measurement. Stateful only for
 // hysteresis.
 class MarkerSelector {
  public:

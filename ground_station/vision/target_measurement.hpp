@@ -10,7 +10,7 @@
 
 namespace alight::ground_station::vision {
 
-// The target in the world frame, from one marker pose (DESIGN section 4): the position chains
+// The target in the world frame, from one marker pose: the position chains
 // the drone's pose at capture, the camera's mounting and PnP's translation; the heading alone
 // comes from the marker's rotation, its tilt being poor (1 to 20 degrees from one marker).
 struct TargetMeasurement {

@@ -20,7 +20,7 @@ namespace alight::protocol {
 
 using SessionId = uint64_t;
 
-// The ground station's TCP server (STYLE item 9: server + session manager; the handler that
+// The ground station's TCP server (server + session manager; the handler that
 // turns frames into answers lives elsewhere and knows nothing of sockets). Several drones (and
 // consoles) may be connected; one that misbehaves is dropped and the others go on.
 // Runs on one io_context thread; post() may be called from any thread.

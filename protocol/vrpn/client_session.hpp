@@ -30,7 +30,7 @@ struct ClientSessionStats {
 inline constexpr size_t kMaxNameBytes = 99;  // 100 with the terminating NUL
 inline constexpr size_t kMaxIds = 2000;      // per direction: sender ids, type ids
 
-// What a VRPN client makes of the server's messages, with no sockets (STYLE item 8): it keeps
+// What a VRPN client makes of the server's messages, with no sockets: it keeps
 // the server's sender and type names (which may be described at any time, and may be
 // re-described), picks out Pos_Quat and Velocity reports of the configured bodies, turns
 // them into our world frame, and estimates a velocity when the server sends none.

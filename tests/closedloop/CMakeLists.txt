@@ -1,4 +1,4 @@
-# Simulated landings with both binaries (DESIGN section 5), in lockstep so that they are
+# Simulated landings with both binaries, in lockstep so that they are
 # deterministic; Debian's Python runs them (python3-yaml, listed in toolchain/deps-host.txt).
 set(closedloop_cases
   PaperExperiments.test_static_platform_lands

@@ -21,7 +21,7 @@
 #include "protocol/vrpn/mocap_server.hpp"
 #include "sim/world.hpp"
 
-// drone_app's sim platform (DESIGN section 5): the simulated world stepped at 1 kHz on one
+// drone_app's sim platform: the simulated world stepped at 1 kHz on one
 // thread, the flight core at the control rate, and the camera's frames sent to an ordinary
 // ground station over the real link; the world's mocap is served to it over VRPN. Two time
 // modes:
