@@ -29,19 +29,26 @@ cv::Mat CameraSim::capture(const std::vector<Eigen::Isometry3d>& poses, double t
   for (const auto& e : p_.exposure_changes) {
     if (t_s >= e.start_s && t_s < e.start_s + e.duration_s) gain *= e.gain;
   }
-  RenderOptions sharp;
-  sharp.supersample = p_.supersample;
-  sharp.exposure = gain;
   const int n = poses.size() < 2 ? 1 : subframes_for(poses.front(), poses.back());
-  cv::Mat acc(camera_.height, camera_.width, CV_32FC1, cv::Scalar(0));
+  std::vector<Eigen::Isometry3d> subframes;
+  subframes.reserve(n);
   for (int i = 0; i < n; ++i) {
     // Evenly spaced instants over the exposure, each taken from the nearest pose given.
     const double u = n == 1 ? 0.5 : static_cast<double>(i) / (n - 1);
-    const size_t k = static_cast<size_t>(std::lround(u * static_cast<double>(poses.size() - 1)));
-    cv::Mat sub = renderer_.render(poses[k], sharp, rng_);
-    cv::accumulate(sub, acc);
+    subframes.push_back(poses[static_cast<size_t>(std::lround(u * static_cast<double>(poses.size() - 1)))]);
   }
-  acc /= n;
+  cv::Mat& acc = acc_;
+  acc.create(camera_.height, camera_.width, CV_32FC1);
+  acc.setTo(0);
+  if (p_.reference_render) {
+    RenderOptions sharp;
+    sharp.supersample = p_.supersample;
+    sharp.exposure = gain;
+    for (const auto& T : subframes) cv::accumulate(renderer_.render(T, sharp, rng_), acc);
+    acc /= n;
+  } else {
+    renderer_.expose(subframes, gain, acc, scratch_);
+  }
   for (const auto& o : p_.occlusions) {
     if (t_s < o.start_s || t_s >= o.start_s + o.duration_s) continue;
     const int x0 = std::clamp(static_cast<int>(o.rect[0] * camera_.width), 0, camera_.width);
@@ -50,10 +57,14 @@ cv::Mat CameraSim::capture(const std::vector<Eigen::Isometry3d>& poses, double t
     const int y1 = std::clamp(static_cast<int>(o.rect[3] * camera_.height), y0, camera_.height);
     acc(cv::Rect(x0, y0, x1 - x0, y1 - y0)).setTo(cv::Scalar(45 * gain));
   }
-  if (p_.defocus_sigma_px > 0) cv::GaussianBlur(acc, acc, cv::Size(0, 0), p_.defocus_sigma_px);
-  if (p_.noise_sigma > 0) add_gaussian_noise(acc, p_.noise_sigma, rng_);
+  cv::Mat* image = &acc;
+  if (p_.defocus_sigma_px > 0) {
+    cv::GaussianBlur(acc, defocused_, cv::Size(0, 0), p_.defocus_sigma_px);
+    image = &defocused_;
+  }
+  if (p_.noise_sigma > 0) add_fast_gaussian_noise(*image, p_.noise_sigma, rng_);
   cv::Mat out;
-  acc.convertTo(out, CV_8UC1);
+  image->convertTo(out, CV_8UC1);
   return out;
 }
 

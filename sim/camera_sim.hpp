@@ -33,6 +33,10 @@ struct CameraSimParams {
   double blur_step_px = 0.75;        // one subframe per this much image motion
   double defocus_sigma_px = 0.3;
   double noise_sigma = 2.0;          // grey levels
+  // Draws each subframe with MarkerRenderer::render at `supersample` times the resolution, as
+  // the simulator did before expose(): for the benchmark and the tests that compare the two.
+  // No scenario key sets them.
+  bool reference_render = false;
   int supersample = 2;
   std::vector<Occlusion> occlusions;
   std::vector<ExposureChange> exposure_changes;
@@ -59,6 +63,9 @@ class CameraSim {
   CameraSimParams p_;
   std::mt19937 rng_;
   size_t outer_ = 0;  // the largest marker, whose corners measure the image motion
+  // Kept from frame to frame (see MarkerRenderer::Scratch).
+  cv::Mat acc_, defocused_;
+  MarkerRenderer::Scratch scratch_;
 };
 
 }  // namespace alight::sim

@@ -1,5 +1,7 @@
 #include "sim/marker_renderer.hpp"
 
+#include <algorithm>
+#include <boost/math/distributions/normal.hpp>
 #include <cmath>
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgproc.hpp>
@@ -11,11 +13,12 @@ namespace {
 
 constexpr uint8_t kWhite = 235;
 constexpr uint8_t kBlack = 20;
+constexpr uint8_t kBackground = 60;  // beyond the floor's edge
 
 }  // namespace
 
 MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const common::MarkerLayout& layout)
-    : camera_(camera), layout_(layout) {
+    : camera_(camera), layout_(layout), floor_(floor_texture()), pixels_(camera, 1), half_pixels_(camera, 2) {
   if (layout.dictionary_id() < 0) throw std::invalid_argument("unknown ArUco dictionary " + layout.dictionary);
   const auto dict = cv::aruco::getPredefinedDictionary(layout.dictionary_id());
   // The finest level draws the smallest marker's cells with 32 texels each way.
@@ -24,7 +27,8 @@ MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const common::
   const double res = smallest_cell / 32;
   const double half = layout.plate_half_width_m();
   const int n = static_cast<int>(std::ceil(2 * half / res));
-  Texture fine{cv::Mat(n, n, CV_8UC1, cv::Scalar(kWhite)), 2 * half / n, half};
+  cv::Mat fine(n, n, CV_8UC1, cv::Scalar(kWhite));
+  const double fine_m = 2 * half / n;
   // Larger markers first, so nested ones are drawn over them.
   std::vector<size_t> order(layout.markers.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
@@ -32,7 +36,7 @@ MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const common::
   const int cells = layout.marker_bits + 2;
   for (size_t i : order) {
     const auto& m = layout.markers[i];
-    const int side_px = static_cast<int>(std::lround(m.side_m / fine.metres_per_px / cells)) * cells;
+    const int side_px = static_cast<int>(std::lround(m.side_m / fine_m / cells)) * cells;
     cv::Mat marker;
     cv::aruco::drawMarker(dict, m.id, side_px, marker, 1);
     cv::Mat shaded(marker.size(), CV_8UC1);
@@ -43,38 +47,42 @@ MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const common::
     auto to_tex = [&](double u, double v) {
       const double x = (u - side_px / 2.0) * k, y = (side_px / 2.0 - v) * k;
       const double tx = m.center_m.x() + c * x - s * y, ty = m.center_m.y() + s * x + c * y;
-      return cv::Point2f(static_cast<float>((tx + half) / fine.metres_per_px), static_cast<float>((half - ty) / fine.metres_per_px));
+      return cv::Point2f(static_cast<float>((tx + half) / fine_m), static_cast<float>((half - ty) / fine_m));
     };
     const cv::Point2f src[3] = {{0, 0}, {static_cast<float>(side_px), 0}, {0, static_cast<float>(side_px)}};
     const cv::Point2f dst[3] = {to_tex(0, 0), to_tex(side_px, 0), to_tex(0, side_px)};
-    cv::warpAffine(shaded, fine.image, cv::getAffineTransform(src, dst), fine.image.size(), cv::INTER_NEAREST,
+    cv::warpAffine(shaded, fine, cv::getAffineTransform(src, dst), fine.size(), cv::INTER_NEAREST,
                    cv::BORDER_TRANSPARENT);
   }
-  build_levels(fine);
-  build_floor();
+  plate_levels_ = pyramid(texture(fine, half), 64);
 }
 
-MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const cv::Mat& texture, double width_m)
-    : camera_(camera) {
-  if (texture.type() != CV_8UC1 || texture.cols != texture.rows || texture.empty()) {
+MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const cv::Mat& image, double width_m)
+    : camera_(camera), floor_(floor_texture()), pixels_(camera, 1), half_pixels_(camera, 2) {
+  if (image.type() != CV_8UC1 || image.cols != image.rows || image.cols < 2) {
     throw std::invalid_argument("MarkerRenderer: the texture must be a square GRAY8 image");
   }
-  build_levels({texture.clone(), width_m / texture.cols, width_m / 2});
-  build_floor();
+  plate_levels_ = pyramid(texture(image.clone(), width_m / 2), 64);
 }
 
-void MarkerRenderer::build_levels(Texture fine) {
-  const double half = fine.half_width_m;
-  plate_levels_.push_back(fine);
-  while (plate_levels_.back().image.cols > 64) {
-    Texture next = plate_levels_.back();
-    cv::pyrDown(plate_levels_.back().image, next.image);
-    next.metres_per_px = 2 * half / next.image.cols;
-    plate_levels_.push_back(next);
+MarkerRenderer::Texture MarkerRenderer::texture(cv::Mat image, double half) {
+  const double metres_per_px = 2 * half / image.cols;
+  PlaneTexture plane(image, half);
+  return {std::move(image), metres_per_px, half, std::move(plane)};
+}
+
+std::vector<MarkerRenderer::Texture> MarkerRenderer::pyramid(Texture fine, int coarsest_cols) {
+  std::vector<Texture> levels;
+  levels.push_back(std::move(fine));
+  while (levels.back().image.cols > coarsest_cols) {
+    cv::Mat next;
+    cv::pyrDown(levels.back().image, next);
+    levels.push_back(texture(next, levels.back().half_width_m));
   }
+  return levels;
 }
 
-void MarkerRenderer::build_floor() {
+MarkerRenderer::Texture MarkerRenderer::floor_texture() {
   // A concrete-like floor, 12 m across at 1 cm per texel, with blotches of several sizes. Its
   // own generator (in the state OpenCV's global one starts in), so every renderer draws the
   // same floor however many came before it.
@@ -88,9 +96,17 @@ void MarkerRenderer::build_floor() {
     floor += up * (4.0 + scale / 6.0);
   }
   floor += 105;
-  floor.convertTo(floor_.image, CV_8UC1);
-  floor_.metres_per_px = 0.01;
-  floor_.half_width_m = 6.0;
+  cv::Mat image;
+  floor.convertTo(image, CV_8UC1);
+  return texture(image, 6.0);
+}
+
+size_t MarkerRenderer::level_for(const std::vector<Texture>& levels, const Eigen::Isometry3d& T, double s) const {
+  const double distance = std::max(0.05, T.translation().norm());
+  const double pixel_m = distance / (camera_.fx * s);
+  size_t level = 0;
+  while (level + 1 < levels.size() && levels[level + 1].metres_per_px <= pixel_m) ++level;
+  return level;
 }
 
 void MarkerRenderer::warp(const Texture& t, const Eigen::Isometry3d& T, double scale, cv::Mat& dst, bool opaque) const {
@@ -115,7 +131,7 @@ void MarkerRenderer::warp(const Texture& t, const Eigen::Isometry3d& T, double s
     for (int c = 0; c < 3; ++c) h(r, c) = H(r, c);
   }
   cv::warpPerspective(t.image, dst, h, dst.size(), cv::INTER_LINEAR, opaque ? cv::BORDER_CONSTANT : cv::BORDER_TRANSPARENT,
-                      cv::Scalar(60));
+                      cv::Scalar(kBackground));
 }
 
 const MarkerRenderer::DistortionMap& MarkerRenderer::distortion_map(int s) const {
@@ -137,22 +153,17 @@ const MarkerRenderer::DistortionMap& MarkerRenderer::distortion_map(int s) const
 
 cv::Mat MarkerRenderer::render(const Eigen::Isometry3d& T, const RenderOptions& o, std::mt19937& rng) const {
   const int s = std::max(1, o.supersample);
-  cv::Mat ideal(camera_.height * s, camera_.width * s, CV_8UC1, cv::Scalar(60));
+  cv::Mat ideal(camera_.height * s, camera_.width * s, CV_8UC1, cv::Scalar(kBackground));
   // The floor is drawn in the plate's plane: it is only background, 0.2 m further changes
   // nothing the detector cares about.
   warp(floor_, T, s, ideal, true);
-  // Pick the plate level whose texel is about one rendered pixel at the target's distance.
-  const double distance = std::max(0.05, T.translation().norm());
-  const double pixel_m = distance / (camera_.fx * s);
-  size_t level = 0;
-  while (level + 1 < plate_levels_.size() && plate_levels_[level + 1].metres_per_px <= pixel_m) ++level;
-  warp(plate_levels_[level], T, s, ideal, false);
+  warp(plate_levels_[level_for(plate_levels_, T, s)], T, s, ideal, false);
 
   cv::Mat img;
   if (camera_.has_distortion()) {
     const auto& map = distortion_map(s);
     cv::Mat distorted;
-    cv::remap(ideal, distorted, map.x, map.y, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(60));
+    cv::remap(ideal, distorted, map.x, map.y, cv::INTER_LINEAR, cv::BORDER_CONSTANT, cv::Scalar(kBackground));
     ideal = distorted;
   }
   if (s > 1) {
@@ -166,6 +177,79 @@ cv::Mat MarkerRenderer::render(const Eigen::Isometry3d& T, const RenderOptions& 
   if (o.noise_sigma > 0) add_gaussian_noise(f, o.noise_sigma, rng);
   f.convertTo(img, CV_8UC1);
   return img;
+}
+
+cv::Rect MarkerRenderer::plate_box(const Eigen::Isometry3d& T) const {
+  const cv::Rect image(0, 0, camera_.width, camera_.height);
+  // Points along the plate's edge, as a lens that bends straight lines leaves them.
+  const double h = plate_levels_[0].half_width_m;
+  double u0 = 1e9, v0 = 1e9, u1 = -1e9, v1 = -1e9;
+  constexpr int kPerEdge = 8;
+  for (int k = 0; k < 4 * kPerEdge; ++k) {
+    const double f = 2.0 * (k % kPerEdge) / kPerEdge - 1;
+    const int edge = k / kPerEdge;
+    const Eigen::Vector3d p_target = edge == 0 ? Eigen::Vector3d(f * h, -h, 0)
+                                     : edge == 1 ? Eigen::Vector3d(h, f * h, 0)
+                                     : edge == 2 ? Eigen::Vector3d(-f * h, h, 0)
+                                                 : Eigen::Vector3d(-h, -f * h, 0);
+    const Eigen::Vector3d p = T * p_target;
+    // Beside or behind the lens, or far outside the view, where a lens model folds back: the
+    // plate may then cover any pixel.
+    if (p.z() < 1e-3 || p.head<2>().norm() > 2 * p.z()) return image;
+    const Eigen::Vector2d px = camera_.project(p);
+    u0 = std::min(u0, px.x());
+    v0 = std::min(v0, px.y());
+    u1 = std::max(u1, px.x());
+    v1 = std::max(v1, px.y());
+  }
+  constexpr double kMargin = 2;
+  const cv::Rect box(cv::Point(static_cast<int>(std::floor(u0 - kMargin)), static_cast<int>(std::floor(v0 - kMargin))),
+                     cv::Point(static_cast<int>(std::ceil(u1 + kMargin)), static_cast<int>(std::ceil(v1 + kMargin))));
+  return box & image;
+}
+
+void MarkerRenderer::expose(const std::vector<Eigen::Isometry3d>& poses, double gain, cv::Mat& acc,
+                            Scratch& scratch) const {
+  CV_Assert(acc.type() == CV_32FC1 && acc.rows == camera_.height && acc.cols == camera_.width);
+  if (poses.empty()) return;
+  const float weight = static_cast<float>(gain / static_cast<double>(poses.size()));
+  for (auto* v : {&scratch.xn, &scratch.yn, &scratch.value, &scratch.coverage}) v->resize(acc.cols);
+  float* xn = scratch.xn.data();
+  float* yn = scratch.yn.data();
+  float* value = scratch.value.data();
+  float* coverage = scratch.coverage.data();
+  for (const auto& T : poses) {
+    Eigen::Matrix3d M;
+    M.col(0) = T.linear().col(0);
+    M.col(1) = T.linear().col(1);
+    M.col(2) = T.translation();
+    const Eigen::Matrix3f B = M.inverse().cast<float>();
+    // The floor is only background: drawn at half resolution and scaled up while a pixel of
+    // that spans at most 1.5 of its texels, so that it looks as render() draws it.
+    const double pixel_m = std::max(0.05, T.translation().norm()) / camera_.fx;
+    const bool halve = 2 * pixel_m <= 1.5 * floor_.metres_per_px;
+    const RayGrid& grid = halve ? half_pixels_ : pixels_;
+    cv::Mat& floor = halve ? scratch.coarse : scratch.under;
+    floor.create(grid.rows(), grid.cols(), CV_32FC1);
+    for (int v = 0; v < floor.rows; ++v) {
+      grid.row(v, 0, floor.cols, xn, yn);
+      sample_plane(B, xn, yn, floor.cols, floor_.plane, grid.focal_px(), value, coverage);
+      float* out = floor.ptr<float>(v);
+      for (int u = 0; u < floor.cols; ++u) out[u] = kBackground + coverage[u] * (value[u] - kBackground);
+    }
+    if (halve) cv::resize(scratch.coarse, scratch.under, acc.size(), 0, 0, cv::INTER_LINEAR);
+    cv::scaleAdd(scratch.under, weight, acc, acc);
+    // The plate over it, where it falls.
+    const PlaneTexture& plate = plate_levels_[level_for(plate_levels_, T, 2)].plane;
+    const cv::Rect box = plate_box(T);
+    for (int v = box.y; v < box.y + box.height; ++v) {
+      pixels_.row(v, box.x, box.x + box.width, xn, yn);
+      sample_plane(B, xn, yn, box.width, plate, pixels_.focal_px(), value, coverage);
+      float* out = acc.ptr<float>(v) + box.x;
+      const float* below = scratch.under.ptr<float>(v) + box.x;
+      for (int u = 0; u < box.width; ++u) out[u] += weight * coverage[u] * (value[u] - below[u]);
+    }
+  }
 }
 
 std::array<Eigen::Vector2d, 4> MarkerRenderer::project_corners(const Eigen::Isometry3d& T, size_t i) const {
@@ -192,6 +276,39 @@ void add_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng) {
   cv::RNG cvrng(rng());
   cvrng.fill(noise, cv::RNG::NORMAL, 0, sigma);
   image += noise;
+}
+
+void add_fast_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng) {
+  CV_Assert(image.type() == CV_32FC1);
+  // The standard normal's quantiles at the centres of 2^16 bins of equal probability: a 16-bit
+  // random index draws from the normal to within its bin (tails cut at 4.3 sigma), four per
+  // 64-bit draw.
+  static const std::vector<float> quantile = [] {
+    std::vector<float> q(1 << 16);
+    const boost::math::normal normal;
+    for (size_t i = 0; i < q.size(); ++i) {
+      q[i] = static_cast<float>(boost::math::quantile(normal, (static_cast<double>(i) + 0.5) / static_cast<double>(q.size())));
+    }
+    return q;
+  }();
+  // SplitMix64, seeded from the caller's generator: one draw of it per frame.
+  uint64_t state = (static_cast<uint64_t>(rng()) << 32) | rng();
+  auto next = [&state] {
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  };
+  const float s = static_cast<float>(sigma);
+  for (int v = 0; v < image.rows; ++v) {
+    float* p = image.ptr<float>(v);
+    uint64_t bits = 0;
+    for (int u = 0; u < image.cols; ++u) {
+      if (u % 4 == 0) bits = next();
+      p[u] += s * quantile[bits & 0xFFFF];
+      bits >>= 16;
+    }
+  }
 }
 
 Eigen::Isometry3d camera_above_target(double h, double ox, double oy, double yaw, double roll, double pitch) {

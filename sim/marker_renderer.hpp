@@ -10,6 +10,7 @@
 
 #include "common/camera_model.hpp"
 #include "common/marker_layout.hpp"
+#include "sim/plane_sampler.hpp"
 
 namespace alight::sim {
 
@@ -31,8 +32,25 @@ class MarkerRenderer {
   // with its rows along -y: a calibration board, for instance.
   MarkerRenderer(const common::CameraModel& camera, const cv::Mat& texture, double width_m);
 
-  // T_cam_target maps points of the target frame into the camera frame.
+  // T_cam_target maps points of the target frame into the camera frame. Draws the image
+  // `supersample` times larger with OpenCV's warps, then averages it down: the reference
+  // image, for the vision tests, and to hold expose() to.
   cv::Mat render(const Eigen::Isometry3d& T_cam_target, const RenderOptions& options, std::mt19937& rng) const;
+
+  // Adds to `acc` (CV_32FC1, the camera's size) gain times the mean of the images seen from
+  // each pose: one exposure, its poses spread over the shutter's opening. The simulator's
+  // camera, at a fraction of render()'s cost: one bilinear sample per pixel and pose from the
+  // plate level render() picks at twice the resolution, only where the plate's projection
+  // falls; the floor, which is only background, at half resolution and scaled up where the
+  // view is close enough for that to look the same.
+  // `scratch` is the caller's, kept from one call to the next: images allocated and freed
+  // at every frame cost more in page faults than drawing them.
+  struct Scratch {
+    cv::Mat coarse, under;
+    std::vector<float> xn, yn, value, coverage;
+  };
+  void expose(const std::vector<Eigen::Isometry3d>& T_cam_target_over_exposure, double gain, cv::Mat& acc,
+              Scratch& scratch) const;
 
   // Where marker i's corners fall in the image (distorted pixels), and whether all four lie
   // inside the image with a margin of `margin_px`.
@@ -44,7 +62,14 @@ class MarkerRenderer {
     cv::Mat image;          // GRAY8
     double metres_per_px;   // texel size
     double half_width_m;    // the texture spans [-half, half] in x and y of the target frame
+    PlaneTexture plane;     // the same, for expose()
   };
+  static Texture texture(cv::Mat image, double half_width_m);
+  // The level of a pyramid whose texel is about one pixel of the image supersampled s times,
+  // at the target's distance.
+  size_t level_for(const std::vector<Texture>& levels, const Eigen::Isometry3d& T_cam_target, double s) const;
+  // The pixels the plate can cover (its projection's bounding box, with a margin).
+  cv::Rect plate_box(const Eigen::Isometry3d& T_cam_target) const;
   void warp(const Texture& t, const Eigen::Isometry3d& T_cam_target, double scale, cv::Mat& dst, bool opaque) const;
   // For each distorted pixel of the image supersampled s times, where its ray lands in the
   // ideal one. Built on first use for each s and kept: building it undistorts every pixel
@@ -53,13 +78,15 @@ class MarkerRenderer {
     cv::Mat x, y;  // CV_32FC1
   };
   const DistortionMap& distortion_map(int s) const;
-  void build_levels(Texture fine);
-  void build_floor();
+  static std::vector<Texture> pyramid(Texture fine, int coarsest_cols);
+  static Texture floor_texture();
 
   common::CameraModel camera_;
   common::MarkerLayout layout_;
   std::vector<Texture> plate_levels_;  // a pyramid, finest first: picked to match the view's scale
   Texture floor_;
+  RayGrid pixels_;       // the camera's pixels' rays
+  RayGrid half_pixels_;  // those of the image at half resolution, for the floor
   struct MapCache {
     std::mutex mu;  // renders may run on several threads
     std::map<int, DistortionMap> by_supersample;
@@ -67,8 +94,13 @@ class MarkerRenderer {
   std::unique_ptr<MapCache> maps_ = std::make_unique<MapCache>();
 };
 
-// Adds zero-mean Gaussian noise of `sigma` to a CV_32FC1 image, from the generator's next draw.
+// Adds zero-mean Gaussian noise of `sigma` to a CV_32FC1 image, from the generator's next draw,
+// through cv::RNG: render()'s noise, kept as it was so that the vision tests, tuned on its
+// frames, draw the same frames.
 void add_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng);
+// The same distribution, to within 2^-16 of probability, eight times faster: the simulator's
+// camera (CameraSim), where cv::RNG's Gaussian took longer than drawing the frame.
+void add_fast_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng);
 
 // Camera pose above the target for tests: the camera `height_m` above the plate, offset in the
 // target's x and y, turned by `yaw_rad` about the vertical, tilted by roll and pitch (rad),

@@ -23,7 +23,7 @@ struct VehicleFlat {
 
 struct CameraFlat {
   double rate_hz, exposure_s, blur_step_px, defocus_sigma_px, noise_sigma;
-  int max_blur_subframes, supersample;
+  int max_blur_subframes;
   std::vector<double> occlusion_start_s, occlusion_duration_s, occlusion_rect;
   std::vector<double> exposure_start_s, exposure_duration_s, exposure_gain;
 };
@@ -106,7 +106,6 @@ const common::ParamTable<CameraFlat>& camera_table() {
         .add("blur_step_px", &F::blur_step_px, d.blur_step_px, "px", "image motion per blur subframe", {0.1, 10.0})
         .add("defocus_sigma_px", &F::defocus_sigma_px, d.defocus_sigma_px, "px", "Gaussian defocus", {0.0, 5.0})
         .add("noise_sigma", &F::noise_sigma, d.noise_sigma, "grey levels", "sensor noise", {0.0, 60.0})
-        .add("supersample", &F::supersample, d.supersample, "", "rendering resolution factor", {1, 4})
         .add("occlusion_start_s", &F::occlusion_start_s, std::vector<double>{}, "s", "when each occluder appears")
         .add("occlusion_duration_s", &F::occlusion_duration_s, std::vector<double>{}, "s", "how long each stays")
         .add("occlusion_rect", &F::occlusion_rect, std::vector<double>{}, "",
@@ -235,7 +234,6 @@ Scenario load_scenario(common::Config& cfg) {
   s.camera.blur_step_px = c.blur_step_px;
   s.camera.defocus_sigma_px = c.defocus_sigma_px;
   s.camera.noise_sigma = c.noise_sigma;
-  s.camera.supersample = c.supersample;
   for (size_t i = 0; i < c.occlusion_start_s.size(); ++i) {
     s.camera.occlusions.push_back({c.occlusion_start_s[i], c.occlusion_duration_s[i],
                                    Eigen::Vector4d(c.occlusion_rect[4 * i], c.occlusion_rect[4 * i + 1],

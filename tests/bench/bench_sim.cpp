@@ -1,7 +1,9 @@
 // The simulator's costs on this machine: one physics step (RK4 airframe, vehicle, mocap
-// feeds), and one camera frame rendered sharp, with the paper scenario's blur, and with the
-// heavy-blur scenario's, through the shipped lens and through a distorted one. A lockstep run renders 60 frames and steps 1000 times per simulated
-// second, so these bound its real-time factor.
+// feeds), and one camera frame drawn sharp, with the paper scenario's blur, and with the
+// heavy-blur scenario's, through the shipped lens and through a distorted one. A lockstep run
+// draws 60 frames and steps 1000 times per simulated second, so these bound its real-time
+// factor. Each frame is drawn twice: by the camera's fast path, and (the *_Reference lines) by
+// the path the simulator used before it, MarkerRenderer::render for each subframe, in the same run.
 #include <benchmark/benchmark.h>
 
 #include "common/camera_config.hpp"
@@ -26,31 +28,39 @@ void BM_PhysicsStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PhysicsStep);
 
-// Renders at 1.2 m over the plate while the camera moves `speed` m/s across it; with
-// `distorted`, through a lens with barrel distortion.
-void render(benchmark::State& state, const char* name, double speed, bool distorted = false) {
+// Draws frames at 1.2 m over the plate while the camera moves `speed` m/s across it; with
+// `distorted`, through a lens with barrel distortion; with `reference`, the old way.
+void render(benchmark::State& state, const char* name, double speed, bool distorted, bool reference) {
   const auto s = scenario(name);
   auto camera = common::load_camera_model(common::config_path(s.camera_files.calibration));
   if (distorted) camera.dist = {-0.25, 0.08, 0.001, -0.0005, 0};
   const auto layout = common::load_marker_layout(common::config_path(s.camera_files.layout));
-  sim::CameraSim cam(camera, layout, s.camera, 1);
+  auto params = s.camera;
+  params.reference_render = reference;
+  sim::CameraSim cam(camera, layout, params, 1);
   std::vector<Eigen::Isometry3d> poses;
   const int n = std::max(1, static_cast<int>(s.camera.exposure_s * 1000));
   for (int i = 0; i <= n; ++i) poses.push_back(sim::camera_above_target(1.2, speed * i * 0.001));
   state.counters["subframes"] = cam.subframes_for(poses.front(), poses.back());
   for (auto _ : state) benchmark::DoNotOptimize(cam.capture(poses, 0.0));
 }
-void BM_RenderStill(benchmark::State& state) { render(state, "paper_moving", 0.0); }
-void BM_RenderPaperBlur(benchmark::State& state) { render(state, "paper_moving", 0.3); }
-void BM_RenderHeavyBlur(benchmark::State& state) { render(state, "blur_dropouts", 0.6); }
-void BM_RenderPaperBlurDistorted(benchmark::State& state) { render(state, "paper_moving", 0.3, true); }
-void BM_RenderHeavyBlurDistorted(benchmark::State& state) { render(state, "blur_dropouts", 0.6, true); }
-BENCHMARK(BM_RenderStill)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderPaperBlur)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderHeavyBlur)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderPaperBlurDistorted)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_RenderHeavyBlurDistorted)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, Still, "paper_moving", 0.0, false, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, PaperBlur, "paper_moving", 0.3, false, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, HeavyBlur, "blur_dropouts", 0.6, false, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, PaperBlurDistorted, "paper_moving", 0.3, true, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, HeavyBlurDistorted, "blur_dropouts", 0.6, true, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, Still_Reference, "paper_moving", 0.0, false, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, PaperBlur_Reference, "paper_moving", 0.3, false, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, HeavyBlur_Reference, "blur_dropouts", 0.6, false, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, PaperBlurDistorted_Reference, "paper_moving", 0.3, true, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render, HeavyBlurDistorted_Reference, "blur_dropouts", 0.6, true, true)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // As drone_app's simulator runs: one thread for OpenCV (see drone_app/main.cpp).
+  cv::setNumThreads(1);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}

@@ -208,6 +208,26 @@ TEST_F(CameraFixture, ADistortedCamerasKeptMapDrawsWhatAFreshOneDraws) {
   EXPECT_GT(cv::norm(bent, straight, cv::NORM_L1) / bent.total(), 1.0) << "the lens did not change the image";
 }
 
+// The camera's fast noise is the normal distribution: its moments and the share within one
+// and two sigma, and a fresh field at every draw.
+TEST(FastGaussianNoise, IsNormalAndFreshAtEveryDraw) {
+  std::mt19937 rng(5);
+  cv::Mat a(480, 640, CV_32FC1, cv::Scalar(0)), b(480, 640, CV_32FC1, cv::Scalar(0));
+  add_fast_gaussian_noise(a, 2.0, rng);
+  add_fast_gaussian_noise(b, 2.0, rng);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(a, mean, sd);
+  EXPECT_NEAR(mean[0], 0, 0.01);
+  EXPECT_NEAR(sd[0], 2.0, 0.01);
+  const double n = static_cast<double>(a.total());
+  EXPECT_NEAR(cv::countNonZero(cv::abs(a) < 2.0) / n, 0.6827, 0.003);
+  EXPECT_NEAR(cv::countNonZero(cv::abs(a) < 4.0) / n, 0.9545, 0.002);
+  cv::Mat product = a.mul(b);
+  EXPECT_NEAR(cv::mean(product)[0] / 4.0, 0, 0.01) << "two draws are correlated";
+  cv::Mat shifted = a(cv::Rect(1, 0, 639, 480)).mul(a(cv::Rect(0, 0, 639, 480)));
+  EXPECT_NEAR(cv::mean(shifted)[0] / 4.0, 0, 0.01) << "neighbouring pixels are correlated";
+}
+
 TEST_F(CameraFixture, OcclusionsExposureChangesAndNoiseApplyOnlyInTheirWindows) {
   CameraSimParams p;
   p.noise_sigma = 0;
