@@ -208,6 +208,42 @@ TEST_F(CameraFixture, ADistortedCamerasKeptMapDrawsWhatAFreshOneDraws) {
   EXPECT_GT(cv::norm(bent, straight, cv::NORM_L1) / bent.total(), 1.0) << "the lens did not change the image";
 }
 
+// The camera's fast path (expose) draws what the old one (render at 2x for each subframe)
+// drew: under 1 grey level apart on average, from 0.3 to 4 m, tilted and turned, through the
+// shipped lens and a distorted one, sharp and smeared. The old path cannot draw where a
+// distorted pixel's ray leaves its undistorted image (it shows the background there), so
+// those pixels are left out.
+TEST_F(CameraFixture, TheFastExposureDrawsWhatTheReferenceDraws) {
+  common::CameraModel wide = camera;
+  wide.dist = {-0.25, 0.08, 0.001, -0.0005, 0};
+  for (const auto* cam : {&camera, &wide}) {
+    CameraSimParams p;
+    p.noise_sigma = 0;
+    CameraSimParams q = p;
+    q.reference_render = true;
+    CameraSim fast(*cam, layout, p, 1), reference(*cam, layout, q, 1);
+    cv::Mat drawable(cam->height, cam->width, CV_8UC1, cv::Scalar(255));
+    for (int v = 0; v < cam->height; ++v) {
+      for (int u = 0; u < cam->width; ++u) {
+        const Eigen::Vector2d n = cam->undistort({u, v});
+        const double x = cam->fx * n.x() + cam->cx, y = cam->fy * n.y() + cam->cy;
+        if (x < 1 || y < 1 || x > cam->width - 2 || y > cam->height - 2) drawable.at<uint8_t>(v, u) = 0;
+      }
+    }
+    for (double h : {0.3, 0.5, 0.8, 1.2, 2.0, 3.0, 4.0}) {
+      const auto T = camera_above_target(h, 0.03, -0.02, 0.4, 0.1, -0.05);
+      std::vector<Eigen::Isometry3d> smeared;
+      for (int i = 0; i <= 8; ++i) smeared.push_back(camera_above_target(h, 0.03 + 0.002 * i, -0.02, 0.4, 0.1, -0.05));
+      for (const auto& poses : {std::vector<Eigen::Isometry3d>{T}, smeared}) {
+        cv::Mat diff;
+        cv::absdiff(fast.capture(poses, 0), reference.capture(poses, 0), diff);
+        EXPECT_LT(cv::mean(diff, drawable)[0], 1.0)
+            << "at " << h << " m, " << (cam == &wide ? "distorted" : "pinhole") << ", " << poses.size() << " poses";
+      }
+    }
+  }
+}
+
 // The camera's fast noise is the normal distribution: its moments and the share within one
 // and two sigma, and a fresh field at every draw.
 TEST(FastGaussianNoise, IsNormalAndFreshAtEveryDraw) {
