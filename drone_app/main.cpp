@@ -31,6 +31,8 @@
 #include "protocol/log/recorder.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
 #ifdef ALIGHT_HAVE_SIM
+#include <opencv2/core/utility.hpp>
+
 #include "drone_app/platform/sim/sim_flight.hpp"
 #include "sim/scenario.hpp"
 #endif
@@ -256,6 +258,9 @@ void print_summary(const drone_app::sim_platform::Summary& s, const std::string&
 int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control_file,
             const std::vector<std::string>& scenario_overrides, const common::CommonOptions& opts) {
   namespace sp = drone_app::sim_platform;
+  // The camera's images are small: OpenCV's worker threads would cost more than they share,
+  // and a campaign already runs one flight per core.
+  cv::setNumThreads(1);
   const auto drone = cfg.get(drone_app::drone_param_table());
   const auto link_params = cfg.get(protocol::client_param_table());
   const auto mission = drone_app::to_config(cfg.get(drone_app::mission_param_table()));

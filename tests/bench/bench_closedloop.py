@@ -25,10 +25,12 @@ def main():
         for sc in a.scenarios:
             rtf, p50 = [], []
             for seed in range(1, a.runs + 1):
-                s, _ = alight_sim.run_flight(a.bin, sc, os.path.join(tmp, f"{sc}-{seed}"), seed=seed, video=a.video)
+                s, rc = alight_sim.run_flight(a.bin, sc, os.path.join(tmp, f"{sc}-{seed}"), seed=seed, video=a.video)
                 if s:
                     rtf.append(s["real_time_factor"])
                     p50.append(s["latency_p50_ms"])
+                else:
+                    print(f"{sc} seed {seed}: no summary (drone_app exit code {rc}); left out", file=sys.stderr)
             if rtf:
                 print(f"{sc:<18}{len(rtf):>5}{statistics.median(rtf):>12.2f}{min(rtf):>9.2f}{max(rtf):>9.2f}"
                       f"{statistics.median(p50):>14.2f}")
