@@ -218,33 +218,45 @@ void MarkerRenderer::expose(const std::vector<Eigen::Isometry3d>& poses, double 
   float* yn = scratch.yn.data();
   float* value = scratch.value.data();
   float* coverage = scratch.coverage.data();
+  std::vector<Eigen::Matrix3f>& B = scratch.plane_from_ray;
+  B.clear();
   for (const auto& T : poses) {
     Eigen::Matrix3d M;
     M.col(0) = T.linear().col(0);
     M.col(1) = T.linear().col(1);
     M.col(2) = T.translation();
-    const Eigen::Matrix3f B = M.inverse().cast<float>();
-    // The floor is only background: drawn at half resolution and scaled up while a pixel of
-    // that spans at most 1.5 of its texels, so that it looks as render() draws it.
-    const double pixel_m = std::max(0.05, T.translation().norm()) / camera_.fx;
-    const bool halve = 2 * pixel_m <= 1.5 * floor_.metres_per_px;
-    const RayGrid& grid = halve ? half_pixels_ : pixels_;
-    cv::Mat& floor = halve ? scratch.coarse : scratch.under;
-    floor.create(grid.rows(), grid.cols(), CV_32FC1);
+    B.push_back(M.inverse().cast<float>());
+  }
+  // The floor is only background: the exposure's mean floor, drawn at half resolution and
+  // scaled up while a pixel of that spans at most 1.5 of its texels, so that it looks as
+  // render() draws it.
+  const double pixel_m = std::max(0.05, poses.front().translation().norm()) / camera_.fx;
+  const bool halve = 2 * pixel_m <= 1.5 * floor_.metres_per_px;
+  const RayGrid& grid = halve ? half_pixels_ : pixels_;
+  cv::Mat& floor = halve ? scratch.coarse : scratch.under;
+  floor.create(grid.rows(), grid.cols(), CV_32FC1);
+  floor.setTo(0);
+  const float share = 1.f / static_cast<float>(poses.size());
+  for (const auto& b : B) {
     for (int v = 0; v < floor.rows; ++v) {
       grid.row(v, 0, floor.cols, xn, yn);
-      sample_plane(B, xn, yn, floor.cols, floor_.plane, grid.focal_px(), value, coverage);
+      sample_plane(b, xn, yn, floor.cols, floor_.plane, grid.focal_px(), value, coverage);
       float* out = floor.ptr<float>(v);
-      for (int u = 0; u < floor.cols; ++u) out[u] = kBackground + coverage[u] * (value[u] - kBackground);
+      for (int u = 0; u < floor.cols; ++u) out[u] += share * (kBackground + coverage[u] * (value[u] - kBackground));
     }
-    if (halve) cv::resize(scratch.coarse, scratch.under, acc.size(), 0, 0, cv::INTER_LINEAR);
-    cv::scaleAdd(scratch.under, weight, acc, acc);
-    // The plate over it, where it falls.
-    const PlaneTexture& plate = plate_levels_[level_for(plate_levels_, T, 2)].plane;
-    const cv::Rect box = plate_box(T);
+  }
+  if (halve) cv::resize(scratch.coarse, scratch.under, acc.size(), 0, 0, cv::INTER_LINEAR);
+  cv::scaleAdd(scratch.under, gain, acc, acc);
+  // The plate over it, where it falls at each instant. Under the plate's edge the exposure's
+  // mean floor stands for the floor of that instant: the same image where the plate covers a
+  // pixel wholly or not at all; along the edge, one that grows with how far the floor moves
+  // over the exposure (the fast-path test holds the whole image to render()'s).
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const PlaneTexture& plate = plate_levels_[level_for(plate_levels_, poses[k], 2)].plane;
+    const cv::Rect box = plate_box(poses[k]);
     for (int v = box.y; v < box.y + box.height; ++v) {
       pixels_.row(v, box.x, box.x + box.width, xn, yn);
-      sample_plane(B, xn, yn, box.width, plate, pixels_.focal_px(), value, coverage);
+      sample_plane(B[k], xn, yn, box.width, plate, pixels_.focal_px(), value, coverage);
       float* out = acc.ptr<float>(v) + box.x;
       const float* below = scratch.under.ptr<float>(v) + box.x;
       for (int u = 0; u < box.width; ++u) out[u] += weight * coverage[u] * (value[u] - below[u]);

@@ -41,13 +41,15 @@ class MarkerRenderer {
   // each pose: one exposure, its poses spread over the shutter's opening. The simulator's
   // camera, at a fraction of render()'s cost: one bilinear sample per pixel and pose from the
   // plate level render() picks at twice the resolution, only where the plate's projection
-  // falls; the floor, which is only background, at half resolution and scaled up where the
-  // view is close enough for that to look the same.
+  // falls; the floor, which is only background, once for the exposure (the mean of its poses'
+  // floors), at half resolution and scaled up where the view is close enough for that to look
+  // the same.
   // `scratch` is the caller's, kept from one call to the next: images allocated and freed
   // at every frame cost more in page faults than drawing them.
   struct Scratch {
     cv::Mat coarse, under;
     std::vector<float> xn, yn, value, coverage;
+    std::vector<Eigen::Matrix3f> plane_from_ray;
   };
   void expose(const std::vector<Eigen::Isometry3d>& T_cam_target_over_exposure, double gain, cv::Mat& acc,
               Scratch& scratch) const;

@@ -1,9 +1,10 @@
 // The simulator's costs on this machine: one physics step (RK4 airframe, vehicle, mocap
 // feeds), and one camera frame drawn sharp, with the paper scenario's blur, and with the
-// heavy-blur scenario's, through the shipped lens and through a distorted one. A lockstep run
-// draws 60 frames and steps 1000 times per simulated second, so these bound its real-time
-// factor. Each frame is drawn twice: by the camera's fast path, and (the *_Reference lines) by
-// the path the simulator used before it, MarkerRenderer::render for each subframe, in the same run.
+// heavy-blur scenario's, through the shipped lens and through a distorted one, and with the
+// paper's blur from 0.3 to 4 m. A lockstep run draws 60 frames and steps 1000 times per
+// simulated second, so these bound its real-time factor. Each frame is drawn twice: by the
+// camera's fast path, and (the *_Reference lines) by the path the simulator used before it,
+// MarkerRenderer::render for each subframe, in the same run.
 #include <benchmark/benchmark.h>
 
 #include "common/camera_config.hpp"
@@ -28,9 +29,9 @@ void BM_PhysicsStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PhysicsStep);
 
-// Draws frames at 1.2 m over the plate while the camera moves `speed` m/s across it; with
+// Draws frames at `height_m` over the plate while the camera moves `speed` m/s across it; with
 // `distorted`, through a lens with barrel distortion; with `reference`, the old way.
-void render(benchmark::State& state, const char* name, double speed, bool distorted, bool reference) {
+void draw(benchmark::State& state, const char* name, double height_m, double speed, bool distorted, bool reference) {
   const auto s = scenario(name);
   auto camera = common::load_camera_model(common::config_path(s.camera_files.calibration));
   if (distorted) camera.dist = {-0.25, 0.08, 0.001, -0.0005, 0};
@@ -40,20 +41,32 @@ void render(benchmark::State& state, const char* name, double speed, bool distor
   sim::CameraSim cam(camera, layout, params, 1);
   std::vector<Eigen::Isometry3d> poses;
   const int n = std::max(1, static_cast<int>(s.camera.exposure_s * 1000));
-  for (int i = 0; i <= n; ++i) poses.push_back(sim::camera_above_target(1.2, speed * i * 0.001));
+  for (int i = 0; i <= n; ++i) poses.push_back(sim::camera_above_target(height_m, speed * i * 0.001));
   state.counters["subframes"] = cam.subframes_for(poses.front(), poses.back());
   for (auto _ : state) benchmark::DoNotOptimize(cam.capture(poses, 0.0));
+}
+
+void render(benchmark::State& state, const char* name, double speed, bool distorted, bool reference) {
+  draw(state, name, 1.2, speed, distorted, reference);
+}
+
+// The paper scenario's blur from 0.3 to 4 m (the argument: the height in cm). The lower, the
+// more of the image the plate covers, and a landing spends most of its frames below 1.5 m.
+void render_by_height(benchmark::State& state, bool reference) {
+  draw(state, "paper_moving", static_cast<double>(state.range(0)) / 100, 0.3, false, reference);
 }
 BENCHMARK_CAPTURE(render, Still, "paper_moving", 0.0, false, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, PaperBlur, "paper_moving", 0.3, false, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, HeavyBlur, "blur_dropouts", 0.6, false, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, PaperBlurDistorted, "paper_moving", 0.3, true, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, HeavyBlurDistorted, "blur_dropouts", 0.6, true, false)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render_by_height, PaperBlur, false)->Arg(30)->Arg(50)->Arg(80)->Arg(120)->Arg(200)->Arg(400)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, Still_Reference, "paper_moving", 0.0, false, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, PaperBlur_Reference, "paper_moving", 0.3, false, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, HeavyBlur_Reference, "blur_dropouts", 0.6, false, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, PaperBlurDistorted_Reference, "paper_moving", 0.3, true, true)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, HeavyBlurDistorted_Reference, "blur_dropouts", 0.6, true, true)->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render_by_height, PaperBlur_Reference, true)->Arg(30)->Arg(50)->Arg(80)->Arg(120)->Arg(200)->Arg(400)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
