@@ -14,6 +14,8 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -79,7 +81,21 @@ struct ServeOptions {
   bool view = false;   // the same, live in a window
   std::string record;  // flight recorder directory
   bool no_console = false;  // no keys or status area even in a terminal
+  std::string port_file;    // where to write the link's port once it listens
 };
+
+// The port, written whole or not at all (a reader polling for the file never sees half of it).
+bool write_port_file(const std::string& path, uint16_t port) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::trunc);
+    f << port << "\n";
+    if (!f.flush()) return false;
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  return !ec;
+}
 
 int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   const std::string& kf_file = serve_opts.kf_file;
@@ -261,6 +277,10 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
                      ec.message());
     return 1;
   }
+  if (!serve_opts.port_file.empty() && !write_port_file(serve_opts.port_file, server.port())) {
+    spdlog::critical("cannot write the link's port to {}", serve_opts.port_file);
+    return 1;
+  }
 
   // The console's edges: keys from this terminal when it is one, the status area below the
   // log, and a 100 ms tick that resends unacknowledged kills and refreshes the link figures.
@@ -401,6 +421,9 @@ int main(int argc, char** argv) {
   app.add_flag("--view", serve_opts.view, "serve: show the annotated camera view live, when there is a display");
   app.add_flag("--no-console", serve_opts.no_console,
                "serve: no operator keys or status area, even in a terminal (a plain log)");
+  app.add_option("--port-file", serve_opts.port_file,
+                 "serve: once listening, write the link's TCP port to this file (with link.port=0, any free port: "
+                 "for scripts that start several stations at once)");
   app.add_option("--record", serve_opts.record,
                  "serve: record every message, mocap sample and event to DIR/ground_station-<time>.alog");
   auto* mocap_cmd = app.add_subcommand(

@@ -6,6 +6,7 @@ import fcntl
 import json
 import os
 import pty
+import shutil
 import signal
 import socket
 import struct
@@ -25,7 +26,7 @@ def scenario_path(name_or_file):
 
 
 def scenario_info(name_or_file):
-    """The scenario's name and filter preset, read the way drone_app reads them."""
+    """The scenario's name, description and filter preset, read the way drone_app reads them."""
     import yaml  # Debian's python3-yaml; only needed here
 
     path = scenario_path(name_or_file)
@@ -37,8 +38,15 @@ def scenario_info(name_or_file):
     return {
         "path": path,
         "name": sc.get("name", os.path.splitext(os.path.basename(path))[0]),
+        "description": sc.get("description", ""),
         "kf": sc.get("kf", "kf_paper_static.yaml"),
     }
+
+
+def scenario_names():
+    """Every scenario in config/scenarios/, by name."""
+    folder = os.path.join(CONFIG, "scenarios")
+    return sorted(os.path.splitext(f)[0] for f in os.listdir(folder) if f.endswith(".yaml"))
 
 
 _ports_given = set()
@@ -47,8 +55,8 @@ _ports_lock = threading.Lock()
 
 def free_port():
     """A port free for both TCP and UDP now (VRPN uses both on one number), and never one this
-    process has handed out before: a campaign's parallel runs, each asking before its binaries
-    bind, would otherwise be given the same one."""
+    process has handed out before. Another process can still take it before the binary binds
+    it: run_flight then flies again on another (see MOCAP_PORT_TAKEN)."""
     with _ports_lock:
         for _ in range(200):
             with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as t:
@@ -66,49 +74,111 @@ def free_port():
     raise RuntimeError("no free local port")
 
 
+_key_made = {}
+_key_lock = threading.Lock()
+
+
+def link_key(bin_dir, path):
+    """A link key at path (mode 600), made by `ground_station keygen` once for this process
+    and copied for each later run: a campaign's runs need no key of their own, and each keygen
+    would start the station's binary once more (0.2-0.3 s of loading its libraries)."""
+    with _key_lock:
+        if os.path.exists(path):
+            os.remove(path)
+        made = _key_made.get(bin_dir)
+        if made and os.path.isfile(made):
+            shutil.copy2(made, path)
+            return
+        subprocess.run([os.path.join(bin_dir, "ground_station"), "keygen", path], check=True,
+                       stdout=subprocess.DEVNULL)
+        _key_made[bin_dir] = path
+
+
+# What drone_app logs when its simulated mocap server cannot have its port.
+MOCAP_PORT_TAKEN = "sim: cannot serve mocap on"
+
+
+class GroundStationFailed(RuntimeError):
+    pass
+
+
 class Flight:
-    """One simulated flight's two processes. The ground station can be killed and restarted on
-    its port while the drone flies (the failsafe tests do)."""
+    """One simulated flight's two processes. The ground station listens on a port of the
+    kernel's choosing (link.port=0), which it writes to a file that the drone's command is
+    made from, so no two flights can be given one link port. The mocap port is the drone's
+    (it plays the motion-capture system) and is chosen before either starts. The ground
+    station can be killed and restarted on its port while the drone flies (the failsafe tests
+    do)."""
 
     def __init__(self, bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, video=True, view=False,
                  drone_args=(), ground_args=()):
         self.info = scenario_info(scenario)
         self.out_dir = out_dir
         os.makedirs(out_dir, exist_ok=True)
-        link_port, mocap_port = free_port(), free_port()
-        while mocap_port == link_port:
-            mocap_port = free_port()
-        # The link is signed, as it should be in a lab: a fresh key for each run.
-        key = os.path.join(out_dir, "link.key")
-        if os.path.exists(key):
-            os.remove(key)
-        subprocess.run([os.path.join(bin_dir, "ground_station"), "keygen", key], check=True, stdout=subprocess.DEVNULL)
-        common = ["--set", f"link.port={link_port}", "--set", f"mocap.server=127.0.0.1:{mocap_port}", "--key", key]
-        self.link_port, self.key = link_port, key
-        self.gs_cmd = [os.path.join(bin_dir, "ground_station"), "--kf", self.info["kf"], "--set",
-                       "link.bind_address=127.0.0.1", "--log-file", os.path.join(out_dir, "ground_station.log")]
-        self.gs_cmd += common + list(ground_args)
+        self.mocap_port = free_port()
+        # The link is signed, as it should be in a lab.
+        self.key = os.path.join(out_dir, "link.key")
+        link_key(bin_dir, self.key)
+        self.link_port = 0
+        self.port_file = os.path.join(out_dir, "link.port")
+        common = ["--set", f"mocap.server=127.0.0.1:{self.mocap_port}", "--key", self.key]
+        # The station starts first, so its mocap client finds no server at first; asking every
+        # 20 ms, not at a lab's pace, it is there as soon as the drone is (a lockstep flight
+        # waits for it).
+        self.gs_base = [os.path.join(bin_dir, "ground_station"), "--kf", self.info["kf"], "--set",
+                        "link.bind_address=127.0.0.1", "--log-file", os.path.join(out_dir, "ground_station.log")]
+        self.gs_base += [a for k in ("reconnect_min_s", "reconnect_max_s", "lob_retry_s")
+                         for a in ("--set", f"mocap.{k}=0.02")]
+        self.gs_base += common + list(ground_args)
         if video:
-            self.gs_cmd += ["--video", os.path.join(out_dir, "camera.avi")]
+            self.gs_base += ["--video", os.path.join(out_dir, "camera.avi")]
         if view:
-            self.gs_cmd += ["--view"]
-        self.drone_cmd = [os.path.join(bin_dir, "drone_app"), "--platform", "sim", "--scenario", self.info["path"],
-                          "--out", out_dir, "--log-file", os.path.join(out_dir, "drone_app.log")] + common
-        self.drone_cmd += ["--lockstep"] if lockstep else ["--speed", str(speed)]
+            self.gs_base += ["--view"]
+        self.drone_base = [os.path.join(bin_dir, "drone_app"), "--platform", "sim", "--scenario", self.info["path"],
+                           "--out", out_dir, "--log-file", os.path.join(out_dir, "drone_app.log")] + common
+        self.drone_base += ["--lockstep"] if lockstep else ["--speed", str(speed)]
         if seed is not None:
-            self.drone_cmd += ["--seed", str(seed)]
-        self.drone_cmd += list(drone_args)
+            self.drone_base += ["--seed", str(seed)]
+        self.drone_base += list(drone_args)
         self.gs = None
         self.terminal = None
         self.drone = None
-        with open(os.path.join(out_dir, "commands.txt"), "w") as f:
-            f.write(" ".join(self.gs_cmd) + "\n" + " ".join(self.drone_cmd) + "\n")
+
+    @property
+    def gs_cmd(self):
+        """The station's command: on any free port the first time, on the same one after."""
+        extra = ["--set", f"link.port={self.link_port}"]
+        if not self.link_port:
+            extra += ["--port-file", self.port_file]
+        return self.gs_base + extra
+
+    @property
+    def drone_cmd(self):
+        return self.drone_base + ["--set", f"link.port={self.link_port}"]
+
+    def _await_port(self, timeout_s=30):
+        deadline = time.time() + timeout_s
+        while time.time() < deadline:
+            if os.path.isfile(self.port_file):
+                with open(self.port_file) as f:
+                    self.link_port = int(f.read())
+                return
+            if self.gs.poll() is not None:
+                raise GroundStationFailed(f"ground_station exited ({self.gs.returncode}) before listening; "
+                                          f"see {self.out_dir}/ground_station.log")
+            time.sleep(0.005)
+        raise GroundStationFailed(f"ground_station did not listen within {timeout_s} s")
 
     def start_ground(self, terminal=False):
         """With terminal, the station runs in a pseudo-terminal as an operator would run it: its
         console reads keys (press()) and draws its status area (screen())."""
+        first = not self.link_port
+        if first and os.path.exists(self.port_file):
+            os.remove(self.port_file)
         if not terminal:
             self.gs = subprocess.Popen(self.gs_cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            if first:
+                self._await_port()
             return
         master, slave = pty.openpty()
         fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 50, 250, 0, 0))
@@ -132,6 +202,8 @@ class Flight:
 
         self.screen_reader = threading.Thread(target=read, daemon=True)
         self.screen_reader.start()
+        if first:
+            self._await_port()
 
     def press(self, keys):
         os.write(self.terminal, keys.encode())
@@ -160,6 +232,8 @@ class Flight:
         # Its log is on stderr, its summary on stdout: both, in order, when captured.
         out = subprocess.PIPE if capture else subprocess.DEVNULL
         err = subprocess.STDOUT if capture else subprocess.DEVNULL
+        with open(os.path.join(self.out_dir, "commands.txt"), "w") as f:
+            f.write(" ".join(self.gs_cmd) + "\n" + " ".join(self.drone_cmd) + "\n")
         self.drone = subprocess.Popen(self.drone_cmd, stdout=out, stderr=err, text=True)
 
     def lines(self):
@@ -181,6 +255,13 @@ class Flight:
         with open(path) as f:
             return json.load(f)
 
+    def mocap_port_was_taken(self):
+        try:
+            with open(os.path.join(self.out_dir, "drone_app.log"), errors="replace") as f:
+                return MOCAP_PORT_TAKEN in f.read()
+        except OSError:
+            return False
+
     def events(self):
         """The mission's transitions: (t, state, reason) from events.csv."""
         import csv
@@ -193,21 +274,26 @@ class Flight:
 
 
 def run_flight(bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, video=True, view=False,
-               timeout_s=900, quiet=True, drone_args=(), ground_args=()):
-    """Flies one run into out_dir; returns (summary dict or None, drone exit code)."""
-    flight = Flight(bin_dir, scenario, out_dir, lockstep, speed, seed, video, view, drone_args, ground_args)
-    flight.start_ground()
-    try:
-        flight.start_drone(capture=not quiet)
-        if not quiet:
-            # The mission's transitions and any trouble, as they happen; the rest is in the log.
-            for line in flight.lines():
-                trouble = any(f"] {level} " in line for level in ("warning", "error", "critical"))
-                if (" mission: " in line or trouble) and "client stopping" not in line:
-                    print("  " + line.split(" ", 2)[-1])
-        code = flight.wait_drone(timeout_s)
-    finally:
-        flight.stop_ground()
+               timeout_s=900, quiet=True, drone_args=(), ground_args=(), attempts=3):
+    """Flies one run into out_dir; returns (summary dict or None, drone exit code). A run whose
+    mocap port another process took in the meantime is flown again on another, up to
+    `attempts` times in all."""
+    for attempt in range(attempts):
+        flight = Flight(bin_dir, scenario, out_dir, lockstep, speed, seed, video, view, drone_args, ground_args)
+        flight.start_ground()
+        try:
+            flight.start_drone(capture=not quiet)
+            if not quiet:
+                # The mission's transitions and any trouble, as they happen; the rest is in the log.
+                for line in flight.lines():
+                    trouble = any(f"] {level} " in line for level in ("warning", "error", "critical"))
+                    if (" mission: " in line or trouble) and "client stopping" not in line:
+                        print("  " + line.split(" ", 2)[-1])
+            code = flight.wait_drone(timeout_s)
+        finally:
+            flight.stop_ground()
+        if code == 0 or attempt + 1 == attempts or not flight.mocap_port_was_taken():
+            return flight.summary(), code
     return flight.summary(), code
 
 

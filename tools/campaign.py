@@ -1,25 +1,28 @@
 """./alight campaign: N seeds of one scenario in lockstep, several at a time, then the success
-rate and the distribution of the errors. Each run keeps its own directory under the
-campaign's."""
+rate and the distribution of the errors; with --all, of every scenario in config/scenarios/,
+and one table of them all (--readme writes it into the README). Each run keeps its own
+directory under the campaign's."""
 
 import argparse
 import json
 import os
+import platform
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import alight_sim  # noqa: E402
+import campaign_table  # noqa: E402
 from campaign_stats import percentile, wilson_interval  # noqa: E402
 
 
-def progress(done, total, landed, started):
+def progress(label, done, total, landed, started):
     width = 30
     filled = int(width * done / total)
     elapsed = time.time() - started
     eta = f", {elapsed / done * (total - done):.0f} s to go" if done else ""
-    sys.stderr.write(f"\r  [{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs, {landed} landed, "
+    sys.stderr.write(f"\r  {label}[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs, {landed} landed, "
                      f"{elapsed:.0f} s{eta}   ")
     sys.stderr.flush()
 
@@ -30,35 +33,18 @@ def spread(values):
             "max": max(values, default=None)}
 
 
-def main():
-    ap = argparse.ArgumentParser(prog="./alight campaign", description=__doc__)
-    ap.add_argument("--scenario", default="paper_moving")
-    ap.add_argument("--runs", type=int, default=20)
-    ap.add_argument("--first-seed", type=int, default=1)
-    ap.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 2) // 2),
-                    help="runs at a time (each is two processes)")
-    ap.add_argument("--out", help="campaign directory (default runs/campaign-<timestamp>-<scenario>)")
-    ap.add_argument("--video", action="store_true", help="keep each run's camera video (large)")
-    ap.add_argument("--bin", default=os.path.join(alight_sim.ROOT, "build", "default", "bin"))
-    ap.add_argument("--min-landed", type=int, help="exit 1 unless at least this many runs land")
-    a = ap.parse_args()
-    if a.runs < 1 or a.jobs < 1:
-        ap.error("--runs and --jobs must be at least 1")
-    try:
-        info = alight_sim.scenario_info(a.scenario)
-    except (FileNotFoundError, ValueError) as e:
-        sys.exit(f"[alight] {e}")
-    out = a.out or os.path.join(alight_sim.ROOT, "runs", f"campaign-{alight_sim.timestamp()}-{info['name']}")
+def fly(a, scenario, out, label=""):
+    """Flies a.runs seeds of one scenario into out; returns its report, also in out/campaign.json."""
+    info = alight_sim.scenario_info(scenario)
     os.makedirs(out, exist_ok=True)
     seeds = list(range(a.first_seed, a.first_seed + a.runs))
-    print(f"[alight] campaign: {a.runs} runs of '{info['name']}' in lockstep, {a.jobs} at a time, into {out}")
     results = {}
     started = time.time()
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
-        futures = {pool.submit(alight_sim.run_flight, a.bin, a.scenario, os.path.join(out, f"seed-{s}"), True, 1.0, s,
+        futures = {pool.submit(alight_sim.run_flight, a.bin, scenario, os.path.join(out, f"seed-{s}"), True, 1.0, s,
                                a.video): s for s in seeds}
         landed = 0
-        progress(0, len(seeds), 0, started)
+        progress(label, 0, len(seeds), 0, started)
         for f in as_completed(futures):
             s = futures[f]
             try:
@@ -67,47 +53,124 @@ def main():
             except OSError as e:  # the binaries could not be started: a failed run, not a crash
                 results[s] = {"landed": False, "outcome": f"could not run: {e}"}
             landed += 1 if results[s].get("landed") else 0
-            progress(len(results), len(seeds), landed, started)
+            progress(label, len(results), len(seeds), landed, started)
     sys.stderr.write("\n")
     ok = [r for r in results.values() if r.get("landed")]
-    td = [r["touchdown_error_m"] for r in ok]
     px = [r["prediction_mean_m"][0] for r in ok]
     py = [r["prediction_mean_m"][1] for r in ok]
-    rx = [r["prediction_rms_m"][0] for r in ok]
-    ry = [r["prediction_rms_m"][1] for r in ok]
-    tl = [r["time_to_land_s"] for r in ok]
     lo, hi = wilson_interval(len(ok), len(seeds))
     report = {
         "scenario": info["name"], "runs": len(seeds), "landed": len(ok),
         "success_rate": len(ok) / len(seeds), "success_rate_95": [lo, hi],
-        "touchdown_error_m": spread(td),
+        "touchdown_error_m": spread([r["touchdown_error_m"] for r in ok]),
         "prediction_mean_x_m": {"median": percentile(px, 50), "max_abs": max(map(abs, px), default=None)},
         "prediction_mean_y_m": {"median": percentile(py, 50), "max_abs": max(map(abs, py), default=None)},
-        "prediction_rms_x_m": spread(rx),
-        "prediction_rms_y_m": spread(ry),
-        "time_to_land_s": spread(tl),
+        "prediction_rms_x_m": spread([r["prediction_rms_m"][0] for r in ok]),
+        "prediction_rms_y_m": spread([r["prediction_rms_m"][1] for r in ok]),
+        "time_to_land_s": spread([r["time_to_land_s"] for r in ok]),
         "failures": [{"seed": s, "outcome": r.get("outcome"),
-                      "replay": f"./alight demo --scenario {a.scenario} --seed {s} --lockstep"}
+                      "replay": f"./alight demo --scenario {scenario} --seed {s} --lockstep"}
                      for s, r in sorted(results.items()) if not r.get("landed")],
         "wall_time_s": time.time() - started,
     }
     with open(os.path.join(out, "campaign.json"), "w") as f:
         json.dump(report, f, indent=2, allow_nan=False)  # no run landed: nulls, never NaN
-    print(f"\n  landed                {len(ok)}/{len(seeds)} ({100 * report['success_rate']:.0f} %, "
+    return report
+
+
+def print_report(report, out):
+    lo, hi = report["success_rate_95"]
+    print(f"\n  landed                {report['landed']}/{report['runs']} ({100 * report['success_rate']:.0f} %, "
           f"95 % interval {100 * lo:.1f} to {100 * hi:.1f} %)")
-    if ok:
+    if report["landed"]:
         t = report["touchdown_error_m"]
         print(f"  touchdown error       median {100 * t['median']:.1f} cm, p95 {100 * t['p95']:.1f} cm,"
               f" p99 {100 * t['p99']:.1f} cm, max {100 * t['max']:.1f} cm")
-        print(f"  prediction mean x     median {percentile(px, 50):+.3f} m; RMS median {percentile(rx, 50):.3f} m")
-        print(f"  prediction mean y     median {percentile(py, 50):+.3f} m; RMS median {percentile(ry, 50):.3f} m")
-        print(f"  time to land          median {percentile(tl, 50):.1f} s, p95 {percentile(tl, 95):.1f} s")
+        for axis in ("x", "y"):
+            print(f"  prediction mean {axis}     median {report[f'prediction_mean_{axis}_m']['median']:+.3f} m; "
+                  f"RMS median {report[f'prediction_rms_{axis}_m']['median']:.3f} m")
+        tl = report["time_to_land_s"]
+        print(f"  time to land          median {tl['median']:.1f} s, p95 {tl['p95']:.1f} s")
     for fail in report["failures"]:
         print(f"  seed {fail['seed']}: {fail['outcome']}\n    replay: {fail['replay']}")
     print(f"  {report['wall_time_s']:.0f} s; report in {out}/campaign.json\n")
-    if a.min_landed is not None and len(ok) < a.min_landed:
-        return 1
-    return 0
+
+
+def machine():
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), model)
+    except OSError:
+        pass
+    return f"{os.cpu_count()} cores ({model})"
+
+
+def main():
+    ap = argparse.ArgumentParser(prog="./alight campaign", description=__doc__)
+    which = ap.add_mutually_exclusive_group()
+    which.add_argument("--scenario", default="paper_moving")
+    which.add_argument("--all", action="store_true", help="every scenario in config/scenarios/, and their table")
+    ap.add_argument("--runs", type=int, default=20, help="seeds (of each scenario)")
+    ap.add_argument("--first-seed", type=int, default=1)
+    ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1,
+                    help="runs at a time (default: one a core; a run's two processes take turns)")
+    ap.add_argument("--out", help="campaign directory (default runs/campaign-<timestamp>-<scenario or all>)")
+    ap.add_argument("--video", action="store_true", help="keep each run's camera video (large)")
+    ap.add_argument("--bin", default=os.path.join(alight_sim.ROOT, "build", "default", "bin"))
+    ap.add_argument("--min-landed", type=int, help="exit 1 unless at least this many runs land (of each scenario)")
+    ap.add_argument("--readme", action="store_true", help="with --all: write the table into README.md")
+    a = ap.parse_args()
+    if a.runs < 1 or a.jobs < 1:
+        ap.error("--runs and --jobs must be at least 1")
+    if a.readme and not a.all:
+        ap.error("--readme needs --all: the README's table has every scenario")
+    readme = os.path.join(alight_sim.ROOT, "README.md")
+    if a.readme:
+        with open(readme) as f:
+            readme_text = f.read()
+        try:  # before flying for an hour, not after
+            campaign_table.replace_block(readme_text, "")
+        except ValueError as e:
+            sys.exit(f"[alight] {e}")
+    names = alight_sim.scenario_names() if a.all else [a.scenario]
+    try:
+        infos = [alight_sim.scenario_info(n) for n in names]
+    except (FileNotFoundError, ValueError) as e:
+        sys.exit(f"[alight] {e}")
+    tag = "all" if a.all else infos[0]["name"]
+    out = a.out or os.path.join(alight_sim.ROOT, "runs", f"campaign-{alight_sim.timestamp()}-{tag}")
+    os.makedirs(out, exist_ok=True)
+    print(f"[alight] campaign: {a.runs} runs of {', '.join(repr(i['name']) for i in infos)} in lockstep, "
+          f"{a.jobs} at a time, into {out}")
+    started = time.time()
+    entries = []
+    for k, (name, info) in enumerate(zip(names, infos)):
+        where = os.path.join(out, info["name"]) if a.all else out
+        label = f"{info['name']} ({k + 1}/{len(names)}) " if a.all else ""
+        report = fly(a, name, where, label)
+        print_report(report, where)
+        entries.append((report, info["description"]))
+    failed = a.min_landed is not None and any(r["landed"] < a.min_landed for r, _ in entries)
+    if not a.all:
+        return 1 if failed else 0
+    minutes = (time.time() - started) / 60
+    setup = (f"{a.runs} seeds of each scenario in lockstep, {a.jobs} at a time, on {machine()}, "
+             f"{time.strftime('%Y-%m-%d')} (`./alight campaign --all --runs {a.runs}`, {minutes:.0f} min).")
+    block = campaign_table.table(entries, setup)
+    with open(os.path.join(out, "scenarios.md"), "w") as f:
+        f.write(block)
+    with open(os.path.join(out, "campaign.json"), "w") as f:
+        json.dump({"runs": a.runs, "scenarios": [r for r, _ in entries], "wall_time_s": time.time() - started}, f,
+                  indent=2, allow_nan=False)
+    print(block)
+    if a.readme:
+        with open(readme) as f:
+            text = campaign_table.replace_block(f.read(), block)
+        with open(readme, "w") as f:
+            f.write(text)
+        print(f"[alight] the table is in {readme}")
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -60,6 +60,8 @@ const common::ParamTable<MocapConfig>& mocap_param_table() {
         .add("reconnect_min_s", &MocapConfig::reconnect_min_s, 0.1, "s", "first reconnect delay", {0.01, 10.0})
         .add("reconnect_max_s", &MocapConfig::reconnect_max_s, 2.0, "s", "cap of the doubling reconnect delay",
              {0.01, 60.0})
+        .add("lob_retry_s", &MocapConfig::lob_retry_s, 0.5, "s",
+             "udp mode: how often the request for the server to connect back is sent until it does", {0.01, 10.0})
         .add("velocity_tau_s", &MocapConfig::velocity_tau_s, 0.05, "s",
              "low-pass time constant of velocities estimated from positions", {0.0, 5.0});
     t.require("server",
@@ -92,6 +94,7 @@ MocapClientParams client_params(const MocapConfig& c, std::vector<BodySpec> bodi
   p.silence_timeout_s = c.silence_timeout_s;
   p.reconnect_min_s = c.reconnect_min_s;
   p.reconnect_max_s = c.reconnect_max_s;
+  p.lob_retry_s = c.lob_retry_s;
   p.velocity_tau_s = c.velocity_tau_s;
   return p;
 }

@@ -20,6 +20,7 @@ struct MocapConfig {
   double silence_timeout_s = 2.0;
   double reconnect_min_s = 0.1;
   double reconnect_max_s = 2.0;
+  double lob_retry_s = 0.5;
   double velocity_tau_s = 0.05;
 };
 

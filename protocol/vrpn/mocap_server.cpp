@@ -6,6 +6,7 @@
 #include <boost/asio/post.hpp>
 #include <boost/asio/write.hpp>
 #include <cmath>
+#include <utility>
 
 namespace alight::protocol::vrpn {
 
@@ -165,7 +166,7 @@ void MocapServer::read_peer(const std::shared_ptr<Peer>& p) {
       const auto r = p->decoder.feed(in);
       in = in.subspan(r.consumed);
       if (r.status == StreamDecoder::Status::kCookie) {
-        p->cookie_ok = true;
+        if (!std::exchange(p->cookie_ok, true)) ++ready_clients_;
       } else if (r.status == StreamDecoder::Status::kMessage) {
         on_peer_message(p, p->decoder.header(), p->decoder.payload());
       } else if (r.status == StreamDecoder::Status::kInvalid) {
@@ -250,6 +251,7 @@ void MocapServer::drop_peer(const std::shared_ptr<Peer>& p, const std::string& r
   boost::system::error_code ec;
   p->socket.close(ec);
   peers_.remove(p);
+  if (p->cookie_ok) --ready_clients_;
   spdlog::info("mocap server: client {} dropped: {}", p->name, reason);
 }
 

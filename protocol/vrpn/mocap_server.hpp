@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/ip/udp.hpp>
@@ -43,7 +44,8 @@ class MocapServer {
                std::optional<Eigen::Vector3d> velocity, double time_s);
 
   uint16_t port() const { return port_; }
-  size_t client_count() const { return peers_.size(); }
+  // Clients past the handshake, which the next report reaches; from any thread.
+  size_t ready_clients() const { return ready_clients_.load(); }
   uint64_t reports_sent() const { return reports_sent_; }
 
  private:
@@ -68,6 +70,7 @@ class MocapServer {
   std::list<std::shared_ptr<Peer>> peers_;
   uint16_t port_ = 0;
   uint64_t reports_sent_ = 0;
+  std::atomic<size_t> ready_clients_ = 0;
   bool running_ = false;
 };
 

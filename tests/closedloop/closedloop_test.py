@@ -8,7 +8,9 @@ import filecmp
 import json
 import shutil
 import os
+import re
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -96,6 +98,13 @@ class Recorder(unittest.TestCase):
             self.assertAlmostEqual(j["prediction"]["mean"][axis], s["prediction_mean_m"][axis], delta=0.005)
             self.assertAlmostEqual(j["prediction"]["rms"][axis], s["prediction_rms_m"][axis], delta=0.005)
 
+        # The station recorded every target mocap sample, from the first simulated instant: a
+        # flight that started before the station's mocap client was there lost its first
+        # samples (with the client's default retry delays, half of them at 10x real time), and
+        # the replay judged fewer frames.
+        counted = re.search(r"mocap target +(\d+)", self.run_tool("log", "info", ground[0]))
+        self.assertIsNotNone(counted)
+        self.assertGreaterEqual(int(counted.group(1)), int(120 * s["sim_time_s"]))
         info = self.run_tool("log", "info", drone[0])
         self.assertIn("ImageFrame sent", info)
         self.assertIn("TargetState received", info)
@@ -180,6 +189,50 @@ class Campaign(unittest.TestCase):
                            capture_output=True, text=True)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.assertIn("landed", r.stdout)
+
+
+class Ports(unittest.TestCase):
+    def test_stations_started_together_listen_on_ports_of_their_own(self):
+        flights = [alight_sim.Flight(BIN, "paper_static", work_dir(f"ports_{k}"), video=False) for k in range(4)]
+        try:
+            for f in flights:
+                f.start_ground()
+            ports = [f.link_port for f in flights]
+        finally:
+            for f in flights:
+                f.stop_ground()
+        self.assertNotIn(0, ports)
+        self.assertEqual(len(set(ports)), len(ports), ports)
+        for f in flights:
+            with open(os.path.join(f.out_dir, "ground_station.log")) as log:
+                self.assertIn(f"listening on 127.0.0.1:{f.link_port}", log.read())
+
+    def test_a_mocap_port_taken_before_the_drone_binds_it_is_flown_again_on_another(self):
+        # Another process holds the port that the run is handed, as a parallel run could.
+        holder = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+        holder.bind(("127.0.0.1", 0))
+        holder.listen(1)
+        taken = holder.getsockname()[1]
+        handed = []
+        real = alight_sim.free_port
+
+        def taken_first():
+            handed.append(taken if not handed else real())
+            return handed[-1]
+
+        alight_sim.free_port = taken_first
+        try:
+            once = alight_sim.run_flight(BIN, "paper_static", work_dir("port_taken_once"), video=False, attempts=1)
+            handed.clear()
+            again = alight_sim.run_flight(BIN, "paper_static", work_dir("port_taken"), video=False)
+        finally:
+            alight_sim.free_port = real
+            holder.close()
+        self.assertIsNone(once[0], "with one attempt the run cannot fly")
+        self.assertNotEqual(once[1], 0)
+        self.assertEqual(handed[0], taken)
+        self.assertEqual(len(handed), 2, "a second attempt, on another port")
+        self.assertTrue(again[0] and again[0]["landed"], again)
 
 
 class Operator(unittest.TestCase):

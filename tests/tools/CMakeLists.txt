@@ -9,3 +9,4 @@ if(ALIGHT_BUILD_GROUND)  # for the tests and benchmarks of ground_station's log 
 endif()
 
 add_test(NAME tools.campaign_stats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/campaign_stats_test.py)
+add_test(NAME tools.campaign_table COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/campaign_table_test.py)

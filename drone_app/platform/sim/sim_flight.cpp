@@ -184,6 +184,17 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
       return report_.summarise(stop ? "stopped by a signal" : "no ground station to fly with", false, 0,
                                common::to_seconds(wall_.now() - wall_start));
     }
+    // And with its mocap client there: the world runs many times faster than the client's
+    // reconnect delay, so a flight that started without it would give the station (and its
+    // recording) no mocap for the first simulated seconds, more of them the faster the machine.
+    const auto mocap_give_up = wall_.now() + common::from_seconds(opt_.mocap_connect_timeout_s);
+    while (links_.mocap_server.ready_clients() == 0 && !stop && wall_.now() < mocap_give_up) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    if (links_.mocap_server.ready_clients() == 0) {
+      spdlog::warn("sim: no mocap client within {:.0f} s; flying without one (the ground station sees no mocap)",
+                   opt_.mocap_connect_timeout_s);
+    }
   }
   bool link_up = links_.link.connected();
   clock_.anchor(SimClock::at(0), opt_.lockstep ? 1.0 : opt_.speed);

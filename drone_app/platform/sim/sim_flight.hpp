@@ -59,6 +59,7 @@ struct SimOptions {
   double speed = 1.0;             // paced mode
   double answer_timeout_s = 2.0;  // lockstep: a frame's answer is given up after this (wall)
   double connect_timeout_s = 30;  // lockstep: how long to wait for the ground station at the start
+  double mocap_connect_timeout_s = 5;  // lockstep: then for its mocap client
   double physics_hz = 1000;
   bool jpeg = true;
   int jpeg_quality = 85;

@@ -1,0 +1,72 @@
+"""The table of `./alight campaign --all`: one row per scenario from each scenario's report
+(campaign.json), the failures under it with the command that replays each, and the block of
+the README that holds it. Pure functions, tested in tests/tools/."""
+
+BEGIN = "<!-- scenario table: written by ./alight campaign --all --readme; do not edit by hand -->"
+END = "<!-- end of scenario table -->"
+
+
+def _cm(v):
+    return "–" if v is None else f"{100 * v:.1f}"
+
+
+def _m(v, sign=False):
+    if v is None:
+        return "–"
+    return f"{v:+.3f}" if sign else f"{v:.3f}"
+
+
+def row(report, description):
+    lo, hi = report["success_rate_95"]
+    td = report["touchdown_error_m"]
+    tl = report["time_to_land_s"]["median"]
+    return (f"| `{report['scenario']}`: {description} "
+            f"| {report['landed']}/{report['runs']} ({100 * lo:.0f}–{100 * hi:.0f} %) "
+            f"| {_cm(td['median'])} / {_cm(td['p95'])} / {_cm(td['p99'])} / {_cm(td['max'])} cm "
+            f"| {_m(report['prediction_mean_x_m']['median'], True)}, {_m(report['prediction_mean_y_m']['median'], True)} m "
+            f"| {_m(report['prediction_rms_x_m']['median'])}, {_m(report['prediction_rms_y_m']['median'])} m "
+            f"| {'–' if tl is None else f'{tl:.1f} s'} |")
+
+
+def table(entries, setup):
+    """entries: (report, description) for each scenario, in order; setup: one sentence on how
+    the figures were made (runs, machine, command). Markdown, between the README's markers."""
+    lines = [BEGIN, "", setup, "",
+             "| scenario | landed (95 % interval) | touchdown error median / p95 / p99 / max "
+             "| prediction mean x, y (median) | prediction RMS x, y (median) | time to land (median) |",
+             "|---|---|---|---|---|---|"]
+    lines += [row(r, d) for r, d in entries]
+    failures = [(r["scenario"], f) for r, _ in entries for f in r["failures"]]
+    lines.append("")
+    if failures:
+        lines.append("Runs that did not land, and the command that flies each again:")
+        lines.append("")
+        lines += [f"- `{s}` seed {f['seed']}: {f['outcome']}. `{f['replay']}`" for s, f in failures]
+    else:
+        lines.append("Every run landed.")
+    lines += ["", END]
+    return "\n".join(lines) + "\n"
+
+
+def replace_block(text, block):
+    """text with the lines from BEGIN to END (both included) replaced by block, which carries
+    its own markers. Raises ValueError unless both markers appear once, in order."""
+    first, last = text.find(BEGIN), text.find(END)
+    if first < 0 or last < 0 or text.count(BEGIN) != 1 or text.count(END) != 1 or last < first:
+        raise ValueError("the README has no scenario table block (its two marker lines, once each, in order)")
+    end = last + len(END)
+    if text[end:end + 1] == "\n":
+        end += 1
+    return text[:first] + block + text[end:]
+
+
+def scenarios_in_block(text):
+    """The scenario names of the rows in the README's block."""
+    first, last = text.find(BEGIN), text.find(END)
+    if first < 0 or last < first:
+        return []
+    names = []
+    for line in text[first:last].splitlines():
+        if line.startswith("| `"):
+            names.append(line[3:line.index("`", 3)])
+    return names
