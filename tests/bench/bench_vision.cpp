@@ -1,6 +1,7 @@
 // Detection + pose per frame (one core): OpenCV's default detector alone, ours on the whole
 // frame, ours on a region of interest around the last detection (the tracking case), at
-// 320x240 and 640x480, for the eArUco seen from several heights with 1 px blur and noise 3.
+// 320x240 and 640x480, for the eArUco seen from several heights with 1 px blur and noise 3;
+// and (BM_Versus) the three on the same frames in turn, with ours as a ratio of OpenCV's.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/aruco.hpp>
@@ -92,6 +93,47 @@ void BM_Detect(benchmark::State& state, Mode mode) {
   }
   report(state, t, found, n);
 }
+
+// Ours on the whole frame and on the tracked region, and OpenCV's default detector, taking
+// turns on each frame, so that the ratios compare the same frames at the same moment of a noisy
+// machine: ours / OpenCV's p50, below 1 where ours is faster.
+void BM_Versus(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const auto cam = camera(320);
+  const auto imgs = frames(cam, static_cast<double>(state.range(0)) / 10.0);
+  const auto layout = common::default_earuco_layout();
+  const MarkerDetector detector(layout);
+  const auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000);
+  const auto defaults = cv::aruco::DetectorParameters::create();
+  std::vector<cv::Rect> hints;
+  for (const auto& img : imgs) hints.push_back(detector.detect(img).region);
+  common::DurationHistogram opencv, full, roi;
+  common::SteadyClock clock;
+  size_t i = 0;
+  for (auto _ : state) {
+    const cv::Mat& img = imgs[i % imgs.size()];
+    auto t0 = clock.now();
+    std::vector<int> ids;
+    std::vector<std::vector<cv::Point2f>> corners;
+    cv::aruco::detectMarkers(img, dict, corners, ids, defaults);
+    opencv.add((clock.now() - t0).count());
+    t0 = clock.now();
+    benchmark::DoNotOptimize(detector.detect(img));
+    full.add((clock.now() - t0).count());
+    t0 = clock.now();
+    benchmark::DoNotOptimize(detector.detect(img, hints[i % hints.size()]));
+    roi.add((clock.now() - t0).count());
+    ++i;
+  }
+  const auto p50 = [](const common::DurationHistogram& h) { return static_cast<double>(h.quantile(0.5)) / 1e3; };
+  state.counters["opencv_p50_us"] = p50(opencv);
+  state.counters["full_p50_us"] = p50(full);
+  state.counters["roi_p50_us"] = p50(roi);
+  state.counters["roi_p99_us"] = static_cast<double>(roi.quantile(0.99)) / 1e3;
+  state.counters["full_vs_opencv"] = p50(full) / p50(opencv);
+  state.counters["roi_vs_opencv"] = p50(roi) / p50(opencv);
+}
+BENCHMARK(BM_Versus)->ArgName("h_dm")->Arg(3)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
 
 void sizes(benchmark::internal::Benchmark* b) {
   for (int w : {320, 640}) {
