@@ -48,8 +48,9 @@ void RayGrid::row(int v, int u0, int u1, float* __restrict__ xn, float* __restri
 
 // Also built for AVX2, picked at load time where the processor has it: its first loop then
 // takes 8 rays at a time instead of 4.
-__attribute__((target_clones("avx2", "default"))) void sample_plane(const Eigen::Matrix3f& B, const float* __restrict__ xn, const float* __restrict__ yn, int n,
-                  const PlaneTexture& tex, float focal_px, float* __restrict__ value, float* __restrict__ coverage) {
+__attribute__((target_clones("avx2", "default"))) void sample_plane(
+    const Eigen::Matrix3f& B, const float* __restrict__ xn, const float* __restrict__ yn, int n, const PlaneTexture& tex,
+    float focal_px, float* __restrict__ value, float* __restrict__ coverage) {
   // In locals, so that the stores cannot be taken to change them.
   const float b00 = B(0, 0), b01 = B(0, 1), b02 = B(0, 2), b10 = B(1, 0), b11 = B(1, 1), b12 = B(1, 2);
   const float b20 = B(2, 0), b21 = B(2, 1), b22 = B(2, 2);

@@ -99,7 +99,7 @@ MOCAP_PORT_TAKEN = "sim: cannot serve mocap on"
 
 
 class GroundStationFailed(RuntimeError):
-    pass
+    """The station exited, or did not listen, before a drone could be started."""
 
 
 class Flight:
@@ -167,6 +167,9 @@ class Flight:
                 raise GroundStationFailed(f"ground_station exited ({self.gs.returncode}) before listening; "
                                           f"see {self.out_dir}/ground_station.log")
             time.sleep(0.005)
+        self.gs.kill()
+        self.gs.wait()
+        self.gs = None
         raise GroundStationFailed(f"ground_station did not listen within {timeout_s} s")
 
     def start_ground(self, terminal=False):
@@ -294,7 +297,6 @@ def run_flight(bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, 
             flight.stop_ground()
         if code == 0 or attempt + 1 == attempts or not flight.mocap_port_was_taken():
             return flight.summary(), code
-    return flight.summary(), code
 
 
 def timestamp():

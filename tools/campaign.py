@@ -50,7 +50,7 @@ def fly(a, scenario, out, label=""):
             try:
                 summary, code = f.result()
                 results[s] = summary or {"landed": False, "outcome": f"no summary (drone_app exit code {code})"}
-            except OSError as e:  # the binaries could not be started: a failed run, not a crash
+            except (OSError, alight_sim.GroundStationFailed) as e:  # a failed run, not a crash
                 results[s] = {"landed": False, "outcome": f"could not run: {e}"}
             landed += 1 if results[s].get("landed") else 0
             progress(label, len(results), len(seeds), landed, started)
