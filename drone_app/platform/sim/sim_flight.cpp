@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <limits>
 #include <thread>
 #include <utility>
 
@@ -115,10 +116,23 @@ bool SimFlight::wait_answer(uint32_t seq) {
          arrived_.count(seq) > 0;
 }
 
+void SimFlight::await_answers(double due_by_s, bool link_up) {
+  while (!awaited_.empty() && awaited_.front().due_s <= due_by_s + 1e-9) {
+    const uint32_t seq = awaited_.front().seq;
+    awaited_.pop_front();
+    if (!link_up || answered_.count(seq)) continue;
+    if (!wait_answer(seq)) {
+      ++answers_lost_;
+      spdlog::warn("sim: no answer to frame {} within {:.1f} s", seq, opt_.answer_timeout_s);
+    }
+  }
+}
+
 void SimFlight::take_answers(double now_s) {
   {
     std::lock_guard l(mu_);
     for (auto& [seq, a] : arrived_) {
+      answered_.insert(seq);
       Due d;
       d.row.seq = seq;
       d.row.t_capture = SimClock::seconds(common::Nanos(a.t.capture_time_ns));
@@ -130,6 +144,7 @@ void SimFlight::take_answers(double now_s) {
     }
     arrived_.clear();
   }
+  while (answered_.size() > 256) answered_.erase(answered_.begin());
   while (!pending_.empty() && pending_.front().due_s <= now_s + 1e-9) {
     auto& d = pending_.front();
     d.row.t_applied = now_s;
@@ -237,6 +252,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
       }
       if (!now_up && link_up) link_down_since_s_ = t;
       link_up = now_up;
+      await_answers(t, link_up);
       take_answers(t);
       FlightInputs in;
       in.now_ns = SimClock::at(t).count();
@@ -338,14 +354,20 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     if (world_.camera_due()) {
       const auto shot = world_.capture();
       // With no ground station there is no one to send to: the frame is taken and dropped.
-      if (link_up) send_frame(shot, pose_now(t), world_.sonar());
-      if (opt_.lockstep && link_up && !wait_answer(shot.seq)) {
-        ++answers_lost_;
-        spdlog::warn("sim: no answer to frame {} within {:.1f} s", shot.seq, opt_.answer_timeout_s);
-      }
+      const auto pose = pose_now(t);
+      const auto sonar = world_.sonar();
+      // Lockstep: the station has one frame at a time (a second would take the first one's
+      // place, as the newest frame does on a real link), so the last one's answer comes
+      // before this one leaves; it was drawn while the station worked.
+      if (opt_.lockstep) await_answers(std::numeric_limits<double>::infinity(), link_up);
+      if (link_up) send_frame(shot, pose, sonar);
+      if (opt_.lockstep && link_up) awaited_.push_back({shot.seq, shot.capture_time_s + sc_.link_latency_s});
     }
     pace(t, link_up);
   }
+  // The last frame's answer too, so that the station has answered every frame it was sent
+  // before the link closes.
+  if (opt_.lockstep) await_answers(std::numeric_limits<double>::infinity(), links_.link.connected());
   cmd = {};
   report_.set_frames(frames_sent_, answers_lost_);
   report_.finish();

@@ -7,6 +7,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 
 #include "common/clock.hpp"
 #include "drone_app/command_latch.hpp"
@@ -101,6 +102,11 @@ class SimFlight {
   };
   void send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose, std::optional<double> sonar);
   bool wait_answer(uint32_t seq);
+  // Lockstep: waits for the answers due by due_by_s (a frame's is due the link's latency
+  // after its capture) that have not come yet. The world flies on until then, so the station
+  // works on a frame while the world draws the next; the answer is applied at the same
+  // simulated time as if the world had stopped for it.
+  void await_answers(double due_by_s, bool link_up);
   void take_answers(double now_s);
   std::optional<hal::PoseSample> pose_now(double now_s);
   std::optional<TargetMocap> target_mocap() const;
@@ -131,6 +137,12 @@ class SimFlight {
     AnswerRow row;
   };
   std::deque<Due> pending_;  // answers waiting for their simulated latency
+  struct Awaited {
+    uint32_t seq;
+    double due_s;
+  };
+  std::deque<Awaited> awaited_;  // lockstep: frames sent, their answers not yet waited for
+  std::set<uint32_t> answered_;  // the frames whose answers have come (the latest 256)
   std::optional<protocol::TargetState> target_;
   int64_t target_received_ns_ = 0;
   double link_down_since_s_ = -1;
