@@ -66,7 +66,7 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool t
       ++out.rejected_small;
       continue;
     }
-    if (near_border(m, gray.size()) || cut_by_border(gray, m)) {
+    if (near_border(m, gray.size(), params_.border_margin_px) || cut_by_border(gray, m)) {
       ++out.rejected_at_border;
       continue;
     }
@@ -106,8 +106,8 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool t
   out.markers = std::move(consistent);
 }
 
-bool MarkerDetector::near_border(const DetectedMarker& m, const cv::Size& size) const {
-  const float b = static_cast<float>(params_.border_margin_px);
+bool MarkerDetector::near_border(const DetectedMarker& m, const cv::Size& size, double margin_px) const {
+  const float b = static_cast<float>(margin_px);
   for (const auto& c : m.corners) {
     if (c.x < b || c.y < b || c.x > size.width - 1 - b || c.y > size.height - 1 - b) return true;
   }
@@ -251,11 +251,13 @@ void MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m) const 
   }
   DetectedMarker moved = m;
   moved.corners = refined;
-  // Two sides' lines meet at the true corner. Outside the image means that the border cut
-  // the marker and the contour's corner is wrong: report it so. Inside, but more than a cell
-  // from the contour's corner, means the refinement went wrong: keep the contour's corners.
-  if (near_border(moved, gray.size())) {
-    m.corners = refined;
+  // Two sides' lines meet at the true corner. At the border, for a contour that reaches it
+  // too, means that the border cut the marker and the contour's corner is wrong: report it so.
+  // At the border for a contour well inside the image (a cut one whose contour stops short of
+  // the border is cut_by_border's), or inside but more than a cell from the contour's corner,
+  // means the refinement went wrong (a smeared, dim, noisy edge): keep the contour's corners.
+  if (near_border(moved, gray.size(), params_.border_margin_px)) {
+    if (near_border(m, gray.size(), params_.border_margin_px + std::min(cell, 4.f))) m.corners = refined;
     return;
   }
   for (int k = 0; k < 4; ++k) {
@@ -298,7 +300,7 @@ Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::R
     if (params_.refinement == CornerRefinement::kEdgeLines) refine_edges(gray, m);
     // The sides' lines meet at the true corners: a marker cut by the border has a refined
     // corner outside the image even when its contour's corner was inside.
-    if (near_border(m, gray.size())) {
+    if (near_border(m, gray.size(), params_.border_margin_px)) {
       ++out.rejected_at_border;
     } else {
       refined.push_back(m);

@@ -75,7 +75,8 @@ class MarkerDetector {
 
  private:
   void detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked, Detections& out) const;
-  bool near_border(const DetectedMarker& m, const cv::Size& size) const;
+  // Whether a corner lies within margin_px of the image border.
+  bool near_border(const DetectedMarker& m, const cv::Size& size, double margin_px) const;
   bool cut_by_border(const cv::Mat& gray, const DetectedMarker& m) const;
   void refine_subpix(const cv::Mat& gray, DetectedMarker& m) const;
   void refine_edges(const cv::Mat& gray, DetectedMarker& m) const;

@@ -35,6 +35,9 @@ if(ALIGHT_BUILD_GROUND)
   alight_test(vision_range_test
     SOURCES ground_station/vision_range_test.cpp
     LIBS alight::vision alight::sim_render)
+  alight_test(detector_vs_opencv_test
+    SOURCES ground_station/detector_vs_opencv_test.cpp
+    LIBS alight::vision alight::sim_render)
   alight_test(camera_sim_detection_test
     SOURCES ground_station/camera_sim_detection_test.cpp
     LIBS alight::vision alight::sim)

@@ -1,0 +1,121 @@
+// Our rejection rules (border run, nesting, perimeter, fallback) against OpenCV's default
+// detector on hard frames: 8 px of motion blur, half exposure, noise 5, at 0.5 m and at 4 m.
+// A frame where OpenCV finds the outer marker (190) with its corners where they are and we do
+// not is a marker our rules threw away; only markers under our 10 px rule may be.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <opencv2/aruco.hpp>
+
+#include "ground_station/vision/marker_detector.hpp"
+#include "vision_scenes.hpp"
+
+namespace alight::ground_station::vision {
+namespace {
+
+struct Counts {
+  int frames = 0, opencv = 0, ours = 0, opencv_only = 0, opencv_only_small = 0;
+};
+
+// One exposure: the camera slides `blur_px` pixels' worth across the plate while the shutter
+// is open, at half exposure, then noise. Drawn as the reference path draws it, one render()
+// per instant.
+struct Smear {
+  double h, yaw, dir, ox, oy, tilt_x, tilt_y, travel_m;
+  Eigen::Isometry3d at(double s) const {
+    return sim::camera_above_target(h, ox + s * travel_m * std::cos(dir), oy + s * travel_m * std::sin(dir), yaw, tilt_x,
+                                    tilt_y);
+  }
+};
+
+Smear random_smear(double h, double blur_px, double fx, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  return {h, M_PI * u(rng), M_PI * u(rng), 0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng), blur_px * h / fx};
+}
+
+cv::Mat expose(const sim::MarkerRenderer& r, const Smear& m, std::mt19937& rng) {
+  sim::RenderOptions o;
+  o.exposure = 0.5;
+  constexpr int kInstants = 11;
+  cv::Mat acc = cv::Mat::zeros(240, 320, CV_32FC1);
+  for (int k = 0; k < kInstants; ++k) {
+    cv::Mat f;
+    r.render(m.at(static_cast<double>(k) / (kInstants - 1) - 0.5), o, rng).convertTo(f, CV_32FC1);
+    acc += f / kInstants;
+  }
+  sim::add_gaussian_noise(acc, 5.0, rng);
+  cv::Mat out;
+  acc.convertTo(out, CV_8UC1);
+  return out;
+}
+
+Counts count(double h) {
+  common::CameraModel cam;
+  const auto layout = common::default_earuco_layout();
+  const sim::MarkerRenderer renderer(cam, layout);
+  const MarkerDetector ours(layout);
+  const auto dict = cv::aruco::getPredefinedDictionary(layout.dictionary_id());
+  const auto defaults = cv::aruco::DetectorParameters::create();
+  size_t outer = 0;
+  for (size_t i = 0; i < layout.markers.size(); ++i) {
+    if (layout.markers[i].side_m > layout.markers[outer].side_m) outer = i;
+  }
+  const int id = layout.markers[outer].id;
+  std::mt19937 rng(static_cast<uint32_t>(h * 1000));
+  Counts c;
+  // 60 views with the whole smear of the outer marker in the image (at 0.5 m it spans 180 px
+  // of the 240, so most headings and offsets put a corner out).
+  for (int tries = 0; c.frames < 60 && tries < 4000; ++tries) {
+    const Smear m = random_smear(h, 8.0, cam.fx, rng);
+    if (!renderer.fully_in_view(m.at(-0.5), outer, 2.0) || !renderer.fully_in_view(m.at(0.5), outer, 2.0)) continue;
+    const Eigen::Isometry3d T = m.at(0);
+    const cv::Mat img = expose(renderer, m, rng);
+    ++c.frames;
+    const auto truth = renderer.project_corners(T, outer);
+    std::vector<int> ids;
+    std::vector<std::vector<cv::Point2f>> corners;
+    cv::aruco::detectMarkers(img, dict, corners, ids, defaults);
+    bool theirs = false;
+    double side = 0;
+    for (size_t m = 0; m < ids.size(); ++m) {
+      if (ids[m] != id) continue;
+      // Its corners where the marker is (within 3 px: the smear moves a contour's corner), in
+      // OpenCV's order, so not a misread.
+      double worst = 0;
+      for (int j = 0; j < 4; ++j) {
+        worst = std::max(worst, std::hypot(corners[m][j].x - truth[j].x(), corners[m][j].y - truth[j].y()));
+        side += cv::norm(corners[m][j] - corners[m][(j + 1) % 4]) / 4;
+      }
+      theirs = worst <= 3.0;
+    }
+    bool found = false;
+    for (const auto& m : ours.detect(img).markers) found = found || m.id == id;
+    c.opencv += theirs;
+    c.ours += found;
+    if (theirs && !found) {
+      ++c.opencv_only;
+      if (side < ours.params().min_side_px) ++c.opencv_only_small;
+    }
+  }
+  std::printf("%.1f m: %d frames with the outer marker in view; OpenCV %d, ours %d; OpenCV's alone %d (%d under %.0f px)\n",
+              h, c.frames, c.opencv, c.ours, c.opencv_only, c.opencv_only_small, ours.params().min_side_px);
+  return c;
+}
+
+TEST(DetectorVsOpenCv, NoMarkerThatOpenCvFindsIsThrownAwayOnSmearedDimNoisyFrames) {
+  for (const double h : {0.5, 4.0}) {
+    const auto c = count(h);
+    ASSERT_EQ(c.frames, 60) << h;
+    // At 4 m OpenCV finds the smeared 23 px marker in about one frame in ten: enough to count.
+    ASSERT_GE(c.opencv, 3) << "frames too hard for the comparison to mean anything, at " << h << " m";
+    // The aim is none at either height. At 4 m two frames in 60 remain where our detectMarkers
+    // call (its threshold windows and bit sampling, not a rejection rule) finds no candidate
+    // that OpenCV's defaults do: held there until that search is ours, so that no rule of ours
+    // adds to them. Before the refinement's border rule knew a failed refinement from a cut
+    // marker, there were 2 of 60 at 0.5 m and 4 of 60 at 4 m.
+    EXPECT_LE(c.opencv_only - c.opencv_only_small, h < 1 ? 0 : 2) << h << " m";
+  }
+}
+
+}  // namespace
+}  // namespace alight::ground_station::vision
