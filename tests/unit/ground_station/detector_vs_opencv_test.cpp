@@ -1,7 +1,8 @@
 // Our rejection rules (border run, nesting, perimeter, fallback) against OpenCV's default
 // detector on hard frames: 8 px of motion blur, half exposure, noise 5, at 0.5 m and at 4 m.
 // A frame where OpenCV finds the outer marker (190) with its corners where they are and we do
-// not is a marker our rules threw away; only markers under our 10 px rule may be.
+// not is a marker our rules threw away; only markers under our 10 px rule may be. And on the
+// same frames, none that the image border cuts may get through.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -115,6 +116,37 @@ TEST(DetectorVsOpenCv, NoMarkerThatOpenCvFindsIsThrownAwayOnSmearedDimNoisyFrame
     // marker, there were 2 of 60 at 0.5 m and 4 of 60 at 4 m.
     EXPECT_LE(c.opencv_only - c.opencv_only_small, h < 1 ? 0 : 2) << h << " m";
   }
+}
+
+// The other side of that rule: on the same smeared frames, with the plate sliding out of view
+// in every direction, no marker is reported whose corners are not all in the image.
+TEST(DetectorVsOpenCv, NoMarkerCutByTheBorderIsReportedOnSmearedDimNoisyFrames) {
+  common::CameraModel cam;
+  const auto layout = common::default_earuco_layout();
+  const sim::MarkerRenderer renderer(cam, layout);
+  const MarkerDetector ours(layout);
+  std::mt19937 rng(29);
+  int cut = 0, reported_cut = 0;
+  for (const double h : {0.5, 0.8, 1.2}) {
+    for (int k = 0; k < 40; ++k) {
+      Smear m = random_smear(h, 8.0, cam.fx, rng);
+      // Far enough off centre that the outer marker crosses the border in most views.
+      std::uniform_real_distribution<double> off(0.35 * h, 0.6 * h);
+      const double a = std::uniform_real_distribution<double>(-M_PI, M_PI)(rng);
+      m.ox = off(rng) * std::cos(a);
+      m.oy = off(rng) * std::sin(a);
+      const Eigen::Isometry3d T = m.at(0);
+      const cv::Mat img = expose(renderer, m, rng);
+      for (size_t i = 0; i < layout.markers.size(); ++i) cut += !renderer.fully_in_view(T, i, 0.0);
+      for (const auto& d : ours.detect(img).markers) {
+        const bool in_view = renderer.fully_in_view(T, d.layout_index, 0.0);
+        reported_cut += !in_view;
+        EXPECT_TRUE(in_view) << "marker " << d.id << " at " << h << " m, view " << k;
+      }
+    }
+  }
+  std::printf("%d markers cut by the border in 120 views, %d of them reported\n", cut, reported_cut);
+  EXPECT_GT(cut, 60);
 }
 
 }  // namespace
