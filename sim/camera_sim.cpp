@@ -30,8 +30,8 @@ cv::Mat CameraSim::capture(const std::vector<Eigen::Isometry3d>& poses, double t
     if (t_s >= e.start_s && t_s < e.start_s + e.duration_s) gain *= e.gain;
   }
   const int n = poses.size() < 2 ? 1 : subframes_for(poses.front(), poses.back());
-  std::vector<Eigen::Isometry3d> subframes;
-  subframes.reserve(n);
+  std::vector<Eigen::Isometry3d>& subframes = subframes_;
+  subframes.clear();
   for (int i = 0; i < n; ++i) {
     // Evenly spaced instants over the exposure, each taken from the nearest pose given.
     const double u = n == 1 ? 0.5 : static_cast<double>(i) / (n - 1);

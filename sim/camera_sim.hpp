@@ -64,6 +64,7 @@ class CameraSim {
   std::mt19937 rng_;
   size_t outer_ = 0;  // the largest marker, whose corners measure the image motion
   // Kept from frame to frame (see MarkerRenderer::Scratch).
+  std::vector<Eigen::Isometry3d> subframes_;
   cv::Mat acc_, defocused_;
   MarkerRenderer::Scratch scratch_;
 };

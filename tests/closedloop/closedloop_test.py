@@ -75,8 +75,12 @@ class Recorder(unittest.TestCase):
         d = work_dir("record")
         logs = os.path.join(WORK, "record_logs")
         shutil.rmtree(logs, ignore_errors=True)
+        # The station's mocap client asks the server to connect back at the lab's default
+        # period (0.5 s), not the harness's 20 ms, so that its first request misses the drone's
+        # server and the flight's wait for the client is what keeps the first samples.
         s, code = alight_sim.run_flight(BIN, "paper_moving", d, lockstep=True, video=False,
-                                        drone_args=("--record", logs), ground_args=("--record", logs))
+                                        drone_args=("--record", logs),
+                                        ground_args=("--record", logs, "--set", "mocap.lob_retry_s=0.5"))
         self.assertIsNotNone(s, "no summary")
         self.assertTrue(s["landed"], s["outcome"])
         ground = [os.path.join(logs, f) for f in os.listdir(logs) if f.startswith("ground_station-")]
@@ -100,8 +104,7 @@ class Recorder(unittest.TestCase):
 
         # The station recorded every target mocap sample, from the first simulated instant: a
         # flight that started before the station's mocap client was there lost its first
-        # samples (with the client's default retry delays, half of them at 10x real time), and
-        # the replay judged fewer frames.
+        # samples (half of them at 10x real time), and the replay judged fewer frames.
         counted = re.search(r"mocap target +(\d+)", self.run_tool("log", "info", ground[0]))
         self.assertIsNotNone(counted)
         self.assertGreaterEqual(int(counted.group(1)), int(120 * s["sim_time_s"]))
