@@ -1,5 +1,7 @@
 #include "ground_station/vision/marker_detector.hpp"
 
+#include "ground_station/vision/marker_reader.hpp"
+
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -20,6 +22,24 @@ bool inside(const std::array<cv::Point2f, 4>& quad, const cv::Point2f& p) {
 }
 
 cv::Point2f centre(const std::array<cv::Point2f, 4>& c) { return (c[0] + c[1] + c[2] + c[3]) * 0.25f; }
+
+// The image noise's standard deviation, grey levels: the median absolute difference of
+// horizontal neighbours (for Gaussian noise of sigma s, 0.954 s), over every fourth row. Edges
+// and texture are a small part of the pixels, so the median sees the noise.
+double noise_sigma(const cv::Mat& g) {
+  std::array<uint32_t, 256> hist{};
+  uint32_t n = 0;
+  for (int y = 0; y < g.rows; y += 4) {
+    const uint8_t* r = g.ptr<uint8_t>(y);
+    for (int x = 0; x + 1 < g.cols; ++x) ++hist[static_cast<size_t>(std::abs(r[x + 1] - r[x]))];
+    n += static_cast<uint32_t>(std::max(0, g.cols - 1));
+  }
+  uint32_t below = 0;
+  size_t bin = 0;
+  while (bin < hist.size() && below + hist[bin] < n / 2) below += hist[bin++];
+  const double within = bin < hist.size() && hist[bin] ? (n / 2.0 - below) / hist[bin] : 0;
+  return (static_cast<double>(bin) + within) / 0.954;
+}
 
 }  // namespace
 
@@ -46,21 +66,35 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool t
   aruco_->adaptiveThreshWinSizeMin = tracked ? params_.roi_threshold_window : params_.threshold_window_min;
   aruco_->adaptiveThreshWinSizeMax = tracked ? params_.roi_threshold_window : params_.threshold_window_max;
   aruco_->adaptiveThreshWinSizeStep = params_.threshold_window_step;
-  cv::aruco::detectMarkers(gray(area), dictionary_, corners, ids, aruco_);
+  // OpenCV finds the outlines (and reads them, in the smoothed image); every outline, read or
+  // not, is read again in the image itself.
+  std::vector<std::vector<cv::Point2f>> unread;
+  if (params_.search_blur_sigma_px > 0 && noise_sigma(gray(area)) >= params_.search_blur_min_noise) {
+    cv::GaussianBlur(gray(area), smoothed_, cv::Size(3, 3), params_.search_blur_sigma_px);
+    cv::aruco::detectMarkers(smoothed_, dictionary_, corners, ids, aruco_, unread);
+  } else {
+    cv::aruco::detectMarkers(gray(area), dictionary_, corners, ids, aruco_, unread);
+  }
+  corners.insert(corners.end(), unread.begin(), unread.end());
+  const cv::Point2f offset(static_cast<float>(area.x), static_cast<float>(area.y));
   std::vector<DetectedMarker> found;
-  for (size_t k = 0; k < ids.size(); ++k) {
+  for (const auto& outline : corners) {
+    std::array<cv::Point2f, 4> quad;
+    for (size_t c = 0; c < 4; ++c) quad[c] = outline[c] + offset;
+    const auto read = read_marker(gray, quad, *dictionary_, *aruco_, cell_scratch_);
+    if (!read) continue;
     size_t index = layout_.markers.size();
     for (size_t i = 0; i < layout_.markers.size(); ++i) {
-      if (layout_.markers[i].id == ids[k]) index = i;
+      if (layout_.markers[i].id == read->id) index = i;
     }
     if (index == layout_.markers.size()) {
       ++out.ignored_ids;
       continue;
     }
     DetectedMarker m;
-    m.id = ids[k];
+    m.id = read->id;
     m.layout_index = index;
-    for (int c = 0; c < 4; ++c) m.corners[c] = corners[k][c] + cv::Point2f(static_cast<float>(area.x), static_cast<float>(area.y));
+    m.corners = read->corners;
     m.side_px = mean_side(m.corners);
     if (m.side_px < params_.min_side_px) {
       ++out.rejected_small;

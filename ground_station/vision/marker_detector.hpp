@@ -38,6 +38,15 @@ struct DetectorParams {
   int threshold_window_max = 17;
   int threshold_window_step = 7;
   int roi_threshold_window = 7;  // one pass in a tracked region
+  // Where the image's noise is at least search_blur_min_noise grey levels, the candidates are
+  // searched for (threshold, contours) in the image smoothed by a 3x3 Gaussian of
+  // search_blur_sigma_px; their bits are read and their corners refined in the image itself.
+  // Such noise, near OpenCV's threshold constant (7), breaks the thresholded image into
+  // thousands of specks, each traced as a contour: at noise 8 that is 5 ms a frame, nine tenths
+  // of the detector's time. Below it the specks are few, and smoothing would only cost the
+  // smallest markers their outline.
+  double search_blur_min_noise = 5.0;
+  double search_blur_sigma_px = 1.0;
   double roi_margin = 0.6;  // added on each side, as a fraction of the region's size
   int roi_min_px = 48;
 };
@@ -85,6 +94,8 @@ class MarkerDetector {
   DetectorParams params_;
   cv::Ptr<cv::aruco::Dictionary> dictionary_;
   cv::Ptr<cv::aruco::DetectorParameters> aruco_;
+  // Kept to reuse their memory: the searched region smoothed, a candidate warped to cells.
+  mutable cv::Mat smoothed_, cell_scratch_;
 };
 
 }  // namespace alight::ground_station::vision

@@ -30,14 +30,14 @@ common::CameraModel camera(int width) {
 }
 
 // 64 frames at the given height: random heading, tilt up to 5 degrees, offset up to 5 cm.
-std::vector<cv::Mat> frames(const common::CameraModel& cam, double h) {
+std::vector<cv::Mat> frames(const common::CameraModel& cam, double h, double noise = 3) {
   const auto layout = common::default_earuco_layout();
   const sim::MarkerRenderer r(cam, layout);
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(-1, 1);
   sim::RenderOptions o;
   o.blur_sigma_px = cam.width / 320.0;
-  o.noise_sigma = 3;
+  o.noise_sigma = noise;
   std::vector<cv::Mat> out;
   for (int k = 0; k < 64; ++k) {
     out.push_back(r.render(sim::camera_above_target(h, 0.05 * u(rng), 0.05 * u(rng), M_PI * u(rng), 0.09 * u(rng), 0.09 * u(rng)), o, rng));
@@ -96,11 +96,12 @@ void BM_Detect(benchmark::State& state, Mode mode) {
 
 // Ours on the whole frame and on the tracked region, and OpenCV's default detector, taking
 // turns on each frame, so that the ratios compare the same frames at the same moment of a noisy
-// machine: ours / OpenCV's p50, below 1 where ours is faster.
+// machine: ours / OpenCV's p50, below 1 where ours is faster. At noise 3 (the realistic frames)
+// and 8 (blur_dropouts' sensor), where ours searches a smoothed copy.
 void BM_Versus(benchmark::State& state) {
   cv::setNumThreads(1);
   const auto cam = camera(320);
-  const auto imgs = frames(cam, static_cast<double>(state.range(0)) / 10.0);
+  const auto imgs = frames(cam, static_cast<double>(state.range(0)) / 10.0, static_cast<double>(state.range(1)));
   const auto layout = common::default_earuco_layout();
   const MarkerDetector detector(layout);
   const auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000);
@@ -133,7 +134,11 @@ void BM_Versus(benchmark::State& state) {
   state.counters["full_vs_opencv"] = p50(full) / p50(opencv);
   state.counters["roi_vs_opencv"] = p50(roi) / p50(opencv);
 }
-BENCHMARK(BM_Versus)->ArgName("h_dm")->Arg(3)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Unit(benchmark::kMicrosecond)->MinTime(0.3);
+BENCHMARK(BM_Versus)
+    ->ArgNames({"h_dm", "noise"})
+    ->ArgsProduct({{3, 5, 10, 20, 40}, {3, 8}})
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(0.3);
 
 void sizes(benchmark::internal::Benchmark* b) {
   for (int w : {320, 640}) {

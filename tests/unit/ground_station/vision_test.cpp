@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <opencv2/aruco.hpp>
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -10,6 +11,7 @@
 #include "ground_station/vision/marker_detector.hpp"
 #include "common/config.hpp"
 #include "ground_station/vision/marker_pose.hpp"
+#include "ground_station/vision/marker_reader.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "vision_scenes.hpp"
 
@@ -203,6 +205,96 @@ TEST_F(Vision, NoFalseDetections) {
   }
   EXPECT_EQ(found, 0);
   EXPECT_GT(ignored, 40);  // the other ids were seen, and ignored
+}
+
+// The detector reads each outline's bits itself (in the image, where OpenCV's search saw a
+// smoothed copy): held to OpenCV's own reading of the same outlines, on the same image, sharp
+// and noisy, near and far: the same id and corner order for every marker OpenCV reads, and no
+// id for any outline it could not read.
+TEST_F(Vision, ReaderReadsWhatOpenCvReads) {
+  const auto dict = cv::aruco::getPredefinedDictionary(layout_.dictionary_id());
+  auto params = cv::aruco::DetectorParameters::create();
+  params->perspectiveRemovePixelPerCell = 8;
+  std::mt19937 rng(31);
+  cv::Mat scratch;
+  int read = 0, unread = 0;
+  for (const double noise : {0.0, 3.0, 8.0}) {
+    for (const double h : {0.3, 0.6, 1.0, 1.4, 2.5, 4.0}) {
+      for (int k = 0; k < 6; ++k) {
+        sim::RenderOptions o;
+        o.blur_sigma_px = 1;
+        o.noise_sigma = noise;
+        const cv::Mat img = renderer_.render(testing::random_view(rng, h, 0.05, 0.08).T_cam_target, o, rng);
+        std::vector<int> ids;
+        std::vector<std::vector<cv::Point2f>> corners, rejected;
+        cv::aruco::detectMarkers(img, dict, corners, ids, params, rejected);
+        for (size_t i = 0; i < ids.size(); ++i) {
+          // Handed over in another rotation: the reader must turn it back.
+          const int turn = static_cast<int>(i + k) % 4;
+          std::array<cv::Point2f, 4> quad;
+          for (int c = 0; c < 4; ++c) quad[static_cast<size_t>(c)] = corners[i][static_cast<size_t>((c + turn) % 4)];
+          const auto r = read_marker(img, quad, *dict, *params, scratch);
+          ASSERT_TRUE(r) << "id " << ids[i] << " at " << h << " m, noise " << noise;
+          EXPECT_EQ(r->id, ids[i]);
+          for (size_t c = 0; c < 4; ++c) EXPECT_EQ(r->corners[c], corners[i][c]);
+          ++read;
+        }
+        for (const auto& q : rejected) {
+          EXPECT_FALSE(read_marker(img, {q[0], q[1], q[2], q[3]}, *dict, *params, scratch)) << h << " m, noise " << noise;
+          ++unread;
+        }
+      }
+    }
+  }
+  EXPECT_GT(read, 100);
+  EXPECT_GT(unread, 20);
+}
+
+// Under the noise gate the search sees the image itself, as before the smoothing existed: the
+// same markers, the same corners. Above it (noise 8), at least as many markers are found as
+// by the unsmoothed search, their corners (refined in the image itself) as close to the truth.
+TEST_F(Vision, SmoothedSearchOnlyWhereTheNoiseCallsForIt) {
+  DetectorParams unsmoothed;
+  unsmoothed.search_blur_sigma_px = 0;
+  const MarkerDetector plain(layout_, unsmoothed);
+  std::mt19937 rng(37);
+  int noisy_ours = 0, noisy_plain = 0;
+  std::vector<double> error_ours, error_plain;
+  auto worst_corner_error = [&](const DetectedMarker& m, const Eigen::Isometry3d& T) {
+    const auto truth = renderer_.project_corners(T, m.layout_index);
+    double worst = 0;
+    for (size_t c = 0; c < 4; ++c) worst = std::max(worst, std::hypot(m.corners[c].x - truth[c].x(), m.corners[c].y - truth[c].y()));
+    return worst;
+  };
+  for (const double noise : {0.0, 3.0, 8.0}) {
+    for (const double h : {0.4, 0.8, 1.2, 2.0, 3.5}) {
+      for (int k = 0; k < 8; ++k) {
+        sim::RenderOptions o;
+        o.blur_sigma_px = 1;
+        o.noise_sigma = noise;
+        const auto T = testing::random_view(rng, h, 0.05, 0.08).T_cam_target;
+        const cv::Mat img = renderer_.render(T, o, rng);
+        const auto a = detector_.detect(img);
+        const auto b = plain.detect(img);
+        if (noise < detector_.params().search_blur_min_noise) {
+          ASSERT_EQ(a.markers.size(), b.markers.size()) << h << " m, noise " << noise;
+          for (size_t i = 0; i < a.markers.size(); ++i) {
+            for (size_t c = 0; c < 4; ++c) EXPECT_EQ(a.markers[i].corners[c], b.markers[i].corners[c]);
+          }
+          continue;
+        }
+        noisy_ours += static_cast<int>(a.markers.size());
+        noisy_plain += static_cast<int>(b.markers.size());
+        for (const auto& m : a.markers) error_ours.push_back(worst_corner_error(m, T));
+        for (const auto& m : b.markers) error_plain.push_back(worst_corner_error(m, T));
+      }
+    }
+  }
+  EXPECT_GE(noisy_ours, noisy_plain);
+  EXPECT_GT(noisy_plain, 30);
+  std::printf("noise 8: %d markers found (unsmoothed %d), median worst-corner error %.3f px (unsmoothed %.3f)\n", noisy_ours,
+              noisy_plain, median(error_ours), median(error_plain));
+  EXPECT_LE(median(error_ours), median(error_plain) + 0.02);
 }
 
 TEST_F(Vision, MarkersCutByTheImageBorderAreRejected) {
