@@ -91,17 +91,20 @@ std::optional<TargetMocap> SimFlight::target_mocap() const {
   return to_target_mocap(to_pose_sample(*p));
 }
 
-void SimFlight::send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose,
-                           std::optional<double> sonar) {
+protocol::ImageFrame SimFlight::frame_of(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose,
+                                         std::optional<double> sonar) {
   const auto capture_ns = SimClock::at(shot.capture_time_s).count();
   std::optional<hal::AltitudeSample> altitude;
   if (sonar) altitude = hal::AltitudeSample{capture_ns, *sonar};
-  auto f = make_image_frame(capture_ns, shot.seq, shot.image.cols, shot.image.rows,
-                            std::span<const uint8_t>(shot.image.data, shot.image.total()), pose, altitude,
-                            opt_.jpeg ? &encoder_ : nullptr);
+  return make_image_frame(capture_ns, shot.seq, shot.image.cols, shot.image.rows,
+                          std::span<const uint8_t>(shot.image.data, shot.image.total()), pose, altitude,
+                          opt_.jpeg ? &encoder_ : nullptr);
+}
+
+void SimFlight::send_frame(protocol::ImageFrame f) {
   {
     std::lock_guard l(mu_);
-    sent_[shot.seq] = Sent{wall_.now(), state_};
+    sent_[f.frame_seq] = Sent{wall_.now(), state_};
     // Frames whose answers never came are forgotten after a while.
     while (sent_.size() > 256) sent_.erase(sent_.begin());
   }
@@ -358,9 +361,12 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
       const auto sonar = world_.sonar();
       // Lockstep: the station has one frame at a time (a second would take the first one's
       // place, as the newest frame does on a real link), so the last one's answer comes
-      // before this one leaves; it was drawn while the station worked.
-      if (opt_.lockstep) await_answers(std::numeric_limits<double>::infinity(), link_up);
-      if (link_up) send_frame(shot, pose, sonar);
+      // before this one leaves; it was drawn and encoded while the station worked.
+      if (link_up) {
+        auto frame = frame_of(shot, pose, sonar);
+        if (opt_.lockstep) await_answers(std::numeric_limits<double>::infinity(), link_up);
+        send_frame(std::move(frame));
+      }
       if (opt_.lockstep && link_up) awaited_.push_back({shot.seq, shot.capture_time_s + sc_.link_latency_s});
     }
     pace(t, link_up);

@@ -100,7 +100,10 @@ class SimFlight {
     common::Nanos wall;    // handed to the link, wall clock
     mission::State state;  // the mission's state when it was taken
   };
-  void send_frame(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose, std::optional<double> sonar);
+  // The frame as the link carries it (JPEG-encoded when configured), and its sending.
+  protocol::ImageFrame frame_of(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose,
+                                std::optional<double> sonar);
+  void send_frame(protocol::ImageFrame f);
   bool wait_answer(uint32_t seq);
   // Lockstep: waits for the answers due by due_by_s (a frame's is due the link's latency
   // after its capture) that have not come yet. The world flies on until then, so the station
