@@ -32,6 +32,7 @@ add_library(alight_ground
   mocap_command.cpp
   drone_sessions.cpp
   operator_console.cpp
+  process_memory.cpp
   terminal.cpp
   vision_commands.cpp
 )

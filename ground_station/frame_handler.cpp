@@ -70,7 +70,8 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   const auto t1 = clock_.now();
   answer.decode_ns = (t1 - t0).count();
   const cv::Mat img(frame.height, frame.width, CV_8UC1, gray_.data());
-  detections_ = detector_.detect(img, roi_);
+  detections_ = detector_.detect(img, roi_, &tracked_);
+  tracked_ = detections_;
   const auto& found = detections_;
   const auto t2 = clock_.now();
   answer.detect_ns = (t2 - t1).count();

@@ -57,6 +57,7 @@ class FrameHandler {
   estimation::TargetFilter filter_;
   std::vector<uint8_t> gray_;
   vision::Detections detections_;
+  vision::Detections tracked_;  // the last decoded frame's, to track into the next
   std::optional<cv::Rect> roi_;
   std::optional<Eigen::Isometry3d> previous_;
   int misses_ = 0;

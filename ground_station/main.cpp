@@ -4,7 +4,6 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
-#include <malloc.h>
 #include <unistd.h>
 
 #include <boost/asio/io_context.hpp>
@@ -38,6 +37,7 @@
 #include "ground_station/log_commands.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/operator_console.hpp"
+#include "ground_station/process_memory.hpp"
 #include "ground_station/session_pipeline.hpp"
 #include "ground_station/terminal.hpp"
 #include "ground_station/video_sink.hpp"
@@ -394,13 +394,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  // Every frame, each session's thread allocates and frees the vision pipeline's images (some
-  // of them inside OpenCV's calls, out of reach of a buffer kept by us). By default glibc gives
-  // that memory back to the kernel as soon as it is free, by trimming the thread's heap or
-  // unmapping a block of 128 kB or more, and takes page faults to get it again at the next
-  // frame. Kept instead, up to 64 MB free per heap.
-  mallopt(M_TRIM_THRESHOLD, 64 << 20);
-  mallopt(M_MMAP_THRESHOLD, 16 << 20);
+  ground_station::keep_freed_memory();
   CLI::App app{"alight ground station: answers drones' camera frames with target states over TCP"};
   app.set_version_flag("--version", ALIGHT_VERSION);
   common::CommonOptions opts;

@@ -222,20 +222,24 @@ float sample(const cv::Mat& g, float x, float y) {
 
 }  // namespace
 
-void MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m) const {
+bool MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m, float reach_px) const {
   // Along each side, away from the corners, find where the grey level changes fastest across
   // the side (the edge, whatever the blur), to a fraction of a pixel; fit a line through those
   // points; the refined corners are where adjacent sides' lines meet.
   const float cell = static_cast<float>(m.side_px / (layout_.marker_bits + 2));
-  const float reach = std::clamp(0.5f * cell, 1.5f, 4.0f);  // search this far either side of the side
-  const float step = 0.25f;
-  const int n_along = std::clamp(static_cast<int>(m.side_px / 2), 6, 40);
+  const float reach = reach_px > 0 ? reach_px : std::clamp(0.5f * cell, 1.5f, 4.0f);
+  // A wide search (a tracked marker's) only brings the corners within the default reach, for
+  // the fine one to finish: a sixteenth of its reach a step, fewer points along each side.
+  const bool wide = reach > 4.0f;
+  const float step = wide ? reach / 16 : 0.25f;
+  const int n_along = wide ? 12 : std::clamp(static_cast<int>(m.side_px / 2), 6, 40);
   std::array<cv::Vec4f, 4> lines;
+  std::vector<float> levels, grad;
   for (int k = 0; k < 4; ++k) {
     const cv::Point2f a = m.corners[k], b = m.corners[(k + 1) % 4];
     cv::Point2f dir = b - a;
     const float len = static_cast<float>(cv::norm(dir));
-    if (len < 4) return;
+    if (len < 4) return false;
     dir /= len;
     const cv::Point2f normal(-dir.y, dir.x);
     std::vector<cv::Point2f> edge;
@@ -245,16 +249,20 @@ void MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m) const 
       const int steps = static_cast<int>(2 * reach / step) + 1;
       float best = 0, prev = 0, before = 0;
       int best_i = -1;
-      std::vector<float> grad(static_cast<size_t>(steps), 0.f);
-      bool in_image = true;
-      for (int j = 0; j < steps && in_image; ++j) {
-        const cv::Point2f q0 = p + normal * (-reach + step * static_cast<float>(j) - step / 2);
-        const cv::Point2f q1 = p + normal * (-reach + step * static_cast<float>(j) + step / 2);
-        in_image = std::min({q0.x, q0.y, q1.x, q1.y}) >= 0 && q0.x < gray.cols - 1 && q1.x < gray.cols - 1 &&
-                   q0.y < gray.rows - 1 && q1.y < gray.rows - 1;
-        if (in_image) grad[static_cast<size_t>(j)] = std::abs(sample(gray, q1.x, q1.y) - sample(gray, q0.x, q0.y));
+      // Step j's gradient is the difference of the levels half a step either side of it, so
+      // the levels are sampled once each, from half a step before the first step to half a
+      // step after the last (both in the image, and so all between).
+      auto at = [&](int j) { return p + normal * (-reach + step * static_cast<float>(j) - step / 2); };
+      const cv::Point2f q_first = at(0), q_last = at(steps);
+      auto in_image = [&](const cv::Point2f& q) { return q.x >= 0 && q.y >= 0 && q.x < gray.cols - 1 && q.y < gray.rows - 1; };
+      if (!in_image(q_first) || !in_image(q_last)) continue;
+      levels.resize(static_cast<size_t>(steps) + 1);
+      grad.resize(static_cast<size_t>(steps));
+      for (int j = 0; j <= steps; ++j) {
+        const cv::Point2f q = at(j);
+        levels[static_cast<size_t>(j)] = sample(gray, q.x, q.y);
       }
-      if (!in_image) continue;
+      for (size_t j = 0; j < grad.size(); ++j) grad[j] = std::abs(levels[j + 1] - levels[j]);
       for (int j = 1; j + 1 < steps; ++j) {
         if (grad[static_cast<size_t>(j)] > best) {
           best = grad[static_cast<size_t>(j)];
@@ -269,8 +277,10 @@ void MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m) const 
       const float offset = denom < 0 ? 0.5f * (before - prev) / denom : 0.f;
       edge.push_back(p + normal * (-reach + step * (static_cast<float>(best_i) + offset)));
     }
-    if (edge.size() < 4) return;
-    cv::fitLine(edge, lines[k], cv::DIST_HUBER, 0, 0.01, 0.01);
+    if (edge.size() < 4) return false;
+    // Huber's weights keep a stray point (noise, a neighbouring edge) from pulling the line;
+    // the wide search's line only needs to bring the fine one within its reach.
+    cv::fitLine(edge, lines[k], wide ? cv::DIST_L2 : cv::DIST_HUBER, 0, 0.01, 0.01);
   }
   std::array<cv::Point2f, 4> refined;
   for (int k = 0; k < 4; ++k) {
@@ -278,7 +288,7 @@ void MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m) const 
     const cv::Vec4f& l1 = lines[(k + 3) % 4];
     const cv::Vec4f& l2 = lines[k];
     const float det = l1[0] * l2[1] - l1[1] * l2[0];
-    if (std::abs(det) < 1e-3f) return;
+    if (std::abs(det) < 1e-3f) return false;
     const float dx = l2[2] - l1[2], dy = l2[3] - l1[3];
     const float s1 = (dx * l2[1] - dy * l2[0]) / det;
     refined[k] = cv::Point2f(l1[2] + s1 * l1[0], l1[3] + s1 * l1[1]);
@@ -292,16 +302,44 @@ void MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m) const 
   // means the refinement went wrong (a smeared, dim, noisy edge): keep the contour's corners.
   if (near_border(moved, gray.size(), params_.border_margin_px)) {
     if (near_border(m, gray.size(), params_.border_margin_px + std::min(cell, 4.f))) m.corners = refined;
-    return;
+    return false;
   }
   for (int k = 0; k < 4; ++k) {
-    if (cv::norm(refined[k] - m.corners[k]) > cell) return;
+    if (cv::norm(refined[k] - m.corners[k]) > cell) return false;
   }
   m.corners = refined;
   m.side_px = mean_side(m.corners);
+  return true;
 }
 
-Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint) const {
+std::optional<Detections> MarkerDetector::track(const cv::Mat& gray, const Detections& previous) const {
+  Detections out;
+  out.tracked = true;
+  out.frames_since_search = previous.frames_since_search + 1;
+  for (const auto& was : previous.markers) {
+    DetectedMarker m = was;
+    const float cell = static_cast<float>(m.side_px / (layout_.marker_bits + 2));
+    // From as far as the marker may have moved, then again as a search's refinement would, so
+    // that a tracked marker's corners are what a search would have found.
+    const float reach = std::max(1.5f, static_cast<float>(params_.track_reach_cells) * cell);
+    if (!refine_edges(gray, m, reach) || !refine_edges(gray, m)) return std::nullopt;
+    if (near_border(m, gray.size(), params_.border_margin_px) || cut_by_border(gray, m)) return std::nullopt;
+    const auto read = read_marker(gray, m.corners, *dictionary_, *aruco_, cell_scratch_);
+    if (!read || read->id != m.id || read->corners[0] != m.corners[0]) return std::nullopt;
+    out.markers.push_back(m);
+    const std::vector<cv::Point2f> pts(m.corners.begin(), m.corners.end());
+    out.region |= cv::boundingRect(pts);
+  }
+  return out;
+}
+
+
+Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint,
+                                  const Detections* previous) const {
+  if (params_.track && params_.refinement == CornerRefinement::kEdgeLines && previous && !previous->markers.empty() &&
+      previous->frames_since_search + 1 < params_.search_every) {
+    if (auto tracked = track(gray, *previous)) return *std::move(tracked);
+  }
   Detections out;
   const cv::Rect full(0, 0, gray.cols, gray.rows);
   if (params_.use_roi && roi_hint && roi_hint->area() > 0) {

@@ -49,6 +49,15 @@ struct DetectorParams {
   double search_blur_sigma_px = 1.0;
   double roi_margin = 0.6;  // added on each side, as a fraction of the region's size
   int roi_min_px = 48;
+  // Tracking: given the previous frame's detections, each of its markers is first looked for
+  // where it was: its edges refined from its corners there (from up to track_reach_cells of a
+  // cell away, within which no other edge runs parallel to a side), its id read again, the
+  // border rules applied. When every one is found so, nothing is searched; otherwise, and at
+  // every search_every-th frame in any case (for markers that came into view), the region and
+  // then the whole frame are searched as without it.
+  bool track = true;
+  double track_reach_cells = 0.45;
+  int search_every = 8;
 };
 
 struct DetectedMarker {
@@ -66,6 +75,8 @@ struct Detections {
   uint32_t rejected_inconsistent = 0;   // a second copy of an id, or a nested marker outside its parent
   bool used_roi = false;
   bool fell_back = false;               // the ROI search failed and the whole frame was searched
+  bool tracked = false;                 // every marker found where it was, nothing searched
+  int frames_since_search = 0;          // consecutive tracked frames before this one's
   // The region the target occupied (for the next frame's ROI), empty when nothing was found.
   cv::Rect region;
 };
@@ -77,8 +88,10 @@ class MarkerDetector {
  public:
   MarkerDetector(const common::MarkerLayout& layout, DetectorParams params = {});
 
-  // roi_hint: where to look first (image pixels), e.g. the last detection's region.
-  Detections detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint = std::nullopt) const;
+  // roi_hint: where to look first (image pixels), e.g. the last detection's region. previous:
+  // the last frame's detections, to track (see DetectorParams::track).
+  Detections detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint = std::nullopt,
+                    const Detections* previous = nullptr) const;
 
   const DetectorParams& params() const { return params_; }
 
@@ -88,7 +101,10 @@ class MarkerDetector {
   bool near_border(const DetectedMarker& m, const cv::Size& size, double margin_px) const;
   bool cut_by_border(const cv::Mat& gray, const DetectedMarker& m) const;
   void refine_subpix(const cv::Mat& gray, DetectedMarker& m) const;
-  void refine_edges(const cv::Mat& gray, DetectedMarker& m) const;
+  // True when the refined corners were taken. reach_px: how far either side of each side to
+  // look for its edge; 0 for the default, half a cell within [1.5, 4] px.
+  bool refine_edges(const cv::Mat& gray, DetectedMarker& m, float reach_px = 0) const;
+  std::optional<Detections> track(const cv::Mat& gray, const Detections& previous) const;
 
   common::MarkerLayout layout_;
   DetectorParams params_;

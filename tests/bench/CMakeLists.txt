@@ -6,7 +6,7 @@ set_target_properties(bench_protocol PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 
 if(ALIGHT_BUILD_GROUND)
   add_executable(bench_vision bench_vision.cpp)
-  target_link_libraries(bench_vision PRIVATE alight::vision alight::sim_render benchmark::benchmark alight_warnings)
+  target_link_libraries(bench_vision PRIVATE alight::ground alight::sim_render benchmark::benchmark alight_warnings)
   set_target_properties(bench_vision PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
 

@@ -9,6 +9,7 @@
 
 #include "common/clock.hpp"
 #include "common/histogram.hpp"
+#include "ground_station/process_memory.hpp"
 #include "ground_station/vision/marker_detector.hpp"
 #include "ground_station/vision/marker_pose.hpp"
 #include "sim/marker_renderer.hpp"
@@ -153,4 +154,13 @@ BENCHMARK_CAPTURE(BM_Detect, ours_roi, Mode::kRoi)->Apply(sizes);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+// With the ground station's allocator settings: without them, page faults took most of a
+// detection's time, which the station does not pay.
+int main(int argc, char** argv) {
+  alight::ground_station::keep_freed_memory();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

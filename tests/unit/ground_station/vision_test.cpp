@@ -297,6 +297,92 @@ TEST_F(Vision, SmoothedSearchOnlyWhereTheNoiseCallsForIt) {
   EXPECT_LE(median(error_ours), median(error_plain) + 0.02);
 }
 
+// Tracking: over a slow pass (a few pixels a frame, turning), every marker is found where the
+// last frame had it, its corners as close to the truth as a search's, and a search runs every
+// search_every-th frame all the same.
+TEST_F(Vision, TrackingFindsWhatTheSearchFindsAndStillSearches) {
+  std::mt19937 rng(41);
+  Detections last;
+  int tracked = 0, searched = 0;
+  std::vector<double> error_tracked, error_searched;
+  auto worst_error = [&](const DetectedMarker& m, const Eigen::Isometry3d& T) {
+    const auto truth = renderer_.project_corners(T, m.layout_index);
+    double worst = 0;
+    for (size_t c = 0; c < 4; ++c) worst = std::max(worst, std::hypot(m.corners[c].x - truth[c].x(), m.corners[c].y - truth[c].y()));
+    return worst;
+  };
+  for (int i = 0; i < 48; ++i) {
+    const auto T = sim::camera_above_target(0.8 - 0.004 * i, 0.002 * i, -0.001 * i, 0.4 + 0.004 * i, 0.02, -0.01);
+    const cv::Mat img = renderer_.render(T, testing::realistic(), rng);
+    const auto d = detector_.detect(img, last.region, &last);
+    const auto fresh = detector_.detect(img);
+    ASSERT_EQ(d.markers.size(), fresh.markers.size()) << "frame " << i;
+    for (size_t k = 0; k < d.markers.size(); ++k) {
+      ASSERT_EQ(d.markers[k].id, fresh.markers[k].id);
+      if (!d.tracked) continue;
+      error_tracked.push_back(worst_error(d.markers[k], T));
+      error_searched.push_back(worst_error(fresh.markers[k], T));
+    }
+    if (d.tracked) {
+      ++tracked;
+      EXPECT_EQ(d.frames_since_search, last.frames_since_search + 1);
+      EXPECT_LT(d.frames_since_search, detector_.params().search_every);
+    } else {
+      ++searched;
+      EXPECT_EQ(d.frames_since_search, 0);
+    }
+    last = d;
+  }
+  EXPECT_GE(tracked, 38);
+  EXPECT_GE(searched, 48 / detector_.params().search_every);
+  std::printf("tracking: %d of 48 frames tracked; median worst-corner error %.3f px tracked, %.3f px searched\n", tracked,
+              median(error_tracked), median(error_searched));
+  EXPECT_LE(median(error_tracked), median(error_searched) + 0.03);
+}
+
+// What tracking must not do: report a marker where it was when it has gone (a jump, the floor
+// alone, another id in its place, the image border cutting it). Each is left to the search.
+TEST_F(Vision, TrackingLetsGoOfWhatIsNotThere) {
+  std::mt19937 rng(43);
+  const auto T = sim::camera_above_target(0.9, 0.01, 0.0, 0.3, 0.02, 0.0);
+  const auto before = detector_.detect(renderer_.render(T, testing::realistic(), rng));
+  ASSERT_FALSE(before.markers.empty());
+  // Moved by a third of the plate: the search finds it at its new place.
+  const auto T_jump = sim::camera_above_target(0.9, 0.09, 0.0, 0.3, 0.02, 0.0);
+  const auto jumped = detector_.detect(renderer_.render(T_jump, testing::realistic(), rng), before.region, &before);
+  EXPECT_FALSE(jumped.tracked);
+  ASSERT_FALSE(jumped.markers.empty());
+  const auto truth = renderer_.project_corners(T_jump, jumped.markers.front().layout_index);
+  EXPECT_LT(std::hypot(jumped.markers.front().corners[0].x - truth[0].x(), jumped.markers.front().corners[0].y - truth[0].y()), 1.0);
+  // The floor alone.
+  const auto gone = detector_.detect(renderer_.render(sim::camera_above_target(0.9, 20, -15, 0.3), testing::realistic(), rng),
+                                     before.region, &before);
+  EXPECT_FALSE(gone.tracked);
+  EXPECT_TRUE(gone.markers.empty());
+  // Another id of the same dictionary, the same size, at the same pose: the outer marker
+  // alone, whose sides look the same whatever its bits.
+  common::MarkerLayout outer = layout_, other = layout_;
+  outer.markers = {layout_.markers.front()};
+  other.markers = {layout_.markers.front()};
+  other.markers.front().id += 1;
+  const auto alone = detector_.detect(sim::MarkerRenderer(cam_, outer).render(T, testing::realistic(), rng));
+  ASSERT_EQ(alone.markers.size(), 1u);
+  const auto swapped = detector_.detect(sim::MarkerRenderer(cam_, other).render(T, testing::realistic(), rng), alone.region, &alone);
+  EXPECT_FALSE(swapped.tracked);
+  EXPECT_TRUE(swapped.markers.empty());
+  // Sliding out of the frame, tracked from frame to frame: never reported cut.
+  Detections last;
+  int rejected = 0;
+  for (int i = 0; i < 60; ++i) {
+    const auto Ts = sim::camera_above_target(0.7, 0.004 * i, 0.0, 0.3);
+    const auto d = detector_.detect(renderer_.render(Ts, testing::realistic(), rng), last.region, &last);
+    for (const auto& m : d.markers) EXPECT_TRUE(renderer_.fully_in_view(Ts, m.layout_index, 1)) << i;
+    rejected += static_cast<int>(d.rejected_at_border);
+    last = d;
+  }
+  EXPECT_GT(rejected, 0);
+}
+
 TEST_F(Vision, MarkersCutByTheImageBorderAreRejected) {
   // The outer marker sliding out of the frame: never reported with clipped corners.
   std::mt19937 rng(23);
