@@ -312,60 +312,35 @@ bool MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m, float 
   return true;
 }
 
-std::optional<Detections> MarkerDetector::track(const cv::Mat& gray, const Detections& previous) const {
-  Detections out;
-  out.tracked = true;
-  out.frames_since_search = previous.frames_since_search + 1;
-  for (const auto& was : previous.markers) {
-    DetectedMarker m = was;
-    const float cell = static_cast<float>(m.side_px / (layout_.marker_bits + 2));
-    // From as far as the marker may have moved, then again as a search's refinement would, so
-    // that a tracked marker's corners are what a search would have found.
-    const float reach = std::max(1.5f, static_cast<float>(params_.track_reach_cells) * cell);
-    if (!refine_edges(gray, m, reach) || !refine_edges(gray, m)) return std::nullopt;
-    if (near_border(m, gray.size(), params_.border_margin_px) || cut_by_border(gray, m)) return std::nullopt;
-    const auto read = read_marker(gray, m.corners, *dictionary_, *aruco_, cell_scratch_);
-    if (!read || read->id != m.id || read->corners[0] != m.corners[0]) return std::nullopt;
-    out.markers.push_back(m);
-    const std::vector<cv::Point2f> pts(m.corners.begin(), m.corners.end());
-    out.region |= cv::boundingRect(pts);
-  }
-  return out;
+bool MarkerDetector::follow(const cv::Mat& gray, DetectedMarker& m) const {
+  const float cell = static_cast<float>(m.side_px / (layout_.marker_bits + 2));
+  // From as far as the marker may have moved, then again as a search's refinement would, so
+  // that a followed marker's corners are what a search would have found.
+  const float reach = std::max(1.5f, static_cast<float>(params_.track_reach_cells) * cell);
+  const int id = m.id;
+  if (!refine_edges(gray, m, reach) || !refine_edges(gray, m)) return false;
+  if (near_border(m, gray.size(), params_.border_margin_px) || cut_by_border(gray, m)) return false;
+  const auto read = read_marker(gray, m.corners, *dictionary_, *aruco_, cell_scratch_);
+  return read && read->id == id && read->corners[0] == m.corners[0];
 }
 
+cv::Rect MarkerDetector::around(const cv::Rect& r, const cv::Size& size) const {
+  const int mx = static_cast<int>(r.width * params_.roi_margin);
+  const int my = static_cast<int>(r.height * params_.roi_margin);
+  cv::Rect roi(r.x - mx, r.y - my, r.width + 2 * mx, r.height + 2 * my);
+  if (roi.width < params_.roi_min_px) roi = cv::Rect(roi.x - (params_.roi_min_px - roi.width) / 2, roi.y, params_.roi_min_px, roi.height);
+  if (roi.height < params_.roi_min_px) roi = cv::Rect(roi.x, roi.y - (params_.roi_min_px - roi.height) / 2, roi.width, params_.roi_min_px);
+  return roi & cv::Rect(0, 0, size.width, size.height);
+}
 
-Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint,
-                                  const Detections* previous) const {
-  if (params_.track && params_.refinement == CornerRefinement::kEdgeLines && previous && !previous->markers.empty() &&
-      previous->frames_since_search + 1 < params_.search_every) {
-    if (auto tracked = track(gray, *previous)) return *std::move(tracked);
+bool MarkerDetector::touches_edge(const DetectedMarker& m, const cv::Rect& roi) {
+  for (const auto& c : m.corners) {
+    if (c.x < roi.x + 2 || c.y < roi.y + 2 || c.x > roi.br().x - 3 || c.y > roi.br().y - 3) return true;
   }
-  Detections out;
-  const cv::Rect full(0, 0, gray.cols, gray.rows);
-  if (params_.use_roi && roi_hint && roi_hint->area() > 0) {
-    const int mx = static_cast<int>(roi_hint->width * params_.roi_margin);
-    const int my = static_cast<int>(roi_hint->height * params_.roi_margin);
-    cv::Rect roi(roi_hint->x - mx, roi_hint->y - my, roi_hint->width + 2 * mx, roi_hint->height + 2 * my);
-    if (roi.width < params_.roi_min_px) roi = cv::Rect(roi.x - (params_.roi_min_px - roi.width) / 2, roi.y, params_.roi_min_px, roi.height);
-    if (roi.height < params_.roi_min_px) roi = cv::Rect(roi.x, roi.y - (params_.roi_min_px - roi.height) / 2, roi.width, params_.roi_min_px);
-    roi &= full;
-    if (roi.area() > 0 && roi != full) {
-      out.used_roi = true;
-      detect_in(gray, roi, true, out);
-      // Markers touching the ROI's edge may be cut: search the whole frame to be sure.
-      bool cut = false;
-      for (const auto& m : out.markers) {
-        for (const auto& c : m.corners) {
-          cut = cut || c.x < roi.x + 2 || c.y < roi.y + 2 || c.x > roi.br().x - 3 || c.y > roi.br().y - 3;
-        }
-      }
-      if (out.markers.empty() || cut) {
-        out = Detections{};
-        out.used_roi = out.fell_back = true;
-      }
-    }
-  }
-  if (!out.used_roi || out.fell_back) detect_in(gray, full, false, out);
+  return false;
+}
+
+void MarkerDetector::finish(const cv::Mat& gray, Detections& out) const {
   std::vector<DetectedMarker> refined;
   for (auto& m : out.markers) {
     if (params_.refinement == CornerRefinement::kSubpix) refine_subpix(gray, m);
@@ -379,10 +354,104 @@ Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::R
     }
   }
   out.markers = std::move(refined);
+  out.region = {};
   for (const auto& m : out.markers) {
     const std::vector<cv::Point2f> pts(m.corners.begin(), m.corners.end());
     out.region |= cv::boundingRect(pts);
   }
+}
+
+std::optional<Detections> MarkerDetector::track(const cv::Mat& gray, const Detections& previous) const {
+  Detections out;
+  out.tracked = true;
+  out.frames_since_search = previous.frames_since_search + 1;
+  cv::Rect lost;
+  for (const auto& was : previous.markers) {
+    DetectedMarker m = was;
+    for (size_t c = 0; c < 4; ++c) m.corners[c] += was.motion[c];
+    if (follow(gray, m)) {
+      out.markers.push_back(m);
+    } else {
+      const std::vector<cv::Point2f> pts(was.corners.begin(), was.corners.end());
+      lost |= cv::boundingRect(pts);
+    }
+  }
+  if (out.markers.empty()) return std::nullopt;
+  if (lost.area() > 0) {
+    // One marker lost while another was followed: a small one, which moved further than its
+    // reach. Its own neighbourhood is searched, not the frame.
+    Detections local;
+    const cv::Rect roi = around(lost, gray.size());
+    detect_in(gray, roi, true, local);
+    finish(gray, local);
+    for (const auto& m : local.markers) {
+      bool known = touches_edge(m, roi);
+      for (const auto& k : out.markers) known = known || k.id == m.id;
+      if (!known) out.markers.push_back(m);
+    }
+    out.ignored_ids += local.ignored_ids;
+    out.rejected_small += local.rejected_small;
+    out.rejected_at_border += local.rejected_at_border;
+    out.rejected_inconsistent += local.rejected_inconsistent;
+  }
+  // Largest first, as a search gives them.
+  std::sort(out.markers.begin(), out.markers.end(), [](const DetectedMarker& a, const DetectedMarker& b) { return a.side_px > b.side_px; });
+  for (const auto& m : out.markers) {
+    const std::vector<cv::Point2f> pts(m.corners.begin(), m.corners.end());
+    out.region |= cv::boundingRect(pts);
+  }
+  return out;
+}
+
+void MarkerDetector::note_motion(const Detections* previous, Detections& out) {
+  for (auto& m : out.markers) {
+    m.motion = {};
+    if (!previous) continue;
+    for (const auto& was : previous->markers) {
+      if (was.id != m.id) continue;
+      std::array<cv::Point2f, 4> d;
+      double largest = 0;
+      for (size_t c = 0; c < 4; ++c) {
+        d[c] = m.corners[c] - was.corners[c];
+        largest = std::max(largest, static_cast<double>(cv::norm(d[c])));
+      }
+      // Half a side in a frame is not a motion to go on with (a misread, or a jump).
+      if (largest < 0.5 * m.side_px) m.motion = d;
+    }
+  }
+}
+
+Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint,
+                                  const Detections* previous) const {
+  Detections out = search_or_track(gray, roi_hint, previous);
+  note_motion(previous, out);
+  return out;
+}
+
+Detections MarkerDetector::search_or_track(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint,
+                                           const Detections* previous) const {
+  if (params_.track && params_.refinement == CornerRefinement::kEdgeLines && previous && !previous->markers.empty() &&
+      previous->frames_since_search + 1 < params_.search_every) {
+    if (auto tracked = track(gray, *previous)) return *std::move(tracked);
+  }
+  Detections out;
+  const cv::Rect full(0, 0, gray.cols, gray.rows);
+  if (params_.use_roi && roi_hint && roi_hint->area() > 0) {
+    const cv::Rect roi = around(*roi_hint, gray.size());
+    if (roi.area() > 0 && roi != full) {
+      out.used_roi = true;
+      detect_in(gray, roi, true, out);
+      // Markers touching the ROI's edge may be cut: search the whole frame to be sure.
+      bool cut = false;
+      for (const auto& m : out.markers) cut = cut || touches_edge(m, roi);
+      if (out.markers.empty() || cut) {
+        out = Detections{};
+        out.used_roi = out.fell_back = true;
+      }
+    }
+  }
+  if (!out.used_roi || out.fell_back) detect_in(gray, full, false, out);
+  finish(gray, out);
   return out;
 }
 

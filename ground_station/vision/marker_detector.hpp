@@ -65,6 +65,9 @@ struct DetectedMarker {
   size_t layout_index = 0;
   std::array<cv::Point2f, 4> corners;  // image pixels (distorted), OpenCV's corner order
   double side_px = 0;                  // mean edge length
+  // How far each corner moved since the frame before (px), where that frame had this id too:
+  // tracking looks for the marker there again in the next frame.
+  std::array<cv::Point2f, 4> motion{};
 };
 
 struct Detections {
@@ -75,7 +78,7 @@ struct Detections {
   uint32_t rejected_inconsistent = 0;   // a second copy of an id, or a nested marker outside its parent
   bool used_roi = false;
   bool fell_back = false;               // the ROI search failed and the whole frame was searched
-  bool tracked = false;                 // every marker found where it was, nothing searched
+  bool tracked = false;                 // markers found where they were; no search but near a lost one
   int frames_since_search = 0;          // consecutive tracked frames before this one's
   // The region the target occupied (for the next frame's ROI), empty when nothing was found.
   cv::Rect region;
@@ -104,7 +107,18 @@ class MarkerDetector {
   // True when the refined corners were taken. reach_px: how far either side of each side to
   // look for its edge; 0 for the default, half a cell within [1.5, 4] px.
   bool refine_edges(const cv::Mat& gray, DetectedMarker& m, float reach_px = 0) const;
+  Detections search_or_track(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint, const Detections* previous) const;
+  // Each marker's motion since `previous`, where that had its id.
+  static void note_motion(const Detections* previous, Detections& out);
+  // Tracking: one marker found again from where it was (true), or not.
+  bool follow(const cv::Mat& gray, DetectedMarker& m) const;
   std::optional<Detections> track(const cv::Mat& gray, const Detections& previous) const;
+  // A searched region around `r`: grown by roi_margin, at least roi_min_px, inside the image.
+  cv::Rect around(const cv::Rect& r, const cv::Size& size) const;
+  // Whether a marker found in `roi` runs into its edge (and may be cut by it).
+  static bool touches_edge(const DetectedMarker& m, const cv::Rect& roi);
+  // A search's candidates refined, those the border cuts rejected, and the region they take.
+  void finish(const cv::Mat& gray, Detections& out) const;
 
   common::MarkerLayout layout_;
   DetectorParams params_;

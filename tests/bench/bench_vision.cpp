@@ -31,7 +31,11 @@ common::CameraModel camera(int width) {
 }
 
 // 64 frames at the given height: random heading, tilt up to 5 degrees, offset up to 5 cm.
-std::vector<cv::Mat> frames(const common::CameraModel& cam, double h, double noise = 3) {
+// With `before` and `next`, each frame's predecessor and successor at 60 Hz, the camera moving
+// 1 cm per metre of height a frame (3 px in the image; 0.6 m/s at 1 m) and turning half a
+// degree (30 deg/s): the tracking case.
+std::vector<cv::Mat> frames(const common::CameraModel& cam, double h, double noise = 3, std::vector<cv::Mat>* before = nullptr,
+                            std::vector<cv::Mat>* next = nullptr) {
   const auto layout = common::default_earuco_layout();
   const sim::MarkerRenderer r(cam, layout);
   std::mt19937 rng(1);
@@ -41,7 +45,12 @@ std::vector<cv::Mat> frames(const common::CameraModel& cam, double h, double noi
   o.noise_sigma = noise;
   std::vector<cv::Mat> out;
   for (int k = 0; k < 64; ++k) {
-    out.push_back(r.render(sim::camera_above_target(h, 0.05 * u(rng), 0.05 * u(rng), M_PI * u(rng), 0.09 * u(rng), 0.09 * u(rng)), o, rng));
+    const double x = 0.05 * u(rng), y = 0.05 * u(rng), yaw = M_PI * u(rng), roll = 0.09 * u(rng), pitch = 0.09 * u(rng);
+    out.push_back(r.render(sim::camera_above_target(h, x, y, yaw, roll, pitch), o, rng));
+    for (const double s : {-1.0, 1.0}) {
+      auto* to = s < 0 ? before : next;
+      if (to) to->push_back(r.render(sim::camera_above_target(h, x + s * 0.007 * h, y + s * 0.007 * h, yaw + s * 0.009, roll, pitch), o, rng));
+    }
   }
   return out;
 }
@@ -95,25 +104,33 @@ void BM_Detect(benchmark::State& state, Mode mode) {
   report(state, t, found, n);
 }
 
-// Ours on the whole frame and on the tracked region, and OpenCV's default detector, taking
-// turns on each frame, so that the ratios compare the same frames at the same moment of a noisy
-// machine: ours / OpenCV's p50, below 1 where ours is faster. At noise 3 (the realistic frames)
-// and 8 (blur_dropouts' sensor), where ours searches a smoothed copy.
+// Ours on the whole frame, on the tracked region, and tracking (from the last frame's
+// detections into the next frame), and OpenCV's default detector, taking turns on each frame,
+// so that the ratios compare the same frames at the same moment of a noisy machine: ours /
+// OpenCV's p50, below 1 where ours is faster. At noise 3 (the realistic frames) and 8
+// (blur_dropouts' sensor), where ours searches a smoothed copy.
 void BM_Versus(benchmark::State& state) {
   cv::setNumThreads(1);
   const auto cam = camera(320);
-  const auto imgs = frames(cam, static_cast<double>(state.range(0)) / 10.0, static_cast<double>(state.range(1)));
+  std::vector<cv::Mat> befores, nexts;
+  const auto imgs = frames(cam, static_cast<double>(state.range(0)) / 10.0, static_cast<double>(state.range(1)), &befores, &nexts);
   const auto layout = common::default_earuco_layout();
   const MarkerDetector detector(layout);
   const auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000);
   const auto defaults = cv::aruco::DetectorParameters::create();
-  std::vector<cv::Rect> hints;
-  for (const auto& img : imgs) hints.push_back(detector.detect(img).region);
-  common::DurationHistogram opencv, full, roi;
+  // Each frame's detections as a flight has them: found in the frame before, tracked into it.
+  std::vector<Detections> previous;
+  for (size_t k = 0; k < imgs.size(); ++k) {
+    const auto first = detector.detect(befores[k]);
+    previous.push_back(detector.detect(imgs[k], first.region, &first));
+  }
+  common::DurationHistogram opencv, full, roi, tracked;
   common::SteadyClock clock;
   size_t i = 0;
+  int tracked_frames = 0;
   for (auto _ : state) {
-    const cv::Mat& img = imgs[i % imgs.size()];
+    const size_t k = i % imgs.size();
+    const cv::Mat& img = imgs[k];
     auto t0 = clock.now();
     std::vector<int> ids;
     std::vector<std::vector<cv::Point2f>> corners;
@@ -123,8 +140,12 @@ void BM_Versus(benchmark::State& state) {
     benchmark::DoNotOptimize(detector.detect(img));
     full.add((clock.now() - t0).count());
     t0 = clock.now();
-    benchmark::DoNotOptimize(detector.detect(img, hints[i % hints.size()]));
+    benchmark::DoNotOptimize(detector.detect(img, previous[k].region));
     roi.add((clock.now() - t0).count());
+    t0 = clock.now();
+    const auto d = detector.detect(nexts[k], previous[k].region, &previous[k]);
+    tracked.add((clock.now() - t0).count());
+    tracked_frames += d.tracked;
     ++i;
   }
   const auto p50 = [](const common::DurationHistogram& h) { return static_cast<double>(h.quantile(0.5)) / 1e3; };
@@ -132,8 +153,11 @@ void BM_Versus(benchmark::State& state) {
   state.counters["full_p50_us"] = p50(full);
   state.counters["roi_p50_us"] = p50(roi);
   state.counters["roi_p99_us"] = static_cast<double>(roi.quantile(0.99)) / 1e3;
+  state.counters["track_p50_us"] = p50(tracked);
+  state.counters["track_p99_us"] = static_cast<double>(tracked.quantile(0.99)) / 1e3;
+  state.counters["tracked_pct"] = 100.0 * tracked_frames / static_cast<double>(std::max<size_t>(1, i));
   state.counters["full_vs_opencv"] = p50(full) / p50(opencv);
-  state.counters["roi_vs_opencv"] = p50(roi) / p50(opencv);
+  state.counters["track_vs_opencv"] = p50(tracked) / p50(opencv);
 }
 BENCHMARK(BM_Versus)
     ->ArgNames({"h_dm", "noise"})

@@ -316,12 +316,13 @@ TEST_F(Vision, TrackingFindsWhatTheSearchFindsAndStillSearches) {
     const cv::Mat img = renderer_.render(T, testing::realistic(), rng);
     const auto d = detector_.detect(img, last.region, &last);
     const auto fresh = detector_.detect(img);
-    ASSERT_EQ(d.markers.size(), fresh.markers.size()) << "frame " << i;
-    for (size_t k = 0; k < d.markers.size(); ++k) {
-      ASSERT_EQ(d.markers[k].id, fresh.markers[k].id);
+    // Every marker the search finds (tracking may keep one that the search misses).
+    for (const auto& f : fresh.markers) {
+      const auto same = std::find_if(d.markers.begin(), d.markers.end(), [&](const DetectedMarker& m) { return m.id == f.id; });
+      ASSERT_NE(same, d.markers.end()) << "frame " << i << ": " << f.id << " lost";
       if (!d.tracked) continue;
-      error_tracked.push_back(worst_error(d.markers[k], T));
-      error_searched.push_back(worst_error(fresh.markers[k], T));
+      error_tracked.push_back(worst_error(*same, T));
+      error_searched.push_back(worst_error(f, T));
     }
     if (d.tracked) {
       ++tracked;
