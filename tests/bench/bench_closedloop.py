@@ -1,10 +1,12 @@
 """Real-time factor of lockstep closed-loop runs on this machine, both processes included:
 simulated seconds per wall second, median of several seeds, for each scenario asked for.
-    bench_closedloop.py --bin BUILD/bin [--runs 3] [--against TREE] [SCENARIO ...]
+    bench_closedloop.py --bin BUILD/bin [--runs 3] [--against TREE] [--distorted] [SCENARIO ...]
 With --against, another checkout (built, with its binaries in TREE/build/default/bin) flies the
 same seeds in turn with this one, each through its own tools/alight_sim.py, so that both
-trees' figures come from the same minutes of a noisy machine, with their ratio.
-Not a test: it prints figures."""
+trees' figures come from the same minutes of a noisy machine, with their ratio. With
+--distorted, each scenario is flown in turn as it is and with a distorted lens (a barrel lens of
+k1 = -0.25, k2 = 0.08, the calibration known to both the camera and the station), with their
+ratio. Not a test: it prints figures."""
 
 import argparse
 import json
@@ -22,15 +24,34 @@ FLY = """
 import json, sys
 sys.path.insert(0, sys.argv[1])
 import alight_sim
-s, rc = alight_sim.run_flight(sys.argv[2], sys.argv[3], sys.argv[4], seed=int(sys.argv[5]), video=sys.argv[6] == "1")
+extra = json.loads(sys.argv[7])
+s, rc = alight_sim.run_flight(sys.argv[2], sys.argv[3], sys.argv[4], seed=int(sys.argv[5]), video=sys.argv[6] == "1",
+                              **extra)
 print(json.dumps(s and [s["real_time_factor"], s["latency_p50_ms"]]))
 print(rc)
 """
 
+# A barrel lens such as a wide bottom camera has, in OpenCV's calibration layout.
+DISTORTED = """%YAML:1.0
+---
+image_width: 320
+image_height: 240
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 320., 0., 159.5, 0., 320., 119.5, 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ -0.25, 0.08, 0.001, -0.0005, 0. ]
+"""
 
-def fly(tools, bin_dir, scenario, out, seed, video):
-    r = subprocess.run([sys.executable, "-c", FLY, tools, bin_dir, scenario, out, str(seed), "1" if video else "0"],
-                       capture_output=True, text=True)
+
+def fly(tools, bin_dir, scenario, out, seed, video, extra):
+    r = subprocess.run([sys.executable, "-c", FLY, tools, bin_dir, scenario, out, str(seed), "1" if video else "0",
+                        json.dumps(extra)], capture_output=True, text=True)
     lines = r.stdout.strip().splitlines()
     figures = json.loads(lines[-2]) if len(lines) >= 2 else None
     if not figures:
@@ -45,31 +66,41 @@ def main():
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--against", help="another built checkout, flown in turn with this one")
     ap.add_argument("--video", action="store_true", help="with the ground station writing its video, as the demo does")
+    ap.add_argument("--distorted", action="store_true", help="each scenario also flown with a distorted lens, in turn")
     ap.add_argument("scenarios", nargs="*", default=["paper_static", "paper_moving", "blur_dropouts"])
     a = ap.parse_args()
-    trees = [("this", os.path.join(ROOT, "tools"), a.bin)]
+    trees = [("this", os.path.join(ROOT, "tools"), a.bin, {})]
     if a.against:
-        trees.append(("against", os.path.join(a.against, "tools"), os.path.join(a.against, "build", "default", "bin")))
-    print(f"{'scenario':<18}{'tree':<9}{'runs':>5}{'RTF median':>12}{'RTF min':>9}{'RTF max':>9}{'reply p50 ms':>14}")
+        trees.append(("against", os.path.join(a.against, "tools"), os.path.join(a.against, "build", "default", "bin"), {}))
+    print(f"{'scenario':<18}{'tree':<10}{'runs':>5}{'RTF median':>12}{'RTF min':>9}{'RTF max':>9}{'reply p50 ms':>14}")
     with tempfile.TemporaryDirectory() as tmp:
+        if a.distorted:
+            lens = os.path.join(tmp, "camera_distorted.yaml")
+            with open(lens, "w") as f:
+                f.write(DISTORTED)
+            # The camera draws through it (a scenario key) and the station undistorts with it.
+            trees.append(("distorted", os.path.join(ROOT, "tools"), a.bin,
+                          {"drone_args": ["--set", f"camera.calibration={lens}"],
+                           "ground_args": ["--set", f"camera.calibration={lens}"]}))
         for sc in a.scenarios:
-            got = {name: [] for name, _, _ in trees}
+            got = {name: [] for name, _, _, _ in trees}
             for seed in range(1, a.runs + 1):
-                for name, tools, bin_dir in trees:
-                    f = fly(tools, bin_dir, sc, os.path.join(tmp, f"{sc}-{name}-{seed}"), seed, a.video)
+                for name, tools, bin_dir, extra in trees:
+                    f = fly(tools, bin_dir, sc, os.path.join(tmp, f"{sc}-{name}-{seed}"), seed, a.video, extra)
                     if f:
                         got[name].append(f)
-            for name, _, _ in trees:
+            for name, _, _, _ in trees:
                 rtf = [f[0] for f in got[name]]
                 if rtf:
                     p50 = statistics.median(f[1] for f in got[name])
-                    print(f"{sc:<18}{name:<9}{len(rtf):>5}{statistics.median(rtf):>12.2f}{min(rtf):>9.2f}"
+                    print(f"{sc:<18}{name:<10}{len(rtf):>5}{statistics.median(rtf):>12.2f}{min(rtf):>9.2f}"
                           f"{max(rtf):>9.2f}{p50:>14.2f}")
                 else:
-                    print(f"{sc:<18}{name:<9} no run finished")
-            if a.against and got["this"] and got["against"]:
-                ratio = statistics.median(f[0] for f in got["this"]) / statistics.median(f[0] for f in got["against"])
-                print(f"{sc:<18}this / against: {ratio:.2f}x")
+                    print(f"{sc:<18}{name:<10} no run finished")
+            for other in ("against", "distorted"):
+                if got.get(other) and got["this"]:
+                    ratio = statistics.median(f[0] for f in got["this"]) / statistics.median(f[0] for f in got[other])
+                    print(f"{sc:<18}this / {other}: {ratio:.2f}x")
 
 
 if __name__ == "__main__":
