@@ -253,17 +253,26 @@ bool MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m, float 
       // the levels are sampled once each, from half a step before the first step to half a
       // step after the last (both in the image, and so all between).
       auto at = [&](int j) { return p + normal * (-reach + step * static_cast<float>(j) - step / 2); };
-      const cv::Point2f q_first = at(0), q_last = at(steps);
       auto in_image = [&](const cv::Point2f& q) { return q.x >= 0 && q.y >= 0 && q.x < gray.cols - 1 && q.y < gray.rows - 1; };
-      if (!in_image(q_first) || !in_image(q_last)) continue;
-      levels.resize(static_cast<size_t>(steps) + 1);
-      grad.resize(static_cast<size_t>(steps));
-      for (int j = 0; j <= steps; ++j) {
+      // Levels first..last are sampled. A wide search whose reach leaves the image (a large
+      // marker near its border) looks in the part inside; a fine one skips the point.
+      int first = 0, last = steps;
+      if (!in_image(at(first)) || !in_image(at(last))) {
+        if (!wide) continue;
+        while (first < last && !in_image(at(first))) ++first;
+        while (last > first && !in_image(at(last))) --last;
+        if (last - first < 4) continue;
+      }
+      levels.assign(static_cast<size_t>(steps) + 1, 0.f);
+      grad.assign(static_cast<size_t>(steps), 0.f);
+      for (int j = first; j <= last; ++j) {
         const cv::Point2f q = at(j);
         levels[static_cast<size_t>(j)] = sample(gray, q.x, q.y);
       }
-      for (size_t j = 0; j < grad.size(); ++j) grad[j] = std::abs(levels[j + 1] - levels[j]);
-      for (int j = 1; j + 1 < steps; ++j) {
+      for (int j = first; j < last; ++j) {
+        grad[static_cast<size_t>(j)] = std::abs(levels[static_cast<size_t>(j) + 1] - levels[static_cast<size_t>(j)]);
+      }
+      for (int j = first + 1; j + 1 < last; ++j) {
         if (grad[static_cast<size_t>(j)] > best) {
           best = grad[static_cast<size_t>(j)];
           best_i = j;

@@ -14,13 +14,14 @@ struct MarkerRead {
 };
 
 // Reads the id of the square marker whose outline (clockwise in the image) is `quad`, from
-// `gray` itself: the detector searches a smoothed copy of the image for outlines, in which the
-// cells of a small marker (under 2 px at 4 m) run into each other. Same rules as OpenCV's own
-// reading, with `params`' meaning: the outline warped to perspectiveRemovePixelPerCell pixels a
-// cell, Otsu's threshold (or all one colour under minOtsuStdDev), a cell's margin ignored,
-// at most maxErroneousBitsInBorderRate of the border white, the dictionary's correction at
-// errorCorrectionRate. The warp interpolates (OpenCV's takes the nearest pixel), which reads a
-// blurred small marker's cells closer to their centres. `scratch` is reused between calls.
+// `gray` itself: the detector may search a smoothed copy of the image for outlines, in which
+// the cells of a small marker run into each other, and tracks markers without a search at all.
+// OpenCV 4.6's own reading, rule for rule, with `params`' meaning: the outline warped to
+// perspectiveRemovePixelPerCell pixels a cell (nearest pixel: interpolating lost two in five
+// of the small inner marker's reads at 1.0-1.1 m on realistic frames), Otsu's threshold (or all
+// one colour under minOtsuStdDev), a cell's margin ignored, at most
+// maxErroneousBitsInBorderRate of the border white, the dictionary's correction at
+// errorCorrectionRate. `scratch` is reused between calls.
 std::optional<MarkerRead> read_marker(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad,
                                       const cv::aruco::Dictionary& dictionary,
                                       const cv::aruco::DetectorParameters& params, cv::Mat& scratch);
