@@ -3,6 +3,7 @@
 #include "ground_station/vision/marker_reader.hpp"
 
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -182,17 +183,28 @@ bool MarkerDetector::cut_by_border(const cv::Mat& gray, const DetectedMarker& m)
     }
   }
   const float threshold = n_white ? 0.5f * (black + white / static_cast<float>(n_white)) : black + 40;
-  auto dark_at = [&](int x, int y) {
-    return cv::pointPolygonTest(expanded, cv::Point2f(static_cast<float>(x), static_cast<float>(y)), false) >= 0 &&
-           gray.at<uint8_t>(y, x) < threshold;
+  // The image-border pixels inside the (convex) expanded quad: on each border line, the span
+  // between the quad's crossings of it.
+  auto dark_on = [&](bool row, int at) {
+    float lo = std::numeric_limits<float>::max(), hi = std::numeric_limits<float>::lowest();
+    for (size_t k = 0; k < 4; ++k) {
+      const cv::Point2f& p = expanded[k];
+      const cv::Point2f& q = expanded[(k + 1) % 4];
+      const float pa = row ? p.y : p.x, qa = row ? q.y : q.x;  // across the border line
+      const float pb = row ? p.x : p.y, qb = row ? q.x : q.y;  // along it
+      const float c = static_cast<float>(at);
+      if ((pa - c) * (qa - c) > 0 || pa == qa) continue;
+      const float b = pb + (c - pa) * (qb - pb) / (qa - pa);
+      lo = std::min(lo, b);
+      hi = std::max(hi, b);
+    }
+    const int end = row ? gray.cols : gray.rows;
+    for (int i = std::max(0, static_cast<int>(std::ceil(lo))); i <= std::min(end - 1, static_cast<int>(std::floor(hi))); ++i) {
+      if ((row ? gray.at<uint8_t>(at, i) : gray.at<uint8_t>(i, at)) < threshold) return true;
+    }
+    return false;
   };
-  for (int x = std::max(0, box.x); x < std::min(gray.cols, box.br().x); ++x) {
-    if (dark_at(x, 0) || dark_at(x, gray.rows - 1)) return true;
-  }
-  for (int y = std::max(0, box.y); y < std::min(gray.rows, box.br().y); ++y) {
-    if (dark_at(0, y) || dark_at(gray.cols - 1, y)) return true;
-  }
-  return false;
+  return dark_on(true, 0) || dark_on(true, gray.rows - 1) || dark_on(false, 0) || dark_on(false, gray.cols - 1);
 }
 
 void MarkerDetector::refine_subpix(const cv::Mat& gray, DetectedMarker& m) const {
