@@ -399,8 +399,8 @@ std::optional<Detections> MarkerDetector::track(const cv::Mat& gray, const Detec
   }
   if (out.markers.empty()) return std::nullopt;
   if (lost.area() > 0) {
-    // One marker lost while another was followed: a small one, which moved further than its
-    // reach. Its own neighbourhood is searched, not the frame.
+    // One marker lost while another was followed: a small one that moved further than its
+    // reach, or one that the border now cuts. Its own neighbourhood is searched, not the frame.
     Detections local;
     const cv::Rect roi = around(lost, gray.size());
     detect_in(gray, roi, true, local);

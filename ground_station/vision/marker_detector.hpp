@@ -50,11 +50,12 @@ struct DetectorParams {
   double roi_margin = 0.6;  // added on each side, as a fraction of the region's size
   int roi_min_px = 48;
   // Tracking: given the previous frame's detections, each of its markers is first looked for
-  // where it was: its edges refined from its corners there (from up to track_reach_cells of a
-  // cell away, within which no other edge runs parallel to a side), its id read again, the
-  // border rules applied. When every one is found so, nothing is searched; otherwise, and at
-  // every search_every-th frame in any case (for markers that came into view), the region and
-  // then the whole frame are searched as without it.
+  // where its corners' last motion takes them: its edges refined from there (from up to
+  // track_reach_cells of a cell away, within which no other edge runs parallel to a side), its
+  // id read again, the border rules applied. When every one is found so, nothing is searched;
+  // one lost while another is found is searched for in its own neighbourhood. When none is
+  // found, and at every search_every-th frame in any case (for markers that came into view),
+  // the region and then the whole frame are searched as without tracking.
   bool track = true;
   double track_reach_cells = 0.45;
   int search_every = 8;

@@ -8,10 +8,10 @@
 #include "common/histogram.hpp"
 #include "common/quaternion.hpp"
 #include "ground_station/frame_handler.hpp"
-#include "ground_station/process_memory.hpp"
 #include "protocol/codec.hpp"
 #include "protocol/image_codec.hpp"
 #include "sim/marker_renderer.hpp"
+#include "station_benchmark_main.hpp"
 
 namespace {
 
@@ -95,13 +95,4 @@ BENCHMARK(BM_Pipeline)->ArgsProduct({{5, 10, 20, 40}, {0, 1}})->ArgNames({"h_dm"
 
 }  // namespace
 
-// With the ground station's allocator settings: without them, page faults took most of a
-// detection's time, which the station does not pay.
-int main(int argc, char** argv) {
-  alight::ground_station::keep_freed_memory();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return alight::bench::station_benchmark_main(argc, argv); }

@@ -9,10 +9,10 @@
 
 #include "common/clock.hpp"
 #include "common/histogram.hpp"
-#include "ground_station/process_memory.hpp"
 #include "ground_station/vision/marker_detector.hpp"
 #include "ground_station/vision/marker_pose.hpp"
 #include "sim/marker_renderer.hpp"
+#include "station_benchmark_main.hpp"
 
 namespace {
 
@@ -178,13 +178,4 @@ BENCHMARK_CAPTURE(BM_Detect, ours_roi, Mode::kRoi)->Apply(sizes);
 
 }  // namespace
 
-// With the ground station's allocator settings: without them, page faults took most of a
-// detection's time, which the station does not pay.
-int main(int argc, char** argv) {
-  alight::ground_station::keep_freed_memory();
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
+int main(int argc, char** argv) { return alight::bench::station_benchmark_main(argc, argv); }

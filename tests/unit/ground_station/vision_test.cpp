@@ -42,6 +42,14 @@ class Vision : public ::testing::Test {
   sim::MarkerRenderer renderer_{cam_, layout_};
   MarkerDetector detector_{layout_};
   PoseEstimator poses_{cam_, layout_};
+
+  // The farthest of a detected marker's corners from where the renderer put it, px.
+  double worst_corner_error(const DetectedMarker& m, const Eigen::Isometry3d& T_cam_target) const {
+    const auto truth = renderer_.project_corners(T_cam_target, m.layout_index);
+    double worst = 0;
+    for (size_t c = 0; c < 4; ++c) worst = std::max(worst, std::hypot(m.corners[c].x - truth[c].x(), m.corners[c].y - truth[c].y()));
+    return worst;
+  }
 };
 
 TEST_F(Vision, PoseAccuracyOverTiltedViews) {
@@ -260,12 +268,6 @@ TEST_F(Vision, SmoothedSearchOnlyWhereTheNoiseCallsForIt) {
   std::mt19937 rng(37);
   int noisy_ours = 0, noisy_plain = 0;
   std::vector<double> error_ours, error_plain;
-  auto worst_corner_error = [&](const DetectedMarker& m, const Eigen::Isometry3d& T) {
-    const auto truth = renderer_.project_corners(T, m.layout_index);
-    double worst = 0;
-    for (size_t c = 0; c < 4; ++c) worst = std::max(worst, std::hypot(m.corners[c].x - truth[c].x(), m.corners[c].y - truth[c].y()));
-    return worst;
-  };
   for (const double noise : {0.0, 3.0, 8.0}) {
     for (const double h : {0.4, 0.8, 1.2, 2.0, 3.5}) {
       for (int k = 0; k < 8; ++k) {
@@ -305,12 +307,6 @@ TEST_F(Vision, TrackingFindsWhatTheSearchFindsAndStillSearches) {
   Detections last;
   int tracked = 0, searched = 0;
   std::vector<double> error_tracked, error_searched;
-  auto worst_error = [&](const DetectedMarker& m, const Eigen::Isometry3d& T) {
-    const auto truth = renderer_.project_corners(T, m.layout_index);
-    double worst = 0;
-    for (size_t c = 0; c < 4; ++c) worst = std::max(worst, std::hypot(m.corners[c].x - truth[c].x(), m.corners[c].y - truth[c].y()));
-    return worst;
-  };
   for (int i = 0; i < 48; ++i) {
     const auto T = sim::camera_above_target(0.8 - 0.004 * i, 0.002 * i, -0.001 * i, 0.4 + 0.004 * i, 0.02, -0.01);
     const cv::Mat img = renderer_.render(T, testing::realistic(), rng);
@@ -321,8 +317,8 @@ TEST_F(Vision, TrackingFindsWhatTheSearchFindsAndStillSearches) {
       const auto same = std::find_if(d.markers.begin(), d.markers.end(), [&](const DetectedMarker& m) { return m.id == f.id; });
       ASSERT_NE(same, d.markers.end()) << "frame " << i << ": " << f.id << " lost";
       if (!d.tracked) continue;
-      error_tracked.push_back(worst_error(*same, T));
-      error_searched.push_back(worst_error(f, T));
+      error_tracked.push_back(worst_corner_error(*same, T));
+      error_searched.push_back(worst_corner_error(f, T));
     }
     if (d.tracked) {
       ++tracked;
