@@ -390,8 +390,12 @@ std::optional<Detections> MarkerDetector::track(const cv::Mat& gray, const Detec
   for (const auto& was : previous.markers) {
     DetectedMarker m = was;
     for (size_t c = 0; c < 4; ++c) m.corners[c] += was.motion[c];
+    const bool leaving = near_border(m, gray.size(), params_.border_margin_px);
     if (follow(gray, m)) {
       out.markers.push_back(m);
+    } else if (leaving) {
+      // Its motion takes it past the border, which cuts it: a search would reject it too.
+      ++out.rejected_at_border;
     } else {
       const std::vector<cv::Point2f> pts(was.corners.begin(), was.corners.end());
       lost |= cv::boundingRect(pts);
