@@ -53,7 +53,8 @@ struct DetectorParams {
   // where its corners' last motion takes them: its edges refined from there (from up to
   // track_reach_cells of a cell away, within which no other edge runs parallel to a side), its
   // id read again, the border rules applied. When every one is found so, nothing is searched;
-  // one lost while another is found is searched for in its own neighbourhood. When none is
+  // one lost while another is found is searched for in its own neighbourhood (unless its
+  // motion takes it past the image border: it is cut there, and rejected). When none is
   // found, and at every search_every-th frame in any case (for markers that came into view),
   // the region and then the whole frame are searched as without tracking.
   bool track = true;
