@@ -6,7 +6,7 @@ namespace alight::ground_station {
 // of them inside OpenCV's calls, out of reach of a buffer kept by us). By default glibc gives
 // that memory back to the kernel as soon as it is free, by trimming the thread's heap or
 // unmapping a block of 128 kB or more, and takes page faults to get it again at the next
-// frame: OpenCV's detector spent 1.3 of its 1.6 ms on a markerless 320x240 frame so. This
+// frame, which took most of OpenCV's detector's time on a markerless 320x240 frame. This
 // keeps it instead, up to 64 MB free per heap. Called first thing by the ground station and by
 // the benchmarks that time its pipeline, so that they time what it does.
 void keep_freed_memory();

@@ -339,8 +339,8 @@ bool MarkerDetector::follow(const cv::Mat& gray, DetectedMarker& m) const {
   // that a followed marker's corners are what a search would have found.
   const float reach = std::max(1.5f, static_cast<float>(params_.track_reach_cells) * cell);
   const int id = m.id;
-  if (!refine_edges(gray, m, reach) || !refine_edges(gray, m)) return false;
-  if (near_border(m, gray.size(), params_.border_margin_px) || cut_by_border(gray, m)) return false;
+  // (A refinement that ends within the border margin is not taken, so only the cut rule is left.)
+  if (!refine_edges(gray, m, reach) || !refine_edges(gray, m) || cut_by_border(gray, m)) return false;
   const auto read = read_marker(gray, m.corners, *dictionary_, *aruco_, cell_scratch_);
   return read && read->id == id && read->corners[0] == m.corners[0];
 }

@@ -356,18 +356,19 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     }
     if (world_.camera_due()) {
       const auto shot = world_.capture();
-      // With no ground station there is no one to send to: the frame is taken and dropped.
-      const auto pose = pose_now(t);
-      const auto sonar = world_.sonar();
+      // With no ground station there is no one to send to: the frame is taken and dropped
+      // (and no sonar echo is drawn for it, which would take a draw of the world's noise).
       // Lockstep: the station has one frame at a time (a second would take the first one's
       // place, as the newest frame does on a real link), so the last one's answer comes
       // before this one leaves; it was drawn and encoded while the station worked.
       if (link_up) {
-        auto frame = frame_of(shot, pose, sonar);
-        if (opt_.lockstep) await_answers(std::numeric_limits<double>::infinity(), link_up);
+        auto frame = frame_of(shot, pose_now(t), world_.sonar());
+        if (opt_.lockstep) {
+          await_answers(std::numeric_limits<double>::infinity(), link_up);
+          awaited_.push_back({shot.seq, shot.capture_time_s + sc_.link_latency_s});
+        }
         send_frame(std::move(frame));
       }
-      if (opt_.lockstep && link_up) awaited_.push_back({shot.seq, shot.capture_time_s + sc_.link_latency_s});
     }
     pace(t, link_up);
   }
