@@ -24,6 +24,18 @@ bool inside(const std::array<cv::Point2f, 4>& quad, const cv::Point2f& p) {
 
 cv::Point2f centre(const std::array<cv::Point2f, 4>& c) { return (c[0] + c[1] + c[2] + c[3]) * 0.25f; }
 
+// Whether two outlines (clockwise, from any corner) are one: every corner within a tenth of a
+// side of the other's.
+bool same_outline(const std::array<cv::Point2f, 4>& a, const std::array<cv::Point2f, 4>& b) {
+  const double tolerance = 0.1 * mean_side(a);
+  for (size_t turn = 0; turn < 4; ++turn) {
+    bool all = true;
+    for (size_t k = 0; k < 4 && all; ++k) all = cv::norm(a[k] - b[(k + turn) % 4]) < tolerance;
+    if (all) return true;
+  }
+  return false;
+}
+
 // The image noise's standard deviation, grey levels: the median absolute difference of
 // horizontal neighbours (for Gaussian noise of sigma s, 0.954 s), over every fourth row. Edges
 // and texture are a small part of the pixels, so the median sees the noise.
@@ -57,55 +69,30 @@ MarkerDetector::MarkerDetector(const common::MarkerLayout& layout, DetectorParam
 }
 
 void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked, Detections& out) const {
-  std::vector<int> ids;
-  std::vector<std::vector<cv::Point2f>> corners;
   // OpenCV's minimum perimeter is a rate of the searched image's largest side, so a small
   // region would let through tiny noise contours, each warped and decoded in vain. It is set
   // here from the smallest side we accept, in pixels, whatever the region's size, less the
   // pixel the contour loses on each side (its corners sit inside the edge).
   aruco_->minMarkerPerimeterRate = 4 * (params_.min_side_px - 2) / std::max(area.width, area.height);
-  aruco_->adaptiveThreshWinSizeMin = tracked ? params_.roi_threshold_window : params_.threshold_window_min;
-  aruco_->adaptiveThreshWinSizeMax = tracked ? params_.roi_threshold_window : params_.threshold_window_max;
-  aruco_->adaptiveThreshWinSizeStep = params_.threshold_window_step;
-  // OpenCV finds the outlines (and reads them, in the smoothed image); every outline, read or
-  // not, is read again in the image itself.
-  std::vector<std::vector<cv::Point2f>> unread;
-  if (params_.search_blur_sigma_px > 0 && noise_sigma(gray(area)) >= params_.search_blur_min_noise) {
-    cv::GaussianBlur(gray(area), smoothed_, cv::Size(3, 3), params_.search_blur_sigma_px);
-    cv::aruco::detectMarkers(smoothed_, dictionary_, corners, ids, aruco_, unread);
-  } else {
-    cv::aruco::detectMarkers(gray(area), dictionary_, corners, ids, aruco_, unread);
+  cv::Mat searched = gray(area);
+  if (params_.search_blur_sigma_px > 0 && noise_sigma(searched) >= params_.search_blur_min_noise) {
+    cv::GaussianBlur(searched, smoothed_, cv::Size(3, 3), params_.search_blur_sigma_px);
+    searched = smoothed_;
   }
-  corners.insert(corners.end(), unread.begin(), unread.end());
-  const cv::Point2f offset(static_cast<float>(area.x), static_cast<float>(area.y));
+  const std::vector<int> roi_window{params_.roi_threshold_window};
   std::vector<DetectedMarker> found;
-  for (const auto& outline : corners) {
-    std::array<cv::Point2f, 4> quad;
-    for (size_t c = 0; c < 4; ++c) quad[c] = outline[c] + offset;
-    const auto read = read_marker(gray, quad, *dictionary_, *aruco_, cell_scratch_);
-    if (!read) continue;
-    size_t index = layout_.markers.size();
-    for (size_t i = 0; i < layout_.markers.size(); ++i) {
-      if (layout_.markers[i].id == read->id) index = i;
-    }
-    if (index == layout_.markers.size()) {
-      ++out.ignored_ids;
-      continue;
-    }
-    DetectedMarker m;
-    m.id = read->id;
-    m.layout_index = index;
-    m.corners = read->corners;
-    m.side_px = mean_side(m.corners);
-    if (m.side_px < params_.min_side_px) {
-      ++out.rejected_small;
-      continue;
-    }
-    if (near_border(m, gray.size(), params_.border_margin_px) || cut_by_border(gray, m)) {
-      ++out.rejected_at_border;
-      continue;
-    }
-    found.push_back(m);
+  std::vector<std::array<cv::Point2f, 4>> seen;
+  for (const int window : tracked ? roi_window : params_.threshold_windows) {
+    aruco_->adaptiveThreshWinSizeMin = aruco_->adaptiveThreshWinSizeMax = window;
+    // OpenCV finds the outlines (and reads them, in the searched image); every outline, read
+    // or not, is read again in the image itself.
+    std::vector<int> ids;
+    std::vector<std::vector<cv::Point2f>> corners, unread;
+    cv::aruco::detectMarkers(searched, dictionary_, corners, ids, aruco_, unread);
+    corners.insert(corners.end(), unread.begin(), unread.end());
+    ++out.threshold_passes;
+    read_outlines(gray, corners, area.tl(), seen, found, out);
+    if (params_.stop_when_all_found && !more_to_find(found, gray.size())) break;
   }
   // One copy per id: two copies of one id are a misread (a tiny 979 read as 190, 3 bits away)
   // or a second print in view. Keep the copy that fits the layout best: the larger one, which
@@ -139,6 +126,131 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool t
     }
   }
   out.markers = std::move(consistent);
+}
+
+void MarkerDetector::read_outlines(const cv::Mat& gray, const std::vector<std::vector<cv::Point2f>>& outlines,
+                                   const cv::Point& offset, std::vector<std::array<cv::Point2f, 4>>& seen,
+                                   std::vector<DetectedMarker>& found, Detections& out) const {
+  for (const auto& outline : outlines) {
+    std::array<cv::Point2f, 4> quad;
+    for (size_t c = 0; c < 4; ++c) quad[c] = outline[c] + cv::Point2f(offset);
+    // Another threshold window's pass traced the same edges: read (and counted) once.
+    bool again = false;
+    for (const auto& s : seen) again = again || same_outline(s, quad);
+    if (again) continue;
+    const auto read = read_marker(gray, quad, *dictionary_, *aruco_, cell_scratch_);
+    if (!read) continue;
+    size_t index = layout_.markers.size();
+    for (size_t i = 0; i < layout_.markers.size(); ++i) {
+      if (layout_.markers[i].id == read->id) index = i;
+    }
+    if (index == layout_.markers.size()) {
+      ++out.ignored_ids;
+      continue;
+    }
+    DetectedMarker m;
+    m.id = read->id;
+    m.layout_index = index;
+    m.corners = read->corners;
+    m.side_px = mean_side(m.corners);
+    if (m.side_px < params_.min_side_px || near_border(m, gray.size(), params_.border_margin_px) || cut_by_border(gray, m)) {
+      seen.push_back(quad);
+      ++(m.side_px < params_.min_side_px ? out.rejected_small : out.rejected_at_border);
+      continue;
+    }
+    refine(gray, m);
+    // A marker whose sides could not be refined from this outline (its corners are the
+    // contour's, a pixel or more off) is read again from another pass's, and that copy
+    // replaces it if it refines.
+    if (m.refined || params_.refinement == CornerRefinement::kNone) seen.push_back(quad);
+    const auto copy = std::find_if(found.begin(), found.end(), [&](const DetectedMarker& f) {
+      return f.id == m.id && !f.refined && same_outline(f.corners, m.corners);
+    });
+    if (copy == found.end()) {
+      found.push_back(m);
+    } else if (m.refined) {
+      *copy = m;
+    }
+  }
+}
+
+void MarkerDetector::refine(const cv::Mat& gray, DetectedMarker& m) const {
+  switch (params_.refinement) {
+    case CornerRefinement::kNone:
+      m.refined = false;
+      break;
+    case CornerRefinement::kSubpix:
+      refine_subpix(gray, m);
+      m.refined = true;
+      break;
+    case CornerRefinement::kEdgeLines: {
+      // The edge search reaches half a cell either side of the contour (no more than 1.5 px
+      // on a small marker), and a contour a pixel inside the edge puts the edge near the end
+      // of that window, where its peak is poorly placed: the corners are refined again from
+      // where they went while that settles them (each move under half the one before).
+      // Where it does not (a smeared edge), the first refinement stands.
+      auto moved = [](const std::array<cv::Point2f, 4>& a, const std::array<cv::Point2f, 4>& b) {
+        double d = 0;
+        for (size_t c = 0; c < 4; ++c) d = std::max(d, static_cast<double>(cv::norm(a[c] - b[c])));
+        return d;
+      };
+      const auto contour = m.corners;
+      m.refined = refine_edges(gray, m);
+      double last = moved(contour, m.corners);
+      for (int again = 0; again < 2 && m.refined && last >= 0.25; ++again) {
+        DetectedMarker next = m;
+        if (!refine_edges(gray, next)) break;
+        const double step = moved(m.corners, next.corners);
+        if (step > 0.5 * last) break;
+        m = next;
+        last = step;
+      }
+      break;
+    }
+  }
+}
+
+bool MarkerDetector::more_to_find(const std::vector<DetectedMarker>& found, const cv::Size& size) const {
+  if (found.empty()) return true;
+  // The largest marker found places the others through the layout: an affine map of the
+  // target's plane, fitted to its corners by least squares. (A homography's perspective
+  // terms, fitted to one small pixel-rounded outline, threw a large marker tens of pixels off.)
+  const DetectedMarker& ref = *std::max_element(found.begin(), found.end(), [](const DetectedMarker& a, const DetectedMarker& b) {
+    return a.side_px < b.side_px;
+  });
+  const auto plane = layout_.corners(ref.layout_index);
+  cv::Matx<double, 8, 6> A = cv::Matx<double, 8, 6>::zeros();
+  cv::Vec<double, 8> b;
+  for (int k = 0; k < 4; ++k) {
+    for (int row = 0; row < 2; ++row) {
+      A(2 * k + row, 3 * row) = plane[static_cast<size_t>(k)].x();
+      A(2 * k + row, 3 * row + 1) = plane[static_cast<size_t>(k)].y();
+      A(2 * k + row, 3 * row + 2) = 1;
+    }
+    b(2 * k) = ref.corners[static_cast<size_t>(k)].x;
+    b(2 * k + 1) = ref.corners[static_cast<size_t>(k)].y;
+  }
+  cv::Vec<double, 6> affine;
+  cv::solve(A, b, affine, cv::DECOMP_SVD);
+  for (size_t i = 0; i < layout_.markers.size(); ++i) {
+    bool have = false;
+    for (const auto& m : found) have = have || (m.layout_index == i && (m.refined || params_.refinement == CornerRefinement::kNone));
+    if (have) continue;
+    DetectedMarker predicted;
+    const auto corners = layout_.corners(i);
+    for (size_t k = 0; k < 4; ++k) {
+      const double x = corners[k].x(), y = corners[k].y();
+      predicted.corners[k] = cv::Point2f(static_cast<float>(affine[0] * x + affine[1] * y + affine[2]),
+                                         static_cast<float>(affine[3] * x + affine[4] * y + affine[5]));
+    }
+    // Off by the reference's pixel of rounding, scaled up with the size, and by the
+    // perspective an affine map leaves out: it may be found if it is nearly large enough, or
+    // nearly inside the image.
+    const double side = mean_side(predicted.corners);
+    const double slack = 1.5 * side / ref.side_px + 0.05 * side;
+    if (side + slack >= params_.min_side_px && !near_border(predicted, size, params_.border_margin_px - slack)) return true;
+  }
+  return false;
 }
 
 bool MarkerDetector::near_border(const DetectedMarker& m, const cv::Size& size, double margin_px) const {
@@ -341,6 +453,7 @@ bool MarkerDetector::follow(const cv::Mat& gray, DetectedMarker& m) const {
   const int id = m.id;
   // (A refinement that ends within the border margin is not taken, so only the cut rule is left.)
   if (!refine_edges(gray, m, reach) || !refine_edges(gray, m) || cut_by_border(gray, m)) return false;
+  m.refined = true;
   const auto read = read_marker(gray, m.corners, *dictionary_, *aruco_, cell_scratch_);
   return read && read->id == id && read->corners[0] == m.corners[0];
 }
@@ -364,8 +477,6 @@ bool MarkerDetector::touches_edge(const DetectedMarker& m, const cv::Rect& roi) 
 void MarkerDetector::finish(const cv::Mat& gray, Detections& out) const {
   std::vector<DetectedMarker> refined;
   for (auto& m : out.markers) {
-    if (params_.refinement == CornerRefinement::kSubpix) refine_subpix(gray, m);
-    if (params_.refinement == CornerRefinement::kEdgeLines) refine_edges(gray, m);
     // The sides' lines meet at the true corners: a marker cut by the border has a refined
     // corner outside the image even when its contour's corner was inside.
     if (near_border(m, gray.size(), params_.border_margin_px)) {
@@ -418,6 +529,7 @@ std::optional<Detections> MarkerDetector::track(const cv::Mat& gray, const Detec
     out.rejected_small += local.rejected_small;
     out.rejected_at_border += local.rejected_at_border;
     out.rejected_inconsistent += local.rejected_inconsistent;
+    out.threshold_passes += local.threshold_passes;
   }
   // Largest first, as a search gives them.
   std::sort(out.markers.begin(), out.markers.end(), [](const DetectedMarker& a, const DetectedMarker& b) { return a.side_px > b.side_px; });
@@ -470,8 +582,10 @@ Detections MarkerDetector::search_or_track(const cv::Mat& gray, const std::optio
       bool cut = false;
       for (const auto& m : out.markers) cut = cut || touches_edge(m, roi);
       if (out.markers.empty() || cut) {
+        const int passes = out.threshold_passes;
         out = Detections{};
         out.used_roi = out.fell_back = true;
+        out.threshold_passes = passes;
       }
     }
   }

@@ -30,13 +30,16 @@ struct DetectorParams {
   // Search first in a region around where the target was (or is predicted), then the whole
   // frame if that fails.
   bool use_roi = true;
-  // Adaptive-threshold windows (px): OpenCV's default is 3, 13 and 23, one pass each. Measured
-  // on the eArUco (1 px blur): 7 alone finds the inner marker more often than all three (100%
-  // against 92% at 0.8 m) in half the time; 3 keeps small sharp markers, 17 the outer when it
-  // fills the frame.
-  int threshold_window_min = 3;
-  int threshold_window_max = 17;
-  int threshold_window_step = 7;
+  // Adaptive-threshold windows (px) of a whole-frame search, one pass each, in this order:
+  // OpenCV's default is 3, 13 and 23 in one call. Measured on the eArUco (1 px blur): 7 alone
+  // finds the inner marker more often than all three (100% against 92% at 0.8 m) in half the
+  // time; 3 keeps small sharp markers, and traces a large marker's outline closest to its edge
+  // (10 traces it up to 5 px inside), 17 the outer when it fills the frame. With
+  // stop_when_all_found, the passes stop once every layout marker that can be accepted has
+  // been read: those not read are placed through the layout from the largest one read, and
+  // one placed below min_side_px or past the image border cannot be.
+  std::vector<int> threshold_windows = {3, 10, 17};
+  bool stop_when_all_found = true;
   int roi_threshold_window = 7;  // one pass in a tracked region
   // Where the image's noise is at least search_blur_min_noise grey levels, the candidates are
   // searched for (threshold, contours) in the image smoothed by a 3x3 Gaussian of
@@ -67,6 +70,9 @@ struct DetectedMarker {
   size_t layout_index = 0;
   std::array<cv::Point2f, 4> corners;  // image pixels (distorted), OpenCV's corner order
   double side_px = 0;                  // mean edge length
+  // The corners are where the sides' refined edges meet (kEdgeLines; cornerSubPix's for
+  // kSubpix); false: the contour's, a pixel or more off.
+  bool refined = false;
   // How far each corner moved since the frame before (px), where that frame had this id too:
   // tracking looks for the marker there again in the next frame.
   std::array<cv::Point2f, 4> motion{};
@@ -80,6 +86,7 @@ struct Detections {
   uint32_t rejected_inconsistent = 0;   // a second copy of an id, or a nested marker outside its parent
   bool used_roi = false;
   bool fell_back = false;               // the ROI search failed and the whole frame was searched
+  int threshold_passes = 0;             // adaptive-threshold passes the search took
   bool tracked = false;                 // markers found where they were; no search but near a lost one
   int frames_since_search = 0;          // consecutive tracked frames before this one's
   // The region the target occupied (for the next frame's ROI), empty when nothing was found.
@@ -102,9 +109,20 @@ class MarkerDetector {
 
  private:
   void detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked, Detections& out) const;
+  // One threshold pass's outlines (in the searched region, whose corner is `offset`) read in
+  // `gray`: the layout's markers refined and added to `found`, the rest counted in `out`;
+  // outlines already `seen` (read and rejected, or refined) skipped.
+  void read_outlines(const cv::Mat& gray, const std::vector<std::vector<cv::Point2f>>& outlines, const cv::Point& offset,
+                     std::vector<std::array<cv::Point2f, 4>>& seen, std::vector<DetectedMarker>& found, Detections& out) const;
+  // Whether a layout marker missing from `found` (or found but not refined) could still be
+  // found by another pass: its outline, placed through the layout from the largest one found, is large enough and inside
+  // the image. True when nothing was found.
+  bool more_to_find(const std::vector<DetectedMarker>& found, const cv::Size& size) const;
   // Whether a corner lies within margin_px of the image border.
   bool near_border(const DetectedMarker& m, const cv::Size& size, double margin_px) const;
   bool cut_by_border(const cv::Mat& gray, const DetectedMarker& m) const;
+  // The configured corner refinement; sets m.refined.
+  void refine(const cv::Mat& gray, DetectedMarker& m) const;
   void refine_subpix(const cv::Mat& gray, DetectedMarker& m) const;
   // True when the refined corners were taken. reach_px: how far either side of each side to
   // look for its edge; 0 for the default, half a cell within [1.5, 4] px.
@@ -119,7 +137,7 @@ class MarkerDetector {
   cv::Rect around(const cv::Rect& r, const cv::Size& size) const;
   // Whether a marker found in `roi` runs into its edge (and may be cut by it).
   static bool touches_edge(const DetectedMarker& m, const cv::Rect& roi);
-  // A search's candidates refined, those the border cuts rejected, and the region they take.
+  // A search's markers that the border cuts rejected, and the region the rest take.
   void finish(const cv::Mat& gray, Detections& out) const;
 
   common::MarkerLayout layout_;

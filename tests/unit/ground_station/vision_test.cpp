@@ -258,19 +258,63 @@ TEST_F(Vision, ReaderReadsWhatOpenCvReads) {
   EXPECT_GT(unread, 20);
 }
 
+// A whole-frame search stops its threshold passes once every marker that can be accepted has
+// been read. Against a search through all the passes, over views from 0.3 to 4 m tilted up to
+// 20 degrees: every marker that search finds is found, its corners as close to the truth. In
+// the range test's views (tilts up to 5 degrees), one pass is enough in most frames where the
+// inner marker is alone in view (0.3 m) or too small to be accepted (2.5 m and above). (Where
+// the outer may be just inside the frame, as at 0.6 m, or the inner is at the edge of its
+// range, as at 1.4 m, the passes go on.)
+TEST_F(Vision, SearchStopsOnceEveryMarkerThatCanBeFoundIs) {
+  DetectorParams every_pass;
+  every_pass.stop_when_all_found = false;
+  const MarkerDetector all(layout_, every_pass);
+  std::mt19937 rng(47);
+  std::map<double, int> single_pass;
+  std::vector<double> error_stopped, error_all;
+  constexpr int kViews = 24;
+  for (const double tilt_deg : {5.0, 20.0}) {
+    for (const double h : {0.3, 0.6, 1.0, 1.4, 2.5, 4.0}) {
+      for (int k = 0; k < kViews; ++k) {
+        const double offset = tilt_deg > 5 ? 0.2 * h : 0.05;
+        const auto T = testing::random_view(rng, h, offset, tilt_deg * M_PI / 180).T_cam_target;
+        const cv::Mat img = renderer_.render(T, testing::realistic(), rng);
+        const auto stopped = detector_.detect(img);
+        const auto full = all.detect(img);
+        EXPECT_EQ(full.threshold_passes, 3);
+        if (tilt_deg == 5.0) single_pass[h] += stopped.threshold_passes == 1;
+        for (const auto& f : full.markers) {
+          const auto same = std::find_if(stopped.markers.begin(), stopped.markers.end(),
+                                         [&](const DetectedMarker& m) { return m.id == f.id; });
+          ASSERT_NE(same, stopped.markers.end()) << h << " m, tilt " << tilt_deg << ", view " << k << ": " << f.id << " not found";
+          error_stopped.push_back(worst_corner_error(*same, T));
+          error_all.push_back(worst_corner_error(f, T));
+        }
+      }
+    }
+  }
+  for (const auto& [h, n] : single_pass) std::printf("%.1f m: %d of %d searches in one pass\n", h, n, kViews);
+  std::printf("median worst-corner error %.3f px (every pass %.3f px)\n", median(error_stopped), median(error_all));
+  EXPECT_GE(single_pass[0.3], kViews * 3 / 4);
+  EXPECT_GE(single_pass[2.5], kViews * 3 / 4);
+  EXPECT_GE(single_pass[4.0], kViews * 3 / 4);
+  EXPECT_LE(median(error_stopped), median(error_all) + 0.02);
+}
+
 // Under the noise gate the search sees the image itself, as before the smoothing existed: the
 // same markers, the same corners. Above it (noise 8), at least as many markers are found as
-// by the unsmoothed search, their corners (refined in the image itself) as close to the truth.
+// by the unsmoothed search, their corners (refined in the image itself) as close to the truth
+// (compared marker by marker: the medians of 150 markers move by 0.03 px with the seed).
 TEST_F(Vision, SmoothedSearchOnlyWhereTheNoiseCallsForIt) {
   DetectorParams unsmoothed;
   unsmoothed.search_blur_sigma_px = 0;
   const MarkerDetector plain(layout_, unsmoothed);
   std::mt19937 rng(37);
   int noisy_ours = 0, noisy_plain = 0;
-  std::vector<double> error_ours, error_plain;
+  std::vector<double> error_ours, error_plain, difference;
   for (const double noise : {0.0, 3.0, 8.0}) {
     for (const double h : {0.4, 0.8, 1.2, 2.0, 3.5}) {
-      for (int k = 0; k < 8; ++k) {
+      for (int k = 0; k < (noise > 5 ? 24 : 8); ++k) {
         sim::RenderOptions o;
         o.blur_sigma_px = 1;
         o.noise_sigma = noise;
@@ -287,16 +331,23 @@ TEST_F(Vision, SmoothedSearchOnlyWhereTheNoiseCallsForIt) {
         }
         noisy_ours += static_cast<int>(a.markers.size());
         noisy_plain += static_cast<int>(b.markers.size());
-        for (const auto& m : a.markers) error_ours.push_back(worst_corner_error(m, T));
-        for (const auto& m : b.markers) error_plain.push_back(worst_corner_error(m, T));
+        for (const auto& m : a.markers) {
+          for (const auto& p : b.markers) {
+            if (p.id != m.id) continue;
+            error_ours.push_back(worst_corner_error(m, T));
+            error_plain.push_back(worst_corner_error(p, T));
+            difference.push_back(error_ours.back() - error_plain.back());
+          }
+        }
       }
     }
   }
   EXPECT_GE(noisy_ours, noisy_plain);
   EXPECT_GT(noisy_plain, 30);
-  std::printf("noise 8: %d markers found (unsmoothed %d), median worst-corner error %.3f px (unsmoothed %.3f)\n", noisy_ours,
-              noisy_plain, median(error_ours), median(error_plain));
-  EXPECT_LE(median(error_ours), median(error_plain) + 0.02);
+  std::printf("noise 8: %d markers found (unsmoothed %d); on the %zu found by both, median worst-corner error %.3f px "
+              "(unsmoothed %.3f), median difference %.3f px\n",
+              noisy_ours, noisy_plain, difference.size(), median(error_ours), median(error_plain), median(difference));
+  EXPECT_LE(median(difference), 0.02);
 }
 
 // Tracking: over a slow pass (a few pixels a frame, turning), every marker is found where the
