@@ -145,6 +145,7 @@ void MarkerDetector::read_outlines(const cv::Mat& gray, const std::vector<std::v
       if (layout_.markers[i].id == read->id) index = i;
     }
     if (index == layout_.markers.size()) {
+      seen.push_back(quad);
       ++out.ignored_ids;
       continue;
     }
@@ -184,7 +185,7 @@ void MarkerDetector::refine(const cv::Mat& gray, DetectedMarker& m) const {
       m.refined = true;
       break;
     case CornerRefinement::kEdgeLines: {
-      // The edge search reaches half a cell either side of the contour (no more than 1.5 px
+      // The edge search reaches half a cell either side of the contour (as little as 1.5 px
       // on a small marker), and a contour a pixel inside the edge puts the edge near the end
       // of that window, where its peak is poorly placed: the corners are refined again from
       // where they went while that settles them (each move under half the one before).
