@@ -69,11 +69,6 @@ MarkerDetector::MarkerDetector(const common::MarkerLayout& layout, DetectorParam
 }
 
 void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked, Detections& out) const {
-  // OpenCV's minimum perimeter is a rate of the searched image's largest side, so a small
-  // region would let through tiny noise contours, each warped and decoded in vain. It is set
-  // here from the smallest side we accept, in pixels, whatever the region's size, less the
-  // pixel the contour loses on each side (its corners sit inside the edge).
-  aruco_->minMarkerPerimeterRate = 4 * (params_.min_side_px - 2) / std::max(area.width, area.height);
   cv::Mat searched = gray(area);
   if (params_.search_blur_sigma_px > 0 && noise_sigma(searched) >= params_.search_blur_min_noise) {
     cv::GaussianBlur(searched, smoothed_, cv::Size(3, 3), params_.search_blur_sigma_px);
@@ -82,17 +77,27 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool t
   const std::vector<int> roi_window{params_.roi_threshold_window};
   std::vector<DetectedMarker> found;
   std::vector<std::array<cv::Point2f, 4>> seen;
+  // The part of the searched region a pass looks at: all of it, then only where the markers
+  // still to be found are placed.
+  cv::Rect pass_area(0, 0, area.width, area.height);
   for (const int window : tracked ? roi_window : params_.threshold_windows) {
     aruco_->adaptiveThreshWinSizeMin = aruco_->adaptiveThreshWinSizeMax = window;
+    // OpenCV's minimum perimeter is a rate of the searched image's largest side, so a small
+    // region would let through tiny noise contours, each warped and decoded in vain. It is set
+    // here from the smallest side we accept, in pixels, whatever the region's size, less the
+    // pixel the contour loses on each side (its corners sit inside the edge).
+    aruco_->minMarkerPerimeterRate = 4 * (params_.min_side_px - 2) / std::max(pass_area.width, pass_area.height);
     // OpenCV finds the outlines (and reads them, in the searched image); every outline, read
     // or not, is read again in the image itself.
     std::vector<int> ids;
     std::vector<std::vector<cv::Point2f>> corners, unread;
-    cv::aruco::detectMarkers(searched, dictionary_, corners, ids, aruco_, unread);
+    cv::aruco::detectMarkers(searched(pass_area), dictionary_, corners, ids, aruco_, unread);
     corners.insert(corners.end(), unread.begin(), unread.end());
     ++out.threshold_passes;
-    read_outlines(gray, corners, area.tl(), seen, found, out);
-    if (params_.stop_when_all_found && !more_to_find(found, gray.size())) break;
+    read_outlines(gray, corners, area.tl() + pass_area.tl(), seen, found, out);
+    if (!params_.stop_when_all_found) continue;
+    pass_area = (still_to_find(found, gray.size()) - area.tl()) & cv::Rect(0, 0, area.width, area.height);
+    if (pass_area.empty()) break;
   }
   // One copy per id: two copies of one id are a misread (a tiny 979 read as 190, 3 bits away)
   // or a second print in view. Keep the copy that fits the layout best: the larger one, which
@@ -211,8 +216,9 @@ void MarkerDetector::refine(const cv::Mat& gray, DetectedMarker& m) const {
   }
 }
 
-bool MarkerDetector::more_to_find(const std::vector<DetectedMarker>& found, const cv::Size& size) const {
-  if (found.empty()) return true;
+cv::Rect MarkerDetector::still_to_find(const std::vector<DetectedMarker>& found, const cv::Size& size) const {
+  const cv::Rect image(0, 0, size.width, size.height);
+  if (found.empty()) return image;
   // The largest marker found places the others through the layout: an affine map of the
   // target's plane, fitted to its corners by least squares. (A homography's perspective
   // terms, fitted to one small pixel-rounded outline, threw a large marker tens of pixels off.)
@@ -233,6 +239,9 @@ bool MarkerDetector::more_to_find(const std::vector<DetectedMarker>& found, cons
   }
   cv::Vec<double, 6> affine;
   cv::solve(A, b, affine, cv::DECOMP_SVD);
+  // The next pass's threshold must see the marker's surroundings as a whole-frame pass does.
+  const int widest = *std::max_element(params_.threshold_windows.begin(), params_.threshold_windows.end());
+  cv::Rect region;
   for (size_t i = 0; i < layout_.markers.size(); ++i) {
     bool have = false;
     for (const auto& m : found) have = have || (m.layout_index == i && (m.refined || params_.refinement == CornerRefinement::kNone));
@@ -249,9 +258,13 @@ bool MarkerDetector::more_to_find(const std::vector<DetectedMarker>& found, cons
     // nearly inside the image.
     const double side = mean_side(predicted.corners);
     const double slack = 1.5 * side / ref.side_px + 0.05 * side;
-    if (side + slack >= params_.min_side_px && !near_border(predicted, size, params_.border_margin_px - slack)) return true;
+    if (side + slack < params_.min_side_px || near_border(predicted, size, params_.border_margin_px - slack)) continue;
+    const std::vector<cv::Point2f> pts(predicted.corners.begin(), predicted.corners.end());
+    const int grow = static_cast<int>(std::ceil(slack)) + widest + 2;
+    const cv::Rect box = cv::boundingRect(pts);
+    region |= cv::Rect(box.x - grow, box.y - grow, box.width + 2 * grow, box.height + 2 * grow);
   }
-  return false;
+  return region & image;
 }
 
 bool MarkerDetector::near_border(const DetectedMarker& m, const cv::Size& size, double margin_px) const {

@@ -114,10 +114,11 @@ class MarkerDetector {
   // outlines already `seen` (read and rejected, or refined) skipped.
   void read_outlines(const cv::Mat& gray, const std::vector<std::vector<cv::Point2f>>& outlines, const cv::Point& offset,
                      std::vector<std::array<cv::Point2f, 4>>& seen, std::vector<DetectedMarker>& found, Detections& out) const;
-  // Whether a layout marker missing from `found` (or found but not refined) could still be
-  // found by another pass: its outline, placed through the layout from the largest one found, is large enough and inside
-  // the image. True when nothing was found.
-  bool more_to_find(const std::vector<DetectedMarker>& found, const cv::Size& size) const;
+  // Where another pass may still find a layout marker missing from `found` (or found but not
+  // refined): around its outline, placed through the layout from the largest one found, if
+  // that is large enough and inside the image. The whole image when nothing was found; empty
+  // when nothing more can be.
+  cv::Rect still_to_find(const std::vector<DetectedMarker>& found, const cv::Size& size) const;
   // Whether a corner lies within margin_px of the image border.
   bool near_border(const DetectedMarker& m, const cv::Size& size, double margin_px) const;
   bool cut_by_border(const cv::Mat& gray, const DetectedMarker& m) const;
