@@ -37,7 +37,8 @@ struct DetectorParams {
   // (10 traces it up to 5 px inside), 17 the outer when it fills the frame. With
   // stop_when_all_found, the passes stop once every layout marker that can be accepted has
   // been read: those not read are placed through the layout from the largest one read, and
-  // one placed below min_side_px or past the image border cannot be.
+  // one placed below min_side_px or past the image border cannot be; the passes after the
+  // first look only around where the rest are placed.
   std::vector<int> threshold_windows = {3, 10, 17};
   bool stop_when_all_found = true;
   int roi_threshold_window = 7;  // one pass in a tracked region
