@@ -232,7 +232,9 @@ int run_log_export(const LogExportOptions& o) {
           << mo->time_ns << "," << csv_text(mo->body) << "," << mo->p_world.x() << "," << mo->p_world.y() << ","
           << mo->p_world.z() << "," << mo->q_world_body.w() << "," << mo->q_world_body.x() << ","
           << mo->q_world_body.y() << "," << mo->q_world_body.z() << "," << mo->v_world.x() << "," << mo->v_world.y()
-          << "," << mo->v_world.z() << "," << mo->velocity_valid << "," << mo->server_time_s << "\n";
+          << "," << mo->v_world.z() << "," << mo->velocity_valid << ","
+          // Unix seconds from the mocap server: to the nanosecond, not to 9 significant digits.
+          << fmt::format("{:.9f}", mo->server_time_s) << "\n";
     } else if (const auto* e = std::get_if<lg::EventRecord>(&r)) {
       out("events", "time_ns,text") << e->time_ns << "," << csv_text(e->text) << "\n";
     }

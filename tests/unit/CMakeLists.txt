@@ -50,13 +50,16 @@ if(ALIGHT_BUILD_GROUND)
   alight_test(filter_tuning_test
     SOURCES ground_station/filter_tuning_test.cpp
     LIBS alight::ground)
+  alight_test(log_commands_test
+    SOURCES ground_station/log_commands_test.cpp
+    LIBS alight::ground alight::link)
   alight_test(operator_console_test
     SOURCES ground_station/operator_console_test.cpp ground_station/drone_sessions_test.cpp
     LIBS alight::ground util)
   alight_test(frame_annotator_test
     SOURCES ground_station/frame_annotator_test.cpp
     LIBS alight::ground alight::sim_render)
-  foreach(t vision_test vision_range_test vision_commands_test frame_handler_test frame_annotator_test)
+  foreach(t vision_test vision_range_test vision_commands_test frame_handler_test frame_annotator_test log_commands_test)
     target_compile_definitions(${t} PRIVATE ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
   endforeach()
 endif()
