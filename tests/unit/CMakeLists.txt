@@ -4,6 +4,7 @@ alight_test(common_test
     common/histogram_test.cpp
     common/quaternion_test.cpp
     common/params_test.cpp
+    common/logging_test.cpp
   LIBS alight::common)
 
 alight_test(protocol_test
