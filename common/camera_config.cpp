@@ -1,6 +1,7 @@
 #include "common/camera_config.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 namespace alight::common {
 
@@ -36,7 +37,10 @@ CameraExtrinsics extrinsics(const CameraConfig& c) {
 }
 
 std::string config_path(const std::string& file) {
-  return !file.empty() && file.front() == '/' ? file : std::string(ALIGHT_CONFIG_DIR) + "/" + file;
+  if (file.empty() || file.front() == '/') return file;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(file, ec)) return file;
+  return std::string(ALIGHT_CONFIG_DIR) + "/" + file;
 }
 
 }  // namespace alight::common

@@ -19,6 +19,8 @@ struct CameraConfig {
 };
 const ParamTable<CameraConfig>& camera_param_table();
 CameraExtrinsics extrinsics(const CameraConfig& c);
-std::string config_path(const std::string& file);  // relative to ALIGHT_CONFIG_DIR unless absolute
+// A configuration file's path as given: absolute, or relative to the working directory when
+// such a file is there, else to ALIGHT_CONFIG_DIR (the repository's config/).
+std::string config_path(const std::string& file);
 
 }  // namespace alight::common

@@ -1,10 +1,14 @@
 #include "common/cli.hpp"
 
+#include "common/camera_config.hpp"
+
 namespace alight::common {
 
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_config) {
   o.config_file = default_config;
-  app.add_option("-c,--config", o.config_file, "configuration file (YAML)")->capture_default_str();
+  app.add_option("-c,--config", o.config_file, "configuration file (YAML; a relative path: from the working directory, else config/)")
+      ->capture_default_str()
+      ->transform([](const std::string& path) { return config_path(path); });
   app.add_option("--set", o.overrides, "override one configuration value: section.key=value (repeatable)");
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error, critical or off")
       ->capture_default_str();

@@ -408,7 +408,8 @@ int main(int argc, char** argv) {
   ServeOptions serve_opts;
   app.add_option(
          "--kf", serve_opts.kf_file,
-         "Kalman filter preset (YAML, relative to config/); --set kf.KEY=VALUE overrides it")
+         "Kalman filter preset (YAML; a relative path: from the working directory, else config/); --set kf.KEY=VALUE "
+         "overrides it")
       ->capture_default_str();
   app.add_option("--video", serve_opts.video,
                  "serve: write the annotated camera view (detections, marker used, prediction) to this .avi");
@@ -484,7 +485,7 @@ int main(int argc, char** argv) {
       "replay", "run the ground pipeline on a recorded flight's frames; compare with the live answers and the mocap");
   ground_station::ReplayOptions replay;
   replay_cmd->add_option("file", replay.file, "a ground_station .alog file")->required();
-  replay_cmd->add_option("--kf", replay.kf_file, "another filter preset (default: the recorded run's)");
+  replay_cmd->add_option("--kf", replay.kf_file, "another filter preset (default: the recorded run's; a relative path: from the working directory, else config/)");
   replay_cmd->add_option("--json", replay.json, "also write the figures to this JSON file");
   auto* command_cmd = app.add_subcommand(
       "command", "send start, land, abort or kill to a drone through the running ground station");
@@ -504,7 +505,7 @@ int main(int argc, char** argv) {
       "tune", "search the filter's Q, R, P0 scale, N and missed-detection policy on recorded flights");
   ground_station::TuneOptions tune;
   tune_cmd->add_option("files", tune.files, "ground_station .alog files")->required();
-  tune_cmd->add_option("--kf", tune.kf_file, "the preset to start from (default: the first log's)");
+  tune_cmd->add_option("--kf", tune.kf_file, "the preset to start from (default: the first log's; a relative path: from the working directory, else config/)");
   tune_cmd->add_option("--space", tune.space, std::string("what to search, NAME=LO:HI,... (default: ") +
                                                   ground_station::tuning::kDefaultSpace + ")");
   tune_cmd->add_option("--holdout", tune.holdout, "fraction held out to check for over-fitting")

@@ -5,6 +5,7 @@ alight_test(common_test
     common/quaternion_test.cpp
     common/params_test.cpp
     common/logging_test.cpp
+    common/config_path_test.cpp
   LIBS alight::common)
 
 alight_test(protocol_test
