@@ -27,12 +27,17 @@ def print_table(s, run_dir):
                                 f" {s['touchdown_speed_mps']:.2f} m/s down")
     if s["time_to_land_s"] is not None and s["time_to_land_s"] >= 0:
         line("time to land", f"{s['time_to_land_s']:.1f} s from the start command")
+    def num(v, spec, scale=1.0):
+        """A figure, or "none" where the flight gave none (no answers, nothing predicted)."""
+        return "none" if v is None else format(scale * v, spec)
+
     mx, my = s["prediction_mean_m"]
     rx, ry = s["prediction_rms_m"]
-    line("prediction error x", f"mean {mx:+.3f} m, RMS {rx:.3f} m (paper: mean {PAPER_MEAN_X:+.2f} m)")
-    line("prediction error y", f"mean {my:+.3f} m, RMS {ry:.3f} m (paper: mean {PAPER_MEAN_Y:+.2f} m)")
-    line("detection rate", f"{100 * s['detection_rate']:.1f} % of frames while aligning and descending")
-    line("reply latency", f"p50 {s['latency_p50_ms']:.2f} ms, p99 {s['latency_p99_ms']:.2f} ms (frame out -> answer in)")
+    line("prediction error x", f"mean {num(mx, '+.3f')} m, RMS {num(rx, '.3f')} m (paper: mean {PAPER_MEAN_X:+.2f} m)")
+    line("prediction error y", f"mean {num(my, '+.3f')} m, RMS {num(ry, '.3f')} m (paper: mean {PAPER_MEAN_Y:+.2f} m)")
+    line("detection rate", f"{num(s['detection_rate'], '.1f', 100)} % of frames while aligning and descending")
+    line("reply latency", f"p50 {num(s['latency_p50_ms'], '.2f')} ms, p99 {num(s['latency_p99_ms'], '.2f')} ms"
+                          " (frame out -> answer in)")
     line("frames", f"{s['frames_sent']} sent, {s['answers']} answered")
     line("simulated", f"{s['sim_time_s']:.1f} s in {s['wall_time_s']:.1f} s ({s['real_time_factor']:.1f}x real time)")
     line("written to", run_dir)
@@ -65,9 +70,9 @@ def main():
                                           view=a.view, quiet=False, drone_args=record, ground_args=record)
     if summary is None:
         sys.exit(f"[alight] the flight wrote no summary (drone_app exit code {code}); see {run_dir}/drone_app.log")
+    print_table(summary, run_dir)
     plots = plot_flight.plot_run(run_dir)
     print(f"[alight] {len(plots)} figures: " + ", ".join(os.path.basename(p) for p in plots))
-    print_table(summary, run_dir)
     if not a.no_record and os.path.isdir(logs):
         ground = sorted(f for f in os.listdir(logs) if f.startswith("ground_station-"))
         if ground:

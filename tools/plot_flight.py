@@ -23,8 +23,13 @@ def read_csv(path):
     return cols, len(rows)
 
 
+def column(cols, key):
+    """A column's values; none when the file has no rows (a flight that got no answers)."""
+    return cols.get(key, [])
+
+
 def floats(cols, key):
-    return [float(v) for v in cols.get(key, [])]
+    return [float(v) for v in column(cols, key)]
 
 
 def saver(out_dir, written):
@@ -61,8 +66,8 @@ def plot_run(run_dir):
     t = floats(flight, "t")
     states = flight["state"]
     at = floats(answers, "t_capture")
-    det = [v == "1" for v in answers.get("detected", [])]
-    valid = [v == "1" for v in answers.get("filter_valid", [])]
+    det = [v == "1" for v in column(answers, "detected")]
+    valid = [v == "1" for v in column(answers, "filter_valid")]
     horizon = floats(answers, "horizon_s")
     t_pred = [a + h for a, h in zip(at, horizon)]
     written = []
@@ -74,7 +79,7 @@ def plot_run(run_dir):
     ax.plot(t, [-z for z in floats(flight, "z")], label="drone altitude (truth)", color="C0")
     ax.plot(t, [-z for z in floats(flight, "z_d")], "--", label="altitude setpoint", color="C0", alpha=0.5)
     ax.plot(t, [-z for z in floats(flight, "target_z")], label="platform top (truth)", color="0.4")
-    ax.plot([a for a, d in zip(at, det) if d], [-float(z) for z, d in zip(answers["meas_z"], det) if d], ".",
+    ax.plot([a for a, d in zip(at, det) if d], [-float(z) for z, d in zip(column(answers, "meas_z"), det) if d], ".",
             ms=2, label="target z, vision", color="C2")
     ax.step(at, [0.1 * d for d in det], where="post", label="detected (flag x 0.1)", color="C1", lw=0.8)
     ax.set_xlabel("time (s)")
@@ -88,10 +93,10 @@ def plot_run(run_dir):
         fig, ax = plt.subplots(figsize=(8, 4))
         shade_states(ax, t, states)
         ax.plot(t, floats(flight, f"target_{axis}"), label=f"{axis}_t truth", color="k", lw=1.2)
-        ax.plot([a for a, d in zip(at, det) if d], [float(v) for v, d in zip(answers[f"meas_{axis}"], det) if d], ".",
-                ms=2, label=f"{axis} vision estimate", color="C2")
+        ax.plot([a for a, d in zip(at, det) if d],
+                [float(v) for v, d in zip(column(answers, f"meas_{axis}"), det) if d], ".", ms=2, label=f"{axis} vision estimate", color="C2")
         ax.plot([a for a, v in zip(t_pred, valid) if v],
-                [float(p) for p, v in zip(answers[f"pred_{axis}"], valid) if v], label=f"{axis} N-step prediction",
+                [float(p) for p, v in zip(column(answers, f"pred_{axis}"), valid) if v], label=f"{axis} N-step prediction",
                 color="C3", lw=1)
         ax.plot(t, floats(flight, axis), label=f"drone {axis}", color="C0", alpha=0.5, lw=1)
         ax.set_xlabel("time (s)")
@@ -104,7 +109,7 @@ def plot_run(run_dir):
     fig, ax = plt.subplots(figsize=(8, 4))
     tv = [a for a, v in zip(t_pred, valid) if v]
     for key, label, c in (("pred_vx", "vx predicted", "C3"), ("pred_vy", "vy predicted", "C4")):
-        ax.plot(tv, [float(p) for p, v in zip(answers[key], valid) if v], label=label, color=c)
+        ax.plot(tv, [float(p) for p, v in zip(column(answers, key), valid) if v], label=label, color=c)
     ax.plot(t, floats(flight, "target_vx"), "--", label="vx truth", color="C3", alpha=0.6)
     ax.plot(t, floats(flight, "target_vy"), "--", label="vy truth", color="C4", alpha=0.6)
     ax.set_xlabel("time (s)")
@@ -129,7 +134,7 @@ def plot_run(run_dir):
     fig, ax = plt.subplots(figsize=(8, 3.5))
     for axis, col, c in (("x", tx, "C3"), ("y", ty, "C4")):
         pts = []
-        for tp, p, v in zip(t_pred, answers[f"pred_{axis}"], valid):
+        for tp, p, v in zip(t_pred, column(answers, f"pred_{axis}"), valid):
             tr = truth_at(tp, col)
             if v and tr is not None:
                 pts.append((tp, float(p) - tr))
