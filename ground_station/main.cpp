@@ -402,25 +402,37 @@ int main(int argc, char** argv) {
   bool help_params = false;
   app.add_flag("--help-params", help_params,
                "list every configuration key with its default, unit and range");
-  app.add_subcommand("serve",
-                     "run the server (the default command); in a terminal, keys command the drone: s start, l land, "
-                     "a abort, k k kill, tab next drone, q q quit");
+  auto* serve_cmd = app.add_subcommand(
+      "serve",
+      "run the server (the default command); in a terminal, keys command the drone: s start, l land, a abort, k k "
+      "kill, tab next drone, q q quit");
   ServeOptions serve_opts;
-  app.add_option(
-         "--kf", serve_opts.kf_file,
-         "Kalman filter preset (YAML; a relative path: from the working directory, else config/); --set kf.KEY=VALUE "
-         "overrides it")
-      ->capture_default_str();
-  app.add_option("--video", serve_opts.video,
-                 "serve: write the annotated camera view (detections, marker used, prediction) to this .avi");
-  app.add_flag("--view", serve_opts.view, "serve: show the annotated camera view live, when there is a display");
-  app.add_flag("--no-console", serve_opts.no_console,
-               "serve: no operator keys or status area, even in a terminal (a plain log)");
-  app.add_option("--port-file", serve_opts.port_file,
-                 "serve: once listening, write the link's TCP port to this file (with link.port=0, any free port: "
-                 "for scripts that start several stations at once)");
-  app.add_option("--record", serve_opts.record,
-                 "serve: record every message, mocap sample and event to DIR/ground_station-<time>.alog");
+  // serve's options are its own (serve --help lists them); the same options before the
+  // command, or with no command, are the older spelling and keep working, unlisted.
+  const auto add_serve_options = [&serve_opts](CLI::App& on, const std::string& group) {
+    on.add_option("--kf", serve_opts.kf_file,
+                  "Kalman filter preset (YAML; a relative path: from the working directory, else config/); "
+                  "--set kf.KEY=VALUE overrides it")
+        ->capture_default_str()
+        ->group(group);
+    on.add_option("--video", serve_opts.video,
+                  "write the annotated camera view (detections, marker used, prediction) to this .avi")
+        ->group(group);
+    on.add_flag("--view", serve_opts.view, "show the annotated camera view live, when there is a display")->group(group);
+    on.add_flag("--no-console", serve_opts.no_console, "no operator keys or status area, even in a terminal (a plain log)")
+        ->group(group);
+    on.add_option("--port-file", serve_opts.port_file,
+                  "once listening, write the link's TCP port to this file (with link.port=0, any free port: for "
+                  "scripts that start several stations at once)")
+        ->group(group);
+    on.add_option("--record", serve_opts.record,
+                  "record every message, mocap sample and event to DIR/ground_station-<time>.alog")
+        ->group(group);
+  };
+  add_serve_options(*serve_cmd, "Options");
+  add_serve_options(app, "");
+  serve_cmd->footer("The common options (--config, --set, --log-level, --log-file, --key, --insecure; "
+                    "ground_station --help) may follow serve too.");
   auto* mocap_cmd = app.add_subcommand(
       "mocap", "print the poses of motion-capture bodies, to check a lab's setup");
   ground_station::MocapCommandOptions mocap_opts;
@@ -519,7 +531,7 @@ int main(int argc, char** argv) {
   tune_cmd->add_flag("--force", tune.force, "replace --out if it exists");
   tune_cmd->add_option("--json", tune.json, "also write the figures to this JSON file");
   // The common options (--key, --config, --set, --log-level) may also follow these.
-  for (auto* sub : {command_cmd, replay_cmd, tune_cmd}) sub->fallthrough();
+  for (auto* sub : {serve_cmd, command_cmd, replay_cmd, tune_cmd}) sub->fallthrough();
   app.require_subcommand(0, 1);
   CLI11_PARSE(app, argc, argv);
 

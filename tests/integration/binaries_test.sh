@@ -59,6 +59,26 @@ chmod 644 "$work/link.key"
 [ $rc -eq 2 ] || fail "a readable key file: drone_app exited $rc, expected 2"
 grep -q "chmod 600" "$work/badkey.log" || fail "a readable key file: no advice to chmod 600"
 
+# serve's options are its own and its --help lists them; given after serve (with a common
+# option after them too) or, as before, with no command, they take effect.
+"$bin/ground_station" serve --help > "$work/serve_help.log" 2>&1 || fail "serve --help failed"
+for o in --kf --video --view --no-console --port-file --record; do
+  grep -q -- "$o" "$work/serve_help.log" || fail "serve --help does not list $o"
+done
+for spelling in "serve --record" "--record"; do
+  rec="$work/rec-${spelling// /_}"
+  rm -f "$work/serve.port"
+  # shellcheck disable=SC2086
+  "$bin/ground_station" $spelling "$rec" --port-file "$work/serve.port" --no-console \
+    --set link.bind_address=127.0.0.1 --set link.port=0 > "$work/serve.log" 2>&1 &
+  sv=$!
+  wait_for "$work/serve.log" "listening on" 10 || fail "'ground_station $spelling DIR': did not start ($(head -c 300 "$work/serve.log"))"
+  [ -s "$work/serve.port" ] || fail "'ground_station $spelling DIR': wrote no port file"
+  kill -INT $sv; wait $sv; rc=$?
+  [ $rc -eq 0 ] || fail "'ground_station $spelling DIR' exited $rc on SIGINT"
+  ls "$rec"/ground_station-*.alog > /dev/null 2>&1 || fail "'ground_station $spelling DIR' recorded nothing in DIR"
+done
+
 # Motion capture: the mocap command prints poses from a VRPN server, in both transport modes,
 # and the server's status line reports the bodies' health.
 "$tests/vrpn_test_server" --body drone --body ugv --rate 100 > "$work/vrpn.log" 2>&1 &
