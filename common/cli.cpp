@@ -19,4 +19,14 @@ void add_common_options(CLI::App& app, CommonOptions& o, const std::string& defa
                "allow an unsigned link off loopback (without --key, anyone on the network could command the drone)");
 }
 
+std::optional<int> parse_command_line(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 prints help and version itself (code 0), and an error with its own pointer to --help.
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  return std::nullopt;
+}
+
 }  // namespace alight::common

@@ -359,7 +359,7 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
     }
     spdlog::info("sim: flight written to {}", args.out_dir);
   }
-  return summary.landed ? 0 : 3;
+  return summary.landed ? common::kExitOk : common::kExitNotLanded;
 }
 #endif
 
@@ -397,7 +397,7 @@ int main(int argc, char** argv) {
                  "record every message sent and received, and the mocap, to DIR/drone_app-<time>.alog");
   bool help_params = false;
   app.add_flag("--help-params", help_params, "list every configuration key with its default, unit and range");
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = common::parse_command_line(app, argc, argv)) return *code;
 
   try {
     common::setup_logging("drone", opts.log_level, opts.log_file);
@@ -432,9 +432,9 @@ int main(int argc, char** argv) {
     return run_link_only(cfg, opts);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());
-    return 2;
+    return common::kExitUsage;
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    return 1;
+    return common::kExitFailure;
   }
 }

@@ -533,7 +533,7 @@ int main(int argc, char** argv) {
   // The common options (--key, --config, --set, --log-level) may also follow these.
   for (auto* sub : {serve_cmd, command_cmd, replay_cmd, tune_cmd}) sub->fallthrough();
   app.require_subcommand(0, 1);
-  CLI11_PARSE(app, argc, argv);
+  if (const auto code = common::parse_command_line(app, argc, argv)) return *code;
 
   try {
     common::setup_logging("ground", opts.log_level, opts.log_file);
@@ -569,9 +569,9 @@ int main(int argc, char** argv) {
     return serve(opts, serve_opts);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());
-    return 2;
+    return common::kExitUsage;
   } catch (const std::exception& e) {
     spdlog::critical("{}", e.what());
-    return 1;
+    return common::kExitFailure;
   }
 }

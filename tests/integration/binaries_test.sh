@@ -59,6 +59,18 @@ chmod 644 "$work/link.key"
 [ $rc -eq 2 ] || fail "a readable key file: drone_app exited $rc, expected 2"
 grep -q "chmod 600" "$work/badkey.log" || fail "a readable key file: no advice to chmod 600"
 
+# One rule for usage errors, whichever part of the command line is wrong: exit 2, the message,
+# and a pointer to --help (CLI11 alone exits 105, 106 or 109).
+for args in "ground_station --no-such-option" "ground_station serve --no-such-option" "ground_station mocap" \
+            "ground_station log export" "ground_station --set" "drone_app --no-such-option" "drone_app --platform"; do
+  # shellcheck disable=SC2086
+  "$bin/"$args > "$work/usage.log" 2>&1; rc=$?
+  [ $rc -eq 2 ] || fail "'$args' exited $rc, expected 2"
+  grep -q -- "--help" "$work/usage.log" || fail "'$args' did not point to --help"
+done
+"$bin/ground_station" --help > /dev/null 2>&1 || fail "ground_station --help did not exit 0"
+"$bin/drone_app" --version > /dev/null 2>&1 || fail "drone_app --version did not exit 0"
+
 # serve's options are its own and its --help lists them; given after serve (with a common
 # option after them too) or, as before, with no command, they take effect.
 "$bin/ground_station" serve --help > "$work/serve_help.log" 2>&1 || fail "serve --help failed"
