@@ -34,7 +34,7 @@ const common::ParamTable<ServerParams>& server_param_table() {
     common::ParamTable<ServerParams> t("link");
     t.add("bind_address", &ServerParams::bind_address, std::string("0.0.0.0"), "",
           "numeric address to listen on (0.0.0.0: every interface)")
-        .add("port", &ServerParams::port, uint16_t{5760}, "", "TCP port to listen on (0: any free one, named in the log)",
+        .add("port", &ServerParams::port, kDefaultLinkPort, "", "TCP port to listen on (0: any free one, named in the log)",
              {uint16_t{0}, uint16_t{65535}})
         .add("max_sessions", &ServerParams::max_sessions, uint32_t{32}, "",
              "drones and consoles connected at once; further connections are refused", {uint32_t{1}, uint32_t{1000}})
@@ -54,7 +54,7 @@ const common::ParamTable<ClientParams>& client_param_table() {
     common::ParamTable<ClientParams> t("link");
     t.add("host", &ClientParams::host, std::string("127.0.0.1"), "",
           "numeric address of the ground station")
-        .add("port", &ClientParams::port, uint16_t{5760}, "", "ground station's TCP port", {uint16_t{1}, uint16_t{65535}})
+        .add("port", &ClientParams::port, kDefaultLinkPort, "", "ground station's TCP port", {uint16_t{1}, uint16_t{65535}})
         .add("reconnect_min_s", &ClientParams::reconnect_min_s, 0.1, "s", "first reconnect delay", {0.01, 10.0})
         .add("reconnect_max_s", &ClientParams::reconnect_max_s, 2.0, "s", "cap of the doubling reconnect delay",
              {0.01, 60.0});

@@ -17,7 +17,10 @@
 #include <set>
 #include <thread>
 
+#include "common/camera_config.hpp"
+#include "common/config.hpp"
 #include "protocol/codec.hpp"
+#include "protocol/link/link_params.hpp"
 #include "protocol/link/link_client.hpp"
 #include "protocol/link/link_server.hpp"
 
@@ -392,6 +395,18 @@ TEST(LinkLoopback, MalformedMessageIsRejectedButTheSessionGoesOn) {
   peer.send(small_image(2));
   ASSERT_TRUE(eventually([&] { return server.images_.load() == 1; }));
   EXPECT_FALSE(peer.closed_by_server(200ms));
+}
+
+// The shipped configurations agree with the compiled default port, which is not ArduPilot
+// SITL's MAVLink port (5760, the link's first choice).
+TEST(LinkParams, TheShippedConfigsListenAndConnectOnTheDefaultPort) {
+  auto station = common::Config::from_file(common::config_path("ground_station.yaml"));
+  auto drone = common::Config::from_file(common::config_path("drone_app.yaml"));
+  EXPECT_EQ(station.get(server_param_table()).port, kDefaultLinkPort);
+  EXPECT_EQ(drone.get(client_param_table()).port, kDefaultLinkPort);
+  EXPECT_EQ(ServerParams{}.port, kDefaultLinkPort);
+  EXPECT_EQ(ClientParams{}.port, kDefaultLinkPort);
+  EXPECT_NE(kDefaultLinkPort, 5760);
 }
 
 }  // namespace
