@@ -6,13 +6,16 @@ namespace alight::common {
 
 void add_common_options(CLI::App& app, CommonOptions& o, const std::string& default_config) {
   o.config_file = default_config;
-  app.add_option("-c,--config", o.config_file, "configuration file (YAML; a relative path: from the working directory, else config/)")
+  app.add_option(
+         "-c,--config", o.config_file,
+         "configuration file (YAML; a relative path: from the working directory, else config/)")
       ->capture_default_str()
       ->transform([](const std::string& path) { return config_path(path); });
   app.add_option("--set", o.overrides, "override one configuration value: section.key=value (repeatable)");
   app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error, critical or off")
       ->capture_default_str();
-  app.add_option("--log-file", o.log_file, "also write the log to this file (appended to, after a line marking the start)");
+  app.add_option("--log-file", o.log_file,
+                 "also write the log to this file (appended to, after a line marking the start)");
   app.add_option("--key", o.key_file,
                  "sign and verify every link message with this pre-shared key file (ground_station keygen FILE)");
   app.add_flag("--insecure", o.insecure,

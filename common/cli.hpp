@@ -23,9 +23,9 @@ void add_common_options(CLI::App& app, CommonOptions& o, const std::string& defa
 
 // Every alight program's exit codes.
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitFailure = 1;     // at run time: a device, a socket, a file
-inline constexpr int kExitUsage = 2;       // the command line or the configuration is wrong
-inline constexpr int kExitNotLanded = 3;   // drone_app --platform sim: flew, and did not land
+inline constexpr int kExitFailure = 1;    // at run time: a device, a socket, a file
+inline constexpr int kExitUsage = 2;      // the command line or the configuration is wrong
+inline constexpr int kExitNotLanded = 3;  // drone_app --platform sim: flew, and did not land
 
 // Parses the command line. nullopt: go on; else the exit code: kExitOk after --help or
 // --version (printed), kExitUsage after a usage error (the message and a pointer to --help on

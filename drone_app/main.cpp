@@ -379,7 +379,9 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember(platforms))
       ->capture_default_str();
   std::string control_file = "drone_ardrone2.yaml";
-  app.add_option("--control", control_file, "control configuration (gains, limits, airframe; a relative path: from the working directory, else config/)")
+  app.add_option("--control", control_file,
+                 "control configuration (gains, limits, airframe; a relative path: from the "
+                 "working directory, else config/)")
       ->capture_default_str();
   SimArgs sim;
   app.add_option("--scenario", sim.scenario, "sim: a scenario name (config/scenarios/NAME.yaml) or file")

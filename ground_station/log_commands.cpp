@@ -229,10 +229,12 @@ int run_log_export(const LogExportOptions& o) {
       }
     } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r)) {
       out("mocap", "time_ns,body,x,y,z,qw,qx,qy,qz,vx,vy,vz,velocity_valid,server_time_s")
-          << mo->time_ns << "," << csv_text(mo->body) << "," << mo->p_world.x() << "," << mo->p_world.y() << ","
-          << mo->p_world.z() << "," << mo->q_world_body.w() << "," << mo->q_world_body.x() << ","
-          << mo->q_world_body.y() << "," << mo->q_world_body.z() << "," << mo->v_world.x() << "," << mo->v_world.y()
-          << "," << mo->v_world.z() << "," << mo->velocity_valid << ","
+          << mo->time_ns << "," << csv_text(mo->body) << "," << mo->p_world.x() << ","
+          << mo->p_world.y() << "," << mo->p_world.z() << "," << mo->q_world_body.w() << ","
+          << mo->q_world_body.x() << "," << mo->q_world_body.y() << "," << mo->q_world_body.z()
+          << "," << mo->v_world.x() << "," << mo->v_world.y() << "," << mo->v_world.z() << ","
+          << mo->velocity_valid
+          << ","
           // Unix seconds from the mocap server: to the nanosecond, not to 9 significant digits.
           << fmt::format("{:.9f}", mo->server_time_s) << "\n";
     } else if (const auto* e = std::get_if<lg::EventRecord>(&r)) {

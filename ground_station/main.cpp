@@ -402,27 +402,33 @@ int main(int argc, char** argv) {
   bool help_params = false;
   app.add_flag("--help-params", help_params,
                "list every configuration key with its default, unit and range");
-  auto* serve_cmd = app.add_subcommand(
-      "serve",
-      "run the server (the default command); in a terminal, keys command the drone: s start, l land, a abort, k k "
-      "kill, tab next drone, q q quit");
+  auto* serve_cmd = app.add_subcommand("serve",
+                                       "run the server (the default command); in a terminal, keys "
+                                       "command the drone: s start, l land, a abort, k k "
+                                       "kill, tab next drone, q q quit");
   ServeOptions serve_opts;
   // serve's options are its own (serve --help lists them); the same options before the
   // command, or with no command, are the older spelling and keep working, unlisted.
   const auto add_serve_options = [&serve_opts](CLI::App& on, const std::string& group) {
-    on.add_option("--kf", serve_opts.kf_file,
-                  "Kalman filter preset (YAML; a relative path: from the working directory, else config/); "
-                  "--set kf.KEY=VALUE overrides it")
+    on.add_option(
+          "--kf", serve_opts.kf_file,
+          "Kalman filter preset (YAML; a relative path: from the working directory, else config/); "
+          "--set kf.KEY=VALUE overrides it")
         ->capture_default_str()
         ->group(group);
-    on.add_option("--video", serve_opts.video,
-                  "write the annotated camera view (detections, marker used, prediction) to this .avi")
+    on.add_option(
+          "--video", serve_opts.video,
+          "write the annotated camera view (detections, marker used, prediction) to this .avi")
         ->group(group);
-    on.add_flag("--view", serve_opts.view, "show the annotated camera view live, when there is a display")->group(group);
-    on.add_flag("--no-console", serve_opts.no_console, "no operator keys or status area, even in a terminal (a plain log)")
+    on.add_flag("--view", serve_opts.view,
+                "show the annotated camera view live, when there is a display")
+        ->group(group);
+    on.add_flag("--no-console", serve_opts.no_console,
+                "no operator keys or status area, even in a terminal (a plain log)")
         ->group(group);
     on.add_option("--port-file", serve_opts.port_file,
-                  "once listening, write the link's TCP port to this file (with link.port=0, any free port: for "
+                  "once listening, write the link's TCP port to this file (with link.port=0, any "
+                  "free port: for "
                   "scripts that start several stations at once)")
         ->group(group);
     on.add_option("--record", serve_opts.record,
@@ -431,8 +437,9 @@ int main(int argc, char** argv) {
   };
   add_serve_options(*serve_cmd, "Options");
   add_serve_options(app, "");
-  serve_cmd->footer("The common options (--config, --set, --log-level, --log-file, --key, --insecure; "
-                    "ground_station --help) may follow serve too.");
+  serve_cmd->footer(
+      "The common options (--config, --set, --log-level, --log-file, --key, --insecure; "
+      "ground_station --help) may follow serve too.");
   auto* mocap_cmd = app.add_subcommand(
       "mocap", "print the poses of motion-capture bodies, to check a lab's setup");
   ground_station::MocapCommandOptions mocap_opts;
@@ -497,7 +504,9 @@ int main(int argc, char** argv) {
       "replay", "run the ground pipeline on a recorded flight's frames; compare with the live answers and the mocap");
   ground_station::ReplayOptions replay;
   replay_cmd->add_option("file", replay.file, "a ground_station .alog file")->required();
-  replay_cmd->add_option("--kf", replay.kf_file, "another filter preset (default: the recorded run's; a relative path: from the working directory, else config/)");
+  replay_cmd->add_option("--kf", replay.kf_file,
+                         "another filter preset (default: the recorded run's; a relative path: "
+                         "from the working directory, else config/)");
   replay_cmd->add_option("--json", replay.json, "also write the figures to this JSON file");
   auto* command_cmd = app.add_subcommand(
       "command", "send start, land, abort or kill to a drone through the running ground station");
@@ -517,7 +526,9 @@ int main(int argc, char** argv) {
       "tune", "search the filter's Q, R, P0 scale, N and missed-detection policy on recorded flights");
   ground_station::TuneOptions tune;
   tune_cmd->add_option("files", tune.files, "ground_station .alog files")->required();
-  tune_cmd->add_option("--kf", tune.kf_file, "the preset to start from (default: the first log's; a relative path: from the working directory, else config/)");
+  tune_cmd->add_option("--kf", tune.kf_file,
+                       "the preset to start from (default: the first log's; a relative path: from "
+                       "the working directory, else config/)");
   tune_cmd->add_option("--space", tune.space, std::string("what to search, NAME=LO:HI,... (default: ") +
                                                   ground_station::tuning::kDefaultSpace + ")");
   tune_cmd->add_option("--holdout", tune.holdout, "fraction held out to check for over-fitting")

@@ -86,7 +86,8 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool t
     // region would let through tiny noise contours, each warped and decoded in vain. It is set
     // here from the smallest side we accept, in pixels, whatever the region's size, less the
     // pixel the contour loses on each side (its corners sit inside the edge).
-    aruco_->minMarkerPerimeterRate = 4 * (params_.min_side_px - 2) / std::max(pass_area.width, pass_area.height);
+    aruco_->minMarkerPerimeterRate =
+        4 * (params_.min_side_px - 2) / std::max(pass_area.width, pass_area.height);
     // OpenCV finds the outlines (and reads them, in the searched image); every outline, read
     // or not, is read again in the image itself.
     std::vector<int> ids;
@@ -96,7 +97,8 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool t
     ++out.threshold_passes;
     read_outlines(gray, corners, area.tl() + pass_area.tl(), seen, found, out);
     if (!params_.stop_when_all_found) continue;
-    pass_area = (still_to_find(found, gray.size()) - area.tl()) & cv::Rect(0, 0, area.width, area.height);
+    pass_area =
+        (still_to_find(found, gray.size()) - area.tl()) & cv::Rect(0, 0, area.width, area.height);
     if (pass_area.empty()) break;
   }
   // One copy per id: two copies of one id are a misread (a tiny 979 read as 190, 3 bits away)
@@ -133,8 +135,10 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool t
   out.markers = std::move(consistent);
 }
 
-void MarkerDetector::read_outlines(const cv::Mat& gray, const std::vector<std::vector<cv::Point2f>>& outlines,
-                                   const cv::Point& offset, std::vector<std::array<cv::Point2f, 4>>& seen,
+void MarkerDetector::read_outlines(const cv::Mat& gray,
+                                   const std::vector<std::vector<cv::Point2f>>& outlines,
+                                   const cv::Point& offset,
+                                   std::vector<std::array<cv::Point2f, 4>>& seen,
                                    std::vector<DetectedMarker>& found, Detections& out) const {
   for (const auto& outline : outlines) {
     std::array<cv::Point2f, 4> quad;
@@ -159,7 +163,8 @@ void MarkerDetector::read_outlines(const cv::Mat& gray, const std::vector<std::v
     m.layout_index = index;
     m.corners = read->corners;
     m.side_px = mean_side(m.corners);
-    if (m.side_px < params_.min_side_px || near_border(m, gray.size(), params_.border_margin_px) || cut_by_border(gray, m)) {
+    if (m.side_px < params_.min_side_px || near_border(m, gray.size(), params_.border_margin_px) ||
+        cut_by_border(gray, m)) {
       seen.push_back(quad);
       ++(m.side_px < params_.min_side_px ? out.rejected_small : out.rejected_at_border);
       continue;
@@ -216,15 +221,16 @@ void MarkerDetector::refine(const cv::Mat& gray, DetectedMarker& m) const {
   }
 }
 
-cv::Rect MarkerDetector::still_to_find(const std::vector<DetectedMarker>& found, const cv::Size& size) const {
+cv::Rect MarkerDetector::still_to_find(const std::vector<DetectedMarker>& found,
+                                       const cv::Size& size) const {
   const cv::Rect image(0, 0, size.width, size.height);
   if (found.empty()) return image;
   // The largest marker found places the others through the layout: an affine map of the
   // target's plane, fitted to its corners by least squares. (A homography's perspective
   // terms, fitted to one small pixel-rounded outline, threw a large marker tens of pixels off.)
-  const DetectedMarker& ref = *std::max_element(found.begin(), found.end(), [](const DetectedMarker& a, const DetectedMarker& b) {
-    return a.side_px < b.side_px;
-  });
+  const DetectedMarker& ref = *std::max_element(
+      found.begin(), found.end(),
+      [](const DetectedMarker& a, const DetectedMarker& b) { return a.side_px < b.side_px; });
   const auto plane = layout_.corners(ref.layout_index);
   cv::Matx<double, 8, 6> A = cv::Matx<double, 8, 6>::zeros();
   cv::Vec<double, 8> b;
@@ -240,25 +246,31 @@ cv::Rect MarkerDetector::still_to_find(const std::vector<DetectedMarker>& found,
   cv::Vec<double, 6> affine;
   cv::solve(A, b, affine, cv::DECOMP_SVD);
   // The next pass's threshold must see the marker's surroundings as a whole-frame pass does.
-  const int widest = *std::max_element(params_.threshold_windows.begin(), params_.threshold_windows.end());
+  const int widest =
+      *std::max_element(params_.threshold_windows.begin(), params_.threshold_windows.end());
   cv::Rect region;
   for (size_t i = 0; i < layout_.markers.size(); ++i) {
     bool have = false;
-    for (const auto& m : found) have = have || (m.layout_index == i && (m.refined || params_.refinement == CornerRefinement::kNone));
+    for (const auto& m : found)
+      have = have ||
+             (m.layout_index == i && (m.refined || params_.refinement == CornerRefinement::kNone));
     if (have) continue;
     DetectedMarker predicted;
     const auto corners = layout_.corners(i);
     for (size_t k = 0; k < 4; ++k) {
       const double x = corners[k].x(), y = corners[k].y();
-      predicted.corners[k] = cv::Point2f(static_cast<float>(affine[0] * x + affine[1] * y + affine[2]),
-                                         static_cast<float>(affine[3] * x + affine[4] * y + affine[5]));
+      predicted.corners[k] =
+          cv::Point2f(static_cast<float>(affine[0] * x + affine[1] * y + affine[2]),
+                      static_cast<float>(affine[3] * x + affine[4] * y + affine[5]));
     }
     // Off by the reference's pixel of rounding, scaled up with the size, and by the
     // perspective an affine map leaves out: it may be found if it is nearly large enough, or
     // nearly inside the image.
     const double side = mean_side(predicted.corners);
     const double slack = 1.5 * side / ref.side_px + 0.05 * side;
-    if (side + slack < params_.min_side_px || near_border(predicted, size, params_.border_margin_px - slack)) continue;
+    if (side + slack < params_.min_side_px ||
+        near_border(predicted, size, params_.border_margin_px - slack))
+      continue;
     const std::vector<cv::Point2f> pts(predicted.corners.begin(), predicted.corners.end());
     const int grow = static_cast<int>(std::ceil(slack)) + widest + 2;
     const cv::Rect box = cv::boundingRect(pts);

@@ -113,8 +113,9 @@ class MarkerDetector {
   // One threshold pass's outlines (in the searched region, whose corner is `offset`) read in
   // `gray`: the layout's markers refined and added to `found`, the rest counted in `out`;
   // outlines already `seen` (read and rejected, or refined) skipped.
-  void read_outlines(const cv::Mat& gray, const std::vector<std::vector<cv::Point2f>>& outlines, const cv::Point& offset,
-                     std::vector<std::array<cv::Point2f, 4>>& seen, std::vector<DetectedMarker>& found, Detections& out) const;
+  void read_outlines(const cv::Mat& gray, const std::vector<std::vector<cv::Point2f>>& outlines,
+                     const cv::Point& offset, std::vector<std::array<cv::Point2f, 4>>& seen,
+                     std::vector<DetectedMarker>& found, Detections& out) const;
   // Where another pass may still find a layout marker missing from `found` (or found but not
   // refined): around its outline, placed through the layout from the largest one found, if
   // that is large enough and inside the image. The whole image when nothing was found; empty

@@ -34,12 +34,15 @@ const common::ParamTable<ServerParams>& server_param_table() {
     common::ParamTable<ServerParams> t("link");
     t.add("bind_address", &ServerParams::bind_address, std::string("0.0.0.0"), "",
           "numeric address to listen on (0.0.0.0: every interface)")
-        .add("port", &ServerParams::port, kDefaultLinkPort, "", "TCP port to listen on (0: any free one, named in the log)",
+        .add("port", &ServerParams::port, kDefaultLinkPort, "",
+             "TCP port to listen on (0: any free one, named in the log)",
              {uint16_t{0}, uint16_t{65535}})
         .add("max_sessions", &ServerParams::max_sessions, uint32_t{32}, "",
-             "drones and consoles connected at once; further connections are refused", {uint32_t{1}, uint32_t{1000}})
+             "drones and consoles connected at once; further connections are refused",
+             {uint32_t{1}, uint32_t{1000}})
         .add("max_unproven_sessions", &ServerParams::max_unproven_sessions, uint32_t{8}, "",
-             "connections not yet past their Hello and the key's proof; past it the oldest is dropped",
+             "connections not yet past their Hello and the key's proof; past it the oldest is "
+             "dropped",
              {uint32_t{1}, uint32_t{1000}});
     add_timing(t);
     t.require("bind_address", [](const ServerParams& p) { return numeric_address(p.bind_address); },
@@ -54,10 +57,12 @@ const common::ParamTable<ClientParams>& client_param_table() {
     common::ParamTable<ClientParams> t("link");
     t.add("host", &ClientParams::host, std::string("127.0.0.1"), "",
           "numeric address of the ground station")
-        .add("port", &ClientParams::port, kDefaultLinkPort, "", "ground station's TCP port", {uint16_t{1}, uint16_t{65535}})
-        .add("reconnect_min_s", &ClientParams::reconnect_min_s, 0.1, "s", "first reconnect delay", {0.01, 10.0})
-        .add("reconnect_max_s", &ClientParams::reconnect_max_s, 2.0, "s", "cap of the doubling reconnect delay",
-             {0.01, 60.0});
+        .add("port", &ClientParams::port, kDefaultLinkPort, "", "ground station's TCP port",
+             {uint16_t{1}, uint16_t{65535}})
+        .add("reconnect_min_s", &ClientParams::reconnect_min_s, 0.1, "s", "first reconnect delay",
+             {0.01, 10.0})
+        .add("reconnect_max_s", &ClientParams::reconnect_max_s, 2.0, "s",
+             "cap of the doubling reconnect delay", {0.01, 60.0});
     add_timing(t);
     t.require("host", [](const ClientParams& p) { return numeric_address(p.host); },
               "a numeric IPv4 or IPv6 address (the drone's static binary has no name resolver)")

@@ -2,8 +2,6 @@
 // times are generous (a loaded 2-core CI machine); they check behaviour, not speed.
 #include <gtest/gtest.h>
 
-#include "eventually.hpp"
-
 #include <atomic>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/executor_work_guard.hpp>
@@ -19,9 +17,10 @@
 
 #include "common/camera_config.hpp"
 #include "common/config.hpp"
+#include "eventually.hpp"
 #include "protocol/codec.hpp"
-#include "protocol/link/link_params.hpp"
 #include "protocol/link/link_client.hpp"
+#include "protocol/link/link_params.hpp"
 #include "protocol/link/link_server.hpp"
 
 namespace alight::protocol {

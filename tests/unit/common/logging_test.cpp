@@ -2,11 +2,11 @@
 
 #include <gtest/gtest.h>
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
 
 #include "common/params.hpp"
 
@@ -29,7 +29,8 @@ size_t count(const std::string& text, const std::string& what) {
 // A process restarted with the same --log-file keeps the log of the run before it, and each
 // start is marked.
 TEST(Logging, ALogFileIsAppendedToWithAStartLine) {
-  const auto file = std::filesystem::temp_directory_path() / ("alight_logging_test_" + std::to_string(::getpid()) + ".log");
+  const auto file = std::filesystem::temp_directory_path() /
+                    ("alight_logging_test_" + std::to_string(::getpid()) + ".log");
   std::filesystem::remove(file);
   setup_logging("drone", "info", file.string());
   spdlog::info("first run's last words");
@@ -46,7 +47,9 @@ TEST(Logging, ALogFileIsAppendedToWithAStartLine) {
   std::filesystem::remove(file);
 }
 
-TEST(Logging, AnUnknownLevelIsAConfigError) { EXPECT_THROW(setup_logging("drone", "loud"), ConfigError); }
+TEST(Logging, AnUnknownLevelIsAConfigError) {
+  EXPECT_THROW(setup_logging("drone", "loud"), ConfigError);
+}
 
 }  // namespace
 }  // namespace alight::common

@@ -1,11 +1,12 @@
 // `ground_station log export`: what a lab's log turns into, read back as a CSV reader would.
+#include "ground_station/log_commands.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include "ground_station/log_commands.hpp"
 #include "protocol/log/flight_log.hpp"
 
 namespace alight::ground_station {

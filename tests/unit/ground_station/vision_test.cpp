@@ -286,15 +286,18 @@ TEST_F(Vision, SearchStopsOnceEveryMarkerThatCanBeFoundIs) {
         for (const auto& f : full.markers) {
           const auto same = std::find_if(stopped.markers.begin(), stopped.markers.end(),
                                          [&](const DetectedMarker& m) { return m.id == f.id; });
-          ASSERT_NE(same, stopped.markers.end()) << h << " m, tilt " << tilt_deg << ", view " << k << ": " << f.id << " not found";
+          ASSERT_NE(same, stopped.markers.end())
+              << h << " m, tilt " << tilt_deg << ", view " << k << ": " << f.id << " not found";
           error_stopped.push_back(worst_corner_error(*same, T));
           error_all.push_back(worst_corner_error(f, T));
         }
       }
     }
   }
-  for (const auto& [h, n] : single_pass) std::printf("%.1f m: %d of %d searches in one pass\n", h, n, kViews);
-  std::printf("median worst-corner error %.3f px (every pass %.3f px)\n", median(error_stopped), median(error_all));
+  for (const auto& [h, n] : single_pass)
+    std::printf("%.1f m: %d of %d searches in one pass\n", h, n, kViews);
+  std::printf("median worst-corner error %.3f px (every pass %.3f px)\n", median(error_stopped),
+              median(error_all));
   EXPECT_GE(single_pass[0.3], kViews * 3 / 4);
   EXPECT_GE(single_pass[2.5], kViews * 3 / 4);
   EXPECT_GE(single_pass[4.0], kViews * 3 / 4);
@@ -344,9 +347,12 @@ TEST_F(Vision, SmoothedSearchOnlyWhereTheNoiseCallsForIt) {
   }
   EXPECT_GE(noisy_ours, noisy_plain);
   EXPECT_GT(noisy_plain, 30);
-  std::printf("noise 8: %d markers found (unsmoothed %d); on the %zu found by both, median worst-corner error %.3f px "
-              "(unsmoothed %.3f), median difference %.3f px\n",
-              noisy_ours, noisy_plain, difference.size(), median(error_ours), median(error_plain), median(difference));
+  std::printf(
+      "noise 8: %d markers found (unsmoothed %d); on the %zu found by both, median worst-corner "
+      "error %.3f px "
+      "(unsmoothed %.3f), median difference %.3f px\n",
+      noisy_ours, noisy_plain, difference.size(), median(error_ours), median(error_plain),
+      median(difference));
   EXPECT_LE(median(difference), 0.02);
 }
 
