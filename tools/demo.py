@@ -18,6 +18,10 @@ def print_table(s, run_dir):
     def line(k, v):
         print(f"  {k:<22}{v}")
 
+    def num(v, spec, scale=1.0):
+        """A figure, or "none" where the flight gave none (no answers, nothing predicted)."""
+        return "none" if v is None else format(scale * v, spec)
+
     print()
     line("scenario", f"{s['scenario']} (seed {s['seed']})")
     line("result", ("LANDED" if s["landed"] else "NOT LANDED") + f": {s['outcome']}")
@@ -27,14 +31,11 @@ def print_table(s, run_dir):
                                 f" {s['touchdown_speed_mps']:.2f} m/s down")
     if s["time_to_land_s"] is not None and s["time_to_land_s"] >= 0:
         line("time to land", f"{s['time_to_land_s']:.1f} s from the start command")
-    def num(v, spec, scale=1.0):
-        """A figure, or "none" where the flight gave none (no answers, nothing predicted)."""
-        return "none" if v is None else format(scale * v, spec)
-
     mx, my = s["prediction_mean_m"]
     rx, ry = s["prediction_rms_m"]
-    line("prediction error x", f"mean {num(mx, '+.3f')} m, RMS {num(rx, '.3f')} m (paper: mean {PAPER_MEAN_X:+.2f} m)")
-    line("prediction error y", f"mean {num(my, '+.3f')} m, RMS {num(ry, '.3f')} m (paper: mean {PAPER_MEAN_Y:+.2f} m)")
+    for axis, mean, rms, paper in (("x", mx, rx, PAPER_MEAN_X), ("y", my, ry, PAPER_MEAN_Y)):
+        line(f"prediction error {axis}",
+             f"mean {num(mean, '+.3f')} m, RMS {num(rms, '.3f')} m (paper: mean {paper:+.2f} m)")
     line("detection rate", f"{num(s['detection_rate'], '.1f', 100)} % of frames while aligning and descending")
     line("reply latency", f"p50 {num(s['latency_p50_ms'], '.2f')} ms, p99 {num(s['latency_p99_ms'], '.2f')} ms"
                           " (frame out -> answer in)")

@@ -94,10 +94,11 @@ def plot_run(run_dir):
         shade_states(ax, t, states)
         ax.plot(t, floats(flight, f"target_{axis}"), label=f"{axis}_t truth", color="k", lw=1.2)
         ax.plot([a for a, d in zip(at, det) if d],
-                [float(v) for v, d in zip(column(answers, f"meas_{axis}"), det) if d], ".", ms=2, label=f"{axis} vision estimate", color="C2")
+                [float(v) for v, d in zip(column(answers, f"meas_{axis}"), det) if d], ".", ms=2,
+                label=f"{axis} vision estimate", color="C2")
         ax.plot([a for a, v in zip(t_pred, valid) if v],
-                [float(p) for p, v in zip(column(answers, f"pred_{axis}"), valid) if v], label=f"{axis} N-step prediction",
-                color="C3", lw=1)
+                [float(p) for p, v in zip(column(answers, f"pred_{axis}"), valid) if v],
+                label=f"{axis} N-step prediction", color="C3", lw=1)
         ax.plot(t, floats(flight, axis), label=f"drone {axis}", color="C0", alpha=0.5, lw=1)
         ax.set_xlabel("time (s)")
         ax.set_ylabel(f"{axis} (m)")

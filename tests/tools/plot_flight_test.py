@@ -26,7 +26,8 @@ class NoAnswers(unittest.TestCase):
                 f.write(FLIGHT)
                 for i in range(50):
                     t = 0.02 * i
-                    f.write(f"{t},0,0,{-0.02 * i},0,1,0,-0.2,0,0.15,0,0,0,-1.5,{'Search' if i > 25 else 'TakeOff'},1,0\n")
+                    state = "Search" if i > 25 else "TakeOff"
+                    f.write(f"{t},0,0,{-0.02 * i},0,1,0,-0.2,0,0.15,0,0,0,-1.5,{state},1,0\n")
             with open(os.path.join(run, "answers.csv"), "w") as f:
                 f.write(ANSWERS)
             written = plot_flight.plot_run(run)
