@@ -5,7 +5,7 @@ drone:
   camera_model: ardrone2_bottom
 link:
   host: 127.0.0.1         # the ground station's numeric address
-  port: 23860             # the ground station's (not 5760, ArduPilot SITL's MAVLink port)
+  port: 6934              # the ground station's (not 5760, ArduPilot SITL's MAVLink port)
   heartbeat_period_s: 0.1
   peer_timeout_s: 0.5     # the ground station silent this long: reconnect
   reconnect_min_s: 0.1

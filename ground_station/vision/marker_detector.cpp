@@ -173,7 +173,7 @@ void MarkerDetector::read_outlines(const cv::Mat& gray,
     // A marker whose sides could not be refined from this outline (its corners are the
     // contour's, a pixel or more off) is read again from another pass's, and that copy
     // replaces it if it refines.
-    if (m.refined || params_.refinement == CornerRefinement::kNone) seen.push_back(quad);
+    if (settled(m)) seen.push_back(quad);
     const auto copy = std::find_if(found.begin(), found.end(), [&](const DetectedMarker& f) {
       return f.id == m.id && !f.refined && same_outline(f.corners, m.corners);
     });
@@ -183,6 +183,10 @@ void MarkerDetector::read_outlines(const cv::Mat& gray,
       *copy = m;
     }
   }
+}
+
+bool MarkerDetector::settled(const DetectedMarker& m) const {
+  return m.refined || params_.refinement == CornerRefinement::kNone;
 }
 
 void MarkerDetector::refine(const cv::Mat& gray, DetectedMarker& m) const {
@@ -251,9 +255,7 @@ cv::Rect MarkerDetector::still_to_find(const std::vector<DetectedMarker>& found,
   cv::Rect region;
   for (size_t i = 0; i < layout_.markers.size(); ++i) {
     bool have = false;
-    for (const auto& m : found)
-      have = have ||
-             (m.layout_index == i && (m.refined || params_.refinement == CornerRefinement::kNone));
+    for (const auto& m : found) have = have || (m.layout_index == i && settled(m));
     if (have) continue;
     DetectedMarker predicted;
     const auto corners = layout_.corners(i);
@@ -501,17 +503,17 @@ bool MarkerDetector::touches_edge(const DetectedMarker& m, const cv::Rect& roi) 
 }
 
 void MarkerDetector::finish(const cv::Mat& gray, Detections& out) const {
-  std::vector<DetectedMarker> refined;
-  for (auto& m : out.markers) {
+  std::vector<DetectedMarker> inside;
+  for (const auto& m : out.markers) {
     // The sides' lines meet at the true corners: a marker cut by the border has a refined
     // corner outside the image even when its contour's corner was inside.
     if (near_border(m, gray.size(), params_.border_margin_px)) {
       ++out.rejected_at_border;
     } else {
-      refined.push_back(m);
+      inside.push_back(m);
     }
   }
-  out.markers = std::move(refined);
+  out.markers = std::move(inside);
   out.region = {};
   for (const auto& m : out.markers) {
     const std::vector<cv::Point2f> pts(m.corners.begin(), m.corners.end());

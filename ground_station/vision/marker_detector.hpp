@@ -124,6 +124,8 @@ class MarkerDetector {
   // Whether a corner lies within margin_px of the image border.
   bool near_border(const DetectedMarker& m, const cv::Size& size, double margin_px) const;
   bool cut_by_border(const cv::Mat& gray, const DetectedMarker& m) const;
+  // Whether m's corners are as good as they will get: refined, or no refinement configured.
+  bool settled(const DetectedMarker& m) const;
   // The configured corner refinement; sets m.refined.
   void refine(const cv::Mat& gray, DetectedMarker& m) const;
   void refine_subpix(const cv::Mat& gray, DetectedMarker& m) const;

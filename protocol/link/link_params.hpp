@@ -18,11 +18,11 @@ struct LinkTiming {
 
 // The link's default TCP port. 5760, its first choice, is ArduPilot SITL's MAVLink port; this
 // one is used by none of the tools a robotics lab runs beside alight: PX4 (4560, 14540-14580,
-// 8888), ArduPilot (5760-5763, 14550), QGroundControl (14550), ROS (11311), ROS 2's DDS
-// (7400 + 250 x domain, plus up to about 130), Gazebo (11345), rosbridge (9090), Foxglove's
-// bridge (8765), Motive's NatNet (1510-1511), Vicon DataStream (801), VRPN (3883); and it is
-// below Linux's ephemeral range (32768-60999), so no outgoing connection holds it.
-inline constexpr uint16_t kDefaultLinkPort = 23860;
+// 8888), ArduPilot (5760-5763, 14550), QGroundControl (14550, video 5600), ROS (11311),
+// Gazebo (11345), rosbridge (9090), Foxglove's bridge (8765), Motive's NatNet (1510-1511),
+// Vicon DataStream (801), VRPN (3883); and it is below 7400, where ROS 2's DDS ports start
+// (RTPS: 7400 + 250 x domain + offsets that grow with the participants on a host).
+inline constexpr uint16_t kDefaultLinkPort = 6934;
 
 struct ServerParams : LinkTiming {
   std::string bind_address = "0.0.0.0";
