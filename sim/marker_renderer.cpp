@@ -18,7 +18,12 @@ constexpr uint8_t kBackground = 60;  // beyond the floor's edge
 }  // namespace
 
 MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const common::MarkerLayout& layout)
-    : camera_(camera), layout_(layout), floor_(floor_texture()), pixels_(camera, 1), half_pixels_(camera, 2) {
+    : camera_(camera),
+      layout_(layout),
+      floor_(floor_texture()),
+      pixels_(camera, 1),
+      half_pixels_(camera, 2),
+      border_rays_(border_rays(pixels_)) {
   if (layout.dictionary_id() < 0) throw std::invalid_argument("unknown ArUco dictionary " + layout.dictionary);
   const auto dict = cv::aruco::getPredefinedDictionary(layout.dictionary_id());
   // The finest level draws the smallest marker's cells with 32 texels each way.
@@ -58,7 +63,11 @@ MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const common::
 }
 
 MarkerRenderer::MarkerRenderer(const common::CameraModel& camera, const cv::Mat& image, double width_m)
-    : camera_(camera), floor_(floor_texture()), pixels_(camera, 1), half_pixels_(camera, 2) {
+    : camera_(camera),
+      floor_(floor_texture()),
+      pixels_(camera, 1),
+      half_pixels_(camera, 2),
+      border_rays_(border_rays(pixels_)) {
   if (image.type() != CV_8UC1 || image.cols != image.rows || image.cols < 2) {
     throw std::invalid_argument("MarkerRenderer: the texture must be a square GRAY8 image");
   }
@@ -208,6 +217,49 @@ cv::Rect MarkerRenderer::plate_box(const Eigen::Isometry3d& T) const {
   return box & image;
 }
 
+std::vector<Eigen::Vector3f> MarkerRenderer::border_rays(const RayGrid& grid) {
+  const int w = grid.cols(), h = grid.rows();
+  std::vector<float> x(static_cast<size_t>(w)), y(x.size());
+  std::vector<Eigen::Vector3f> rays;
+  auto take = [&](int v, int u0, int u1) {
+    grid.row(v, u0, u1, x.data(), y.data());
+    for (int i = 0; i < u1 - u0; ++i) rays.emplace_back(x[i], y[i], 1.f);
+  };
+  // The corners first: most views that the plate does not cover leave a corner out.
+  for (const int v : {0, h - 1}) {
+    take(v, 0, 1);
+    take(v, w - 1, w);
+  }
+  for (const int v : {0, h - 1}) take(v, 1, w - 1);
+  for (int v = 1; v < h - 1; ++v) {
+    take(v, 0, 1);
+    take(v, w - 1, w);
+  }
+  return rays;
+}
+
+bool MarkerRenderer::plate_covers_view(const Eigen::Matrix3f& B) const {
+  // The image's outermost pixel centres, as rays. The plate is convex and a plane's points
+  // are a projective map of the rays, so where these all fall inside it the whole view does;
+  // and a point's depth is affine over the plane, so no pixel inside is further than the
+  // furthest of them, nor its pixel larger on the plate.
+  const double half = plate_levels_[0].half_width_m;
+  const double pixel = 1.0 / pixels_.focal_px();
+  double furthest = 0, nearest_edge_m = half;
+  for (const auto& ray : border_rays_) {
+    const Eigen::Vector3f p = B * ray;
+    // p = (x, y, 1) / depth: behind the lens, or level with it, the plate is not all there is.
+    if (!(p.z() > 0)) return false;
+    const double depth = 1.0 / p.z(), edge_m = half - std::max(std::abs(p.x() / p.z()), std::abs(p.y() / p.z()));
+    // Two pixels inside at the furthest depth: coverage is whole from half a pixel inside. A
+    // point short of that at its own depth settles it.
+    if (edge_m < 2 * depth * pixel) return false;
+    furthest = std::max(furthest, depth);
+    nearest_edge_m = std::min(nearest_edge_m, edge_m);
+  }
+  return nearest_edge_m >= 2 * furthest * pixel;
+}
+
 void MarkerRenderer::expose(const std::vector<Eigen::Isometry3d>& poses, double gain, cv::Mat& acc,
                             Scratch& scratch) const {
   CV_Assert(acc.type() == CV_32FC1 && acc.rows == camera_.height && acc.cols == camera_.width);
@@ -229,24 +281,32 @@ void MarkerRenderer::expose(const std::vector<Eigen::Isometry3d>& poses, double 
   }
   // The floor is only background: the exposure's mean floor, drawn at half resolution and
   // scaled up while a pixel of that spans at most 1.5 of its texels, so that it looks as
-  // render() draws it.
-  const double pixel_m = std::max(0.05, poses.front().translation().norm()) / camera_.fx;
-  const bool halve = 2 * pixel_m <= 1.5 * floor_.metres_per_px;
-  const RayGrid& grid = halve ? half_pixels_ : pixels_;
-  cv::Mat& floor = halve ? scratch.coarse : scratch.under;
-  floor.create(grid.rows(), grid.cols(), CV_32FC1);
-  floor.setTo(0);
-  const float share = 1.f / static_cast<float>(poses.size());
-  for (const auto& b : B) {
-    for (int v = 0; v < floor.rows; ++v) {
-      grid.row(v, 0, floor.cols, xn, yn);
-      sample_plane(b, xn, yn, floor.cols, floor_.plane, grid.focal_px(), value, coverage);
-      float* out = floor.ptr<float>(v);
-      for (int u = 0; u < floor.cols; ++u) out[u] += share * (kBackground + coverage[u] * (value[u] - kBackground));
+  // render() draws it. None where the plate covers every pixel at every instant (the last
+  // half metre of a landing, the frames that cost most): it would be drawn to be subtracted.
+  const bool floor_seen =
+      !std::all_of(B.begin(), B.end(), [&](const Eigen::Matrix3f& b) { return plate_covers_view(b); });
+  if (!floor_seen) {
+    scratch.under.create(acc.size(), CV_32FC1);
+    scratch.under.setTo(0);
+  } else {
+    const double pixel_m = std::max(0.05, poses.front().translation().norm()) / camera_.fx;
+    const bool halve = 2 * pixel_m <= 1.5 * floor_.metres_per_px;
+    const RayGrid& grid = halve ? half_pixels_ : pixels_;
+    cv::Mat& floor = halve ? scratch.coarse : scratch.under;
+    floor.create(grid.rows(), grid.cols(), CV_32FC1);
+    floor.setTo(0);
+    const float share = 1.f / static_cast<float>(poses.size());
+    for (const auto& b : B) {
+      for (int v = 0; v < floor.rows; ++v) {
+        grid.row(v, 0, floor.cols, xn, yn);
+        sample_plane(b, xn, yn, floor.cols, floor_.plane, grid.focal_px(), value, coverage);
+        float* out = floor.ptr<float>(v);
+        for (int u = 0; u < floor.cols; ++u) out[u] += share * (kBackground + coverage[u] * (value[u] - kBackground));
+      }
     }
+    if (halve) cv::resize(scratch.coarse, scratch.under, acc.size(), 0, 0, cv::INTER_LINEAR);
+    cv::scaleAdd(scratch.under, gain, acc, acc);
   }
-  if (halve) cv::resize(scratch.coarse, scratch.under, acc.size(), 0, 0, cv::INTER_LINEAR);
-  cv::scaleAdd(scratch.under, gain, acc, acc);
   // The plate over it, where it falls at each instant. Under the plate's edge the exposure's
   // mean floor stands for the floor of that instant: the same image where the plate covers a
   // pixel wholly or not at all; along the edge, one that grows with how far the floor moves

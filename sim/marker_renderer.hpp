@@ -70,6 +70,11 @@ class MarkerRenderer {
   // The level of a pyramid whose texel is about one pixel of the image supersampled s times,
   // at the target's distance.
   size_t level_for(const std::vector<Texture>& levels, const Eigen::Isometry3d& T_cam_target, double s) const;
+  // Whether the plate covers every pixel wholly, seen from the pose whose plane-from-ray map
+  // (expose()'s) is B.
+  bool plate_covers_view(const Eigen::Matrix3f& B) const;
+  // The rays (x/z, y/z, 1) of the grid's outermost pixels, its corners first.
+  static std::vector<Eigen::Vector3f> border_rays(const RayGrid& grid);
   // The pixels the plate can cover (its projection's bounding box, with a margin).
   cv::Rect plate_box(const Eigen::Isometry3d& T_cam_target) const;
   void warp(const Texture& t, const Eigen::Isometry3d& T_cam_target, double scale, cv::Mat& dst, bool opaque) const;
@@ -89,6 +94,7 @@ class MarkerRenderer {
   Texture floor_;
   RayGrid pixels_;       // the camera's pixels' rays
   RayGrid half_pixels_;  // those of the image at half resolution, for the floor
+  std::vector<Eigen::Vector3f> border_rays_;  // of pixels_
   struct MapCache {
     std::mutex mu;  // renders may run on several threads
     std::map<int, DistortionMap> by_supersample;

@@ -244,6 +244,31 @@ TEST_F(CameraFixture, TheFastExposureDrawsWhatTheReferenceDraws) {
   }
 }
 
+// Where the plate covers the whole view the fast path draws no floor; where its edge is in
+// view, the floor beyond it is drawn. The plate's edge is stepped in quarter pixels from 3 to
+// 1 px inside the image's last column: the columns whose pixel centres lie a pixel or more
+// beyond it show the floor the reference draws (a few grey levels apart, the fast floor
+// being drawn at half resolution), not the black of a floor left out.
+TEST_F(CameraFixture, TheFloorIsDrawnWhereverThePlatesEdgeIsInView) {
+  CameraSimParams p;
+  p.noise_sigma = 0;
+  p.defocus_sigma_px = 0;
+  CameraSimParams q = p;
+  q.reference_render = true;
+  CameraSim fast(camera, layout, p, 1), reference(camera, layout, q, 1);
+  const double h = 0.25, half = layout.plate_half_width_m();
+  for (double d = -3; d <= -1; d += 0.25) {
+    // The edge x = half falls at column u, the rest of the plate over the view.
+    const double u = camera.width - 1 + d;
+    const auto T = camera_above_target(h, half - h * (u - camera.cx) / camera.fx, 0);
+    const int first = static_cast<int>(std::ceil(u + 1 - 1e-9));
+    const cv::Rect floor(first, 0, camera.width - first, camera.height);
+    cv::Mat diff;
+    cv::absdiff(fast.capture({T}, 0)(floor), reference.capture({T}, 0)(floor), diff);
+    EXPECT_LT(cv::mean(diff)[0], 10.0) << "edge " << -d << " px inside the last column";
+  }
+}
+
 // The camera's fast noise is the normal distribution: its moments and the share within one
 // and two sigma, and a fresh field at every draw.
 TEST(FastGaussianNoise, IsNormalAndFreshAtEveryDraw) {
