@@ -11,10 +11,10 @@ link:
   reconnect_min_s: 0.1
   reconnect_max_s: 2.0
 mission:
-  hover_altitude_m: 1.5     # the paper's hover before the descent
+  hover_altitude_m: 1.5     # ours: the paper hovers "at a fixed altitude" and gives none (section V)
   align_error_m: 0.10       # aligned when this close to the predicted target, horizontally
-  descent_rate_mps: 0.2     # slow, to keep the images sharp
-  touchdown_height_m: 0.15  # over the plate, where the motors stop
+  descent_rate_mps: 0.2     # ours: slow, to keep the images sharp (the paper gives no rate)
+  touchdown_height_m: 0.15  # ours: the paper stops at "a constant height small enough" (section V)
   link_lost_land_after_s: 5.0
 mocap:
   enabled: true

@@ -297,7 +297,7 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
 
   // Setpoints of each state (world frame, z down). While following the target, its predicted
   // velocity is the velocity setpoint: with none, a platform at speed v would be trailed by
-  // kv v / kx (13 cm at the paper's 0.15 m/s).
+  // kv v / kx (13 cm at paper_moving's 0.15 m/s, a speed of ours).
   Eigen::Vector3d p_d = hold_;
   Eigen::Vector3d v_d = Eigen::Vector3d::Zero();
   double psi_d = hold_psi_;

@@ -16,7 +16,7 @@ namespace alight::drone_app {
 // Setpoints of the landing, beyond the mission's thresholds.
 struct FlightParams {
   double climb_rate_mps = 0.5;       // take-off and search climbs
-  double descent_rate_mps = 0.2;     // the paper's slow descent, to keep the images sharp
+  double descent_rate_mps = 0.2;     // ours (the paper gives none): slow, to keep the images sharp
   double land_in_place_rate_mps = 0.3;
   double search_climb_m = 1.0;       // each search climbs this much above where it started
   double mocap_timeout_s = 0.2;      // older poses are stale

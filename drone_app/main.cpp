@@ -243,9 +243,17 @@ void print_summary(const drone_app::sim_platform::Summary& s, const std::string&
                 s.touchdown_error_m, s.touchdown_offset.x(), s.touchdown_offset.y(), s.touchdown_speed_mps);
   }
   if (s.time_to_land_s >= 0) std::printf("  time to land        %.1f s\n", s.time_to_land_s);
-  std::printf("  prediction error    x mean %+.3f rms %.3f m, y mean %+.3f rms %.3f m (%d samples)\n",
-              s.prediction_mean_m.x(), s.prediction_rms_m.x(), s.prediction_mean_m.y(), s.prediction_rms_m.y(),
-              s.prediction_samples);
+  std::printf(
+      "  prediction error    ours: predicted - truth at the time predicted, while flown on it\n"
+      "                      x mean %+.3f rms %.3f m, y mean %+.3f rms %.3f m (%d samples)\n",
+      s.prediction_mean_m.x(), s.prediction_rms_m.x(), s.prediction_mean_m.y(),
+      s.prediction_rms_m.y(), s.prediction_samples);
+  std::printf(
+      "                      the paper's: truth - prediction at the same time, from the first "
+      "detection\n"
+      "                      x mean %+.3f rms %.3f m, y mean %+.3f rms %.3f m (%d samples)\n",
+      s.paper_error_mean_m.x(), s.paper_error_rms_m.x(), s.paper_error_mean_m.y(),
+      s.paper_error_rms_m.y(), s.paper_samples);
   std::printf("  vision error        x mean %+.3f rms %.3f m, y mean %+.3f rms %.3f m\n", s.vision_mean_m.x(),
               s.vision_rms_m.x(), s.vision_mean_m.y(), s.vision_rms_m.y());
   std::printf("  detection rate      %.1f %% over the landing\n", 100 * s.detection_rate);

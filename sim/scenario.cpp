@@ -9,7 +9,8 @@ namespace {
 
 struct ScenarioFlat {
   std::string name, description, kf;
-  double duration_s, start_after_s, link_latency_s, start_jitter_m, speed_jitter;
+  double duration_s, start_after_s, link_latency_s, link_latency_p99_s, answer_loss, start_jitter_m,
+      speed_jitter;
   int seed;
   bool moving_platform;
   Eigen::Vector3d drone_start;
@@ -22,15 +23,27 @@ struct VehicleFlat {
 };
 
 struct CameraFlat {
-  double rate_hz, exposure_s, blur_step_px, defocus_sigma_px, noise_sigma;
+  double rate_hz, exposure_s, blur_step_px, defocus_sigma_px, noise_sigma, stamp_offset_s,
+      stamp_jitter_s;
   int max_blur_subframes;
   std::vector<double> occlusion_start_s, occlusion_duration_s, occlusion_rect;
   std::vector<double> exposure_start_s, exposure_duration_s, exposure_gain;
 };
 
 struct MocapFlat {
-  double rate_hz, position_noise_m, angle_noise_rad, dropout_probability, dropout_mean_s, latency_s, drone_lost_below_m;
+  double rate_hz, position_noise_m, angle_noise_rad, dropout_probability, dropout_mean_s, latency_s,
+      latency_jitter_s, drone_lost_below_m;
+  Eigen::Vector3d drone_rotation_deg, drone_offset_m, platform_rotation_deg, platform_offset_m;
 };
+
+struct CameraErrorsFlat {
+  double focal_scale;
+  Eigen::Vector2d principal_point_px;
+  Eigen::Matrix<double, 5, 1> distortion;
+  Eigen::Vector3d mount_rotation_deg, mount_offset_m;
+};
+
+constexpr double kRadPerDeg = M_PI / 180;
 
 struct AirframeFlat {
   double mass_kg, arm_m, yaw_per_thrust_m, motor_tau_s, max_motor_n, gravity;
@@ -49,23 +62,42 @@ const common::ParamTable<ScenarioFlat>& scenario_table() {
   static const auto table = [] {
     using F = ScenarioFlat;
     common::ParamTable<F> t("scenario");
-    t.add("name", &F::name, std::string("unnamed"), "", "short name, used in run directories and reports")
-        .add("description", &F::description, std::string(), "", "one line on what the scenario tests")
-        .add("duration_s", &F::duration_s, 90.0, "s", "simulated time after which a run that has not landed fails",
-             {1.0, 3600.0})
-        .add("seed", &F::seed, 1, "", "random seed of every noise source (a campaign varies it)", {0, 2147483647})
+    t.add("name", &F::name, std::string("unnamed"), "",
+          "short name, used in run directories and reports")
+        .add("description", &F::description, std::string(), "",
+             "one line on what the scenario tests")
+        .add("duration_s", &F::duration_s, 90.0, "s",
+             "simulated time after which a run that has not landed fails", {1.0, 3600.0})
+        .add("seed", &F::seed, 1, "", "random seed of every noise source (a campaign varies it)",
+             {0, 2147483647})
         .add("moving_platform", &F::moving_platform, false, "",
              "fly the moving-platform experiment (track on mocap while the filter converges)")
-        .add("start_after_s", &F::start_after_s, 1.0, "s", "when the start command is given", {0.0, 60.0})
-        .add("kf", &F::kf, std::string("kf_paper_static.yaml"), "", "the ground station's filter preset (relative to config/)")
+        .add("start_after_s", &F::start_after_s, 1.0, "s", "when the start command is given",
+             {0.0, 60.0})
+        .add("kf", &F::kf, std::string("kf_paper_static.yaml"), "",
+             "the ground station's filter preset (relative to config/)")
         .add("link_latency_s", &F::link_latency_s, 0.02, "s",
-             "lockstep: an answer is applied this long after its frame's capture", {0.0, 1.0})
+             "lockstep: an answer is applied this long after its frame's capture (the median, with "
+             "link_latency_p99_s)",
+             {0.0, 1.0})
+        .add("link_latency_p99_s", &F::link_latency_p99_s, 0.0, "s",
+             "lockstep: the 99th percentile of that delay, drawn per answer from a log-normal (0: "
+             "always the median)",
+             {0.0, 5.0})
+        .add("answer_loss", &F::answer_loss, 0.0, "",
+             "lockstep: the share of answers lost on the link", {0.0, 1.0})
         .add("drone_start", &F::drone_start, Eigen::Vector3d(0, 0, 0), "m, m, rad",
              "where the drone starts on the floor: x, y and yaw", {-100.0, 100.0})
-        .add("start_jitter_m", &F::start_jitter_m, 0.1, "m", "each seed moves the drone's start by up to this in x and y",
-             {0.0, 2.0})
-        .add("speed_jitter", &F::speed_jitter, 0.1, "", "each seed scales the vehicle's speeds by up to this fraction",
-             {0.0, 0.5});
+        .add("start_jitter_m", &F::start_jitter_m, 0.1, "m",
+             "each seed moves the drone's start by up to this in x and y", {0.0, 2.0})
+        .add("speed_jitter", &F::speed_jitter, 0.1, "",
+             "each seed scales the vehicle's speeds by up to this fraction", {0.0, 0.5});
+    t.require(
+        "link_latency_p99_s",
+        [](const F& f) {
+          return f.link_latency_p99_s == 0 || f.link_latency_p99_s >= f.link_latency_s;
+        },
+        "0, or at least link_latency_s");
     return t;
   }();
   return table;
@@ -100,19 +132,35 @@ const common::ParamTable<CameraFlat>& camera_table() {
     const CameraSimParams d;
     common::ParamTable<F> t("camera_sim");
     t.add("rate_hz", &F::rate_hz, d.rate_hz, "Hz", "frame rate", {1.0, 240.0})
-        .add("exposure_s", &F::exposure_s, d.exposure_s, "s", "shutter time (motion blur)", {0.0, 0.05})
-        .add("max_blur_subframes", &F::max_blur_subframes, d.max_blur_subframes, "", "poses averaged per exposure, at most",
-             {1, 32})
-        .add("blur_step_px", &F::blur_step_px, d.blur_step_px, "px", "image motion per blur subframe", {0.1, 10.0})
-        .add("defocus_sigma_px", &F::defocus_sigma_px, d.defocus_sigma_px, "px", "Gaussian defocus", {0.0, 5.0})
-        .add("noise_sigma", &F::noise_sigma, d.noise_sigma, "grey levels", "sensor noise", {0.0, 60.0})
-        .add("occlusion_start_s", &F::occlusion_start_s, std::vector<double>{}, "s", "when each occluder appears")
-        .add("occlusion_duration_s", &F::occlusion_duration_s, std::vector<double>{}, "s", "how long each stays")
+        .add("exposure_s", &F::exposure_s, d.exposure_s, "s", "shutter time (motion blur)",
+             {0.0, 0.05})
+        .add("max_blur_subframes", &F::max_blur_subframes, d.max_blur_subframes, "",
+             "poses averaged per exposure, at most", {1, 32})
+        .add("blur_step_px", &F::blur_step_px, d.blur_step_px, "px",
+             "image motion per blur subframe", {0.1, 10.0})
+        .add("defocus_sigma_px", &F::defocus_sigma_px, d.defocus_sigma_px, "px", "Gaussian defocus",
+             {0.0, 5.0})
+        .add("noise_sigma", &F::noise_sigma, d.noise_sigma, "grey levels", "sensor noise",
+             {0.0, 60.0})
+        .add("stamp_offset_s", &F::stamp_offset_s, 0.0, "s",
+             "an image's capture stamp minus its true mid-exposure (a V4L2 buffer is stamped at "
+             "the end of readout)",
+             {-0.2, 0.2})
+        .add("stamp_jitter_s", &F::stamp_jitter_s, 0.0, "s",
+             "the stamp's scatter about that (1 sigma)", {0.0, 0.05})
+        .add("occlusion_start_s", &F::occlusion_start_s, std::vector<double>{}, "s",
+             "when each occluder appears")
+        .add("occlusion_duration_s", &F::occlusion_duration_s, std::vector<double>{}, "s",
+             "how long each stays")
         .add("occlusion_rect", &F::occlusion_rect, std::vector<double>{}, "",
-             "x0 y0 x1 y1 of each occluder as fractions of the image, four numbers each", {0.0, 1.0})
-        .add("exposure_start_s", &F::exposure_start_s, std::vector<double>{}, "s", "when each exposure change begins")
-        .add("exposure_duration_s", &F::exposure_duration_s, std::vector<double>{}, "s", "how long each lasts")
-        .add("exposure_gain", &F::exposure_gain, std::vector<double>{}, "", "brightness factor of each", {0.05, 3.0});
+             "x0 y0 x1 y1 of each occluder as fractions of the image, four numbers each",
+             {0.0, 1.0})
+        .add("exposure_start_s", &F::exposure_start_s, std::vector<double>{}, "s",
+             "when each exposure change begins")
+        .add("exposure_duration_s", &F::exposure_duration_s, std::vector<double>{}, "s",
+             "how long each lasts")
+        .add("exposure_gain", &F::exposure_gain, std::vector<double>{}, "",
+             "brightness factor of each", {0.05, 3.0});
     t.require("occlusion_rect",
               [](const F& f) {
                 return f.occlusion_duration_s.size() == f.occlusion_start_s.size() &&
@@ -137,15 +185,57 @@ const common::ParamTable<MocapFlat>& mocap_table() {
     const protocol::vrpn::FeedParams d;
     common::ParamTable<F> t("mocap_sim");
     t.add("rate_hz", &F::rate_hz, d.rate_hz, "Hz", "samples per second of each body", {1.0, 1000.0})
-        .add("position_noise_m", &F::position_noise_m, d.position_noise_m, "m", "noise of each position axis", {0.0, 0.5})
-        .add("angle_noise_rad", &F::angle_noise_rad, d.angle_noise_rad, "rad", "noise of each attitude axis", {0.0, 0.5})
+        .add("position_noise_m", &F::position_noise_m, d.position_noise_m, "m",
+             "noise of each position axis", {0.0, 0.5})
+        .add("angle_noise_rad", &F::angle_noise_rad, d.angle_noise_rad, "rad",
+             "noise of each attitude axis", {0.0, 0.5})
         .add("dropout_probability", &F::dropout_probability, d.dropout_probability, "",
              "chance that a due sample starts a dropout", {0.0, 1.0})
-        .add("dropout_mean_s", &F::dropout_mean_s, d.dropout_mean_s, "s", "mean dropout length", {0.0, 10.0})
-        .add("latency_s", &F::latency_s, 0.005, "s", "lockstep: delay from a sample to the drone", {0.0, 1.0})
+        .add("dropout_mean_s", &F::dropout_mean_s, d.dropout_mean_s, "s", "mean dropout length",
+             {0.0, 10.0})
+        .add("latency_s", &F::latency_s, 0.005, "s", "lockstep: delay from a sample to the drone",
+             {0.0, 1.0})
+        .add("latency_jitter_s", &F::latency_jitter_s, 0.0, "s",
+             "lockstep: that delay's scatter (1 sigma, at least 0 and in order, as a mocap stream "
+             "arrives)",
+             {0.0, 0.1})
+        .add("drone_body_rotation_deg", &F::drone_rotation_deg, Eigen::Vector3d(0, 0, 0), "deg",
+             "the drone's rigid body against the airframe: roll, pitch, yaw (a body defined by "
+             "hand is off by 0.5-2)",
+             {-30.0, 30.0})
+        .add("drone_body_offset_m", &F::drone_offset_m, Eigen::Vector3d(0, 0, 0), "m",
+             "the drone's rigid body origin in the airframe's frame (forward, right, down)",
+             {-0.5, 0.5})
+        .add("platform_body_rotation_deg", &F::platform_rotation_deg, Eigen::Vector3d(0, 0, 0),
+             "deg", "the platform's rigid body against the plate: roll, pitch, yaw", {-30.0, 30.0})
+        .add("platform_body_offset_m", &F::platform_offset_m, Eigen::Vector3d(0, 0, 0), "m",
+             "the platform's rigid body origin against the marker's centre, in the plate's frame "
+             "(x along the heading)",
+             {-0.5, 0.5})
         .add("drone_lost_below_m", &F::drone_lost_below_m, 0.0, "m",
-             "the drone's body is lost for good once it comes down through this height after being above it (0: never)",
+             "the drone's body is lost for good once it comes down through this height after being "
+             "above it (0: never)",
              {0.0, 10.0});
+    return t;
+  }();
+  return table;
+}
+
+const common::ParamTable<CameraErrorsFlat>& camera_errors_table() {
+  static const auto table = [] {
+    using F = CameraErrorsFlat;
+    common::ParamTable<F> t("camera_errors");
+    t.add("focal_scale", &F::focal_scale, 0.0, "",
+          "the true focal length against the calibration file's, as a fraction", {-0.3, 0.3})
+        .add("principal_point_px", &F::principal_point_px, Eigen::Vector2d(0, 0), "px",
+             "the true principal point minus the file's (x, y)", {-50.0, 50.0})
+        .add("distortion", &F::distortion, Eigen::Matrix<double, 5, 1>::Zero().eval(), "",
+             "added to the file's distortion coefficients (k1, k2, p1, p2, k3)", {-1.0, 1.0})
+        .add("mount_rotation_deg", &F::mount_rotation_deg, Eigen::Vector3d(0, 0, 0), "deg",
+             "the true mount against the camera section's: roll, pitch, yaw in the body frame",
+             {-30.0, 30.0})
+        .add("mount_offset_m", &F::mount_offset_m, Eigen::Vector3d(0, 0, 0), "m",
+             "the true camera centre minus the camera section's, in the body frame", {-0.2, 0.2});
     return t;
   }();
   return table;
@@ -195,13 +285,15 @@ Scenario with_seed_variation(const Scenario& s) {
 }
 
 const std::vector<std::string>& scenario_sections() {
-  static const std::vector<std::string> s{"scenario", "vehicle", "camera", "camera_sim", "mocap_sim", "airframe"};
+  static const std::vector<std::string> s{"scenario",   "vehicle",   "camera",  "camera_errors",
+                                          "camera_sim", "mocap_sim", "airframe"};
   return s;
 }
 
 std::string describe_scenario_params() {
-  return scenario_table().describe() + vehicle_table().describe() + common::camera_param_table().describe() + camera_table().describe() +
-         mocap_table().describe() + airframe_table().describe();
+  return scenario_table().describe() + vehicle_table().describe() +
+         common::camera_param_table().describe() + camera_errors_table().describe() +
+         camera_table().describe() + mocap_table().describe() + airframe_table().describe();
 }
 
 Scenario load_scenario(common::Config& cfg) {
@@ -215,6 +307,8 @@ Scenario load_scenario(common::Config& cfg) {
   s.start_after_s = sc.start_after_s;
   s.kf = sc.kf;
   s.link_latency_s = sc.link_latency_s;
+  s.link_latency_p99_s = sc.link_latency_p99_s;
+  s.answer_loss = sc.answer_loss;
   s.drone_start = sc.drone_start;
   s.start_jitter_m = sc.start_jitter_m;
   s.speed_jitter = sc.speed_jitter;
@@ -227,6 +321,12 @@ Scenario load_scenario(common::Config& cfg) {
   for (size_t i = 0; i < v.duration_s.size(); ++i) s.vehicle.segments.push_back({v.duration_s[i], v.speed_mps[i], v.yaw_rate_rps[i]});
 
   s.camera_files = cfg.get(common::camera_param_table());
+  const auto e = cfg.get(camera_errors_table());
+  s.camera_errors.focal_scale = e.focal_scale;
+  s.camera_errors.principal_point_px = e.principal_point_px;
+  for (int i = 0; i < 5; ++i) s.camera_errors.distortion[static_cast<size_t>(i)] = e.distortion[i];
+  s.camera_errors.mount_rotation_rad = e.mount_rotation_deg * kRadPerDeg;
+  s.camera_errors.mount_offset_m = e.mount_offset_m;
   const auto c = cfg.get(camera_table());
   s.camera.rate_hz = c.rate_hz;
   s.camera.exposure_s = c.exposure_s;
@@ -234,6 +334,8 @@ Scenario load_scenario(common::Config& cfg) {
   s.camera.blur_step_px = c.blur_step_px;
   s.camera.defocus_sigma_px = c.defocus_sigma_px;
   s.camera.noise_sigma = c.noise_sigma;
+  s.stamp_offset_s = c.stamp_offset_s;
+  s.stamp_jitter_s = c.stamp_jitter_s;
   for (size_t i = 0; i < c.occlusion_start_s.size(); ++i) {
     s.camera.occlusions.push_back({c.occlusion_start_s[i], c.occlusion_duration_s[i],
                                    Eigen::Vector4d(c.occlusion_rect[4 * i], c.occlusion_rect[4 * i + 1],
@@ -250,6 +352,9 @@ Scenario load_scenario(common::Config& cfg) {
   s.mocap.dropout_probability = m.dropout_probability;
   s.mocap.dropout_mean_s = m.dropout_mean_s;
   s.mocap_latency_s = m.latency_s;
+  s.mocap_latency_jitter_s = m.latency_jitter_s;
+  s.drone_pivot = {m.drone_rotation_deg * kRadPerDeg, m.drone_offset_m};
+  s.platform_pivot = {m.platform_rotation_deg * kRadPerDeg, m.platform_offset_m};
   s.drone_mocap_lost_below_m = m.drone_lost_below_m;
 
   const auto a = cfg.get(airframe_table());

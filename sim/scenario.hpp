@@ -8,6 +8,7 @@
 #include "protocol/vrpn/mocap_feed.hpp"
 #include "sim/camera_sim.hpp"
 #include "sim/ground_vehicle.hpp"
+#include "sim/lab_errors.hpp"
 #include "sim/quadrotor.hpp"
 
 // A simulated experiment as configuration (config/scenarios/*.yaml): the vehicle's route, the
@@ -23,15 +24,25 @@ struct Scenario {
   bool moving_platform = false;
   double start_after_s = 1.0;   // the start command is given this long after the run begins
   std::string kf = "kf_paper_static.yaml";  // the ground station's filter preset for this run
-  double link_latency_s = 0.02; // lockstep: an answer is applied this long after its frame's capture
+  double link_latency_s =
+      0.02;  // lockstep: an answer is applied this long after its frame's capture (median)
+  double link_latency_p99_s = 0;  // and its 99th percentile (log-normal); 0: always the median
+  double answer_loss = 0;         // lockstep: the share of answers lost on the way
   Eigen::Vector3d drone_start = Eigen::Vector3d::Zero();  // x, y on the floor (m) and yaw (rad)
   double start_jitter_m = 0.1;  // each seed moves the drone's start by up to this in x and y
   double speed_jitter = 0.1;    // and scales the vehicle's speeds by up to this fraction
-  common::CameraConfig camera_files;  // the true camera: calibration, layout, mounting
+  common::CameraConfig camera_files;  // the nominal camera: calibration, layout, mounting
+  CameraErrors camera_errors;         // the true camera against it
+  double stamp_offset_s = 0;          // an image's capture stamp minus its true mid-exposure
+  double stamp_jitter_s = 0;          // the stamp's scatter about that (1 sigma)
   VehicleParams vehicle;
   CameraSimParams camera;
   protocol::vrpn::FeedParams mocap;
   double mocap_latency_s = 0.005;  // lockstep: a mocap sample reaches the drone this much later
+  double mocap_latency_jitter_s =
+      0;  // lockstep: that latency's scatter (1 sigma), samples kept in order
+  PivotOffset drone_pivot,
+      platform_pivot;  // the rigid bodies' origins against the drone's and the plate's
   // Sensor failures, for the failsafe tests: once the drone has been above the height and comes
   // down through it, its mocap samples stop for good (mocap_sim.drone_lost_below_m), or the sonar
   // answers no more echoes (airframe.sonar_dead_below_m). 0: never.

@@ -20,22 +20,26 @@ protocol::vrpn::FeedParams seeded(protocol::vrpn::FeedParams p, uint32_t seed) {
 
 }  // namespace
 
-World::World(const Scenario& s, const common::CameraModel& camera, const common::MarkerLayout& layout,
-             const common::CameraExtrinsics& mount)
+World::World(const Scenario& s, const common::CameraModel& camera,
+             const common::MarkerLayout& layout, const common::CameraExtrinsics& mount)
     : sc_(s),
       mount_(mount),
       drone_(s.airframe, start_state(s)),
       vehicle_(s.vehicle),
       // Each noise source has its own stream, so changing one leaves the others as they were.
       imu_(s.imu, s.seed * 7919u + 1),
-      camera_(camera, layout, s.camera, s.seed * 7919u + 2),
+      camera_(true_camera(camera, s.camera_errors), layout, s.camera, s.seed * 7919u + 2),
       drone_feed_(seeded(s.mocap, s.seed * 7919u + 3)),
       ugv_feed_(seeded(s.mocap, s.seed * 7919u + 4)),
       rng_(s.seed * 7919u + 5),
+      stamp_rng_(s.seed * 7919u + 7),
+      drone_pivot_(s.drone_pivot.transform()),
+      platform_pivot_(s.platform_pivot.transform()),
       next_frame_s_(1.0 / s.camera.rate_hz) {
+  const auto true_mounting = true_mount(mount, s.camera_errors);
   T_body_cam_ = Eigen::Isometry3d::Identity();
-  T_body_cam_.linear() = mount.q_body_cam.toRotationMatrix();
-  T_body_cam_.translation() = mount.t_body_cam;
+  T_body_cam_.linear() = true_mounting.q_body_cam.toRotationMatrix();
+  T_body_cam_.translation() = true_mounting.t_body_cam;
   mocap_lost_.height_m = s.drone_mocap_lost_below_m;
   sonar_dead_.height_m = s.sonar_dead_below_m;
 }
@@ -69,11 +73,22 @@ WorldStep World::step(const std::array<double, 4>& motor_n, double dt) {
   out.contact = drone_.step(motor_n, dt, below);
   t_ += dt;
   const auto& d = drone_.state();
-  out.drone_mocap = drone_feed_.step(t_, d.p, d.q);
+  // The rigid bodies' origins, which is what the mocap system tracks.
+  Eigen::Isometry3d T_world_body = Eigen::Isometry3d::Identity();
+  T_world_body.linear() = d.q.toRotationMatrix();
+  T_world_body.translation() = d.p;
+  const Eigen::Isometry3d drone_body = T_world_body * drone_pivot_;
+  out.drone_mocap =
+      drone_feed_.step(t_, drone_body.translation(), Eigen::Quaterniond(drone_body.linear()));
   mocap_lost_.update(surface_below().z - d.p.z(), d.v.z());
   if (mocap_lost_.struck) out.drone_mocap.reset();
   const auto& v = vehicle_.state();
-  out.ugv_mocap = ugv_feed_.step(t_, v.plate_centre(vehicle_.params().plate_height_m), v.attitude());
+  Eigen::Isometry3d T_world_plate = Eigen::Isometry3d::Identity();
+  T_world_plate.linear() = v.attitude().toRotationMatrix();
+  T_world_plate.translation() = v.plate_centre(vehicle_.params().plate_height_m);
+  const Eigen::Isometry3d platform_body = T_world_plate * platform_pivot_;
+  out.ugv_mocap =
+      ugv_feed_.step(t_, platform_body.translation(), Eigen::Quaterniond(platform_body.linear()));
   past_.push_back({t_, T_cam_target()});
   while (!past_.empty() && past_.front().t < t_ - sc_.camera.exposure_s - 1e-9) past_.pop_front();
   return out;
@@ -94,12 +109,15 @@ std::optional<double> World::sonar() {
 CameraShot World::capture() {
   CameraShot shot;
   shot.seq = frame_seq_++;
-  shot.capture_time_s = t_ - sc_.camera.exposure_s / 2;
+  shot.mid_exposure_s = t_ - sc_.camera.exposure_s / 2;
+  shot.capture_time_s = shot.mid_exposure_s + sc_.stamp_offset_s;
+  // Drawn only where asked for, so that the other scenarios' noise streams stay as they were.
+  if (sc_.stamp_jitter_s > 0) shot.capture_time_s += sc_.stamp_jitter_s * stamp_unit_(stamp_rng_);
   std::vector<Eigen::Isometry3d> poses;
   poses.reserve(past_.size());
   for (const auto& p : past_) poses.push_back(p.T_cam_target);
   if (poses.empty()) poses.push_back(T_cam_target());
-  shot.image = camera_.capture(poses, shot.capture_time_s);
+  shot.image = camera_.capture(poses, shot.mid_exposure_s);
   next_frame_s_ += 1.0 / sc_.camera.rate_hz;
   return shot;
 }

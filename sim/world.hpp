@@ -26,12 +26,16 @@ struct WorldStep {
 
 struct CameraShot {
   cv::Mat image;
-  double capture_time_s = 0;  // middle of the exposure
+  double capture_time_s = 0;  // the stamp the drone gives it: the middle of the exposure, with the
+                              // scenario's stamp error
+  double mid_exposure_s = 0;  // the true middle of the exposure
   uint32_t seq = 0;
 };
 
 class World {
  public:
+  // The camera and its mount as the configuration gives them; the world's own are those with
+  // the scenario's camera errors.
   World(const Scenario& s, const common::CameraModel& camera, const common::MarkerLayout& layout,
         const common::CameraExtrinsics& mount);
 
@@ -80,8 +84,10 @@ class World {
   ImuModel imu_;
   CameraSim camera_;
   protocol::vrpn::MocapFeed drone_feed_, ugv_feed_;
-  std::mt19937 rng_;
-  std::normal_distribution<double> unit_{0.0, 1.0};
+  std::mt19937 rng_, stamp_rng_;
+  std::normal_distribution<double> unit_{0.0, 1.0},
+      stamp_unit_{0.0, 1.0};  // one each: a draw caches the next
+  Eigen::Isometry3d drone_pivot_, platform_pivot_;
   double t_ = 0;
   double next_frame_s_;
   uint32_t frame_seq_ = 0;

@@ -56,17 +56,24 @@ def fly(a, scenario, out, label=""):
             progress(label, len(results), len(seeds), landed, started)
     sys.stderr.write("\n")
     ok = [r for r in results.values() if r.get("landed")]
-    px = [r["prediction_mean_m"][0] for r in ok]
-    py = [r["prediction_mean_m"][1] for r in ok]
+
+    def mean_of(key, axis):
+        values = [r[key][axis] for r in ok]
+        return {"median": percentile(values, 50), "max_abs": max(map(abs, values), default=None)}
+
     lo, hi = wilson_interval(len(ok), len(seeds))
     report = {
         "scenario": info["name"], "runs": len(seeds), "landed": len(ok),
         "success_rate": len(ok) / len(seeds), "success_rate_95": [lo, hi],
         "touchdown_error_m": spread([r["touchdown_error_m"] for r in ok]),
-        "prediction_mean_x_m": {"median": percentile(px, 50), "max_abs": max(map(abs, px), default=None)},
-        "prediction_mean_y_m": {"median": percentile(py, 50), "max_abs": max(map(abs, py), default=None)},
+        "touchdown_speed_mps": spread([r["touchdown_speed_mps"] for r in ok]),
+        "prediction_mean_x_m": mean_of("prediction_mean_m", 0),
+        "prediction_mean_y_m": mean_of("prediction_mean_m", 1),
         "prediction_rms_x_m": spread([r["prediction_rms_m"][0] for r in ok]),
         "prediction_rms_y_m": spread([r["prediction_rms_m"][1] for r in ok]),
+        # The paper's measure of the same prediction: truth - prediction at the same time.
+        "paper_error_mean_x_m": mean_of("paper_error_mean_m", 0),
+        "paper_error_mean_y_m": mean_of("paper_error_mean_m", 1),
         "time_to_land_s": spread([r["time_to_land_s"] for r in ok]),
         "failures": [{"seed": s, "outcome": r.get("outcome"),
                       "replay": f"./alight demo --scenario {scenario} --seed {s} --lockstep"}
@@ -86,9 +93,12 @@ def print_report(report, out):
         t = report["touchdown_error_m"]
         print(f"  touchdown error       median {100 * t['median']:.1f} cm, p95 {100 * t['p95']:.1f} cm,"
               f" p99 {100 * t['p99']:.1f} cm, max {100 * t['max']:.1f} cm")
+        print(f"  touchdown speed       median {report['touchdown_speed_mps']['median']:.2f} m/s,"
+              f" max {report['touchdown_speed_mps']['max']:.2f} m/s")
         for axis in ("x", "y"):
-            print(f"  prediction mean {axis}     median {report[f'prediction_mean_{axis}_m']['median']:+.3f} m; "
-                  f"RMS median {report[f'prediction_rms_{axis}_m']['median']:.3f} m")
+            print(f"  prediction mean {axis}     ours: median {report[f'prediction_mean_{axis}_m']['median']:+.3f} m, "
+                  f"RMS median {report[f'prediction_rms_{axis}_m']['median']:.3f} m; the paper's measure: median "
+                  f"{report[f'paper_error_mean_{axis}_m']['median']:+.3f} m")
         tl = report["time_to_land_s"]
         print(f"  time to land          median {tl['median']:.1f} s, p95 {tl['p95']:.1f} s")
     for fail in report["failures"]:

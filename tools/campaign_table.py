@@ -20,11 +20,14 @@ def row(report, description):
     lo, hi = report["success_rate_95"]
     td = report["touchdown_error_m"]
     tl = report["time_to_land_s"]["median"]
+    speed = report["touchdown_speed_mps"]["median"]
     return (f"| `{report['scenario']}`: {description} "
             f"| {report['landed']}/{report['runs']} ({100 * lo:.0f}–{100 * hi:.0f} %) "
             f"| {_cm(td['median'])} / {_cm(td['p95'])} / {_cm(td['p99'])} / {_cm(td['max'])} cm "
+            f"| {'–' if speed is None else f'{speed:.2f} m/s'} "
             f"| {_m(report['prediction_mean_x_m']['median'], True)}, {_m(report['prediction_mean_y_m']['median'], True)} m "
             f"| {_m(report['prediction_rms_x_m']['median'])}, {_m(report['prediction_rms_y_m']['median'])} m "
+            f"| {_m(report['paper_error_mean_x_m']['median'], True)}, {_m(report['paper_error_mean_y_m']['median'], True)} m "
             f"| {'–' if tl is None else f'{tl:.1f} s'} |")
 
 
@@ -32,9 +35,10 @@ def table(entries, setup):
     """entries: (report, description) for each scenario, in order; setup: one sentence on how
     the figures were made (runs, machine, command). Markdown, between the README's markers."""
     lines = [BEGIN, "", setup, "",
-             "| scenario | landed (95 % interval) | touchdown error median / p95 / p99 / max "
-             "| prediction mean x, y (median) | prediction RMS x, y (median) | time to land (median) |",
-             "|---|---|---|---|---|---|"]
+             "| scenario | landed (95 % interval) | touchdown error median / p95 / p99 / max | touchdown speed (median) "
+             "| prediction error, ours: mean x, y (median) | ours: RMS x, y (median) "
+             "| the paper's measure: mean x, y (median) | time to land (median) |",
+             "|---|---|---|---|---|---|---|---|"]
     lines += [row(r, d) for r, d in entries]
     failures = [(r["scenario"], f) for r, _ in entries for f in r["failures"]]
     lines.append("")

@@ -10,7 +10,7 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import alight_sim  # noqa: E402
 import plot_flight  # noqa: E402
 
-# The paper's reported mean prediction errors in the moving-platform experiment (m).
+# The mean errors the paper reports for its moving-platform experiment (its section V-B), m.
 PAPER_MEAN_X, PAPER_MEAN_Y = 0.18, -0.06
 
 
@@ -31,17 +31,24 @@ def print_table(s, run_dir):
                                 f" {s['touchdown_speed_mps']:.2f} m/s down")
     if s["time_to_land_s"] is not None and s["time_to_land_s"] >= 0:
         line("time to land", f"{s['time_to_land_s']:.1f} s from the start command")
-    mx, my = s["prediction_mean_m"]
-    rx, ry = s["prediction_rms_m"]
-    for axis, mean, rms, paper in (("x", mx, rx, PAPER_MEAN_X), ("y", my, ry, PAPER_MEAN_Y)):
+    # Two measures of one prediction: ours (what the drone flies on) and the paper's, which
+    # its own figure of 0.18 m is a value of.
+    for axis, k, paper in (("x", 0, PAPER_MEAN_X), ("y", 1, PAPER_MEAN_Y)):
         line(f"prediction error {axis}",
-             f"mean {num(mean, '+.3f')} m, RMS {num(rms, '.3f')} m (paper: mean {paper:+.2f} m)")
+             f"ours: mean {num(s['prediction_mean_m'][k], '+.3f')} m, RMS {num(s['prediction_rms_m'][k], '.3f')} m"
+             " (predicted - truth at the time predicted, while flown on)")
+        line("", f"the paper's: mean {num(s['paper_error_mean_m'][k], '+.3f')} m,"
+                 f" RMS {num(s['paper_error_rms_m'][k], '.3f')} m (truth - prediction at the same time;"
+                 f" the paper measured {paper:+.2f} m)")
     line("detection rate", f"{num(s['detection_rate'], '.1f', 100)} % of frames while aligning and descending")
     line("reply latency", f"p50 {num(s['latency_p50_ms'], '.2f')} ms, p99 {num(s['latency_p99_ms'], '.2f')} ms"
                           " (frame out -> answer in)")
     line("frames", f"{s['frames_sent']} sent, {s['answers']} answered")
     line("simulated", f"{s['sim_time_s']:.1f} s in {s['wall_time_s']:.1f} s ({s['real_time_factor']:.1f}x real time)")
     line("written to", run_dir)
+    if not s["scenario"].startswith("lab_"):
+        print("\n  This world is ideal: the camera is its calibration, every stamp is exact, the mocap\n"
+              "  bodies are the bodies. For a lab's errors: ./alight demo --scenario lab_moving")
     print()
 
 

@@ -1,5 +1,6 @@
-# The paper's first experiment: a static platform. The drone takes off near it, hovers at
-# 1.5 m with the marker in view, aligns over the prediction and descends slowly onto it.
+# The paper's first experiment: a static platform. The drone takes off near it, hovers with
+# the marker in view (at 1.5 m, ours: the paper gives no altitude), aligns over the prediction
+# and descends slowly onto it.
 # `drone_app --help-params` lists every key of these sections.
 scenario:
   name: paper_static

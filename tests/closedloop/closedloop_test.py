@@ -407,6 +407,30 @@ class Failsafes(unittest.TestCase):
         self.assertLess(s["touchdown_error_m"], STATIC_TOUCHDOWN_M)
 
 
+class LabLink(unittest.TestCase):
+    def test_answers_come_after_the_scenarios_delays_and_some_are_lost(self):
+        """A link of 25 ms median, 80 ms p99, losing 5 % of the answers: the answers applied
+        are that late after their frames' capture (to the next control tick), and about one
+        in twenty never is."""
+        d = work_dir("lab_link")
+        overrides = ["scenario.link_latency_s=0.025", "scenario.link_latency_p99_s=0.08", "scenario.answer_loss=0.05"]
+        s, _ = alight_sim.run_flight(BIN, "paper_static", d, lockstep=True, seed=2, video=False,
+                                     drone_args=[a for o in overrides for a in ("--set", o)])
+        self.assertIsNotNone(s, "no summary")
+        self.assertGreater(s["frames_sent"], 500)
+        lost = s["answers_lost"] / s["frames_sent"]
+        self.assertGreater(lost, 0.025, s)
+        self.assertLess(lost, 0.08, s)
+        import csv
+        with open(os.path.join(d, "answers.csv")) as f:
+            late = sorted(float(r["t_applied"]) - float(r["t_capture"]) for r in csv.DictReader(f))
+        median, p99 = late[len(late) // 2], late[len(late) * 99 // 100]
+        self.assertGreaterEqual(median, 0.025, median)
+        self.assertLess(median, 0.032, median)
+        self.assertGreater(p99, 0.065, p99)
+        self.assertLess(p99, 0.100, p99)
+
+
 class Determinism(unittest.TestCase):
     def test_same_seed_same_logs_and_another_seed_differs(self):
         runs = []

@@ -18,13 +18,18 @@ def report(name, landed, runs, failures=()):
     r = {"scenario": name, "runs": runs, "landed": landed, "success_rate_95": [0.8389, 1.0],
          "touchdown_error_m": dict(none), "prediction_mean_x_m": {"median": None},
          "prediction_mean_y_m": {"median": None}, "prediction_rms_x_m": dict(none),
-         "prediction_rms_y_m": dict(none), "time_to_land_s": dict(none), "failures": list(failures)}
+         "prediction_rms_y_m": dict(none), "paper_error_mean_x_m": {"median": None},
+         "paper_error_mean_y_m": {"median": None}, "touchdown_speed_mps": dict(none), "time_to_land_s": dict(none),
+         "failures": list(failures)}
     if landed:
         r["touchdown_error_m"] = {"median": 0.0213, "p95": 0.0391, "p99": 0.0402, "max": 0.0405}
         r["prediction_mean_x_m"] = {"median": -0.0301}
         r["prediction_mean_y_m"] = {"median": 0.0042}
         r["prediction_rms_x_m"]["median"] = 0.035
         r["prediction_rms_y_m"]["median"] = 0.005
+        r["paper_error_mean_x_m"] = {"median": 0.0218}
+        r["paper_error_mean_y_m"] = {"median": -0.0032}
+        r["touchdown_speed_mps"]["median"] = 1.513
         r["time_to_land_s"]["median"] = 12.31
     return r
 
@@ -38,9 +43,9 @@ class Table(unittest.TestCase):
         lines = block.splitlines()
         self.assertEqual(lines[0], BEGIN)
         self.assertEqual(lines[-1], END)
-        self.assertIn("| `paper_moving`: moving | 20/20 (84–100 %) | 2.1 / 3.9 / 4.0 / 4.0 cm | -0.030, +0.004 m "
-                      "| 0.035, 0.005 m | 12.3 s |", lines)
-        self.assertIn("| `dark`: dark | 0/1 (84–100 %) | – / – / – / – cm | –, – m | –, – m | – |", lines)
+        self.assertIn("| `paper_moving`: moving | 20/20 (84–100 %) | 2.1 / 3.9 / 4.0 / 4.0 cm | 1.51 m/s | -0.030, +0.004 m "
+                      "| 0.035, 0.005 m | +0.022, -0.003 m | 12.3 s |", lines)
+        self.assertIn("| `dark`: dark | 0/1 (84–100 %) | – / – / – / – cm | – | –, – m | –, – m | –, – m | – |", lines)
         self.assertIn("- `dark` seed 7: not landed after 60 s (in Search). "
                       "`./alight demo --scenario dark --seed 7 --lockstep`", lines)
         self.assertEqual(campaign_table.scenarios_in_block(block), ["paper_moving", "dark"])

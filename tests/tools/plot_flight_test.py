@@ -39,7 +39,8 @@ class NoAnswers(unittest.TestCase):
         summary = {"scenario": "paper_moving", "seed": 3, "landed": False,
                    "outcome": "not landed after 60 s (in Search)", "touchdown_error_m": None,
                    "touchdown_offset_m": [None, None], "touchdown_speed_mps": None, "time_to_land_s": None,
-                   "prediction_mean_m": [None, None], "prediction_rms_m": [None, None], "detection_rate": None,
+                   "prediction_mean_m": [None, None], "prediction_rms_m": [None, None],
+                   "paper_error_mean_m": [None, None], "paper_error_rms_m": [None, None], "detection_rate": None,
                    "latency_p50_ms": None, "latency_p99_ms": None, "frames_sent": 600, "answers": 0,
                    "sim_time_s": 60.0, "wall_time_s": 12.0, "real_time_factor": 5.0}
         out = io.StringIO()
@@ -47,7 +48,9 @@ class NoAnswers(unittest.TestCase):
             demo.print_table(summary, "/tmp/run")
         text = out.getvalue()
         self.assertIn("NOT LANDED: not landed after 60 s (in Search)", text)
-        self.assertIn("prediction error x    mean none m", text)
+        self.assertIn("prediction error x    ours: mean none m", text)
+        self.assertIn("the paper's: mean none m", text)
+        self.assertIn("./alight demo --scenario lab_moving", text)
         self.assertIn("600 sent, 0 answered", text)
 
 

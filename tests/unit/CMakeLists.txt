@@ -43,6 +43,9 @@ if(ALIGHT_BUILD_GROUND)
   alight_test(camera_sim_detection_test
     SOURCES ground_station/camera_sim_detection_test.cpp
     LIBS alight::vision alight::sim)
+  alight_test(camera_errors_test
+    SOURCES ground_station/camera_errors_test.cpp
+    LIBS alight::vision alight::sim)
   alight_test(vision_commands_test
     SOURCES ground_station/vision_commands_test.cpp
     LIBS alight::ground alight::sim_render)
@@ -74,6 +77,6 @@ alight_test(drone_control_test
 alight_test(ardrone2_test SOURCES drone_app/ardrone2_test.cpp LIBS alight_ardrone2 SERIAL "MotorBoard.NoSpeedFrame*")
 
 if(ALIGHT_BUILD_GROUND)
-  alight_test(sim_test SOURCES sim/sim_test.cpp LIBS alight::sim)
+  alight_test(sim_test SOURCES sim/sim_test.cpp sim/lab_errors_test.cpp LIBS alight::sim)
   alight_test(sim_platform_test SOURCES drone_app/sim_platform_test.cpp LIBS alight_drone_sim)
 endif()

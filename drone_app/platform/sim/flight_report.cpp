@@ -123,7 +123,7 @@ Summary FlightReport::summarise(const std::string& outcome, bool landed, double 
   s.answers_lost = lost_;
   int landing_answers = 0, landing_detected = 0;
   bool seen_detection = false;
-  std::vector<Eigen::Vector2d> pred, vis;
+  std::vector<Eigen::Vector2d> pred, paper, vis;
   std::vector<double> rtt;
   for (const auto& a : answers_) {
     rtt.push_back(a.wall_round_trip_ms);
@@ -133,6 +133,8 @@ Summary FlightReport::summarise(const std::string& outcome, bool landed, double 
     }
     seen_detection = seen_detection || a.answer.detected;
     if (a.answer.detected) vis.push_back(a.answer.measured.head<2>() - a.truth_at_capture.head<2>());
+    if (seen_detection && a.answer.filter_valid)
+      paper.push_back(a.truth_at_capture.head<2>() - a.answer.predicted.head<2>());
     // The prediction is judged where the drone flies on it: from Align to Touchdown and in the
     // target-lost states between (before, the filter is still converging and nothing uses it).
     if (!seen_detection || !a.answer.filter_valid || !flies_on_prediction(a.state)) continue;
@@ -143,6 +145,8 @@ Summary FlightReport::summarise(const std::string& outcome, bool landed, double 
   s.detection_rate = landing_answers > 0 ? static_cast<double>(landing_detected) / landing_answers : 0;
   s.prediction_samples = static_cast<int>(pred.size());
   moments(pred, s.prediction_mean_m, s.prediction_rms_m);
+  s.paper_samples = static_cast<int>(paper.size());
+  moments(paper, s.paper_error_mean_m, s.paper_error_rms_m);
   moments(vis, s.vision_mean_m, s.vision_rms_m);
   s.latency_p50_ms = percentile(rtt, 0.5);
   s.latency_p99_ms = percentile(rtt, 0.99);
@@ -158,22 +162,33 @@ std::string FlightReport::to_json(const Summary& s, const std::string& scenario,
     << "  \"outcome\": " << quoted(s.outcome) << ",\n"
     << "  \"time_to_land_s\": " << num(s.time_to_land_s) << ",\n"
     << "  \"touchdown_error_m\": " << num(s.touchdown_error_m) << ",\n"
-    << "  \"touchdown_offset_m\": [" << num(s.touchdown_offset.x()) << ", " << num(s.touchdown_offset.y()) << "],\n"
+    << "  \"touchdown_offset_m\": [" << num(s.touchdown_offset.x()) << ", "
+    << num(s.touchdown_offset.y()) << "],\n"
     << "  \"touchdown_speed_mps\": " << num(s.touchdown_speed_mps) << ",\n"
     << "  \"frames_sent\": " << s.frames_sent << ",\n"
     << "  \"answers\": " << s.answers << ",\n"
     << "  \"answers_lost\": " << s.answers_lost << ",\n"
     << "  \"detection_rate\": " << num(s.detection_rate) << ",\n"
     << "  \"prediction_samples\": " << s.prediction_samples << ",\n"
-    << "  \"prediction_mean_m\": [" << num(s.prediction_mean_m.x()) << ", " << num(s.prediction_mean_m.y()) << "],\n"
-    << "  \"prediction_rms_m\": [" << num(s.prediction_rms_m.x()) << ", " << num(s.prediction_rms_m.y()) << "],\n"
-    << "  \"vision_mean_m\": [" << num(s.vision_mean_m.x()) << ", " << num(s.vision_mean_m.y()) << "],\n"
-    << "  \"vision_rms_m\": [" << num(s.vision_rms_m.x()) << ", " << num(s.vision_rms_m.y()) << "],\n"
+    << "  \"prediction_mean_m\": [" << num(s.prediction_mean_m.x()) << ", "
+    << num(s.prediction_mean_m.y()) << "],\n"
+    << "  \"prediction_rms_m\": [" << num(s.prediction_rms_m.x()) << ", "
+    << num(s.prediction_rms_m.y()) << "],\n"
+    << "  \"paper_samples\": " << s.paper_samples << ",\n"
+    << "  \"paper_error_mean_m\": [" << num(s.paper_error_mean_m.x()) << ", "
+    << num(s.paper_error_mean_m.y()) << "],\n"
+    << "  \"paper_error_rms_m\": [" << num(s.paper_error_rms_m.x()) << ", "
+    << num(s.paper_error_rms_m.y()) << "],\n"
+    << "  \"vision_mean_m\": [" << num(s.vision_mean_m.x()) << ", " << num(s.vision_mean_m.y())
+    << "],\n"
+    << "  \"vision_rms_m\": [" << num(s.vision_rms_m.x()) << ", " << num(s.vision_rms_m.y())
+    << "],\n"
     << "  \"latency_p50_ms\": " << num(s.latency_p50_ms) << ",\n"
     << "  \"latency_p99_ms\": " << num(s.latency_p99_ms) << ",\n"
     << "  \"sim_time_s\": " << num(s.sim_time_s) << ",\n"
     << "  \"wall_time_s\": " << num(s.wall_time_s) << ",\n"
-    << "  \"real_time_factor\": " << num(s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0) << "\n"
+    << "  \"real_time_factor\": " << num(s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0)
+    << "\n"
     << "}\n";
   return o.str();
 }

@@ -58,6 +58,11 @@ struct Summary {
   // Touchdown, and TargetLost and Search between).
   Eigen::Vector2d prediction_mean_m = Eigen::Vector2d::Zero();
   Eigen::Vector2d prediction_rms_m = Eigen::Vector2d::Zero();
+  // The paper's figure (its section V-B, figures 10 and 11): truth minus prediction at the
+  // same time (the frame's capture), over every answer from the first detection on.
+  int paper_samples = 0;
+  Eigen::Vector2d paper_error_mean_m = Eigen::Vector2d::Zero();
+  Eigen::Vector2d paper_error_rms_m = Eigen::Vector2d::Zero();
   Eigen::Vector2d vision_mean_m = Eigen::Vector2d::Zero();      // measured - truth at capture
   Eigen::Vector2d vision_rms_m = Eigen::Vector2d::Zero();
   double latency_p50_ms = 0, latency_p99_ms = 0;  // wall round trip of a frame

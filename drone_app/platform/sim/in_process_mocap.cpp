@@ -1,5 +1,6 @@
 #include "drone_app/platform/sim/in_process_mocap.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "protocol/vrpn/wire.hpp"
@@ -19,13 +20,17 @@ void feed(vrpn::ClientSession& s, const std::vector<uint8_t>& bytes, int64_t now
 
 }  // namespace
 
-InProcessMocap::InProcessMocap(const std::vector<vrpn::BodySpec>& bodies, const vrpn::AxisTransform& axes,
-                               double velocity_tau_s, double latency_s, double epoch_s)
+InProcessMocap::InProcessMocap(const std::vector<vrpn::BodySpec>& bodies,
+                               const vrpn::AxisTransform& axes, double velocity_tau_s,
+                               double latency_s, double epoch_s, double latency_jitter_s,
+                               uint32_t seed)
     : bodies_(bodies),
       to_mocap_(axes.inverse()),
       session_(bodies, axes, velocity_tau_s),
       latency_s_(latency_s),
       epoch_s_(epoch_s),
+      jitter_s_(latency_jitter_s),
+      rng_(seed),
       latest_(bodies.size()) {
   // What the server says first: its senders (one per body) and the report type.
   std::vector<uint8_t> m;
@@ -46,7 +51,10 @@ void InProcessMocap::push(size_t body, const vrpn::FeedSample& s) {
   t.vec = to_mocap_.position(s.p);
   t.q = to_mocap_.attitude(s.q);
   const double sec = std::floor(s.time_s);
-  Pending p{s.time_s + latency_s_, {}};
+  const double latency =
+      jitter_s_ > 0 ? std::max(0.0, latency_s_ + jitter_s_ * unit_(rng_)) : latency_s_;
+  last_due_s_ = std::max(last_due_s_, s.time_s + latency);
+  Pending p{last_due_s_, {}};
   vrpn::append_message(p.bytes, static_cast<uint32_t>(sec), static_cast<uint32_t>((s.time_s - sec) * 1e6),
                        static_cast<int32_t>(body + 1), kPosQuatTypeId, seq_++, vrpn::pos_quat_payload(t));
   pending_.push_back(std::move(p));

@@ -2,6 +2,7 @@
 
 #include <deque>
 #include <optional>
+#include <random>
 
 #include "protocol/vrpn/client_session.hpp"
 #include "protocol/vrpn/mocap_feed.hpp"
@@ -10,14 +11,18 @@ namespace alight::drone_app::sim_platform {
 
 // The drone's mocap in lockstep runs: each simulated sample is encoded as the VRPN server
 // sends it and decoded by the client's own ClientSession (axes, velocity estimate and all),
-// then held back by the configured latency. No socket, so the run stays deterministic.
+// then held back by the configured latency, which may scatter from sample to sample as a
+// network's does (never below zero, and never past the next sample: a stream arrives in
+// order). No socket, so the run stays deterministic for the seed.
 class InProcessMocap {
  public:
   // Poses are stamped at their delivery, on a clock whose time is sim time plus epoch_s.
-  InProcessMocap(const std::vector<protocol::vrpn::BodySpec>& bodies, const protocol::vrpn::AxisTransform& axes,
-                 double velocity_tau_s, double latency_s, double epoch_s);
+  InProcessMocap(const std::vector<protocol::vrpn::BodySpec>& bodies,
+                 const protocol::vrpn::AxisTransform& axes, double velocity_tau_s, double latency_s,
+                 double epoch_s, double latency_jitter_s = 0, uint32_t seed = 1);
 
-  // A sample of body i (in world) taken at t_s; delivered latency_s later.
+  // A sample of body i (in world) taken at t_s; delivered latency_s later (give or take the
+  // jitter).
   void push(size_t body, const protocol::vrpn::FeedSample& s);
   // Delivers what is due by now_s; the newest pose of each body so far.
   void deliver(double now_s);
@@ -33,6 +38,10 @@ class InProcessMocap {
   protocol::vrpn::ClientSession session_;
   double latency_s_;
   double epoch_s_;
+  double jitter_s_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+  double last_due_s_ = -1e9;
   uint32_t seq_ = 0;
   std::deque<Pending> pending_;
   std::vector<std::optional<protocol::vrpn::BodyPose>> latest_;

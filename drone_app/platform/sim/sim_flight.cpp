@@ -41,7 +41,8 @@ void SimClock::anchor(common::Nanos sim, double speed) {
 }
 
 SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCore& core,
-                     const control::ControlConfig& control, SimLinks links, SimClock& clock, SimOptions options)
+                     const control::ControlConfig& control, SimLinks links, SimClock& clock,
+                     SimOptions options)
     : sc_(scenario),
       world_(world),
       core_(core),
@@ -49,9 +50,12 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
       links_(links),
       clock_(clock),
       opt_(options),
-      in_process_({{"drone", 0}, {"ugv", 0}}, links.mocap_axes, 0.05, scenario.mocap_latency_s, SimClock::kEpochS),
+      in_process_({{"drone", 0}, {"ugv", 0}}, links.mocap_axes, 0.05, scenario.mocap_latency_s,
+                  SimClock::kEpochS, scenario.mocap_latency_jitter_s, scenario.seed * 7919u + 9),
       encoder_(options.jpeg_quality),
-      to_mocap_(links.mocap_axes.inverse()) {
+      to_mocap_(links.mocap_axes.inverse()),
+      link_delay_(scenario.link_latency_s, scenario.link_latency_p99_s),
+      link_rng_(scenario.seed * 7919u + 8) {
   if (links_.mocap_client) drone_pose_.emplace(*links_.mocap_client, 0);
   report_.set_scenario(sc_.name, sc_.seed);
 }
@@ -63,12 +67,14 @@ void SimFlight::on_target(const protocol::TargetState& t) {
     std::lock_guard l(mu_);
     double rtt = 0;
     mission::State state = state_;
+    Fate fate;
     if (const auto it = sent_.find(t.frame_seq); it != sent_.end()) {
       rtt = common::to_seconds(wall - it->second.wall) * 1e3;
       state = it->second.state;
+      fate = it->second.fate;
       sent_.erase(it);
     }
-    arrived_[t.frame_seq] = Answer{t, rtt, now_s, state};
+    arrived_[t.frame_seq] = Answer{t, rtt, now_s, state, fate};
   }
   cv_.notify_all();
 }
@@ -101,10 +107,10 @@ protocol::ImageFrame SimFlight::frame_of(const sim::CameraShot& shot, const std:
                           opt_.jpeg ? &encoder_ : nullptr);
 }
 
-void SimFlight::send_frame(protocol::ImageFrame f) {
+void SimFlight::send_frame(protocol::ImageFrame f, Fate fate) {
   {
     std::lock_guard l(mu_);
-    sent_[f.frame_seq] = Sent{wall_.now(), state_};
+    sent_[f.frame_seq] = Sent{wall_.now(), state_, fate};
     // Frames whose answers never came are forgotten after a while.
     while (sent_.size() > 256) sent_.erase(sent_.begin());
   }
@@ -136,13 +142,17 @@ void SimFlight::take_answers(double now_s) {
     std::lock_guard l(mu_);
     for (auto& [seq, a] : arrived_) {
       answered_.insert(seq);
+      if (opt_.lockstep && a.fate.lost) {
+        ++answers_lost_;
+        continue;
+      }
       Due d;
       d.row.seq = seq;
       d.row.t_capture = SimClock::seconds(common::Nanos(a.t.capture_time_ns));
       d.row.state = a.state_at_capture;
       d.row.wall_round_trip_ms = a.wall_rtt_ms;
       d.row.answer = a.t;
-      d.due_s = opt_.lockstep ? d.row.t_capture + sc_.link_latency_s : a.arrived_s;
+      d.due_s = opt_.lockstep ? a.fate.due_s : a.arrived_s;
       pending_.push_back(std::move(d));
     }
     arrived_.clear();
@@ -363,11 +373,16 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
       // before this one leaves; it was drawn and encoded while the station worked.
       if (link_up) {
         auto frame = frame_of(shot, pose_now(t), world_.sonar());
+        // Drawn only where the scenario asks for a scatter or a loss, so that the others' runs
+        // stay as they were.
+        Fate fate;
+        fate.due_s = shot.mid_exposure_s + link_delay_.draw(link_rng_);
+        fate.lost = sc_.answer_loss > 0 && uniform_(link_rng_) < sc_.answer_loss;
         if (opt_.lockstep) {
           await_answers(std::numeric_limits<double>::infinity(), link_up);
-          awaited_.push_back({shot.seq, shot.capture_time_s + sc_.link_latency_s});
+          awaited_.push_back({shot.seq, fate.due_s});
         }
-        send_frame(std::move(frame));
+        send_frame(std::move(frame), fate);
       }
     }
     pace(t, link_up);

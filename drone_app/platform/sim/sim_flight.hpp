@@ -28,8 +28,9 @@
 // modes:
 //  - paced: sim time follows wall time times `speed`; the drone's pose comes from its own
 //    VRPN client, answers are applied when they arrive: as in flight.
-//  - lockstep: each frame waits for its answer, which is applied link_latency_s after the
-//    frame's capture; the drone's mocap is decoded in-process. Deterministic for a seed while
+//  - lockstep: each frame waits for its answer, which is applied the link's delay (the
+//    scenario's, drawn per answer) after the frame's true capture, or lost as the scenario
+//    says; the drone's mocap is decoded in-process. Deterministic for a seed while
 //    the ground station answers. While the link is down nothing can be waited for, so time
 //    runs at wall pace until it is back (the drone's failsafes run on that time).
 namespace alight::drone_app::sim_platform {
@@ -90,20 +91,27 @@ class SimFlight {
   void on_command(const protocol::Command& c);
 
  private:
+  // What the scenario's link does to a frame's answer (lockstep).
+  struct Fate {
+    double due_s = 0;   // when it is applied: the frame's true mid-exposure plus the link's delay
+    bool lost = false;  // never applied
+  };
   struct Answer {
     protocol::TargetState t;
     double wall_rtt_ms;
     double arrived_s;  // sim time
     mission::State state_at_capture;
+    Fate fate;
   };
   struct Sent {
     common::Nanos wall;    // handed to the link, wall clock
     mission::State state;  // the mission's state when it was taken
+    Fate fate;
   };
   // The frame as the link carries it (JPEG-encoded when configured), and its sending.
   protocol::ImageFrame frame_of(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose,
                                 std::optional<double> sonar);
-  void send_frame(protocol::ImageFrame f);
+  void send_frame(protocol::ImageFrame f, Fate fate);
   bool wait_answer(uint32_t seq);
   // Lockstep: waits for the answers due by due_by_s (a frame's is due the link's latency
   // after its capture) that have not come yet. The world flies on until then, so the station
@@ -128,6 +136,9 @@ class SimFlight {
   protocol::JpegEncoder encoder_;
   common::SteadyClock wall_;
   protocol::vrpn::AxisTransform to_mocap_;  // world to the mocap system's axes, for our server
+  sim::DelayDistribution link_delay_;
+  std::mt19937 link_rng_;
+  std::uniform_real_distribution<double> uniform_{0.0, 1.0};
 
   std::mutex mu_;
   std::condition_variable cv_;

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <numeric>
 #include <thread>
 
 #include "common/config.hpp"
@@ -39,6 +40,36 @@ TEST(InProcessMocap, PosesComeBackInWorldAfterTheLatencyWithAVelocity) {
   ASSERT_TRUE(p->velocity_valid);
   EXPECT_NEAR(p->v_world.x(), 0.3, 0.01);
   EXPECT_FALSE(m.latest(1).has_value());  // the other body never reported
+}
+
+// A latency that scatters: 8 ms give or take 2, as a lab's mocap network delivers, never out
+// of order.
+TEST(InProcessMocap, ALatencyWithJitterScattersAboutItsMeanAndKeepsTheOrder) {
+  const auto axes = *vrpn::axis_preset("y_up");
+  InProcessMocap m({{"drone", 0}}, axes, 0.02, 0.008, 1.0, 0.002, 7);
+  std::vector<double> delay;
+  double last_x = -1;
+  constexpr int kSamples = 2000;
+  for (int tick = 0; tick <= kSamples * 100 + 1000; ++tick) {
+    // Samples at 120 Hz, delivered on a 1/12 ms tick.
+    const double t = tick / 12000.0;
+    if (tick % 100 == 0 && tick / 100 < kSamples)
+      m.push(0, {t, Eigen::Vector3d(tick / 100, 0, 0), Eigen::Quaterniond::Identity()});
+    m.deliver(t);
+    const auto& p = m.latest(0);
+    if (!p || p->p_world.x() == last_x) continue;
+    ASSERT_GT(p->p_world.x(), last_x) << "delivered out of order";
+    last_x = p->p_world.x();
+    delay.push_back(t - std::lround(last_x) / 120.0);
+  }
+  ASSERT_GT(delay.size(), kSamples * 9 / 10);
+  const double mean =
+      std::accumulate(delay.begin(), delay.end(), 0.0) / static_cast<double>(delay.size());
+  double var = 0;
+  for (double d : delay) var += (d - mean) * (d - mean);
+  EXPECT_NEAR(mean, 0.008, 0.0003);
+  EXPECT_NEAR(std::sqrt(var / static_cast<double>(delay.size())), 0.002, 0.0003);
+  EXPECT_GE(*std::min_element(delay.begin(), delay.end()), 0);
 }
 
 TEST(SimClock, RunsAtItsSpeedFromItsAnchor) {

@@ -310,7 +310,8 @@ TEST_F(CameraFixture, OcclusionsExposureChangesAndNoiseApplyOnlyInTheirWindows) 
 }
 
 TEST(Scenario, ShippedScenariosLoadAndBadOnesSayWhatIsWrong) {
-  for (const char* name : {"paper_static", "paper_moving", "fast_platform", "blur_dropouts", "turning_platform"}) {
+  for (const char* name : {"paper_static", "paper_moving", "fast_platform", "blur_dropouts",
+                           "turning_platform", "lab_static", "lab_moving", "lab_turning"}) {
     auto cfg = common::Config::from_file(common::config_path(std::string("scenarios/") + name + ".yaml"));
     const auto s = load_scenario(cfg);
     EXPECT_EQ(s.name, name);
@@ -341,6 +342,25 @@ TEST(Scenario, ShippedScenariosLoadAndBadOnesSayWhatIsWrong) {
   expect_error("scenario:\n  duration_s: -5\n", "scenario.duration_s");
   expect_error("airframe:\n  mass_kg: heavy\n", "airframe.mass_kg");
   expect_error("vehicel:\n  start: [0, 0, 0]\n", "vehicel");
+  expect_error("scenario:\n  link_latency_s: 0.05\n  link_latency_p99_s: 0.03\n",
+               "scenario.link_latency_p99_s");
+  expect_error("scenario:\n  answer_loss: 1.5\n", "scenario.answer_loss");
+  expect_error("camera_errors:\n  principal_point_px: [4]\n", "camera_errors.principal_point_px");
+  expect_error("camera_errors:\n  mount_rotation_deg: [0, 45, 0]\n",
+               "camera_errors.mount_rotation_deg");
+  expect_error("mocap_sim:\n  platform_body_offset_m: [0.03, 0]\n",
+               "mocap_sim.platform_body_offset_m");
+  // The lab scenarios carry every error the simulator has; the others none.
+  auto lab_cfg = common::Config::from_file(common::config_path("scenarios/lab_moving.yaml"));
+  const auto lab = load_scenario(lab_cfg);
+  EXPECT_TRUE(lab.camera_errors.any());
+  EXPECT_NEAR(lab.camera_errors.mount_rotation_rad.y(), 1.5 * M_PI / 180, 1e-12);
+  EXPECT_GT(lab.stamp_offset_s, 0);
+  EXPECT_GT(lab.link_latency_p99_s, lab.link_latency_s);
+  EXPECT_GT(lab.platform_pivot.offset_m.norm(), 0);
+  EXPECT_FALSE(m.camera_errors.any());
+  EXPECT_EQ(m.stamp_offset_s, 0);
+  EXPECT_EQ(m.answer_loss, 0);
 }
 
 TEST(Scenario, EachSeedVariesTheStartAndTheSpeedWithinTheJitters) {

@@ -1,0 +1,61 @@
+# The paper's second experiment (the platform driving straight) with the errors of
+# lab_static.yaml: a lab's camera, stamp, mocap and link errors at a typical size, each
+# commented with why. The figures these give are what the simulator makes of those errors;
+# sources it does not model yet (rolling shutter, wind, ground effect, a plate that bobs) are
+# not in them. `drone_app --help-params` lists every key of these sections.
+scenario:
+  name: lab_moving
+  description: platform driving straight at 0.15 m/s with a lab's camera, stamp, mocap and link errors
+  duration_s: 60
+  seed: 1
+  moving_platform: true
+  kf: kf_paper_moving.yaml
+  drone_start: [-0.45, -0.05, 0.15]
+  # Answers over the lab's Wi-Fi: most near the median, a long tail, a few lost.
+  link_latency_s: 0.025
+  link_latency_p99_s: 0.08
+  answer_loss: 0.01
+vehicle:
+  # Parked by hand and driven along the room's x: 14 cm and 0.15 rad (8.6 degrees) from the
+  # filter's x0 (kf_paper_moving.yaml), which paper_moving starts at exactly.
+  start: [-0.4, -0.6, 0.0]
+  plate_height_m: 0.2
+  segment_duration_s: [45]
+  segment_speed_mps: [0.15]
+  segment_yaw_rate_rps: [0.0]
+# The camera is not quite its files. The station measures through camera_ardrone2_bottom.yaml
+# and the mount of its camera section (the defaults, as here); the simulator draws through
+# these errors on top of them.
+camera_errors:
+  # A calibration from a few dozen views of a board in a lab is good to a few per cent in
+  # focal length and a few pixels in principal point, and a wide bottom camera keeps some
+  # barrel distortion that a nominal file leaves out.
+  focal_scale: 0.03
+  principal_point_px: [4, -3]
+  distortion: [-0.08, 0.02, 0, 0, 0]
+  # A camera screwed to the hull by hand and never measured: a degree or two of tilt and a
+  # centimetre of offset are what a ruler and a spirit level leave.
+  mount_rotation_deg: [0, 1.5, 0]
+  mount_offset_m: [0.01, 0, 0]
+camera_sim:
+  # An indoor arena under fluorescent light: a longer shutter and more sensor noise than the
+  # paper scenarios.
+  exposure_s: 0.012
+  noise_sigma: 5.0
+  # A V4L2 buffer is stamped when its readout ends, not at mid-exposure: tens of
+  # milliseconds late on such cameras, scattered by the driver's scheduling.
+  stamp_offset_s: 0.025
+  stamp_jitter_s: 0.003
+mocap_sim:
+  rate_hz: 120
+  position_noise_m: 0.0005
+  angle_noise_rad: 0.002
+  # Motive to the drone over the lab's network and Wi-Fi: a few milliseconds, scattered.
+  latency_s: 0.008
+  latency_jitter_s: 0.002
+  # Rigid bodies defined by hand in Motive: the origin where the markers' centroid fell and
+  # the axes as the body was placed, not the airframe's or the marker's.
+  drone_body_rotation_deg: [0.5, -0.8, 0.3]
+  drone_body_offset_m: [0.01, 0, 0]
+  platform_body_rotation_deg: [0, 0, 1.0]
+  platform_body_offset_m: [0.03, 0, 0]
