@@ -335,6 +335,7 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   if (const auto key = protocol::auth::key_from_options(opts.key_file, opts.insecure, link_params.host)) link.set_key(*key);
   sp::SimOptions opt;
   opt.lockstep = args.lockstep;
+  opt.jpeg_quality = scenario.camera.jpeg_quality;
   opt.speed = args.speed;
   opt.answer_timeout_s = args.answer_timeout_s;
   sp::SimFlight flight(scenario, world, core, control,

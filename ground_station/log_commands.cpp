@@ -304,7 +304,10 @@ int run_replay(const ReplayOptions& o) {
   }
 
   common::SteadyClock clock;  // only the per-stage timings use it, and they are not compared
-  AxisErrors estimate, prediction;
+  // prediction: ours, the prediction minus the truth at the time it predicts; paper: the
+  // paper's measure (its section V-B), the truth minus the prediction at the same time, from
+  // the first detection on.
+  AxisErrors estimate, prediction, paper;
   uint64_t detected = 0, identical = 0, compared = 0, switches = 0;
   const auto same_state = [](protocol::TargetState a, const protocol::TargetState& b) {
     a.decode_ns = b.decode_ns;
@@ -319,6 +322,7 @@ int run_replay(const ReplayOptions& o) {
     std::unique_ptr<FrameHandler> handler;  // it holds a decoder that cannot move
     protocol::MarkerUsed last_marker = protocol::MarkerUsed::kNone;
     size_t next = 0;  // the sample of the next frame
+    bool seen = false;  // the target has been detected
   };
   std::map<uint32_t, Replaying> sessions;
   for (const auto& seq : seqs) {
@@ -334,10 +338,15 @@ int run_replay(const ReplayOptions& o) {
         const auto* frame = std::get_if<protocol::ImageFrame>(&m->message);
         const auto it = sessions.find(m->session);
         if (!frame || it == sessions.end() || it->second.next >= it->second.seq.frames.size()) return;
-        auto& [seq, handler, last_marker, next] = it->second;
+        auto& [seq, handler, last_marker, next, seen] = it->second;
         const auto& s = seq.frames[next++];
         const auto a = handler->handle(*frame);
         detected += a.detected;
+        seen = seen || a.detected;
+        if (seen && s.truth_time_ns && a.filter_valid) {
+          if (const auto tr = truth.at(*s.truth_time_ns))
+            paper.add((tr->head<2>() - a.predicted.head<2>()).eval());
+        }
         if (a.detected) {
           if (last_marker != protocol::MarkerUsed::kNone && last_marker != a.marker_used) ++switches;
           last_marker = a.marker_used;
@@ -365,7 +374,9 @@ int run_replay(const ReplayOptions& o) {
   if (estimate.n() == 0) {
     std::printf("truth       no mocap of the target in the log: no error figures\n");
   }
-  for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"estimate", &estimate}, {"prediction", &prediction}}) {
+  for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"estimate", &estimate},
+                                {"prediction", &prediction},
+                                {"paper", &paper}}) {
     if (e->n() == 0) continue;
     std::printf("%-11s x mean %+.4f rms %.4f p95 %.4f m | y mean %+.4f rms %.4f p95 %.4f m (%zu samples)\n", name,
                 AxisErrors::mean(e->e[0]), AxisErrors::rms(e->e[0]), AxisErrors::p95(e->e[0]), AxisErrors::mean(e->e[1]),
@@ -375,7 +386,9 @@ int run_replay(const ReplayOptions& o) {
     std::ofstream js(o.json);
     js << "{\"frames\": " << total << ", \"detected\": " << detected << ", \"marker_switches\": " << switches
        << ", \"compared\": " << compared << ", \"identical\": " << identical;
-    for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"estimate", &estimate}, {"prediction", &prediction}}) {
+    for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"estimate", &estimate},
+                                  {"prediction", &prediction},
+                                  {"paper", &paper}}) {
       js << ", \"" << name << "\": {\"samples\": " << e->n() << ", \"mean\": [" << AxisErrors::mean(e->e[0]) << ", "
          << AxisErrors::mean(e->e[1]) << "], \"rms\": [" << AxisErrors::rms(e->e[0]) << ", " << AxisErrors::rms(e->e[1])
          << "], \"p95\": [" << AxisErrors::p95(e->e[0]) << ", " << AxisErrors::p95(e->e[1]) << "]}";

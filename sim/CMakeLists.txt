@@ -11,6 +11,6 @@ target_link_libraries(alight_sim_render PUBLIC alight::common ${OpenCV_LIBS} PRI
 target_compile_options(alight_sim_render PUBLIC -Wno-deprecated-enum-enum-conversion)
 
 # The simulated world: airframe, vehicle, sensors and scenarios (pure steps, no I/O).
-add_library(alight_sim quadrotor.cpp ground_vehicle.cpp camera_sim.cpp lab_errors.cpp scenario.cpp world.cpp)
+add_library(alight_sim quadrotor.cpp ground_vehicle.cpp camera_sim.cpp lab_errors.cpp wind.cpp scenario.cpp world.cpp)
 add_library(alight::sim ALIAS alight_sim)
 target_link_libraries(alight_sim PUBLIC alight::sim_render alight::vrpn PRIVATE alight_warnings)

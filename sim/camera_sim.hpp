@@ -29,10 +29,23 @@ struct ExposureChange {
 struct CameraSimParams {
   double rate_hz = 60;               // the AR.Drone 2 bottom camera
   double exposure_s = 0.008;         // shutter open time: what smears a moving plate
+  double readout_s =
+      0;  // a rolling shutter's: the last row starts its exposure this long after the first
   int max_blur_subframes = 8;        // poses averaged over one exposure, at most
   double blur_step_px = 0.75;        // one subframe per this much image motion
   double defocus_sigma_px = 0.3;
-  double noise_sigma = 2.0;          // grey levels
+  double noise_sigma = 2.0;  // grey levels: the read noise
+  double shot_noise = 0;     // photon noise: a pixel's variance grows by this per grey level
+  double vignetting = 0;     // the share of brightness lost at the image's corners (radial, r^2)
+  double light_gradient =
+      0;  // the share brighter at the image's edge towards the light than at its centre
+  double light_angle_rad =
+      0;                  // the light's direction in the image, from +x (right) towards +y (down)
+  int jpeg_quality = 85;  // of the frames the drone sends
+  // The airframe's vibration shakes the camera: the image moves by this much RMS on each axis,
+  // a sway at vibration_hz (and 1.13 times it on the other axis), which also smears it.
+  double vibration_px = 0;
+  double vibration_hz = 30;
   // Draws each subframe with MarkerRenderer::render at `supersample` times the resolution, as
   // the simulator did before expose(): for the benchmark and the tests that compare the two.
   // No scenario key sets them.
@@ -48,8 +61,10 @@ class CameraSim {
             uint32_t seed);
 
   // One image whose exposure spans the poses given (T_cam_target at evenly spaced instants
-  // from the shutter opening to its closing; one pose means no motion). t_s is the middle of
-  // the exposure, for the time-dependent effects.
+  // from the shutter opening to its closing; one pose means no motion). With a rolling
+  // shutter they span the first row's opening to the last row's closing (exposure_s plus
+  // readout_s), and each band of rows is drawn over its own part of them. t_s is the middle
+  // of the exposure, for the time-dependent effects.
   cv::Mat capture(const std::vector<Eigen::Isometry3d>& T_cam_target_over_exposure, double t_s);
 
   // How many subframes a motion from `first` to `last` over the exposure calls for.
@@ -66,6 +81,7 @@ class CameraSim {
   // Kept from frame to frame (see MarkerRenderer::Scratch).
   std::vector<Eigen::Isometry3d> subframes_;
   cv::Mat acc_, defocused_;
+  cv::Mat lighting_;  // the vignetting and the light gradient, per pixel; empty without either
   MarkerRenderer::Scratch scratch_;
 };
 

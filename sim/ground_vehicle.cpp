@@ -35,6 +35,11 @@ void GroundVehicle::step(double dt) {
   s_.psi = std::remainder(s_.psi + s_.yaw_rate * dt, 2 * M_PI);
   s_.speed += dv;
   s_.t += dt;
+  if (p_.bob_amplitude_rad > 0) {
+    const double w = 2 * M_PI * p_.bob_frequency_hz * s_.t;
+    s_.roll = p_.bob_amplitude_rad * std::sin(w);
+    s_.pitch = p_.bob_amplitude_rad * std::sin(0.7 * w + 1.0);
+  }
 }
 
 bool GroundVehicle::over_plate(const Eigen::Vector2d& xy) const {
@@ -51,7 +56,19 @@ Eigen::Isometry3d GroundVehicle::T_world_target() const {
   T.linear().col(2) = Eigen::Vector3d(0, 0, -1);
   T.linear().col(1) = T.linear().col(2).cross(T.linear().col(0));
   T.translation() = s_.plate_centre(p_.plate_height_m);
+  // Only when it rocks, so that a level plate's frame is the one it always was, to the bit.
+  if (s_.roll != 0 || s_.pitch != 0) {
+    T.linear() = T.linear() * (Eigen::AngleAxisd(s_.roll, Eigen::Vector3d::UnitX()) *
+                               Eigen::AngleAxisd(s_.pitch, Eigen::Vector3d::UnitY()))
+                                  .toRotationMatrix();
+  }
   return T;
+}
+
+Eigen::Quaterniond GroundVehicle::plate_attitude() const {
+  if (s_.roll == 0 && s_.pitch == 0) return s_.attitude();
+  // The target frame's z is up, the world's and the vehicle's down: turn it over about x.
+  return Eigen::Quaterniond(T_world_target().linear() * Eigen::Vector3d(1, -1, -1).asDiagonal());
 }
 
 }  // namespace alight::sim

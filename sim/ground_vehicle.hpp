@@ -20,6 +20,10 @@ struct VehicleParams {
   double plate_height_m = 0.2;    // plate top above the floor (world z = -plate_height_m)
   double plate_half_m = 0.30;     // half the side of the square plate
   double max_accel_mps2 = 0.5;    // how fast speed changes
+  // The plate rocks on the vehicle's suspension: about its x axis at bob_frequency_hz and
+  // about its y axis at 0.7 of that, each by up to bob_amplitude_rad. 0: level.
+  double bob_amplitude_rad = 0;
+  double bob_frequency_hz = 2;
   std::vector<Segment> segments;  // after the last one the vehicle stops
 };
 
@@ -29,6 +33,7 @@ struct VehicleState {
   double psi = 0;
   double speed = 0;
   double yaw_rate = 0;
+  double roll = 0, pitch = 0;  // the plate's rocking, about its own x and y axes
 
   // The plate's centre on its top surface, in world.
   Eigen::Vector3d plate_centre(double plate_height_m) const { return {xy.x(), xy.y(), -plate_height_m}; }
@@ -48,6 +53,8 @@ class GroundVehicle {
   // The target frame (the marker layout's frame: x along the heading, z up out of the plate)
   // in world.
   Eigen::Isometry3d T_world_target() const;
+  // The plate's attitude in world (x along the heading, z down), its rocking included.
+  Eigen::Quaterniond plate_attitude() const;
 
  private:
   const Segment* segment_at(double t) const;

@@ -1,5 +1,6 @@
 #include "sim/lab_errors.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace alight::sim {
@@ -42,6 +43,16 @@ Eigen::Isometry3d PivotOffset::transform() const {
   T.linear() = rotation_from_angles(rotation_rad);
   T.translation() = offset_m;
   return T;
+}
+
+OrderedDelay::OrderedDelay(double latency_s, double jitter_s, uint32_t seed)
+    : latency_s_(latency_s), jitter_s_(jitter_s), rng_(seed) {}
+
+double OrderedDelay::due(double t_s) {
+  const double latency =
+      jitter_s_ > 0 ? std::max(0.0, latency_s_ + jitter_s_ * unit_(rng_)) : latency_s_;
+  last_due_s_ = std::max(last_due_s_, t_s + latency);
+  return last_due_s_;
 }
 
 DelayDistribution::DelayDistribution(double median_s, double p99_s)

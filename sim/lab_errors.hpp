@@ -41,6 +41,21 @@ struct PivotOffset {
 // Roll, pitch and yaw in the aerospace order: R = Rz(yaw) Ry(pitch) Rx(roll).
 Eigen::Matrix3d rotation_from_angles(const Eigen::Vector3d& roll_pitch_yaw_rad);
 
+// A stream's delivery times: each item taken at t arrives latency later, scattered by a normal
+// jitter (never below zero), and never before the item ahead of it, as a stream arrives in
+// order. No draw without a jitter.
+class OrderedDelay {
+ public:
+  OrderedDelay(double latency_s, double jitter_s, uint32_t seed);
+  double due(double t_s);
+
+ private:
+  double latency_s_, jitter_s_;
+  std::mt19937 rng_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+  double last_due_s_ = -1e300;
+};
+
 // A delay drawn from a log-normal distribution of the given median and 99th percentile, the
 // shape of a Wi-Fi link's round trips: most near the median, a long tail. A p99 at or below
 // the median gives the median every time.

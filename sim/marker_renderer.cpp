@@ -262,40 +262,57 @@ bool MarkerRenderer::plate_covers_view(const Eigen::Matrix3f& B) const {
 
 void MarkerRenderer::expose(const std::vector<Eigen::Isometry3d>& poses, double gain, cv::Mat& acc,
                             Scratch& scratch) const {
+  scratch.bands.resize(1);
+  scratch.bands[0].row0 = 0;
+  scratch.bands[0].row1 = camera_.height;
+  scratch.bands[0].poses = poses;
+  expose_bands(scratch.bands, gain, acc, scratch);
+}
+
+void MarkerRenderer::expose_bands(const std::vector<Band>& bands, double gain, cv::Mat& acc,
+                                  Scratch& scratch) const {
   CV_Assert(acc.type() == CV_32FC1 && acc.rows == camera_.height && acc.cols == camera_.width);
-  if (poses.empty()) return;
-  const float weight = static_cast<float>(gain / static_cast<double>(poses.size()));
+  size_t total = 0;
+  for (const auto& band : bands) total += band.poses.size();
+  if (total == 0) return;
   for (auto* v : {&scratch.xn, &scratch.yn, &scratch.value, &scratch.coverage}) v->resize(acc.cols);
   float* xn = scratch.xn.data();
   float* yn = scratch.yn.data();
   float* value = scratch.value.data();
   float* coverage = scratch.coverage.data();
+  // Every band's poses' plane-from-ray maps, one band after the other.
   std::vector<Eigen::Matrix3f>& B = scratch.plane_from_ray;
   B.clear();
-  for (const auto& T : poses) {
-    Eigen::Matrix3d M;
-    M.col(0) = T.linear().col(0);
-    M.col(1) = T.linear().col(1);
-    M.col(2) = T.translation();
-    B.push_back(M.inverse().cast<float>());
+  for (const auto& band : bands) {
+    for (const auto& T : band.poses) {
+      Eigen::Matrix3d M;
+      M.col(0) = T.linear().col(0);
+      M.col(1) = T.linear().col(1);
+      M.col(2) = T.translation();
+      B.push_back(M.inverse().cast<float>());
+    }
   }
-  // The floor is only background: the exposure's mean floor, drawn at half resolution and
-  // scaled up while a pixel of that spans at most 1.5 of its texels, so that it looks as
-  // render() draws it. None where the plate covers every pixel at every instant (the last
-  // half metre of a landing, the frames that cost most): it would be drawn to be subtracted.
+  // The floor is only background: the exposure's mean floor (over every band's poses), drawn
+  // at half resolution and scaled up while a pixel of that spans at most 1.5 of its texels, so
+  // that it looks as render() draws it. None where the plate covers every pixel at every
+  // instant (the last half metre of a landing, the frames that cost most): it would be drawn
+  // to be subtracted.
   const bool floor_seen =
       !std::all_of(B.begin(), B.end(), [&](const Eigen::Matrix3f& b) { return plate_covers_view(b); });
   if (!floor_seen) {
     scratch.under.create(acc.size(), CV_32FC1);
     scratch.under.setTo(0);
   } else {
-    const double pixel_m = std::max(0.05, poses.front().translation().norm()) / camera_.fx;
+    const auto& first = std::find_if(bands.begin(), bands.end(), [](const Band& b) {
+                          return !b.poses.empty();
+                        })->poses;
+    const double pixel_m = std::max(0.05, first.front().translation().norm()) / camera_.fx;
     const bool halve = 2 * pixel_m <= 1.5 * floor_.metres_per_px;
     const RayGrid& grid = halve ? half_pixels_ : pixels_;
     cv::Mat& floor = halve ? scratch.coarse : scratch.under;
     floor.create(grid.rows(), grid.cols(), CV_32FC1);
     floor.setTo(0);
-    const float share = 1.f / static_cast<float>(poses.size());
+    const float share = 1.f / static_cast<float>(total);
     for (const auto& b : B) {
       for (int v = 0; v < floor.rows; ++v) {
         grid.row(v, 0, floor.cols, xn, yn);
@@ -307,19 +324,27 @@ void MarkerRenderer::expose(const std::vector<Eigen::Isometry3d>& poses, double 
     if (halve) cv::resize(scratch.coarse, scratch.under, acc.size(), 0, 0, cv::INTER_LINEAR);
     cv::scaleAdd(scratch.under, gain, acc, acc);
   }
-  // The plate over it, where it falls at each instant. Under the plate's edge the exposure's
-  // mean floor stands for the floor of that instant: the same image where the plate covers a
-  // pixel wholly or not at all; along the edge, one that grows with how far the floor moves
-  // over the exposure (the fast-path test holds the whole image to render()'s).
-  for (size_t k = 0; k < poses.size(); ++k) {
-    const PlaneTexture& plate = plate_levels_[level_for(plate_levels_, poses[k], 2)].plane;
-    const cv::Rect box = plate_box(poses[k]);
-    for (int v = box.y; v < box.y + box.height; ++v) {
-      pixels_.row(v, box.x, box.x + box.width, xn, yn);
-      sample_plane(B[k], xn, yn, box.width, plate, pixels_.focal_px(), value, coverage);
-      float* out = acc.ptr<float>(v) + box.x;
-      const float* below = scratch.under.ptr<float>(v) + box.x;
-      for (int u = 0; u < box.width; ++u) out[u] += weight * coverage[u] * (value[u] - below[u]);
+  // The plate over it, where it falls at each instant of each band's exposure. Under the
+  // plate's edge the exposure's mean floor stands for the floor of that instant: the same
+  // image where the plate covers a pixel wholly or not at all; along the edge, one that grows
+  // with how far the floor moves over the exposure (the fast-path test holds the whole image
+  // to render()'s).
+  size_t k = 0;
+  for (const auto& band : bands) {
+    const float weight =
+        static_cast<float>(gain / static_cast<double>(std::max<size_t>(1, band.poses.size())));
+    for (const auto& pose : band.poses) {
+      const PlaneTexture& plate = plate_levels_[level_for(plate_levels_, pose, 2)].plane;
+      const cv::Rect box =
+          plate_box(pose) & cv::Rect(0, band.row0, camera_.width, band.row1 - band.row0);
+      for (int v = box.y; v < box.y + box.height; ++v) {
+        pixels_.row(v, box.x, box.x + box.width, xn, yn);
+        sample_plane(B[k], xn, yn, box.width, plate, pixels_.focal_px(), value, coverage);
+        float* out = acc.ptr<float>(v) + box.x;
+        const float* below = scratch.under.ptr<float>(v) + box.x;
+        for (int u = 0; u < box.width; ++u) out[u] += weight * coverage[u] * (value[u] - below[u]);
+      }
+      ++k;
     }
   }
 }
@@ -350,7 +375,7 @@ void add_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng) {
   image += noise;
 }
 
-void add_fast_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng) {
+void add_fast_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng, double shot_noise) {
   CV_Assert(image.type() == CV_32FC1);
   // The standard normal's quantiles at the centres of 2^16 bins of equal probability: a 16-bit
   // random index draws from the normal to within its bin (tails cut at 4.3 sigma), four per
@@ -371,13 +396,15 @@ void add_fast_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng) {
     z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
     return z ^ (z >> 31);
   };
-  const float s = static_cast<float>(sigma);
+  const float s = static_cast<float>(sigma), read = static_cast<float>(sigma * sigma),
+              shot = static_cast<float>(shot_noise);
   for (int v = 0; v < image.rows; ++v) {
     float* p = image.ptr<float>(v);
     uint64_t bits = 0;
     for (int u = 0; u < image.cols; ++u) {
       if (u % 4 == 0) bits = next();
-      p[u] += s * quantile[bits & 0xFFFF];
+      const float spread = shot > 0 ? std::sqrt(read + shot * std::max(p[u], 0.f)) : s;
+      p[u] += spread * quantile[bits & 0xFFFF];
       bits >>= 16;
     }
   }

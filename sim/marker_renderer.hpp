@@ -46,13 +46,23 @@ class MarkerRenderer {
   // the same.
   // `scratch` is the caller's, kept from one call to the next: images allocated and freed
   // at every frame cost more in page faults than drawing them.
+  // The rows [row0, row1) of an image seen from their own poses (a rolling shutter's band).
+  struct Band {
+    int row0 = 0, row1 = 0;
+    std::vector<Eigen::Isometry3d> poses;
+  };
   struct Scratch {
     cv::Mat coarse, under;
     std::vector<float> xn, yn, value, coverage;
     std::vector<Eigen::Matrix3f> plane_from_ray;
+    std::vector<Band> bands;
   };
   void expose(const std::vector<Eigen::Isometry3d>& T_cam_target_over_exposure, double gain, cv::Mat& acc,
               Scratch& scratch) const;
+  // The same, each band of rows exposed over its own poses, as a rolling shutter reads them
+  // out one after the other; the floor is the mean of every band's.
+  void expose_bands(const std::vector<Band>& bands, double gain, cv::Mat& acc,
+                    Scratch& scratch) const;
 
   // Where marker i's corners fall in the image (distorted pixels), and whether all four lie
   // inside the image with a margin of `margin_px`.
@@ -107,8 +117,11 @@ class MarkerRenderer {
 // frames, draw the same frames.
 void add_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng);
 // The same distribution, to within 2^-16 of probability, eight times faster: the simulator's
-// camera (CameraSim), where cv::RNG's Gaussian took longer than drawing the frame.
-void add_fast_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng);
+// camera (CameraSim), where cv::RNG's Gaussian took longer than drawing the frame. With
+// shot_noise, a pixel's variance is sigma^2 + shot_noise times its value (photon noise grows
+// with the light).
+void add_fast_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng,
+                             double shot_noise = 0);
 
 // Camera pose above the target for tests: the camera `height_m` above the plate, offset in the
 // target's x and y, turned by `yaw_rad` about the vertical, tilted by roll and pitch (rad),

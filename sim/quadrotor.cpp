@@ -36,25 +36,27 @@ Quadrotor::Quadrotor(const QuadrotorParams& p, const QuadrotorState& start)
   specific_force_ = s_.q.conjugate() * Eigen::Vector3d(0, 0, -p_.gravity);
 }
 
-Eigen::Vector3d Quadrotor::force_world(const QuadrotorState& s) const {
+Eigen::Vector3d Quadrotor::force_world(const QuadrotorState& s, const Air& air) const {
   double thrust = 0;
   for (double f : s.motor_n) thrust += f;
-  const Eigen::Vector3d v_body = s.q.conjugate() * s.v;
+  thrust *= air.thrust_gain;
+  const Eigen::Vector3d v_body = s.q.conjugate() * (s.v - air.wind);
   const Eigen::Vector3d f_body = Eigen::Vector3d(0, 0, -thrust) - p_.drag.cwiseProduct(v_body);
   return s.q * f_body;
 }
 
-Quadrotor::Deriv Quadrotor::derivative(const QuadrotorState& s, const std::array<double, 4>& cmd) const {
+Quadrotor::Deriv Quadrotor::derivative(const QuadrotorState& s, const std::array<double, 4>& cmd,
+                                       const Air& air) const {
   Deriv d;
   d.dp = s.v;
-  d.dv = force_world(s) / p_.mass_kg + Eigen::Vector3d(0, 0, p_.gravity);
+  d.dv = force_world(s, air) / p_.mass_kg + Eigen::Vector3d(0, 0, p_.gravity);
   Eigen::Vector3d tau = Eigen::Vector3d::Zero();
   const auto places = motor_places(p_.arm_m);
   for (size_t i = 0; i < 4; ++i) {
-    const double f = s.motor_n[i];
+    const double f = s.motor_n[i] * air.thrust_gain;
     // r x (0, 0, -f), plus the rotor's reaction about z.
     tau += Eigen::Vector3d(-places[i].y * f, places[i].x * f, places[i].s * p_.yaw_per_thrust_m * f);
-    d.dmotor[i] = (cmd[i] - f) / p_.motor_tau_s;
+    d.dmotor[i] = (cmd[i] - s.motor_n[i]) / p_.motor_tau_s;
   }
   const Eigen::Vector3d Jw = p_.inertia.cwiseProduct(s.w);
   d.dw = (tau - s.w.cross(Jw)).cwiseQuotient(p_.inertia);
@@ -62,13 +64,14 @@ Quadrotor::Deriv Quadrotor::derivative(const QuadrotorState& s, const std::array
   return d;
 }
 
-ContactEvent Quadrotor::step(const std::array<double, 4>& command_n, double dt, const Surface& below) {
+ContactEvent Quadrotor::step(const std::array<double, 4>& command_n, double dt,
+                             const Surface& below, const Air& air) {
   std::array<double, 4> cmd;
   for (size_t i = 0; i < 4; ++i) cmd[i] = std::clamp(command_n[i], 0.0, p_.max_motor_n);
   ContactEvent ev;
   if (resting_) {
     // On a surface: carried by it until the thrust lifts the drone off.
-    if (force_world(s_).z() + p_.mass_kg * p_.gravity < 0) {
+    if (force_world(s_, air).z() + p_.mass_kg * p_.gravity < 0) {
       resting_ = false;
     } else {
       for (size_t i = 0; i < 4; ++i) s_.motor_n[i] += dt * (cmd[i] - s_.motor_n[i]) / p_.motor_tau_s;
@@ -81,15 +84,15 @@ ContactEvent Quadrotor::step(const std::array<double, 4>& command_n, double dt, 
       return ev;
     }
   }
-  const Deriv k1 = derivative(s_, cmd);
-  const Deriv k2 = derivative(plus(s_, dt / 2, k1.dp, k1.dv, k1.omega, k1.dw, k1.dmotor), cmd);
-  const Deriv k3 = derivative(plus(s_, dt / 2, k2.dp, k2.dv, k2.omega, k2.dw, k2.dmotor), cmd);
-  const Deriv k4 = derivative(plus(s_, dt, k3.dp, k3.dv, k3.omega, k3.dw, k3.dmotor), cmd);
+  const Deriv k1 = derivative(s_, cmd, air);
+  const Deriv k2 = derivative(plus(s_, dt / 2, k1.dp, k1.dv, k1.omega, k1.dw, k1.dmotor), cmd, air);
+  const Deriv k3 = derivative(plus(s_, dt / 2, k2.dp, k2.dv, k2.omega, k2.dw, k2.dmotor), cmd, air);
+  const Deriv k4 = derivative(plus(s_, dt, k3.dp, k3.dv, k3.omega, k3.dw, k3.dmotor), cmd, air);
   std::array<double, 4> dm;
   for (size_t i = 0; i < 4; ++i) dm[i] = (k1.dmotor[i] + 2 * k2.dmotor[i] + 2 * k3.dmotor[i] + k4.dmotor[i]) / 6;
   s_ = plus(s_, dt, (k1.dp + 2 * k2.dp + 2 * k3.dp + k4.dp) / 6, (k1.dv + 2 * k2.dv + 2 * k3.dv + k4.dv) / 6,
             (k1.omega + 2 * k2.omega + 2 * k3.omega + k4.omega) / 6, (k1.dw + 2 * k2.dw + 2 * k3.dw + k4.dw) / 6, dm);
-  specific_force_ = s_.q.conjugate() * (force_world(s_) / p_.mass_kg);
+  specific_force_ = s_.q.conjugate() * (force_world(s_, air) / p_.mass_kg);
   if (s_.p.z() >= below.z) {
     ev.touched_down = true;
     ev.on_platform = below.platform;

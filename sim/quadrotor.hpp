@@ -29,6 +29,13 @@ struct Surface {
   bool platform = false;
 };
 
+// The air around the drone this step: the wind it flies in (its drag acts on the airspeed) and
+// what multiplies its motors' thrust (the ground effect).
+struct Air {
+  Eigen::Vector3d wind = Eigen::Vector3d::Zero();  // world, m/s
+  double thrust_gain = 1;
+};
+
 struct QuadrotorState {
   Eigen::Vector3d p = Eigen::Vector3d::Zero();  // world, m
   Eigen::Vector3d v = Eigen::Vector3d::Zero();  // world, m/s
@@ -51,7 +58,8 @@ class Quadrotor {
   // Advances by dt with the motors commanded to `command_n` (N each; clamped to [0, max]).
   // Motors are in the AR.Drone's order: front-left, front-right, rear-right, rear-left;
   // front-left and rear-right spin so that their reaction torque is positive yaw.
-  ContactEvent step(const std::array<double, 4>& command_n, double dt, const Surface& below);
+  ContactEvent step(const std::array<double, 4>& command_n, double dt, const Surface& below,
+                    const Air& air = {});
 
   const QuadrotorState& state() const { return s_; }
   bool resting() const { return resting_; }
@@ -65,8 +73,8 @@ class Quadrotor {
     Eigen::Vector3d omega;  // for the attitude: q' = q (0, w/2)
     std::array<double, 4> dmotor;
   };
-  Deriv derivative(const QuadrotorState& s, const std::array<double, 4>& cmd) const;
-  Eigen::Vector3d force_world(const QuadrotorState& s) const;
+  Deriv derivative(const QuadrotorState& s, const std::array<double, 4>& cmd, const Air& air) const;
+  Eigen::Vector3d force_world(const QuadrotorState& s, const Air& air) const;
 
   QuadrotorParams p_;
   QuadrotorState s_;

@@ -12,20 +12,22 @@ struct ScenarioFlat {
   double duration_s, start_after_s, link_latency_s, link_latency_p99_s, answer_loss, start_jitter_m,
       speed_jitter;
   int seed;
-  bool moving_platform;
+  bool moving_platform, paced_delays;
   Eigen::Vector3d drone_start;
 };
 
 struct VehicleFlat {
   Eigen::Vector3d start;
-  double plate_height_m, plate_half_m, max_accel_mps2;
+  double plate_height_m, plate_half_m, max_accel_mps2, bob_amplitude_deg, bob_frequency_hz;
   std::vector<double> duration_s, speed_mps, yaw_rate_rps;
 };
 
 struct CameraFlat {
   double rate_hz, exposure_s, blur_step_px, defocus_sigma_px, noise_sigma, stamp_offset_s,
       stamp_jitter_s;
-  int max_blur_subframes;
+  double readout_s, shot_noise, vignetting, light_gradient, light_angle_deg, vibration_px,
+      vibration_hz;
+  int max_blur_subframes, jpeg_quality;
   std::vector<double> occlusion_start_s, occlusion_duration_s, occlusion_rect;
   std::vector<double> exposure_start_s, exposure_duration_s, exposure_gain;
 };
@@ -45,7 +47,14 @@ struct CameraErrorsFlat {
 
 constexpr double kRadPerDeg = M_PI / 180;
 
+struct WindFlat {
+  Eigen::Vector3d mean_mps;
+  double gust_sigma_mps, gust_tau_s;
+};
+
 struct AirframeFlat {
+  bool ground_effect;
+  double rotor_radius_m;
   double mass_kg, arm_m, yaw_per_thrust_m, motor_tau_s, max_motor_n, gravity;
   Eigen::Vector3d inertia, drag;
   double gyro_noise, accel_noise, gyro_bias, gyro_bias_walk, accel_bias, accel_bias_walk, sonar_noise_m, sonar_dead_below_m;
@@ -86,6 +95,11 @@ const common::ParamTable<ScenarioFlat>& scenario_table() {
              {0.0, 5.0})
         .add("answer_loss", &F::answer_loss, 0.0, "",
              "lockstep: the share of answers lost on the link", {0.0, 1.0})
+        .add("paced_delays", &F::paced_delays, false, "",
+             "paced runs too: answers no sooner than the link's delay after their capture, "
+             "answer_loss of them lost, and "
+             "the mocap server holding each sample back by mocap_sim.latency_s (on top of the "
+             "sockets' own)")
         .add("drone_start", &F::drone_start, Eigen::Vector3d(0, 0, 0), "m, m, rad",
              "where the drone starts on the floor: x, y and yaw", {-100.0, 100.0})
         .add("start_jitter_m", &F::start_jitter_m, 0.1, "m",
@@ -107,16 +121,25 @@ const common::ParamTable<VehicleFlat>& vehicle_table() {
   static const auto table = [] {
     using F = VehicleFlat;
     common::ParamTable<F> t("vehicle");
-    t.add("start", &F::start, Eigen::Vector3d(0.5, -0.5, 0), "m, m, rad", "plate centre x, y and heading at the start",
-          {-100.0, 100.0})
-        .add("plate_height_m", &F::plate_height_m, 0.2, "m", "plate top above the floor", {0.0, 2.0})
-        .add("plate_half_m", &F::plate_half_m, 0.30, "m", "half the side of the square plate", {0.05, 2.0})
-        .add("max_accel_mps2", &F::max_accel_mps2, 0.5, "m/s^2", "how fast the vehicle changes speed", {0.01, 10.0})
+    t.add("start", &F::start, Eigen::Vector3d(0.5, -0.5, 0), "m, m, rad",
+          "plate centre x, y and heading at the start", {-100.0, 100.0})
+        .add("plate_height_m", &F::plate_height_m, 0.2, "m", "plate top above the floor",
+             {0.0, 2.0})
+        .add("plate_half_m", &F::plate_half_m, 0.30, "m", "half the side of the square plate",
+             {0.05, 2.0})
+        .add("max_accel_mps2", &F::max_accel_mps2, 0.5, "m/s^2",
+             "how fast the vehicle changes speed", {0.01, 10.0})
+        .add("bob_amplitude_deg", &F::bob_amplitude_deg, 0.0, "deg",
+             "the plate rocks on the suspension by up to this about its x and y axes (0: level)",
+             {0.0, 10.0})
+        .add("bob_frequency_hz", &F::bob_frequency_hz, 2.0, "Hz",
+             "how fast it rocks about x (about y at 0.7 of it)", {0.01, 20.0})
         .add("segment_duration_s", &F::duration_s, std::vector<double>{}, "s",
              "the route: how long each segment lasts (the vehicle stops after the last)")
-        .add("segment_speed_mps", &F::speed_mps, std::vector<double>{}, "m/s", "speed of each segment", {-3.0, 3.0})
-        .add("segment_yaw_rate_rps", &F::yaw_rate_rps, std::vector<double>{}, "rad/s", "turn rate of each segment",
-             {-2.0, 2.0});
+        .add("segment_speed_mps", &F::speed_mps, std::vector<double>{}, "m/s",
+             "speed of each segment", {-3.0, 3.0})
+        .add("segment_yaw_rate_rps", &F::yaw_rate_rps, std::vector<double>{}, "rad/s",
+             "turn rate of each segment", {-2.0, 2.0});
     t.require("segment_duration_s", [](const F& f) { return all_non_negative(f.duration_s); }, "durations >= 0")
         .require("segment_speed_mps",
                  [](const F& f) { return f.speed_mps.size() == f.duration_s.size() && f.yaw_rate_rps.size() == f.duration_s.size(); },
@@ -148,6 +171,31 @@ const common::ParamTable<CameraFlat>& camera_table() {
              {-0.2, 0.2})
         .add("stamp_jitter_s", &F::stamp_jitter_s, 0.0, "s",
              "the stamp's scatter about that (1 sigma)", {0.0, 0.05})
+        .add("readout_s", &F::readout_s, d.readout_s, "s",
+             "a rolling shutter: the last row starts its exposure this long after the first (0: a "
+             "global shutter)",
+             {0.0, 0.05})
+        .add("shot_noise", &F::shot_noise, d.shot_noise, "grey levels^2 per grey level",
+             "photon noise: a pixel's variance grows by this per grey level of its value "
+             "(noise_sigma is the read noise)",
+             {0.0, 10.0})
+        .add("vignetting", &F::vignetting, d.vignetting, "",
+             "the share of brightness lost at the image's corners", {0.0, 0.9})
+        .add("light_gradient", &F::light_gradient, d.light_gradient, "",
+             "the share brighter at the image's edge towards the light than at its centre (darker "
+             "opposite)",
+             {0.0, 0.9})
+        .add("light_angle_deg", &F::light_angle_deg, 0.0, "deg",
+             "the light's direction in the image, from +x (right) towards +y (down)",
+             {-360.0, 360.0})
+        .add("jpeg_quality", &F::jpeg_quality, d.jpeg_quality, "",
+             "the quality of the JPEG frames the drone sends", {10, 100})
+        .add(
+            "vibration_px", &F::vibration_px, d.vibration_px, "px",
+            "the airframe's vibration: the image shakes by this much RMS on each axis (and smears)",
+            {0.0, 20.0})
+        .add("vibration_hz", &F::vibration_hz, d.vibration_hz, "Hz", "the vibration's frequency",
+             {0.1, 500.0})
         .add("occlusion_start_s", &F::occlusion_start_s, std::vector<double>{}, "s",
              "when each occluder appears")
         .add("occlusion_duration_s", &F::occlusion_duration_s, std::vector<double>{}, "s",
@@ -161,19 +209,28 @@ const common::ParamTable<CameraFlat>& camera_table() {
              "how long each lasts")
         .add("exposure_gain", &F::exposure_gain, std::vector<double>{}, "",
              "brightness factor of each", {0.05, 3.0});
-    t.require("occlusion_rect",
-              [](const F& f) {
-                return f.occlusion_duration_s.size() == f.occlusion_start_s.size() &&
-                       f.occlusion_rect.size() == 4 * f.occlusion_start_s.size() && all_non_negative(f.occlusion_duration_s);
-              },
-              "one duration and four rectangle numbers per occlusion_start_s entry")
-        .require("exposure_gain",
-                 [](const F& f) {
-                   return f.exposure_duration_s.size() == f.exposure_start_s.size() &&
-                          f.exposure_gain.size() == f.exposure_start_s.size() && all_non_negative(f.exposure_duration_s);
-                 },
-                 "one duration and one gain per exposure_start_s entry")
-        .require("exposure_s", [](const F& f) { return f.exposure_s < 1.0 / f.rate_hz; }, "less than one frame period");
+    t.require(
+         "occlusion_rect",
+         [](const F& f) {
+           return f.occlusion_duration_s.size() == f.occlusion_start_s.size() &&
+                  f.occlusion_rect.size() == 4 * f.occlusion_start_s.size() &&
+                  all_non_negative(f.occlusion_duration_s);
+         },
+         "one duration and four rectangle numbers per occlusion_start_s entry")
+        .require(
+            "exposure_gain",
+            [](const F& f) {
+              return f.exposure_duration_s.size() == f.exposure_start_s.size() &&
+                     f.exposure_gain.size() == f.exposure_start_s.size() &&
+                     all_non_negative(f.exposure_duration_s);
+            },
+            "one duration and one gain per exposure_start_s entry")
+        .require(
+            "exposure_s", [](const F& f) { return f.exposure_s < 1.0 / f.rate_hz; },
+            "less than one frame period")
+        .require(
+            "readout_s", [](const F& f) { return f.readout_s < 1.0 / f.rate_hz; },
+            "less than one frame period");
     return t;
   }();
   return table;
@@ -241,31 +298,63 @@ const common::ParamTable<CameraErrorsFlat>& camera_errors_table() {
   return table;
 }
 
+const common::ParamTable<WindFlat>& wind_table() {
+  static const auto table = [] {
+    using F = WindFlat;
+    const WindParams d;
+    common::ParamTable<F> t("wind");
+    t.add("mean_mps", &F::mean_mps, d.mean_mps, "m/s",
+          "the mean wind in the world's axes (x, y, z down)", {-10.0, 10.0})
+        .add("gust_sigma_mps", &F::gust_sigma_mps, d.gust_sigma_mps, "m/s",
+             "the gusts' spread on each horizontal axis (a third of it vertically); 0: a steady "
+             "wind",
+             {0.0, 5.0})
+        .add("gust_tau_s", &F::gust_tau_s, d.gust_tau_s, "s",
+             "how long a gust lasts (its correlation time)", {0.05, 60.0});
+    return t;
+  }();
+  return table;
+}
+
 const common::ParamTable<AirframeFlat>& airframe_table() {
   static const auto table = [] {
     using F = AirframeFlat;
     const QuadrotorParams q;
     const ImuParams i;
     common::ParamTable<F> t("airframe");
-    t.add("mass_kg", &F::mass_kg, q.mass_kg, "kg", "true mass (the controller has its own figure)", {0.05, 20.0})
+    t.add("mass_kg", &F::mass_kg, q.mass_kg, "kg", "true mass (the controller has its own figure)",
+          {0.05, 20.0})
         .add("inertia", &F::inertia, q.inertia, "kg m^2", "principal inertia (x y z)", {1e-6, 10.0})
         .add("arm_m", &F::arm_m, q.arm_m, "m", "centre to motor", {0.02, 2.0})
-        .add("yaw_per_thrust_m", &F::yaw_per_thrust_m, q.yaw_per_thrust_m, "m", "rotor reaction torque per newton",
-             {1e-5, 0.2})
+        .add("yaw_per_thrust_m", &F::yaw_per_thrust_m, q.yaw_per_thrust_m, "m",
+             "rotor reaction torque per newton", {1e-5, 0.2})
         .add("motor_tau_s", &F::motor_tau_s, q.motor_tau_s, "s", "motor lag", {0.001, 1.0})
-        .add("max_motor_n", &F::max_motor_n, q.max_motor_n, "N", "most thrust of a motor", {0.01, 100.0})
+        .add("max_motor_n", &F::max_motor_n, q.max_motor_n, "N", "most thrust of a motor",
+             {0.01, 100.0})
         .add("gravity", &F::gravity, q.gravity, "m/s^2", "local gravity", {9.7, 9.9})
         .add("drag", &F::drag, q.drag, "N s/m", "linear drag (body x y z)", {0.0, 10.0})
-        .add("gyro_noise", &F::gyro_noise, i.gyro_noise_rad_s, "rad/s", "gyro white noise per sample", {0.0, 1.0})
-        .add("accel_noise", &F::accel_noise, i.accel_noise_mps2, "m/s^2", "accelerometer white noise", {0.0, 5.0})
-        .add("gyro_bias", &F::gyro_bias, i.gyro_bias_rad_s, "rad/s", "initial gyro bias (1 sigma)", {0.0, 1.0})
-        .add("gyro_bias_walk", &F::gyro_bias_walk, i.gyro_bias_walk, "rad/s/sqrt(s)", "gyro bias random walk", {0.0, 0.1})
-        .add("accel_bias", &F::accel_bias, i.accel_bias_mps2, "m/s^2", "initial accelerometer bias", {0.0, 2.0})
-        .add("accel_bias_walk", &F::accel_bias_walk, i.accel_bias_walk, "m/s^2/sqrt(s)", "accelerometer bias walk",
-             {0.0, 0.5})
+        .add("gyro_noise", &F::gyro_noise, i.gyro_noise_rad_s, "rad/s",
+             "gyro white noise per sample", {0.0, 1.0})
+        .add("accel_noise", &F::accel_noise, i.accel_noise_mps2, "m/s^2",
+             "accelerometer white noise", {0.0, 5.0})
+        .add("gyro_bias", &F::gyro_bias, i.gyro_bias_rad_s, "rad/s", "initial gyro bias (1 sigma)",
+             {0.0, 1.0})
+        .add("gyro_bias_walk", &F::gyro_bias_walk, i.gyro_bias_walk, "rad/s/sqrt(s)",
+             "gyro bias random walk", {0.0, 0.1})
+        .add("accel_bias", &F::accel_bias, i.accel_bias_mps2, "m/s^2", "initial accelerometer bias",
+             {0.0, 2.0})
+        .add("accel_bias_walk", &F::accel_bias_walk, i.accel_bias_walk, "m/s^2/sqrt(s)",
+             "accelerometer bias walk", {0.0, 0.5})
         .add("sonar_noise_m", &F::sonar_noise_m, 0.005, "m", "sonar noise", {0.0, 0.5})
         .add("sonar_dead_below_m", &F::sonar_dead_below_m, 0.0, "m",
-             "the sonar answers no more echoes once it reads below this after reading above it (0: never)", {0.0, 10.0});
+             "the sonar answers no more echoes once it reads below this after reading above it (0: "
+             "never)",
+             {0.0, 10.0})
+        .add("ground_effect", &F::ground_effect, false, "",
+             "the rotors' thrust grows near the surface below (Cheeseman-Bennett, over "
+             "rotor_radius_m)")
+        .add("rotor_radius_m", &F::rotor_radius_m, 0.1, "m",
+             "a propeller's radius, for the ground effect", {0.01, 1.0});
     return t;
   }();
   return table;
@@ -285,15 +374,16 @@ Scenario with_seed_variation(const Scenario& s) {
 }
 
 const std::vector<std::string>& scenario_sections() {
-  static const std::vector<std::string> s{"scenario",   "vehicle",   "camera",  "camera_errors",
-                                          "camera_sim", "mocap_sim", "airframe"};
+  static const std::vector<std::string> s{"scenario",   "vehicle",   "camera",   "camera_errors",
+                                          "camera_sim", "mocap_sim", "airframe", "wind"};
   return s;
 }
 
 std::string describe_scenario_params() {
   return scenario_table().describe() + vehicle_table().describe() +
          common::camera_param_table().describe() + camera_errors_table().describe() +
-         camera_table().describe() + mocap_table().describe() + airframe_table().describe();
+         camera_table().describe() + mocap_table().describe() + airframe_table().describe() +
+         wind_table().describe();
 }
 
 Scenario load_scenario(common::Config& cfg) {
@@ -309,6 +399,7 @@ Scenario load_scenario(common::Config& cfg) {
   s.link_latency_s = sc.link_latency_s;
   s.link_latency_p99_s = sc.link_latency_p99_s;
   s.answer_loss = sc.answer_loss;
+  s.paced_delays = sc.paced_delays;
   s.drone_start = sc.drone_start;
   s.start_jitter_m = sc.start_jitter_m;
   s.speed_jitter = sc.speed_jitter;
@@ -318,6 +409,8 @@ Scenario load_scenario(common::Config& cfg) {
   s.vehicle.plate_height_m = v.plate_height_m;
   s.vehicle.plate_half_m = v.plate_half_m;
   s.vehicle.max_accel_mps2 = v.max_accel_mps2;
+  s.vehicle.bob_amplitude_rad = v.bob_amplitude_deg * kRadPerDeg;
+  s.vehicle.bob_frequency_hz = v.bob_frequency_hz;
   for (size_t i = 0; i < v.duration_s.size(); ++i) s.vehicle.segments.push_back({v.duration_s[i], v.speed_mps[i], v.yaw_rate_rps[i]});
 
   s.camera_files = cfg.get(common::camera_param_table());
@@ -334,6 +427,14 @@ Scenario load_scenario(common::Config& cfg) {
   s.camera.blur_step_px = c.blur_step_px;
   s.camera.defocus_sigma_px = c.defocus_sigma_px;
   s.camera.noise_sigma = c.noise_sigma;
+  s.camera.readout_s = c.readout_s;
+  s.camera.shot_noise = c.shot_noise;
+  s.camera.vignetting = c.vignetting;
+  s.camera.light_gradient = c.light_gradient;
+  s.camera.light_angle_rad = c.light_angle_deg * kRadPerDeg;
+  s.camera.jpeg_quality = c.jpeg_quality;
+  s.camera.vibration_px = c.vibration_px;
+  s.camera.vibration_hz = c.vibration_hz;
   s.stamp_offset_s = c.stamp_offset_s;
   s.stamp_jitter_s = c.stamp_jitter_s;
   for (size_t i = 0; i < c.occlusion_start_s.size(); ++i) {
@@ -369,6 +470,10 @@ Scenario load_scenario(common::Config& cfg) {
   s.imu = {a.gyro_noise, a.accel_noise, a.gyro_bias, a.gyro_bias_walk, a.accel_bias, a.accel_bias_walk};
   s.sonar_noise_m = a.sonar_noise_m;
   s.sonar_dead_below_m = a.sonar_dead_below_m;
+  s.ground_effect = a.ground_effect;
+  s.rotor_radius_m = a.rotor_radius_m;
+  const auto w = cfg.get(wind_table());
+  s.wind = {w.mean_mps, w.gust_sigma_mps, w.gust_tau_s};
   return s;
 }
 

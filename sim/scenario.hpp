@@ -10,6 +10,7 @@
 #include "sim/ground_vehicle.hpp"
 #include "sim/lab_errors.hpp"
 #include "sim/quadrotor.hpp"
+#include "sim/wind.hpp"
 
 // A simulated experiment as configuration (config/scenarios/*.yaml): the vehicle's route, the
 // drone's start, what the camera and the mocap suffer, the link's latency, and which of the
@@ -28,6 +29,7 @@ struct Scenario {
       0.02;  // lockstep: an answer is applied this long after its frame's capture (median)
   double link_latency_p99_s = 0;  // and its 99th percentile (log-normal); 0: always the median
   double answer_loss = 0;         // lockstep: the share of answers lost on the way
+  bool paced_delays = false;  // paced runs too: the link's delay and loss and the mocap's latency
   Eigen::Vector3d drone_start = Eigen::Vector3d::Zero();  // x, y on the floor (m) and yaw (rad)
   double start_jitter_m = 0.1;  // each seed moves the drone's start by up to this in x and y
   double speed_jitter = 0.1;    // and scales the vehicle's speeds by up to this fraction
@@ -49,6 +51,9 @@ struct Scenario {
   double drone_mocap_lost_below_m = 0;
   double sonar_dead_below_m = 0;
   QuadrotorParams airframe;
+  WindParams wind;
+  bool ground_effect = false;  // the rotors' thrust grows near a surface below
+  double rotor_radius_m = 0.1;
   ImuParams imu;
   double sonar_noise_m = 0.005;
 };

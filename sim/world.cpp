@@ -35,11 +35,19 @@ World::World(const Scenario& s, const common::CameraModel& camera,
       stamp_rng_(s.seed * 7919u + 7),
       drone_pivot_(s.drone_pivot.transform()),
       platform_pivot_(s.platform_pivot.transform()),
-      next_frame_s_(1.0 / s.camera.rate_hz) {
+      next_frame_s_(1.0 / s.camera.rate_hz),
+      wind_(s.wind, s.seed * 7919u + 10),
+      focal_px_(true_camera(camera, s.camera_errors).fx) {
   const auto true_mounting = true_mount(mount, s.camera_errors);
   T_body_cam_ = Eigen::Isometry3d::Identity();
   T_body_cam_.linear() = true_mounting.q_body_cam.toRotationMatrix();
   T_body_cam_.translation() = true_mounting.t_body_cam;
+  if (s.camera.vibration_px > 0) {
+    std::uniform_real_distribution<double> phase(0, 2 * M_PI);
+    std::mt19937 rng(s.seed * 7919u + 11);
+    vibration_phase_[0] = phase(rng);
+    vibration_phase_[1] = phase(rng);
+  }
   mocap_lost_.height_m = s.drone_mocap_lost_below_m;
   sonar_dead_.height_m = s.sonar_dead_below_m;
 }
@@ -66,11 +74,31 @@ Eigen::Isometry3d World::T_cam_target() const {
   return (T_world_body * T_body_cam_).inverse() * vehicle_.T_world_target();
 }
 
+Eigen::Isometry3d World::T_cam_target_seen() const {
+  const auto& c = sc_.camera;
+  if (c.vibration_px <= 0) return T_cam_target();
+  // A sway of RMS r pixels: amplitude sqrt(2) r, turning the camera about its x (the image
+  // moves in y) and its y (it moves in x) by that over the focal length.
+  const double a = std::sqrt(2.0) * c.vibration_px / focal_px_, w = 2 * M_PI * c.vibration_hz * t_;
+  const Eigen::Matrix3d shake =
+      (Eigen::AngleAxisd(a * std::sin(w + vibration_phase_[0]), Eigen::Vector3d::UnitX()) *
+       Eigen::AngleAxisd(a * std::sin(1.13 * w + vibration_phase_[1]), Eigen::Vector3d::UnitY()))
+          .toRotationMatrix();
+  Eigen::Isometry3d T = T_cam_target();
+  T.linear() = shake * T.linear();
+  T.translation() = shake * T.translation();
+  return T;
+}
+
 WorldStep World::step(const std::array<double, 4>& motor_n, double dt) {
   WorldStep out;
   const Surface below = surface_below();
   vehicle_.step(dt);
-  out.contact = drone_.step(motor_n, dt, below);
+  Air air;
+  air.wind = wind_.step(dt);
+  if (sc_.ground_effect)
+    air.thrust_gain = ground_effect_gain(below.z - drone_.state().p.z(), sc_.rotor_radius_m);
+  out.contact = drone_.step(motor_n, dt, below, air);
   t_ += dt;
   const auto& d = drone_.state();
   // The rigid bodies' origins, which is what the mocap system tracks.
@@ -84,13 +112,15 @@ WorldStep World::step(const std::array<double, 4>& motor_n, double dt) {
   if (mocap_lost_.struck) out.drone_mocap.reset();
   const auto& v = vehicle_.state();
   Eigen::Isometry3d T_world_plate = Eigen::Isometry3d::Identity();
-  T_world_plate.linear() = v.attitude().toRotationMatrix();
+  T_world_plate.linear() = vehicle_.plate_attitude().toRotationMatrix();
   T_world_plate.translation() = v.plate_centre(vehicle_.params().plate_height_m);
   const Eigen::Isometry3d platform_body = T_world_plate * platform_pivot_;
   out.ugv_mocap =
       ugv_feed_.step(t_, platform_body.translation(), Eigen::Quaterniond(platform_body.linear()));
-  past_.push_back({t_, T_cam_target()});
-  while (!past_.empty() && past_.front().t < t_ - sc_.camera.exposure_s - 1e-9) past_.pop_front();
+  past_.push_back({t_, T_cam_target_seen()});
+  while (!past_.empty() &&
+         past_.front().t < t_ - sc_.camera.exposure_s - sc_.camera.readout_s - 1e-9)
+    past_.pop_front();
   return out;
 }
 
@@ -109,14 +139,15 @@ std::optional<double> World::sonar() {
 CameraShot World::capture() {
   CameraShot shot;
   shot.seq = frame_seq_++;
-  shot.mid_exposure_s = t_ - sc_.camera.exposure_s / 2;
+  // The middle row's, with a rolling shutter.
+  shot.mid_exposure_s = t_ - sc_.camera.exposure_s / 2 - sc_.camera.readout_s / 2;
   shot.capture_time_s = shot.mid_exposure_s + sc_.stamp_offset_s;
   // Drawn only where asked for, so that the other scenarios' noise streams stay as they were.
   if (sc_.stamp_jitter_s > 0) shot.capture_time_s += sc_.stamp_jitter_s * stamp_unit_(stamp_rng_);
   std::vector<Eigen::Isometry3d> poses;
   poses.reserve(past_.size());
   for (const auto& p : past_) poses.push_back(p.T_cam_target);
-  if (poses.empty()) poses.push_back(T_cam_target());
+  if (poses.empty()) poses.push_back(T_cam_target_seen());
   shot.image = camera_.capture(poses, shot.mid_exposure_s);
   next_frame_s_ += 1.0 / sc_.camera.rate_hz;
   return shot;

@@ -57,6 +57,8 @@ class World {
   bool camera_due() const { return t_ + 1e-9 >= next_frame_s_; }
   CameraShot capture();
   Eigen::Isometry3d T_cam_target() const;  // now, the truth
+  // Where the camera looks from now: the truth, shaken by the scenario's vibration.
+  Eigen::Isometry3d T_cam_target_seen() const;
   // The surface under the drone now.
   Surface surface_below() const;
 
@@ -88,10 +90,13 @@ class World {
   std::normal_distribution<double> unit_{0.0, 1.0},
       stamp_unit_{0.0, 1.0};  // one each: a draw caches the next
   Eigen::Isometry3d drone_pivot_, platform_pivot_;
+  double vibration_phase_[2] = {0, 0};
   double t_ = 0;
   double next_frame_s_;
   uint32_t frame_seq_ = 0;
-  std::deque<Past> past_;  // the last exposure's worth of camera poses
+  Wind wind_;
+  double focal_px_;        // the true camera's
+  std::deque<Past> past_;  // the last exposure's (and readout's) worth of camera poses
   FailureBelow mocap_lost_, sonar_dead_;
 };
 

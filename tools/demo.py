@@ -36,10 +36,9 @@ def print_table(s, run_dir):
     for axis, k, paper in (("x", 0, PAPER_MEAN_X), ("y", 1, PAPER_MEAN_Y)):
         line(f"prediction error {axis}",
              f"ours: mean {num(s['prediction_mean_m'][k], '+.3f')} m, RMS {num(s['prediction_rms_m'][k], '.3f')} m"
-             " (predicted - truth at the time predicted, while flown on)")
+             " (predicted - truth when predicted)")
         line("", f"the paper's: mean {num(s['paper_error_mean_m'][k], '+.3f')} m,"
-                 f" RMS {num(s['paper_error_rms_m'][k], '.3f')} m (truth - prediction at the same time;"
-                 f" the paper measured {paper:+.2f} m)")
+                 f" RMS {num(s['paper_error_rms_m'][k], '.3f')} m (truth - prediction; paper {paper:+.2f} m)")
     line("detection rate", f"{num(s['detection_rate'], '.1f', 100)} % of frames while aligning and descending")
     line("reply latency", f"p50 {num(s['latency_p50_ms'], '.2f')} ms, p99 {num(s['latency_p99_ms'], '.2f')} ms"
                           " (frame out -> answer in)")

@@ -1,8 +1,9 @@
 # The paper's second experiment (the platform driving straight) with the errors of
 # lab_static.yaml: a lab's camera, stamp, mocap and link errors at a typical size, each
-# commented with why. The figures these give are what the simulator makes of those errors;
-# sources it does not model yet (rolling shutter, wind, ground effect, a plate that bobs) are
-# not in them. `drone_app --help-params` lists every key of these sections.
+# commented with why. The figures these give are what the simulator makes of those errors. The
+# simulator's image and force sources (rolling shutter, vibration, vignetting, wind, ground
+# effect, a plate that rocks) are keys this file does not set yet.
+# `drone_app --help-params` lists every key of these sections.
 scenario:
   name: lab_moving
   description: platform driving straight at 0.15 m/s with a lab's camera, stamp, mocap and link errors

@@ -1,7 +1,8 @@
-# The paper's first experiment (a static platform) in a lab as it is: every error source of a
-# real AR.Drone 2 in an OptiTrack room that the simulator has, at a typical size, each commented
-# with why. The figures these give are what the simulator makes of those errors; sources it does
-# not model yet (rolling shutter, wind, ground effect, a plate that bobs) are not in them.
+# The paper's first experiment (a static platform) in a lab as it is: a real AR.Drone 2's
+# camera, stamp, mocap and link errors in an OptiTrack room, at a typical size, each commented
+# with why. The figures these give are what the simulator makes of those errors. The
+# simulator's image and force sources (rolling shutter, vibration, vignetting, wind, ground
+# effect, a plate that rocks) are keys this file does not set yet.
 # `drone_app --help-params` lists every key of these sections.
 scenario:
   name: lab_static

@@ -101,6 +101,9 @@ class Recorder(unittest.TestCase):
         for axis in (0, 1):
             self.assertAlmostEqual(j["prediction"]["mean"][axis], s["prediction_mean_m"][axis], delta=0.005)
             self.assertAlmostEqual(j["prediction"]["rms"][axis], s["prediction_rms_m"][axis], delta=0.005)
+            # And the paper's measure of it, truth minus prediction at the same time.
+            self.assertAlmostEqual(j["paper"]["mean"][axis], s["paper_error_mean_m"][axis], delta=0.005)
+        self.assertAlmostEqual(j["paper"]["samples"], s["paper_samples"], delta=0.02 * s["paper_samples"])
 
         # The station recorded every target mocap sample, from the first simulated instant: a
         # flight that started before the station's mocap client was there lost its first
@@ -429,6 +432,25 @@ class LabLink(unittest.TestCase):
         self.assertLess(median, 0.032, median)
         self.assertGreater(p99, 0.065, p99)
         self.assertLess(p99, 0.100, p99)
+
+
+    def test_paced_with_the_scenarios_delays_answers_come_late_and_some_are_lost(self):
+        """The same link in a paced run (4x wall time), with paced_delays: each answer is held
+        back to its drawn delay after its frame's capture, on top of the loopback's own."""
+        d = work_dir("lab_link_paced")
+        overrides = ["scenario.link_latency_s=0.025", "scenario.link_latency_p99_s=0.08", "scenario.answer_loss=0.05",
+                     "scenario.paced_delays=true"]
+        s, _ = alight_sim.run_flight(BIN, "paper_static", d, lockstep=False, speed=4.0, seed=2, video=False,
+                                     drone_args=[a for o in overrides for a in ("--set", o)])
+        self.assertIsNotNone(s, "no summary")
+        lost = s["answers_lost"] / s["frames_sent"]
+        self.assertGreater(lost, 0.02, s)
+        self.assertLess(lost, 0.09, s)
+        import csv
+        with open(os.path.join(d, "answers.csv")) as f:
+            late = sorted(float(r["t_applied"]) - float(r["t_capture"]) for r in csv.DictReader(f))
+        self.assertGreaterEqual(late[len(late) // 2], 0.025)
+        self.assertGreater(late[len(late) * 99 // 100], 0.065)
 
 
 class Determinism(unittest.TestCase):

@@ -1,6 +1,5 @@
 #include "drone_app/platform/sim/in_process_mocap.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include "protocol/vrpn/wire.hpp"
@@ -27,10 +26,8 @@ InProcessMocap::InProcessMocap(const std::vector<vrpn::BodySpec>& bodies,
     : bodies_(bodies),
       to_mocap_(axes.inverse()),
       session_(bodies, axes, velocity_tau_s),
-      latency_s_(latency_s),
+      delay_(latency_s, latency_jitter_s, seed),
       epoch_s_(epoch_s),
-      jitter_s_(latency_jitter_s),
-      rng_(seed),
       latest_(bodies.size()) {
   // What the server says first: its senders (one per body) and the report type.
   std::vector<uint8_t> m;
@@ -51,10 +48,7 @@ void InProcessMocap::push(size_t body, const vrpn::FeedSample& s) {
   t.vec = to_mocap_.position(s.p);
   t.q = to_mocap_.attitude(s.q);
   const double sec = std::floor(s.time_s);
-  const double latency =
-      jitter_s_ > 0 ? std::max(0.0, latency_s_ + jitter_s_ * unit_(rng_)) : latency_s_;
-  last_due_s_ = std::max(last_due_s_, s.time_s + latency);
-  Pending p{last_due_s_, {}};
+  Pending p{delay_.due(s.time_s), {}};
   vrpn::append_message(p.bytes, static_cast<uint32_t>(sec), static_cast<uint32_t>((s.time_s - sec) * 1e6),
                        static_cast<int32_t>(body + 1), kPosQuatTypeId, seq_++, vrpn::pos_quat_payload(t));
   pending_.push_back(std::move(p));

@@ -2,10 +2,10 @@
 
 #include <deque>
 #include <optional>
-#include <random>
 
 #include "protocol/vrpn/client_session.hpp"
 #include "protocol/vrpn/mocap_feed.hpp"
+#include "sim/lab_errors.hpp"
 
 namespace alight::drone_app::sim_platform {
 
@@ -36,12 +36,8 @@ class InProcessMocap {
   std::vector<protocol::vrpn::BodySpec> bodies_;
   protocol::vrpn::AxisTransform to_mocap_;  // world to the mocap system's axes: the server's side
   protocol::vrpn::ClientSession session_;
-  double latency_s_;
+  sim::OrderedDelay delay_;
   double epoch_s_;
-  double jitter_s_;
-  std::mt19937 rng_;
-  std::normal_distribution<double> unit_{0.0, 1.0};
-  double last_due_s_ = -1e9;
   uint32_t seq_ = 0;
   std::deque<Pending> pending_;
   std::vector<std::optional<protocol::vrpn::BodyPose>> latest_;

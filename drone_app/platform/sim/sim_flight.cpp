@@ -55,7 +55,9 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
       encoder_(options.jpeg_quality),
       to_mocap_(links.mocap_axes.inverse()),
       link_delay_(scenario.link_latency_s, scenario.link_latency_p99_s),
-      link_rng_(scenario.seed * 7919u + 8) {
+      link_rng_(scenario.seed * 7919u + 8),
+      mocap_delay_(scenario.mocap_latency_s, scenario.mocap_latency_jitter_s,
+                   scenario.seed * 7919u + 12) {
   if (links_.mocap_client) drone_pose_.emplace(*links_.mocap_client, 0);
   report_.set_scenario(sc_.name, sc_.seed);
 }
@@ -142,7 +144,7 @@ void SimFlight::take_answers(double now_s) {
     std::lock_guard l(mu_);
     for (auto& [seq, a] : arrived_) {
       answered_.insert(seq);
-      if (opt_.lockstep && a.fate.lost) {
+      if ((opt_.lockstep || paced_delays()) && a.fate.lost) {
         ++answers_lost_;
         continue;
       }
@@ -152,7 +154,9 @@ void SimFlight::take_answers(double now_s) {
       d.row.state = a.state_at_capture;
       d.row.wall_round_trip_ms = a.wall_rtt_ms;
       d.row.answer = a.t;
-      d.due_s = opt_.lockstep ? a.fate.due_s : a.arrived_s;
+      d.due_s = opt_.lockstep    ? a.fate.due_s
+                : paced_delays() ? std::max(a.arrived_s, a.fate.due_s)
+                                 : a.arrived_s;
       pending_.push_back(std::move(d));
     }
     arrived_.clear();
@@ -245,14 +249,26 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
                            ws.contact.velocity.z());
     }
     const double plate_h = world_.vehicle().params().plate_height_m;
+    auto serve = [&](const char* body, const vrpn::FeedSample& smp) {
+      links_.mocap_server.publish(body, 0, to_mocap_.position(smp.p), to_mocap_.attitude(smp.q),
+                                  std::nullopt, SimClock::at(smp.time_s).count() * 1e-9);
+    };
     auto publish = [&](const char* body, size_t idx, const std::optional<vrpn::FeedSample>& smp) {
       if (!smp) return;
       if (opt_.lockstep) in_process_.push(idx, *smp);
-      links_.mocap_server.publish(body, 0, to_mocap_.position(smp->p), to_mocap_.attitude(smp->q), std::nullopt,
-                                  SimClock::at(smp->time_s).count() * 1e-9);
+      // Paced, the scenario's mocap latency can hold a sample back before the server sends it.
+      if (paced_delays()) {
+        held_mocap_.push_back({mocap_delay_.due(t), body, *smp});
+        return;
+      }
+      serve(body, *smp);
     };
     publish("drone", 0, ws.drone_mocap);
     publish("ugv", 1, ws.ugv_mocap);
+    while (!held_mocap_.empty() && held_mocap_.front().due_s <= t + 1e-9) {
+      serve(held_mocap_.front().body, held_mocap_.front().sample);
+      held_mocap_.pop_front();
+    }
 
     if (step % control_every == 0) {
       ++control_ticks;

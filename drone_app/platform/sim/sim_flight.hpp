@@ -27,7 +27,10 @@
 // ground station over the real link; the world's mocap is served to it over VRPN. Two time
 // modes:
 //  - paced: sim time follows wall time times `speed`; the drone's pose comes from its own
-//    VRPN client, answers are applied when they arrive: as in flight.
+//    VRPN client, answers are applied when they arrive: as in flight. With the scenario's
+//    paced_delays, the mocap server also holds each sample back by the scenario's mocap
+//    latency, and an answer is applied no sooner than the scenario's link delay after its
+//    frame's capture, or lost as the scenario says: on top of the sockets' own.
 //  - lockstep: each frame waits for its answer, which is applied the link's delay (the
 //    scenario's, drawn per answer) after the frame's true capture, or lost as the scenario
 //    says; the drone's mocap is decoded in-process. Deterministic for a seed while
@@ -139,6 +142,15 @@ class SimFlight {
   sim::DelayDistribution link_delay_;
   std::mt19937 link_rng_;
   std::uniform_real_distribution<double> uniform_{0.0, 1.0};
+  // Paced, with the scenario's delays: mocap samples held back until they are due.
+  bool paced_delays() const { return !opt_.lockstep && sc_.paced_delays; }
+  struct HeldSample {
+    double due_s;
+    const char* body;
+    protocol::vrpn::FeedSample sample;
+  };
+  sim::OrderedDelay mocap_delay_;
+  std::deque<HeldSample> held_mocap_;
 
   std::mutex mu_;
   std::condition_variable cv_;

@@ -8,6 +8,8 @@
 
 #include "common/camera_config.hpp"
 #include "common/quaternion.hpp"
+#include "sim/marker_renderer.hpp"
+#include "sim/wind.hpp"
 #include "sim/world.hpp"
 
 namespace alight::sim {
@@ -60,6 +62,103 @@ TEST(DelayDistribution, HasTheMedianAndThe99thPercentileAskedFor) {
   EXPECT_GT(x.front(), 0);
   DelayDistribution fixed(0.02, 0);
   EXPECT_EQ(fixed.draw(rng), 0.02);
+}
+
+// A steady wind carries a hovering drone along with it: its drag acts on the airspeed, so the
+// drone drifts until it moves with the air.
+TEST(Wind, ASteadyWindCarriesAHoveringDroneAtItsSpeed) {
+  const QuadrotorParams p;
+  QuadrotorState start;
+  start.p = {0, 0, -2};
+  Quadrotor q(p, start);
+  const double f = p.mass_kg * p.gravity / 4;
+  start.motor_n = {f, f, f, f};
+  q = Quadrotor(p, start);
+  Air air;
+  air.wind = {0.5, -0.2, 0};
+  for (int i = 0; i < 20000; ++i)
+    q.step({f, f, f, f}, 0.001, Surface{}, air);  // 20 s, 7 drag time constants
+  EXPECT_NEAR(q.state().v.x(), 0.5, 0.005);
+  EXPECT_NEAR(q.state().v.y(), -0.2, 0.005);
+  EXPECT_NEAR(q.state().v.z(), 0, 0.005);
+}
+
+// Gusts: each horizontal axis spreads by sigma about the mean, a third of it vertically, and
+// forgets itself over tau (correlation e^-1 one tau apart); the same seed, the same wind.
+TEST(Wind, GustsHaveTheirSpreadAndTheirTimeConstant) {
+  WindParams w;
+  w.mean_mps = {0.3, 0, 0};
+  w.gust_sigma_mps = 0.3;
+  w.gust_tau_s = 1.0;
+  Wind a(w, 5), b(w, 5);
+  constexpr double kStep = 0.01;
+  std::vector<Eigen::Vector3d> v;
+  for (int i = 0; i < 200000; ++i) {
+    v.push_back(a.step(kStep));
+    ASSERT_EQ(v.back(), b.step(kStep));
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero(), var = Eigen::Vector3d::Zero();
+  for (const auto& x : v) mean += x;
+  mean /= static_cast<double>(v.size());
+  for (const auto& x : v) var += (x - mean).cwiseAbs2();
+  var /= static_cast<double>(v.size());
+  EXPECT_NEAR(mean.x(), 0.3, 0.03);
+  EXPECT_NEAR(std::sqrt(var.x()), 0.3, 0.03);
+  EXPECT_NEAR(std::sqrt(var.y()), 0.3, 0.03);
+  EXPECT_NEAR(std::sqrt(var.z()), 0.1, 0.01);
+  const size_t lag = static_cast<size_t>(w.gust_tau_s / kStep);
+  double c = 0;
+  for (size_t i = 0; i + lag < v.size(); ++i)
+    c += (v[i].y() - mean.y()) * (v[i + lag].y() - mean.y());
+  c /= static_cast<double>(v.size() - lag) * var.y();
+  EXPECT_NEAR(c, std::exp(-1.0), 0.05);
+  WindParams steady;
+  steady.mean_mps = {0.2, 0.1, 0};
+  EXPECT_EQ(Wind(steady, 1).step(kStep), steady.mean_mps);
+}
+
+TEST(GroundEffect, CheesemanBennettNearTheSurfaceAndNoneFarFromIt) {
+  EXPECT_NEAR(ground_effect_gain(0.1, 0.1), 1 / (1 - 0.0625), 1e-12);
+  EXPECT_NEAR(ground_effect_gain(2.0, 0.1), 1.0, 2e-4);
+  EXPECT_NEAR(ground_effect_gain(0.0, 0.1), 4.0 / 3, 1e-12);  // held below half a radius
+  EXPECT_EQ(ground_effect_gain(0.05, 0), 1.0);
+}
+
+// A plate on a suspension rocks: its normal swings by up to the amplitude about each axis,
+// at the frequency asked for, about its centre, and its mocap attitude rocks with it.
+TEST(PlateBobbing, ThePlateRocksAboutItsCentreByTheAmplitude) {
+  VehicleParams p;
+  p.start = {0.5, -0.5, 0.3};
+  p.bob_amplitude_rad = 1 * kDeg;
+  p.bob_frequency_hz = 2;
+  GroundVehicle v(p);
+  double most = 0;
+  for (int i = 0; i < 5000; ++i) {
+    v.step(0.001);
+    const Eigen::Isometry3d T = v.T_world_target();
+    const double tilt = std::acos(std::clamp(-T.linear().col(2).z(), -1.0, 1.0));
+    most = std::max(most, tilt);
+    EXPECT_LE(std::abs(v.state().roll), 1 * kDeg + 1e-12);
+    EXPECT_EQ(T.translation(), v.state().plate_centre(p.plate_height_m));
+    // The mocap's attitude (z down) is the target frame's turned over.
+    EXPECT_NEAR((v.plate_attitude() * Eigen::Vector3d::UnitZ() + T.linear().col(2)).norm(), 0,
+                1e-12);
+    EXPECT_NEAR(common::yaw_of(v.plate_attitude()), 0.3, 0.02);
+  }
+  EXPECT_GT(most, 1 * kDeg);
+  EXPECT_LT(most, std::sqrt(2.0) * kDeg + 1e-9);
+  // Its roll comes back after one period.
+  GroundVehicle w(p);
+  for (int i = 0; i < 125; ++i) w.step(0.001);
+  const double quarter = w.state().roll;
+  for (int i = 0; i < 500; ++i) w.step(0.001);
+  EXPECT_NEAR(w.state().roll, quarter, 1e-9);
+  EXPECT_NEAR(quarter, 1 * kDeg, 1e-9);  // a quarter period in: the top of the swing
+  VehicleParams level = p;
+  level.bob_amplitude_rad = 0;
+  GroundVehicle still(level);
+  still.step(0.01);
+  EXPECT_EQ(still.T_world_target().linear().col(2), Eigen::Vector3d(0, 0, -1));
 }
 
 struct WorldFixture : ::testing::Test {
@@ -140,6 +239,165 @@ TEST_F(WorldFixture, CaptureStampsCarryTheOffsetAndTheJitter) {
   const double sd = std::sqrt(var / static_cast<double>(late.size() - 1));
   EXPECT_NEAR(mean, 0.025, 0.0005);
   EXPECT_NEAR(sd, 0.003, 0.0004);
+}
+
+// With the ground effect, motors at 80 % of the hover thrust lift the drone off the floor, and
+// it settles where the gain makes up the rest (1.25: 5.6 cm for 10 cm rotors); without, it
+// stays on the floor.
+TEST_F(WorldFixture, TheGroundEffectHoldsADroneUpOnLessThrustNearTheFloor) {
+  Scenario s = quiet();
+  s.drone_start = {2, 2, 0};  // on the floor, away from the plate
+  const double f = 0.8 * s.airframe.mass_kg * s.airframe.gravity / 4;
+  World without(s, camera, layout, mount);
+  s.ground_effect = true;
+  World with(s, camera, layout, mount);
+  for (int i = 0; i < 15000; ++i) {  // 15 s: the drag damps the bounce over seconds
+    without.step({f, f, f, f}, 0.001);
+    with.step({f, f, f, f}, 0.001);
+  }
+  EXPECT_TRUE(without.drone().resting());
+  EXPECT_FALSE(with.drone().resting());
+  EXPECT_NEAR(-with.drone().state().p.z(), 0.1 / (4 * std::sqrt(0.2)), 0.01);
+}
+
+// Vignetting darkens the corners by its share, a light gradient brightens the side towards the
+// light and darkens the other; the centre keeps its brightness.
+TEST_F(WorldFixture, VignettingAndALightGradientShadeTheImage) {
+  CameraSimParams plain;
+  plain.noise_sigma = 0;
+  plain.defocus_sigma_px = 0;
+  CameraSimParams shaded = plain;
+  shaded.vignetting = 0.3;
+  shaded.light_gradient = 0.2;
+  shaded.light_angle_rad = 0;  // from the right
+  CameraSim a(camera, layout, plain, 1), b(camera, layout, shaded, 1);
+  // Over the floor, 2 m from the plate: grey everywhere.
+  const auto T = camera_above_target(1.0, 2.0, 0);
+  cv::Mat flat, lit;
+  a.capture({T}, 0).convertTo(flat, CV_32F);
+  b.capture({T}, 0).convertTo(lit, CV_32F);
+  ASSERT_GT(cv::mean(flat)[0], 60);
+  // Over a few pixels, so that the rounding to grey levels averages out.
+  auto ratio = [&](int u, int v) {
+    const cv::Rect patch = cv::Rect(u - 1, v - 1, 3, 3) & cv::Rect(0, 0, flat.cols, flat.rows);
+    return cv::sum(lit(patch))[0] / cv::sum(flat(patch))[0];
+  };
+  const int w = camera.width, h = camera.height;
+  const double cx = (w - 1) / 2.0, cy = (h - 1) / 2.0, corner = std::hypot(cx, cy);
+  EXPECT_NEAR(ratio(w / 2, h / 2), 1.0, 0.01);
+  // The right edge's middle: 1 - 0.3 (cx/corner)^2, times 1 + 0.2 cx/corner; the left's, 1 - 0.2.
+  const double edge = cx / corner;
+  EXPECT_NEAR(ratio(w - 1, h / 2), (1 - 0.3 * edge * edge) * (1 + 0.2 * edge), 0.01);
+  EXPECT_NEAR(ratio(0, h / 2), (1 - 0.3 * edge * edge) * (1 - 0.2 * edge), 0.01);
+  // The top right corner: the whole of the vignetting, and the gradient of the right edge.
+  EXPECT_NEAR(ratio(w - 1, 0), (1 - 0.3) * (1 + 0.2 * edge), 0.02);
+}
+
+// Shot noise grows with the light: a bright pixel's spread is sqrt(read^2 + k value), a dark
+// one's nearly the read noise alone.
+TEST_F(WorldFixture, ShotNoiseGrowsWithTheLight) {
+  CameraSimParams clean;
+  clean.noise_sigma = 0;
+  clean.defocus_sigma_px = 0;
+  CameraSimParams noisy = clean;
+  noisy.noise_sigma = 2;
+  noisy.shot_noise = 0.5;
+  CameraSim truth(camera, layout, clean, 1), cam(camera, layout, noisy, 1);
+  const auto T = camera_above_target(0.6);  // the marker's black and white cells
+  cv::Mat ideal;
+  truth.capture({T}, 0).convertTo(ideal, CV_32F);
+  double bright = 0, dark = 0;
+  int nb = 0, nd = 0;
+  double bright_level = 0, dark_level = 0;
+  for (int k = 0; k < 8; ++k) {
+    cv::Mat img;
+    cam.capture({T}, 0).convertTo(img, CV_32F);
+    for (int v = 0; v < ideal.rows; ++v) {
+      for (int u = 0; u < ideal.cols; ++u) {
+        const float x = ideal.at<float>(v, u), d = img.at<float>(v, u) - x;
+        if (x > 200 && x < 220) {
+          bright += d * d;
+          bright_level += x;
+          ++nb;
+        } else if (x > 15 && x < 30) {
+          dark += d * d;
+          dark_level += x;
+          ++nd;
+        }
+      }
+    }
+  }
+  ASSERT_GT(nb, 1000);
+  ASSERT_GT(nd, 1000);
+  // Rounding to grey levels adds 1/12 to each variance.
+  EXPECT_NEAR(std::sqrt(bright / nb), std::sqrt(4 + 0.5 * bright_level / nb + 1.0 / 12), 0.4);
+  EXPECT_NEAR(std::sqrt(dark / nd), std::sqrt(4 + 0.5 * dark_level / nd + 1.0 / 12), 0.3);
+}
+
+// A rolling shutter reads the rows out one after another: over a camera sliding sideways at
+// 1 m/s, 0.5 m above the plate, the plate's straight edge leans by f v dt / h pixels between a
+// row near the top and one near the bottom (dt: the readout between their bands); with a
+// global shutter it stands straight.
+TEST_F(WorldFixture, ARollingShutterLeansAnEdgeByTheMotionOverTheReadout) {
+  const double h = 0.5, v = 1.0, half = layout.plate_half_width_m();
+  auto lean_px = [&](double readout_s) {
+    CameraSimParams p;
+    p.noise_sigma = 0;
+    p.defocus_sigma_px = 0;
+    p.exposure_s = 0.001;
+    p.readout_s = readout_s;
+    CameraSim cam(camera, layout, p, 1);
+    // The world's poses at 1 kHz over the first row's opening to the last row's closing;
+    // the camera starts over the plate's left edge.
+    std::vector<Eigen::Isometry3d> poses;
+    const int n = static_cast<int>(std::lround((p.exposure_s + readout_s) * 1000));
+    for (int i = 0; i <= n; ++i) poses.push_back(camera_above_target(h, -half + v * i * 0.001, 0));
+    const cv::Mat img = cam.capture(poses, 0);
+    // Where the row crosses from the floor (about 105) to the plate's white margin (235).
+    auto edge = [&](int row) {
+      for (int u = 1; u < img.cols; ++u) {
+        const double a = img.at<uint8_t>(row, u - 1), b = img.at<uint8_t>(row, u);
+        if (a < 170 && b >= 170) return u - 1 + (170 - a) / (b - a);
+      }
+      return -1.0;
+    };
+    const double top = edge(10), bottom = edge(230);
+    EXPECT_GT(top, 0);
+    EXPECT_GT(bottom, 0);
+    return top - bottom;
+  };
+  EXPECT_NEAR(lean_px(0), 0, 0.5);
+  // 12 bands over 12 ms: rows 10 and 230 are in the first and the last, 11 ms apart.
+  EXPECT_NEAR(lean_px(0.012), camera.fx * v * 0.011 / h, 1.0);
+}
+
+// The airframe's vibration shakes the image by its RMS on each axis at its frequency; the
+// truth does not shake.
+TEST_F(WorldFixture, VibrationShakesTheImageByItsRms) {
+  Scenario s = quiet();
+  s.camera.vibration_px = 2.0;
+  s.camera.vibration_hz = 30;
+  s.camera.rate_hz = 1;
+  World w(s, camera, layout, mount);  // resting on the floor
+  common::CameraModel truth_camera = camera;
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  int n = 0;
+  for (int i = 0; i < 3000; ++i) {
+    w.step({0, 0, 0, 0}, 0.001);
+    // A point half a metre in front of the lens, fixed in the world (in the target frame).
+    const Eigen::Vector3d point = w.T_cam_target().inverse() * Eigen::Vector3d(0.05, 0.03, 0.5);
+    const Eigen::Vector2d seen = truth_camera.project(w.T_cam_target_seen() * point);
+    const Eigen::Vector2d truth = truth_camera.project(w.T_cam_target() * point);
+    sum += (seen - truth).cwiseAbs2();
+    ++n;
+  }
+  const Eigen::Vector2d rms = (sum / n).cwiseSqrt();
+  EXPECT_NEAR(rms.x(), 2.0, 0.2);
+  EXPECT_NEAR(rms.y(), 2.0, 0.2);
+  Scenario still = quiet();
+  World calm(still, camera, layout, mount);
+  calm.step({0, 0, 0, 0}, 0.001);
+  EXPECT_TRUE(calm.T_cam_target_seen().isApprox(calm.T_cam_target(), 0));
 }
 
 }  // namespace
