@@ -54,7 +54,7 @@ struct WindFlat {
 
 struct AirframeFlat {
   bool ground_effect;
-  double rotor_radius_m;
+  double rotor_radius_m, thrust_loss_empty;
   double mass_kg, arm_m, yaw_per_thrust_m, motor_tau_s, max_motor_n, gravity;
   Eigen::Vector3d inertia, drag;
   double gyro_noise, accel_noise, gyro_bias, gyro_bias_walk, accel_bias, accel_bias_walk, sonar_noise_m, sonar_dead_below_m;
@@ -354,7 +354,11 @@ const common::ParamTable<AirframeFlat>& airframe_table() {
              "the rotors' thrust grows near the surface below (Cheeseman-Bennett, over "
              "rotor_radius_m)")
         .add("rotor_radius_m", &F::rotor_radius_m, 0.1, "m",
-             "a propeller's radius, for the ground effect", {0.01, 1.0});
+             "a propeller's radius, for the ground effect", {0.01, 1.0})
+        .add("thrust_loss_empty", &F::thrust_loss_empty, 0.0, "",
+             "the share of its thrust a motor loses as the battery sags, reached when it is empty "
+             "(linear in the charge)",
+             {0.0, 0.5});
     return t;
   }();
   return table;
@@ -472,6 +476,7 @@ Scenario load_scenario(common::Config& cfg) {
   s.sonar_dead_below_m = a.sonar_dead_below_m;
   s.ground_effect = a.ground_effect;
   s.rotor_radius_m = a.rotor_radius_m;
+  s.thrust_loss_empty = a.thrust_loss_empty;
   const auto w = cfg.get(wind_table());
   s.wind = {w.mean_mps, w.gust_sigma_mps, w.gust_tau_s};
   return s;

@@ -53,6 +53,7 @@ struct Scenario {
   QuadrotorParams airframe;
   WindParams wind;
   bool ground_effect = false;  // the rotors' thrust grows near a surface below
+  double thrust_loss_empty = 0;  // the share of its thrust a motor has lost on an empty battery
   double rotor_radius_m = 0.1;
   ImuParams imu;
   double sonar_noise_m = 0.005;

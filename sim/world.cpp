@@ -98,6 +98,9 @@ WorldStep World::step(const std::array<double, 4>& motor_n, double dt) {
   air.wind = wind_.step(dt);
   if (sc_.ground_effect)
     air.thrust_gain = ground_effect_gain(below.z - drone_.state().p.z(), sc_.rotor_radius_m);
+  if (sc_.thrust_loss_empty > 0) {
+    air.thrust_gain *= 1 - sc_.thrust_loss_empty * (1 - std::clamp(battery_charge_, 0.0, 1.0));
+  }
   out.contact = drone_.step(motor_n, dt, below, air);
   t_ += dt;
   const auto& d = drone_.state();

@@ -45,6 +45,9 @@ class World {
   double time() const { return t_; }
   const Quadrotor& drone() const { return drone_; }
   const GroundVehicle& vehicle() const { return vehicle_; }
+  // The battery's charge (0 empty, 1 full), which the scenario's thrust loss follows; the
+  // caller's battery model sets it.
+  void set_battery_charge(double fraction) { battery_charge_ = fraction; }
   // IMU sample, dt after the previous one.
   void imu(double dt, Eigen::Vector3d& gyro, Eigen::Vector3d& accel);
   // Sonar: height of the drone above whatever is under it, with noise; nothing once the
@@ -95,6 +98,7 @@ class World {
   double next_frame_s_;
   uint32_t frame_seq_ = 0;
   Wind wind_;
+  double battery_charge_ = 1;
   double focal_px_;        // the true camera's
   std::deque<Past> past_;  // the last exposure's (and readout's) worth of camera poses
   FailureBelow mocap_lost_, sonar_dead_;

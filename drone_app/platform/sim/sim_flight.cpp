@@ -296,6 +296,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
       in.altitude = last_echo;
       const double volts = opt_.battery_full_v - (opt_.battery_full_v - opt_.battery_empty_v) * std::min(1.0, t / opt_.battery_life_s);
       in.battery = hal::BatterySample{in.now_ns, volts, (volts - opt_.battery_empty_v) / (opt_.battery_full_v - opt_.battery_empty_v)};
+      world_.set_battery_charge(in.battery->fraction);
       in.battery_low = volts < opt_.battery_low_v;
       in.link_up = link_up;
       in.link_down_s = link_up ? 0 : t - link_down_since_s_;

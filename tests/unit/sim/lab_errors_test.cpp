@@ -400,5 +400,25 @@ TEST_F(WorldFixture, VibrationShakesTheImageByItsRms) {
   EXPECT_TRUE(calm.T_cam_target_seen().isApprox(calm.T_cam_target(), 0));
 }
 
+// As the battery sags the motors lose thrust: 10 % on an empty battery with the scenario's
+// figure, none on a full one; hover thrust on an empty battery no longer holds the drone up.
+TEST_F(WorldFixture, AnEmptyBatteryLosesTheScenariosShareOfTheThrust) {
+  Scenario s = quiet();
+  s.thrust_loss_empty = 0.1;
+  s.camera.rate_hz = 1;
+  const double hover = s.airframe.mass_kg * s.airframe.gravity / 4;
+  // At 1.05 times hover thrust: up on a full battery, down on an empty one.
+  const double f = 1.05 * hover;
+  World full(s, camera, layout, mount), empty(s, camera, layout, mount);
+  empty.set_battery_charge(0);
+  for (int i = 0; i < 1500; ++i) {
+    full.step({f, f, f, f}, 0.001);
+    empty.step({f, f, f, f}, 0.001);
+  }
+  EXPECT_FALSE(full.drone().resting());
+  EXPECT_LT(full.drone().state().p.z(), -0.05);
+  EXPECT_TRUE(empty.drone().resting()) << "0.95 of hover thrust lifted it";
+}
+
 }  // namespace
 }  // namespace alight::sim
