@@ -40,12 +40,22 @@ def table(entries, setup):
              "| the paper's measure: mean x, y (median) | time to land (median) |",
              "|---|---|---|---|---|---|---|---|"]
     lines += [row(r, d) for r, d in entries]
-    failures = [(r["scenario"], f) for r, _ in entries for f in r["failures"]]
+    # One line per scenario and reason, with every seed: a campaign of hundreds of runs can fail
+    # the same way a hundred times. Each seed flies again with the replay command, seed changed.
+    groups = {}
+    for r, _ in entries:
+        for f in r["failures"]:
+            groups.setdefault((r["scenario"], f["outcome"]), []).append(f)
     lines.append("")
-    if failures:
-        lines.append("Runs that did not land, and the command that flies each again:")
+    if groups:
+        lines.append("Runs that did not land, by scenario and reason, and the command that flies the first "
+                     "again (another seed: change `--seed`):")
         lines.append("")
-        lines += [f"- `{s}` seed {f['seed']}: {f['outcome']}. `{f['replay']}`" for s, f in failures]
+        for (scenario, outcome), fs in groups.items():
+            seeds = ", ".join(str(f["seed"]) for f in fs)
+            runs = "1 run" if len(fs) == 1 else f"{len(fs)} runs"
+            lines.append(f"- `{scenario}`, {runs}: {outcome}. Seed{'' if len(fs) == 1 else 's'} {seeds}. "
+                         f"`{fs[0]['replay']}`")
     else:
         lines.append("Every run landed.")
     lines += ["", END]

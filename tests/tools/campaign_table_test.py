@@ -46,9 +46,18 @@ class Table(unittest.TestCase):
         self.assertIn("| `paper_moving`: moving | 20/20 (84–100 %) | 2.1 / 3.9 / 4.0 / 4.0 cm | 1.51 m/s | -0.030, +0.004 m "
                       "| 0.035, 0.005 m | +0.022, -0.003 m | 12.3 s |", lines)
         self.assertIn("| `dark`: dark | 0/1 (84–100 %) | – / – / – / – cm | – | –, – m | –, – m | –, – m | – |", lines)
-        self.assertIn("- `dark` seed 7: not landed after 60 s (in Search). "
+        self.assertIn("- `dark`, 1 run: not landed after 60 s (in Search). Seed 7. "
                       "`./alight demo --scenario dark --seed 7 --lockstep`", lines)
         self.assertEqual(campaign_table.scenarios_in_block(block), ["paper_moving", "dark"])
+
+    def test_failures_of_one_reason_share_a_line_with_their_seeds(self):
+        fails = [{"seed": k, "outcome": "crashed", "replay": f"./alight demo --scenario s --seed {k} --lockstep"}
+                 for k in (3, 9, 12)]
+        other = {"seed": 5, "outcome": "not landed", "replay": "./alight demo --scenario s --seed 5 --lockstep"}
+        block = campaign_table.table([(report("s", 16, 20, fails[:2] + [other] + fails[2:]), "s")], "20 seeds.")
+        lines = block.splitlines()
+        self.assertIn("- `s`, 3 runs: crashed. Seeds 3, 9, 12. `./alight demo --scenario s --seed 3 --lockstep`", lines)
+        self.assertIn("- `s`, 1 run: not landed. Seed 5. `./alight demo --scenario s --seed 5 --lockstep`", lines)
 
     def test_every_run_landed_is_said(self):
         block = campaign_table.table([(report("paper_static", 3, 3), "static")], "3 seeds.")
