@@ -149,6 +149,39 @@ TEST(GroundVehicle, DrivesItsSegmentsAndStopsAfterTheLast) {
   EXPECT_FALSE(v.over_plate(v.state().xy + Eigen::Vector2d(0.31, 0)));
 }
 
+// A route that combines them all: a start from rest at the speed limit's pace, a left turn, a
+// stop that keeps turning, a right turn driven in reverse, then the end. The heading sums the
+// turns, the speed never changes faster than max_accel_mps2, and the stop holds still.
+TEST(GroundVehicle, AccelerationsStopsAndTurnsOfEitherSignCombine) {
+  VehicleParams p;
+  p.max_accel_mps2 = 0.5;
+  // From rest (the first segment's speed is the start's), then: 0-4 s straight at 0.3 m/s,
+  // 4-7 s turning left, 7-10 s stopped and turning, 10-14 s backing and turning right.
+  p.segments = {{0.0001, 0, 0}, {4, 0.3, 0}, {3, 0.3, 0.2}, {3, 0, 0.2}, {4, -0.2, -0.2}};
+  GroundVehicle v(p);
+  double last_speed = v.state().speed, most_change = 0;
+  Eigen::Vector2d stopped_at = Eigen::Vector2d::Zero(), backing_from = Eigen::Vector2d::Zero();
+  for (int i = 1; i <= 16000; ++i) {
+    v.step(kDt);
+    most_change = std::max(most_change, std::abs(v.state().speed - last_speed) / kDt);
+    last_speed = v.state().speed;
+    if (i == 6000) EXPECT_NEAR(v.state().speed, 0.3, 1e-9);  // reached 0.6 s after the start
+    if (i == 8000) {
+      EXPECT_NEAR(v.state().speed, 0, 1e-9);  // down 0.6 s after the stop began
+      stopped_at = v.state().xy;
+    }
+    if (i == 9500) EXPECT_EQ(v.state().xy, stopped_at) << "the stop moved";
+    if (i == 12000) backing_from = v.state().xy;
+    if (i == 12001) {
+      const Eigen::Vector2d along(std::cos(v.state().psi), std::sin(v.state().psi));
+      EXPECT_LT((v.state().xy - backing_from).dot(along), 0) << "not driving backwards";
+    }
+  }
+  EXPECT_LE(most_change, p.max_accel_mps2 + 1e-6);
+  EXPECT_NEAR(v.state().psi, 0.2 * 6 - 0.2 * 4, 1e-6);
+  EXPECT_NEAR(v.state().speed, 0, 1e-9);  // the route over
+}
+
 TEST(GroundVehicle, TargetFrameHasXAlongTheHeadingAndZUp) {
   VehicleParams p;
   p.start = Eigen::Vector3d(0, 0, 0.3);
