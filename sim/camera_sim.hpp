@@ -29,18 +29,18 @@ struct ExposureChange {
 struct CameraSimParams {
   double rate_hz = 60;               // the AR.Drone 2 bottom camera
   double exposure_s = 0.008;         // shutter open time: what smears a moving plate
-  double readout_s =
-      0;  // a rolling shutter's: the last row starts its exposure this long after the first
+  // A rolling shutter's readout: the last row starts its exposure this long after the first.
+  double readout_s = 0;
   int max_blur_subframes = 8;        // poses averaged over one exposure, at most
   double blur_step_px = 0.75;        // one subframe per this much image motion
   double defocus_sigma_px = 0.3;
   double noise_sigma = 2.0;  // grey levels: the read noise
   double shot_noise = 0;     // photon noise: a pixel's variance grows by this per grey level
   double vignetting = 0;     // the share of brightness lost at the image's corners (radial, r^2)
-  double light_gradient =
-      0;  // the share brighter at the image's edge towards the light than at its centre
-  double light_angle_rad =
-      0;                  // the light's direction in the image, from +x (right) towards +y (down)
+  // The share brighter at the image's edge towards the light than at its centre, and the
+  // light's direction in the image, from +x (right) towards +y (down).
+  double light_gradient = 0;
+  double light_angle_rad = 0;
   int jpeg_quality = 85;  // of the frames the drone sends
   // The airframe's vibration shakes the camera: the image moves by this much RMS on each axis,
   // a sway at vibration_hz (and 1.13 times it on the other axis), which also smears it.

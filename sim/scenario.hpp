@@ -25,8 +25,8 @@ struct Scenario {
   bool moving_platform = false;
   double start_after_s = 1.0;   // the start command is given this long after the run begins
   std::string kf = "kf_paper_static.yaml";  // the ground station's filter preset for this run
-  double link_latency_s =
-      0.02;  // lockstep: an answer is applied this long after its frame's capture (median)
+  // Lockstep: an answer is applied this long after its frame's capture (the median).
+  double link_latency_s = 0.02;
   double link_latency_p99_s = 0;  // and its 99th percentile (log-normal); 0: always the median
   double answer_loss = 0;         // lockstep: the share of answers lost on the way
   bool paced_delays = false;  // paced runs too: the link's delay and loss and the mocap's latency
@@ -41,10 +41,10 @@ struct Scenario {
   CameraSimParams camera;
   protocol::vrpn::FeedParams mocap;
   double mocap_latency_s = 0.005;  // lockstep: a mocap sample reaches the drone this much later
-  double mocap_latency_jitter_s =
-      0;  // lockstep: that latency's scatter (1 sigma), samples kept in order
-  PivotOffset drone_pivot,
-      platform_pivot;  // the rigid bodies' origins against the drone's and the plate's
+  // Lockstep: that latency's scatter (1 sigma), the samples kept in order.
+  double mocap_latency_jitter_s = 0;
+  // The rigid bodies' origins against the drone's airframe and the plate's centre.
+  PivotOffset drone_pivot, platform_pivot;
   // Sensor failures, for the failsafe tests: once the drone has been above the height and comes
   // down through it, its mocap samples stop for good (mocap_sim.drone_lost_below_m), or the sonar
   // answers no more echoes (airframe.sonar_dead_below_m). 0: never.

@@ -90,8 +90,8 @@ class World {
   CameraSim camera_;
   protocol::vrpn::MocapFeed drone_feed_, ugv_feed_;
   std::mt19937 rng_, stamp_rng_;
-  std::normal_distribution<double> unit_{0.0, 1.0},
-      stamp_unit_{0.0, 1.0};  // one each: a draw caches the next
+  // One each: a draw caches the next value.
+  std::normal_distribution<double> unit_{0.0, 1.0}, stamp_unit_{0.0, 1.0};
   Eigen::Isometry3d drone_pivot_, platform_pivot_;
   double vibration_phase_[2] = {0, 0};
   double t_ = 0;

@@ -165,12 +165,16 @@ TEST(GroundVehicle, AccelerationsStopsAndTurnsOfEitherSignCombine) {
     v.step(kDt);
     most_change = std::max(most_change, std::abs(v.state().speed - last_speed) / kDt);
     last_speed = v.state().speed;
-    if (i == 6000) EXPECT_NEAR(v.state().speed, 0.3, 1e-9);  // reached 0.6 s after the start
+    if (i == 6000) {
+      EXPECT_NEAR(v.state().speed, 0.3, 1e-9);  // reached 0.6 s after the start
+    }
     if (i == 8000) {
       EXPECT_NEAR(v.state().speed, 0, 1e-9);  // down 0.6 s after the stop began
       stopped_at = v.state().xy;
     }
-    if (i == 9500) EXPECT_EQ(v.state().xy, stopped_at) << "the stop moved";
+    if (i == 9500) {
+      EXPECT_EQ(v.state().xy, stopped_at) << "the stop moved";
+    }
     if (i == 12000) backing_from = v.state().xy;
     if (i == 12001) {
       const Eigen::Vector2d along(std::cos(v.state().psi), std::sin(v.state().psi));
