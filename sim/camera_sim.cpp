@@ -96,7 +96,7 @@ cv::Mat CameraSim::capture(const std::vector<Eigen::Isometry3d>& poses, double t
     const int y1 = std::clamp(static_cast<int>(o.rect[3] * camera_.height), y0, camera_.height);
     acc(cv::Rect(x0, y0, x1 - x0, y1 - y0)).setTo(cv::Scalar(45 * gain));
   }
-  if (!lighting_.empty()) acc = acc.mul(lighting_);
+  if (!lighting_.empty()) cv::multiply(acc, lighting_, acc);
   cv::Mat* image = &acc;
   if (p_.defocus_sigma_px > 0) {
     cv::GaussianBlur(acc, defocused_, cv::Size(0, 0), p_.defocus_sigma_px);

@@ -71,6 +71,7 @@ class CameraSim {
   int subframes_for(const Eigen::Isometry3d& first, const Eigen::Isometry3d& last) const;
   const CameraSimParams& params() const { return p_; }
   const MarkerRenderer& renderer() const { return renderer_; }
+  const common::CameraModel& camera() const { return camera_; }
 
  private:
   common::CameraModel camera_;

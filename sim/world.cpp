@@ -36,8 +36,7 @@ World::World(const Scenario& s, const common::CameraModel& camera,
       drone_pivot_(s.drone_pivot.transform()),
       platform_pivot_(s.platform_pivot.transform()),
       next_frame_s_(1.0 / s.camera.rate_hz),
-      wind_(s.wind, s.seed * 7919u + 10),
-      focal_px_(true_camera(camera, s.camera_errors).fx) {
+      wind_(s.wind, s.seed * 7919u + 10) {
   const auto true_mounting = true_mount(mount, s.camera_errors);
   T_body_cam_ = Eigen::Isometry3d::Identity();
   T_body_cam_.linear() = true_mounting.q_body_cam.toRotationMatrix();
@@ -79,7 +78,8 @@ Eigen::Isometry3d World::T_cam_target_seen() const {
   if (c.vibration_px <= 0) return T_cam_target();
   // A sway of RMS r pixels: amplitude sqrt(2) r, turning the camera about its x (the image
   // moves in y) and its y (it moves in x) by that over the focal length.
-  const double a = std::sqrt(2.0) * c.vibration_px / focal_px_, w = 2 * M_PI * c.vibration_hz * t_;
+  const double a = std::sqrt(2.0) * c.vibration_px / camera_.camera().fx,
+               w = 2 * M_PI * c.vibration_hz * t_;
   const Eigen::Matrix3d shake =
       (Eigen::AngleAxisd(a * std::sin(w + vibration_phase_[0]), Eigen::Vector3d::UnitX()) *
        Eigen::AngleAxisd(a * std::sin(1.13 * w + vibration_phase_[1]), Eigen::Vector3d::UnitY()))

@@ -99,7 +99,6 @@ class World {
   uint32_t frame_seq_ = 0;
   Wind wind_;
   double battery_charge_ = 1;
-  double focal_px_;        // the true camera's
   std::deque<Past> past_;  // the last exposure's (and readout's) worth of camera poses
   FailureBelow mocap_lost_, sonar_dead_;
 };

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <opencv2/imgproc.hpp>
 
 #include "common/camera_config.hpp"
 #include "common/quaternion.hpp"
@@ -394,6 +395,27 @@ TEST_F(WorldFixture, VibrationShakesTheImageByItsRms) {
   const Eigen::Vector2d rms = (sum / n).cwiseSqrt();
   EXPECT_NEAR(rms.x(), 2.0, 0.2);
   EXPECT_NEAR(rms.y(), 2.0, 0.2);
+  // And smears: a sway that swings the image and brings it back within the exposure is drawn
+  // over the subframes its swing calls for, not over its (equal) first and last poses alone.
+  auto sharpness = [&](double vibration_px) {
+    CameraSimParams p;
+    p.noise_sigma = 0;
+    p.defocus_sigma_px = 0;
+    p.vibration_px = vibration_px;
+    CameraSim cam(camera, layout, p, 1);
+    std::vector<Eigen::Isometry3d> poses;
+    for (int i = 0; i <= 12; ++i) {
+      // One period over the exposure, 6 px either way at 0.8 m.
+      const double ox = 6 * 0.8 / camera.fx * std::sin(2 * M_PI * i / 12);
+      poses.push_back(camera_above_target(0.8, ox, 0));
+    }
+    cv::Mat lap;
+    cv::Laplacian(cam.capture(poses, 0), lap, CV_64F);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(lap, mean, sd);
+    return sd[0];
+  };
+  EXPECT_LT(sharpness(2.0), 0.8 * sharpness(0));
   Scenario still = quiet();
   World calm(still, camera, layout, mount);
   calm.step({0, 0, 0, 0}, 0.001);
