@@ -272,9 +272,10 @@ void MarkerRenderer::expose(const std::vector<Eigen::Isometry3d>& poses, double 
 void MarkerRenderer::expose_bands(const std::vector<Band>& bands, double gain, cv::Mat& acc,
                                   Scratch& scratch) const {
   CV_Assert(acc.type() == CV_32FC1 && acc.rows == camera_.height && acc.cols == camera_.width);
-  size_t total = 0;
-  for (const auto& band : bands) total += band.poses.size();
-  if (total == 0) return;
+  CV_Assert(!bands.empty() && bands.front().row0 == 0 && bands.back().row1 == acc.rows);
+  for (size_t b = 0; b < bands.size(); ++b) {
+    CV_Assert(!bands[b].poses.empty() && (b == 0 || bands[b].row0 == bands[b - 1].row1));
+  }
   for (auto* v : {&scratch.xn, &scratch.yn, &scratch.value, &scratch.coverage}) v->resize(acc.cols);
   float* xn = scratch.xn.data();
   float* yn = scratch.yn.data();
@@ -292,32 +293,35 @@ void MarkerRenderer::expose_bands(const std::vector<Band>& bands, double gain, c
       B.push_back(M.inverse().cast<float>());
     }
   }
-  // The floor is only background: the exposure's mean floor (over every band's poses), drawn
-  // at half resolution and scaled up while a pixel of that spans at most 1.5 of its texels, so
-  // that it looks as render() draws it. None where the plate covers every pixel at every
-  // instant (the last half metre of a landing, the frames that cost most): it would be drawn
-  // to be subtracted.
+  // The floor is only background: each band's rows get the mean floor over that band's poses,
+  // drawn at half resolution and scaled up while a pixel of that spans at most 1.5 of its
+  // texels, so that it looks as render() draws it. None where the plate covers every pixel at
+  // every instant (the last half metre of a landing, the frames that cost most): it would be
+  // drawn to be subtracted.
   const bool floor_seen =
       !std::all_of(B.begin(), B.end(), [&](const Eigen::Matrix3f& b) { return plate_covers_view(b); });
   if (!floor_seen) {
     scratch.under.create(acc.size(), CV_32FC1);
     scratch.under.setTo(0);
   } else {
-    const auto& first = std::find_if(bands.begin(), bands.end(), [](const Band& b) {
-                          return !b.poses.empty();
-                        })->poses;
-    const double pixel_m = std::max(0.05, first.front().translation().norm()) / camera_.fx;
+    const double pixel_m =
+        std::max(0.05, bands.front().poses.front().translation().norm()) / camera_.fx;
     const bool halve = 2 * pixel_m <= 1.5 * floor_.metres_per_px;
     const RayGrid& grid = halve ? half_pixels_ : pixels_;
     cv::Mat& floor = halve ? scratch.coarse : scratch.under;
     floor.create(grid.rows(), grid.cols(), CV_32FC1);
     floor.setTo(0);
-    const float share = 1.f / static_cast<float>(total);
-    for (const auto& b : B) {
-      for (int v = 0; v < floor.rows; ++v) {
-        grid.row(v, 0, floor.cols, xn, yn);
-        sample_plane(b, xn, yn, floor.cols, floor_.plane, grid.focal_px(), value, coverage);
-        float* out = floor.ptr<float>(v);
+    size_t band = 0, first_pose = 0;
+    for (int v = 0; v < floor.rows; ++v) {
+      // The band of the image row this floor row stands for.
+      const int image_row = v * acc.rows / floor.rows;
+      while (image_row >= bands[band].row1) first_pose += bands[band++].poses.size();
+      const size_t n = bands[band].poses.size();
+      const float share = 1.f / static_cast<float>(n);
+      grid.row(v, 0, floor.cols, xn, yn);
+      float* out = floor.ptr<float>(v);
+      for (size_t i = first_pose; i < first_pose + n; ++i) {
+        sample_plane(B[i], xn, yn, floor.cols, floor_.plane, grid.focal_px(), value, coverage);
         for (int u = 0; u < floor.cols; ++u) out[u] += share * (kBackground + coverage[u] * (value[u] - kBackground));
       }
     }

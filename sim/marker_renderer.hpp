@@ -60,7 +60,8 @@ class MarkerRenderer {
   void expose(const std::vector<Eigen::Isometry3d>& T_cam_target_over_exposure, double gain, cv::Mat& acc,
               Scratch& scratch) const;
   // The same, each band of rows exposed over its own poses, as a rolling shutter reads them
-  // out one after the other; the floor is the mean of every band's.
+  // out one after the other, floor and plate alike. The bands run down the image from row 0
+  // to its last, one after the other, each with at least one pose.
   void expose_bands(const std::vector<Band>& bands, double gain, cv::Mat& acc,
                     Scratch& scratch) const;
 

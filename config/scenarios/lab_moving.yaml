@@ -1,12 +1,12 @@
 # The paper's second experiment (the platform driving straight) with the errors of
 # lab_static.yaml: a lab's camera, stamp, mocap and link errors at a typical size, each
-# commented with why. The figures these give are what the simulator makes of those errors. The
-# simulator's image and force sources (rolling shutter, vibration, vignetting, wind, ground
-# effect, a plate that rocks) are keys this file does not set yet.
+# commented with why. The figures these give are what the simulator makes of those errors, with
+# the image and force sources of a lab beside them (a rolling shutter, vibration, uneven light,
+# wind, ground effect, a sagging battery, a plate that rocks).
 # `drone_app --help-params` lists every key of these sections.
 scenario:
   name: lab_moving
-  description: platform driving straight at 0.15 m/s with a lab's camera, stamp, mocap and link errors
+  description: platform driving straight at 0.15 m/s with a lab's errors (camera, stamps, mocap, link, image, air)
   duration_s: 60
   seed: 1
   moving_platform: true
@@ -21,6 +21,9 @@ vehicle:
   # filter's x0 (kf_paper_moving.yaml), which paper_moving starts at exactly.
   start: [-0.4, -0.6, 0.0]
   plate_height_m: 0.2
+  # A UGV's plate rocks on its suspension and its wheels' bumps.
+  bob_amplitude_deg: 1.0
+  bob_frequency_hz: 2.0
   segment_duration_s: [45]
   segment_speed_mps: [0.15]
   segment_yaw_rate_rps: [0.0]
@@ -47,6 +50,19 @@ camera_sim:
   # milliseconds late on such cameras, scattered by the driver's scheduling.
   stamp_offset_s: 0.025
   stamp_jitter_s: 0.003
+  # A CMOS sensor's rows are read one after another: about 10 ms top to bottom at this size.
+  readout_s: 0.012
+  # Photon noise on top of the read noise, a cheap wide lens that darkens the corners, and
+  # ceiling lights to one side.
+  shot_noise: 0.05
+  vignetting: 0.3
+  light_gradient: 0.2
+  light_angle_deg: 30
+  # Streamed over the lab's Wi-Fi at a quality that keeps a frame near 10 kB.
+  jpeg_quality: 75
+  # The airframe's motors shake the camera's board a little; the hull damps it.
+  vibration_px: 0.4
+  vibration_hz: 40
 mocap_sim:
   rate_hz: 120
   position_noise_m: 0.0005
@@ -60,3 +76,15 @@ mocap_sim:
   drone_body_offset_m: [0.01, 0, 0]
   platform_body_rotation_deg: [0, 0, 1.0]
   platform_body_offset_m: [0.03, 0, 0]
+airframe:
+  # The plate is within a rotor's diameter of the rotors for the last few centimetres.
+  ground_effect: true
+  rotor_radius_m: 0.1
+  # A 3-cell pack sagging under load: a tenth of the thrust gone by the time it is empty.
+  thrust_loss_empty: 0.1
+wind:
+  # No wind indoors, but the air conditioning's draught and the drone's own recirculation off
+  # the walls: a few tenths of a metre per second, gusting over a second or two.
+  mean_mps: [0.24, 0.18, 0]
+  gust_sigma_mps: 0.3
+  gust_tau_s: 1.5

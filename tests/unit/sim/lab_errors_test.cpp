@@ -372,6 +372,43 @@ TEST_F(WorldFixture, ARollingShutterLeansAnEdgeByTheMotionOverTheReadout) {
   EXPECT_NEAR(lean_px(0.012), camera.fx * v * 0.011 / h, 1.0);
 }
 
+// And the floor beside the plate is read out band by band too: its top rows match the view at
+// the start of the readout, its bottom rows the view at the end.
+TEST_F(WorldFixture, ARollingShutterReadsTheFloorOutBandByBand) {
+  const double h = 0.5, v = 1.0, half = layout.plate_half_width_m();
+  CameraSimParams p;
+  p.noise_sigma = 0;
+  p.defocus_sigma_px = 0;
+  p.exposure_s = 0.001;
+  std::vector<Eigen::Isometry3d> poses;
+  for (int i = 0; i <= 13; ++i) poses.push_back(camera_above_target(h, -half + v * i * 0.001, 0));
+  CameraSim sharp(camera, layout, p, 1);
+  p.readout_s = 0.012;
+  CameraSim rolling(camera, layout, p, 1);
+  cv::Mat img;
+  rolling.capture(poses, 0).convertTo(img, CV_32F);
+  // The instant whose global-shutter view the rows [row0, row1) of the floor (the image's left
+  // third, the plate being on the right) look most like.
+  auto instant = [&](int row0, int row1) {
+    int best = -1;
+    double best_diff = 1e9;
+    for (int i = 0; i < static_cast<int>(poses.size()); ++i) {
+      cv::Mat ref;
+      sharp.capture({poses[static_cast<size_t>(i)]}, 0).convertTo(ref, CV_32F);
+      const cv::Rect floor(0, row0, img.cols / 3, row1 - row0);
+      const double diff = cv::norm(img(floor), ref(floor), cv::NORM_L1) / floor.area();
+      if (diff < best_diff) {
+        best_diff = diff;
+        best = i;
+      }
+    }
+    return best;
+  };
+  // The first band opens at 0.5 ms, the last at 11.5 ms (each for 1 ms).
+  EXPECT_LE(instant(0, 20), 2);
+  EXPECT_GE(instant(220, 240), 11);
+}
+
 // The airframe's vibration shakes the image by its RMS on each axis at its frequency; the
 // truth does not shake.
 TEST_F(WorldFixture, VibrationShakesTheImageByItsRms) {
