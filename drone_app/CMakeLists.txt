@@ -44,6 +44,7 @@ if(ALIGHT_BUILD_GROUND)
   add_library(alight_drone_sim
     platform/sim/in_process_mocap.cpp
     platform/sim/flight_report.cpp
+    platform/sim/sim_devices.cpp
     platform/sim/sim_flight.cpp
   )
   target_link_libraries(alight_drone_sim PUBLIC alight_drone alight::sim alight::vrpn PRIVATE alight_warnings)

@@ -16,6 +16,7 @@ FlightRunner::~FlightRunner() { stop(); }
 
 void FlightRunner::start() {
   running_ = true;
+  control_done_ = false;
   control_thread_ = std::thread([this] { control_loop(); });
   camera_thread_ = std::thread([this] { camera_loop(); });
   report_thread_ = std::thread([this] { report_loop(); });
@@ -49,6 +50,17 @@ void FlightRunner::on_command(const protocol::Command& c) {
 
 void FlightRunner::on_link(bool up) {
   if (link_up_.exchange(up) && !up) link_down_since_ns_ = hw_.clock.now().count();
+}
+
+void FlightRunner::start_mission() {
+  protocol::Command start;
+  start.kind = protocol::CommandKind::kStartMission;
+  commands_.accept(start);
+}
+
+Eigen::Vector3d FlightRunner::setpoint() const {
+  std::lock_guard lock(mu_);
+  return setpoint_;
 }
 
 common::LoopStats FlightRunner::loop_stats() const {
@@ -126,6 +138,7 @@ void FlightRunner::control_loop() {
     std::lock_guard lock(mu_);
     loop_stats_ = stats;
     battery_ = in.battery;
+    setpoint_ = out.p_d;
     if (!out.fault.empty()) {
       ++faults_;
       last_fault_ = out.fault;
@@ -140,13 +153,16 @@ void FlightRunner::control_loop() {
       ++ring_size_;
     }
   }
+  control_done_ = true;
 }
 
 void FlightRunner::report_loop() {
   common::Nanos last_telemetry{0}, last_fault_report{0};
   uint64_t faults_reported = 0;
-  while (running_) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (true) {
+    // Once the loop has ended, one more pass: its last transitions are reported too.
+    const bool last = control_done_;
+    if (!last) std::this_thread::sleep_for(std::chrono::milliseconds(20));
     std::array<LoggedTransition, 64> batch;
     size_t n = 0;
     common::LoopStats stats;
@@ -168,6 +184,7 @@ void FlightRunner::report_loop() {
     for (size_t i = 0; i < n; ++i) {
       last_reason_ = std::string(batch[i].t.reason);
       spdlog::info("mission: {} ({})", mission::name(batch[i].t.to), batch[i].t.reason);
+      if (transition_sink_) transition_sink_(batch[i].time_ns, batch[i].t);
       auto t = telemetry(stats, battery);
       t.mission_phase = static_cast<uint8_t>(batch[i].t.to);
       t.phase_name = std::string(mission::name(batch[i].t.to));
@@ -178,6 +195,7 @@ void FlightRunner::report_loop() {
       last_telemetry = now;
       link_.post(telemetry(stats, battery));
     }
+    if (last) break;
   }
 }
 

@@ -3,6 +3,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -40,6 +41,14 @@ class FlightRunner {
 
   void start();
   void stop();
+  // Each transition of the mission, with its time on the platform's clock, as the reporter
+  // logs it (from the reporter's thread, after the loop took it). Set before start().
+  void on_transition(std::function<void(int64_t time_ns, const mission::Transition&)> sink) {
+    transition_sink_ = std::move(sink);
+  }
+  // The platform's own start (the simulator's operator), latched as a start command is,
+  // with no one to answer.
+  void start_mission();
 
   // From the link's thread.
   void on_target(const protocol::TargetState& t);
@@ -50,6 +59,7 @@ class FlightRunner {
 
   common::LoopStats loop_stats() const;
   mission::State state() const { return state_; }
+  Eigen::Vector3d setpoint() const;  // the position the last cycle flew to
   uint64_t frames_sent() const { return frames_sent_; }
   std::thread::id control_thread_id() const { return control_thread_.get_id(); }
   uint64_t transitions_dropped() const { return transitions_dropped_; }
@@ -69,6 +79,7 @@ class FlightRunner {
   protocol::LinkClient& link_;
   RunnerParams p_;
   std::atomic<bool> running_{false};
+  std::atomic<bool> control_done_{false};  // the control loop has ended: the reporter's last pass
   std::thread control_thread_, camera_thread_, report_thread_;
 
   mutable std::mutex mu_;  // guards the slots below and loop_stats_
@@ -76,6 +87,7 @@ class FlightRunner {
   int64_t target_received_ns_ = 0;
   common::LoopStats loop_stats_;
   std::optional<hal::BatterySample> battery_;  // the loop's last reading, for Telemetry
+  Eigen::Vector3d setpoint_ = Eigen::Vector3d::Zero();
   CommandLatch commands_;
   std::atomic<bool> link_up_{false};
   bool armed_ = false;  // the control loop's
@@ -92,6 +104,7 @@ class FlightRunner {
   uint64_t faults_ = 0;
   std::string_view last_fault_;
   std::string last_reason_ = "start-up";  // the reporter's
+  std::function<void(int64_t, const mission::Transition&)> transition_sink_;
 };
 
 }  // namespace alight::drone_app

@@ -259,6 +259,13 @@ void print_summary(const drone_app::sim_platform::Summary& s, const std::string&
   std::printf("  detection rate      %.1f %% over the landing\n", 100 * s.detection_rate);
   std::printf("  frames              %d sent, %d answered, %d unanswered\n", s.frames_sent, s.answers, s.answers_lost);
   std::printf("  reply latency       p50 %.2f ms, p99 %.2f ms (wall)\n", s.latency_p50_ms, s.latency_p99_ms);
+  if (const auto& l = s.control_loop) {
+    std::printf(
+        "  control loop        %.1f Hz, jitter p50 %.0f us, p99 %.0f us, max %.0f us (simulated "
+        "time), %llu overruns\n",
+        l->achieved_rate_hz, l->jitter_p50_ns / 1e3, l->jitter_p99_ns / 1e3, l->jitter_max_ns / 1e3,
+        static_cast<unsigned long long>(l->overruns));
+  }
   std::printf("  time                %.1f s simulated in %.1f s (%.1fx real time)\n\n", s.sim_time_s, s.wall_time_s,
               s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0);
 }

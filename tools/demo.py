@@ -43,6 +43,10 @@ def print_table(s, run_dir):
     line("reply latency", f"p50 {num(s['latency_p50_ms'], '.2f')} ms, p99 {num(s['latency_p99_ms'], '.2f')} ms"
                           " (frame out -> answer in)")
     line("frames", f"{s['frames_sent']} sent, {s['answers']} answered")
+    if s.get("control_loop"):
+        c = s["control_loop"]
+        line("control loop", f"{c['rate_hz']:.1f} Hz, jitter p50 {c['jitter_p50_us']:.0f} us, p99 {c['jitter_p99_us']:.0f} us,"
+                             f" {c['overruns']} overruns (drone_app's own loop, in simulated time)")
     line("simulated", f"{s['sim_time_s']:.1f} s in {s['wall_time_s']:.1f} s ({s['real_time_factor']:.1f}x real time)")
     line("written to", run_dir)
     if not s["scenario"].startswith("lab_"):

@@ -420,6 +420,7 @@ class LabLink(unittest.TestCase):
         s, _ = alight_sim.run_flight(BIN, "paper_static", d, lockstep=True, seed=2, video=False,
                                      drone_args=[a for o in overrides for a in ("--set", o)])
         self.assertIsNotNone(s, "no summary")
+        self.assertIsNone(s["control_loop"], "lockstep steps the flight core from the world's own loop")
         self.assertGreater(s["frames_sent"], 500)
         lost = s["answers_lost"] / s["frames_sent"]
         self.assertGreater(lost, 0.025, s)
@@ -451,6 +452,11 @@ class LabLink(unittest.TestCase):
             late = sorted(float(r["t_applied"]) - float(r["t_capture"]) for r in csv.DictReader(f))
         self.assertGreaterEqual(late[len(late) // 2], 0.025)
         self.assertGreater(late[len(late) * 99 // 100], 0.065)
+        # Paced, the drone flew its own runtime (FlightRunner's threads on the simulated devices):
+        # its control loop reports its cycles, about 200 a simulated second.
+        loop = s["control_loop"]
+        self.assertIsNotNone(loop, s)
+        self.assertGreater(loop["cycles"], 0.5 * 200 * s["sim_time_s"], loop)
 
 
 class Determinism(unittest.TestCase):

@@ -188,8 +188,18 @@ std::string FlightReport::to_json(const Summary& s, const std::string& scenario,
     << "  \"sim_time_s\": " << num(s.sim_time_s) << ",\n"
     << "  \"wall_time_s\": " << num(s.wall_time_s) << ",\n"
     << "  \"real_time_factor\": " << num(s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0)
-    << "\n"
-    << "}\n";
+    << ",\n"
+    << "  \"control_loop\": ";
+  if (const auto& l = s.control_loop) {
+    o << "{\"cycles\": " << l->cycles << ", \"rate_hz\": " << num(l->achieved_rate_hz)
+      << ", \"jitter_p50_us\": " << num(l->jitter_p50_ns / 1e3)
+      << ", \"jitter_p99_us\": " << num(l->jitter_p99_ns / 1e3)
+      << ", \"jitter_max_us\": " << num(l->jitter_max_ns / 1e3) << ", \"overruns\": " << l->overruns
+      << ", \"skipped\": " << l->skipped << "}";
+  } else {
+    o << "null";
+  }
+  o << "\n}\n";
   return o.str();
 }
 

@@ -6,6 +6,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "common/fixed_rate_loop.hpp"
 #include "drone_app/mission/mission.hpp"
 #include "protocol/messages.hpp"
 
@@ -68,6 +69,8 @@ struct Summary {
   double latency_p50_ms = 0, latency_p99_ms = 0;  // wall round trip of a frame
   double sim_time_s = 0;
   double wall_time_s = 0;
+  // The drone's control loop, where it ran on its own thread (paced runs), in simulated time.
+  std::optional<common::LoopStats> control_loop;
 };
 
 class FlightReport {

@@ -24,12 +24,18 @@ common::Nanos SimClock::now() const {
 }
 
 void SimClock::sleep_until(common::Nanos deadline) {
-  common::Nanos wall_deadline;
-  {
-    std::lock_guard l(mu_);
-    wall_deadline = wall_anchor_ + common::Nanos(static_cast<int64_t>(static_cast<double>((deadline - sim_anchor_).count()) / speed_));
+  // Again if the speed changed while it slept: a sleeper never wakes before its deadline.
+  // (Within a microsecond: the wall's nanoseconds times a speed round.)
+  while (now() + std::chrono::microseconds(1) < deadline) {
+    common::Nanos wall_deadline;
+    {
+      std::lock_guard l(mu_);
+      wall_deadline =
+          wall_anchor_ + common::Nanos(static_cast<int64_t>(std::ceil(
+                             static_cast<double>((deadline - sim_anchor_).count()) / speed_)));
+    }
+    wall_.sleep_until(wall_deadline);
   }
-  wall_.sleep_until(wall_deadline);
 }
 
 void SimClock::anchor(common::Nanos sim, double speed) {
@@ -37,6 +43,15 @@ void SimClock::anchor(common::Nanos sim, double speed) {
   std::lock_guard l(mu_);
   wall_anchor_ = w;
   sim_anchor_ = sim;
+  speed_ = speed;
+}
+
+void SimClock::set_speed(double speed) {
+  const auto w = wall_.now();
+  std::lock_guard l(mu_);
+  sim_anchor_ +=
+      common::Nanos(static_cast<int64_t>(static_cast<double>((w - wall_anchor_).count()) * speed_));
+  wall_anchor_ = w;
   speed_ = speed;
 }
 
@@ -58,8 +73,35 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
       link_rng_(scenario.seed * 7919u + 8),
       mocap_delay_(scenario.mocap_latency_s, scenario.mocap_latency_jitter_s,
                    scenario.seed * 7919u + 12) {
-  if (links_.mocap_client) drone_pose_.emplace(*links_.mocap_client, 0);
   report_.set_scenario(sc_.name, sc_.seed);
+  if (opt_.lockstep) return;
+  if (!links_.mocap_client)
+    throw std::invalid_argument("SimFlight: a paced run needs the drone's own mocap client");
+  drone_pose_.emplace(*links_.mocap_client, 0);
+  target_pose_.emplace(*links_.mocap_client, 1);
+  devices_.emplace(hal::Platform{clock_, imu_, motors_, camera_, *drone_pose_, altimeter_, battery_,
+                                 &*target_pose_});
+  RunnerParams rp;
+  rp.loop_rate_hz = control_.loop_rate_hz;
+  rp.jpeg = opt_.jpeg;
+  rp.jpeg_quality = opt_.jpeg_quality;
+  rp.battery_low_v = opt_.battery_low_v;
+  rp.moving_platform = sc_.moving_platform;
+  runner_ = std::make_unique<FlightRunner>(*devices_, core_, links_.link, rp);
+  runner_->on_transition([this](int64_t time_ns, const mission::Transition& t) {
+    std::lock_guard l(mu_);
+    runner_events_.push_back(
+        {SimClock::seconds(common::Nanos(time_ns)), t.to, std::string(t.reason)});
+  });
+}
+
+void SimFlight::take_runner_events() {
+  std::vector<Event> events;
+  {
+    std::lock_guard l(mu_);
+    events.swap(runner_events_);
+  }
+  for (auto& e : events) report_.add_event(std::move(e));
 }
 
 void SimFlight::on_target(const protocol::TargetState& t) {
@@ -81,7 +123,13 @@ void SimFlight::on_target(const protocol::TargetState& t) {
   cv_.notify_all();
 }
 
-void SimFlight::on_command(const protocol::Command& c) { links_.link.send(commands_.accept(c)); }
+void SimFlight::on_command(const protocol::Command& c) {
+  if (runner_) {
+    runner_->on_command(c);
+  } else {
+    links_.link.send(commands_.accept(c));
+  }
+}
 
 std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
   if (!opt_.lockstep) return drone_pose_ ? drone_pose_->latest() : std::nullopt;
@@ -109,13 +157,15 @@ protocol::ImageFrame SimFlight::frame_of(const sim::CameraShot& shot, const std:
                           opt_.jpeg ? &encoder_ : nullptr);
 }
 
+void SimFlight::remember_sent(uint32_t seq, Fate fate) {
+  std::lock_guard l(mu_);
+  sent_[seq] = Sent{wall_.now(), state_, fate};
+  // Frames whose answers never came are forgotten after a while.
+  while (sent_.size() > 256) sent_.erase(sent_.begin());
+}
+
 void SimFlight::send_frame(protocol::ImageFrame f, Fate fate) {
-  {
-    std::lock_guard l(mu_);
-    sent_[f.frame_seq] = Sent{wall_.now(), state_, fate};
-    // Frames whose answers never came are forgotten after a while.
-    while (sent_.size() > 256) sent_.erase(sent_.begin());
-  }
+  remember_sent(f.frame_seq, fate);
   links_.link.post(std::move(f));
   ++frames_sent_;
 }
@@ -167,6 +217,7 @@ void SimFlight::take_answers(double now_s) {
     d.row.t_applied = now_s;
     target_ = d.row.answer;
     target_received_ns_ = SimClock::at(now_s).count();
+    if (runner_) runner_->on_target(d.row.answer);
     report_.add_answer(d.row);
     pending_.pop_front();
   }
@@ -176,15 +227,31 @@ void SimFlight::pace(double t_s, bool link_up) {
   if (opt_.lockstep && link_up) return;
   // A world slower than its pace (a slow machine, a sanitizer build) would fall ever further
   // behind the clock that the link's and the mocap's threads stamp with, until the drone took
-  // its own poses for ones from the future and dropped them. Past 100 ms behind, the clock is
-  // set back to the world's time: the run goes slower than asked, and its real-time factor
-  // says so.
+  // its own poses for ones from the future and dropped them. Past 100 ms behind, the clock
+  // follows the world: the run goes slower than asked, and its real-time factor says so.
+  // Lockstep without a link sets the clock back to the world's time. Paced, where the
+  // runner's control loop keeps its schedule on this clock, the clock is never set back (the
+  // loop would stand still until it caught up): it is slowed to 90 % of the pace the world
+  // kept over the last half second of wall time.
   const auto world_now = SimClock::at(t_s);
-  if (clock_.now() - world_now > std::chrono::milliseconds(100)) {
-    clock_.anchor(world_now, opt_.lockstep ? 1.0 : opt_.speed);
-    if (!std::exchange(behind_told_, true)) {
-      spdlog::warn("sim: the world runs behind its pace at t = {:.2f} s; the clock follows it (slower than asked)", t_s);
+  const auto wall = wall_.now();
+  const bool behind = clock_.now() - world_now > std::chrono::milliseconds(100);
+  if (opt_.lockstep) {
+    if (behind) clock_.anchor(world_now, 1.0);
+  } else if (wall - pace_wall_ >= std::chrono::milliseconds(500)) {
+    const double kept = (t_s - pace_world_s_) / common::to_seconds(wall - pace_wall_);
+    if (behind && pace_wall_.count() > 0 && kept > 0) {
+      speed_ = std::min(speed_, 0.9 * kept);
+      clock_.set_speed(speed_);
     }
+    pace_wall_ = wall;
+    pace_world_s_ = t_s;
+  }
+  if (behind && !std::exchange(behind_told_, true)) {
+    spdlog::warn(
+        "sim: the world runs behind its pace at t = {:.2f} s; the clock follows it (slower than "
+        "asked)",
+        t_s);
   }
   clock_.sleep_until(world_now);
 }
@@ -230,7 +297,13 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   }
   bool link_up = links_.link.connected();
   clock_.anchor(SimClock::at(0), opt_.lockstep ? 1.0 : opt_.speed);
+  speed_ = opt_.speed;
+  if (runner_) {
+    runner_->on_link(link_up);
+    runner_->start();
+  }
   while (true) {
+    if (runner_) cmd = motors_.thrust();
     const auto ws = world_.step(cmd, dt);
     ++step;
     const double t = world_.time();
@@ -280,68 +353,99 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
                      now_up ? "waiting for each answer again" : "running at wall pace until it is back");
       }
       if (!now_up && link_up) link_down_since_s_ = t;
+      if (runner_ && now_up != link_up) runner_->on_link(now_up);
       link_up = now_up;
       await_answers(t, link_up);
       take_answers(t);
-      FlightInputs in;
-      in.now_ns = SimClock::at(t).count();
+      const int64_t now_ns = SimClock::at(t).count();
       hal::ImuSample imu;
-      imu.time_ns = in.now_ns;
+      imu.time_ns = now_ns;
       world_.imu(control_dt, imu.gyro, imu.accel);
-      in.imu = imu;
-      in.pose = pose_now(t);
-      in.target_mocap = target_mocap();
       // A dead sonar leaves its last echo, stamped when it came, as the navboard's does.
-      if (const auto echo = world_.sonar()) last_echo = hal::AltitudeSample{in.now_ns, *echo};
-      in.altitude = last_echo;
+      if (const auto echo = world_.sonar()) last_echo = hal::AltitudeSample{now_ns, *echo};
       const double volts = opt_.battery_full_v - (opt_.battery_full_v - opt_.battery_empty_v) * std::min(1.0, t / opt_.battery_life_s);
-      in.battery = hal::BatterySample{in.now_ns, volts, (volts - opt_.battery_empty_v) / (opt_.battery_full_v - opt_.battery_empty_v)};
-      world_.set_battery_charge(in.battery->fraction);
-      in.battery_low = volts < opt_.battery_low_v;
-      in.link_up = link_up;
-      in.link_down_s = link_up ? 0 : t - link_down_since_s_;
-      in.moving_platform = sc_.moving_platform;
-      in.kill = commands_.killed();
-      in.target = target_;
-      in.target_received_ns = target_received_ns_;
-      const auto cmds = commands_.take();
-      in.start = cmds.start;
-      in.land = cmds.land;
-      in.abort = cmds.abort;
-      if (!started && t >= sc_.start_after_s && state_ == State::kIdle && in.pose && link_up) {
-        in.start = true;
-        started = true;
-        report_.set_start(t);
-      }
-      const auto out = core_.step(in, control_dt);
-      {
+      const hal::BatterySample battery{
+          now_ns, volts,
+          (volts - opt_.battery_empty_v) / (opt_.battery_full_v - opt_.battery_empty_v)};
+      world_.set_battery_charge(battery.fraction);
+      State state;
+      Eigen::Vector3d p_d;
+      bool motors_on;
+      if (runner_) {
+        // The drone's own runtime takes these on its own threads, as on the drone.
+        imu_.put(imu);
+        if (last_echo) altimeter_.put(*last_echo);
+        battery_.put(battery);
+        take_runner_events();
+        if (!started && t >= sc_.start_after_s && runner_->state() == State::kIdle &&
+            drone_pose_->latest() && link_up) {
+          runner_->start_mission();
+          started = true;
+          report_.set_start(t);
+        }
+        state = runner_->state();
+        p_d = runner_->setpoint();
+        motors_on = motors_.armed();
         std::lock_guard l(mu_);
-        state_ = out.state;
-      }
-      cmd = out.motors_on && !in.kill ? out.motor_n : std::array<double, 4>{};
-      if (!out.fault.empty() && t - last_fault_log_s >= 1.0) {
-        last_fault_log_s = t;
-        spdlog::warn("flight core at t = {:.2f} s: {}", t, out.fault);
-      }
-      if (out.transition) {
-        spdlog::info("mission: {} ({}) at t = {:.2f} s", mission::name(out.transition->to), out.transition->reason, t);
-        report_.add_event({t, out.transition->to, std::string(out.transition->reason)});
-        last_reason = std::string(out.transition->reason);
-      }
-      // On every transition and once a simulated second, as the real runner does, so that a
-      // console always has the phase and the battery.
-      if (out.transition || t - last_telemetry_s >= 1.0) {
-        last_telemetry_s = t;
-        protocol::Telemetry tel;
-        tel.time_ns = in.now_ns;
-        tel.mission_phase = static_cast<uint8_t>(out.state);
-        tel.phase_name = std::string(mission::name(out.state));
-        tel.last_transition = last_reason;
-        // The simulated loop keeps its rate exactly: it waits for nothing but the simulation.
-        tel.loop_rate_hz = static_cast<float>(1.0 / control_dt);
-        tel.battery_v = static_cast<float>(volts);
-        tel.battery_fraction = static_cast<float>(in.battery->fraction);
-        links_.link.post(tel);
+        state_ = state;
+      } else {
+        FlightInputs in;
+        in.now_ns = now_ns;
+        in.imu = imu;
+        in.pose = pose_now(t);
+        in.target_mocap = target_mocap();
+        in.altitude = last_echo;
+        in.battery = battery;
+        in.battery_low = volts < opt_.battery_low_v;
+        in.link_up = link_up;
+        in.link_down_s = link_up ? 0 : t - link_down_since_s_;
+        in.moving_platform = sc_.moving_platform;
+        in.kill = commands_.killed();
+        in.target = target_;
+        in.target_received_ns = target_received_ns_;
+        const auto cmds = commands_.take();
+        in.start = cmds.start;
+        in.land = cmds.land;
+        in.abort = cmds.abort;
+        if (!started && t >= sc_.start_after_s && state_ == State::kIdle && in.pose && link_up) {
+          in.start = true;
+          started = true;
+          report_.set_start(t);
+        }
+        const auto out = core_.step(in, control_dt);
+        {
+          std::lock_guard l(mu_);
+          state_ = out.state;
+        }
+        state = out.state;
+        p_d = out.p_d;
+        motors_on = out.motors_on;
+        cmd = out.motors_on && !in.kill ? out.motor_n : std::array<double, 4>{};
+        if (!out.fault.empty() && t - last_fault_log_s >= 1.0) {
+          last_fault_log_s = t;
+          spdlog::warn("flight core at t = {:.2f} s: {}", t, out.fault);
+        }
+        if (out.transition) {
+          spdlog::info("mission: {} ({}) at t = {:.2f} s", mission::name(out.transition->to),
+                       out.transition->reason, t);
+          report_.add_event({t, out.transition->to, std::string(out.transition->reason)});
+          last_reason = std::string(out.transition->reason);
+        }
+        // On every transition and once a simulated second, as the real runner does, so that a
+        // console always has the phase and the battery.
+        if (out.transition || t - last_telemetry_s >= 1.0) {
+          last_telemetry_s = t;
+          protocol::Telemetry tel;
+          tel.time_ns = now_ns;
+          tel.mission_phase = static_cast<uint8_t>(out.state);
+          tel.phase_name = std::string(mission::name(out.state));
+          tel.last_transition = last_reason;
+          // This loop keeps its rate exactly: it waits for nothing but the simulation.
+          tel.loop_rate_hz = static_cast<float>(1.0 / control_dt);
+          tel.battery_v = static_cast<float>(volts);
+          tel.battery_fraction = static_cast<float>(battery.fraction);
+          links_.link.post(tel);
+        }
       }
       if (control_ticks % log_every == 0) {
         FlightRow r;
@@ -350,26 +454,26 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
         r.yaw_drone = common::yaw_of(d.q);
         r.target << v.plate_centre(plate_h), v.psi;
         r.target_v = v.velocity().head<2>();
-        r.p_d = out.p_d;
-        r.state = out.state;
-        r.motors_on = out.motors_on;
+        r.p_d = p_d;
+        r.state = state;
+        r.motors_on = motors_on;
         r.detected = target_ && target_->detected;
         report_.add_row(r);
       }
-      if (out.state == State::kLanded && landed_at < 0) landed_at = t;
+      if (state == State::kLanded && landed_at < 0) landed_at = t;
       if (landed_at >= 0 && t - landed_at >= 1.0) {
         // A second after the motors stopped, so the report sees the drone settled.
         landed = true;
         outcome = "landed";
         break;
       }
-      if (out.state == State::kKill) {
+      if (state == State::kKill) {
         outcome = "killed by the operator";
         break;
       }
       if (t >= sc_.duration_s) {
-        outcome = "not landed after " + std::to_string(static_cast<int>(sc_.duration_s)) + " s (in " +
-                  std::string(mission::name(out.state)) + ")";
+        outcome = "not landed after " + std::to_string(static_cast<int>(sc_.duration_s)) +
+                  " s (in " + std::string(mission::name(state)) + ")";
         break;
       }
       if (stop) {
@@ -383,22 +487,31 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     }
     if (world_.camera_due()) {
       const auto shot = world_.capture();
-      // With no ground station there is no one to send to: the frame is taken and dropped
-      // (and no sonar echo is drawn for it, which would take a draw of the world's noise).
-      // Lockstep: the station has one frame at a time (a second would take the first one's
-      // place, as the newest frame does on a real link), so the last one's answer comes
-      // before this one leaves; it was drawn and encoded while the station worked.
-      if (link_up) {
-        auto frame = frame_of(shot, pose_now(t), world_.sonar());
-        // Drawn only where the scenario asks for a scatter or a loss, so that the others' runs
-        // stay as they were.
+      // Drawn only where the scenario asks for a scatter or a loss, so that the others' runs
+      // stay as they were.
+      auto fate_of = [&] {
         Fate fate;
         fate.due_s = shot.mid_exposure_s + link_delay_.draw(link_rng_);
         fate.lost = sc_.answer_loss > 0 && uniform_(link_rng_) < sc_.answer_loss;
-        if (opt_.lockstep) {
-          await_answers(std::numeric_limits<double>::infinity(), link_up);
-          awaited_.push_back({shot.seq, fate.due_s});
-        }
+        return fate;
+      };
+      if (runner_) {
+        // To the drone's camera thread, which pairs it with its pose and sonar, encodes it
+        // and sends it.
+        remember_sent(shot.seq, fate_of());
+        camera_.put(hal::CameraImage{
+            SimClock::at(shot.capture_time_s).count(), shot.seq, shot.image.cols, shot.image.rows,
+            std::vector<uint8_t>(shot.image.data, shot.image.data + shot.image.total())});
+      } else if (link_up) {
+        // With no ground station there is no one to send to: the frame is taken and dropped
+        // (and no sonar echo is drawn for it, which would take a draw of the world's noise).
+        // The station has one frame at a time (a second would take the first one's place, as
+        // the newest frame does on a real link), so the last one's answer comes before this
+        // one leaves; it was drawn and encoded while the station worked.
+        auto frame = frame_of(shot, pose_now(t), world_.sonar());
+        const Fate fate = fate_of();
+        await_answers(std::numeric_limits<double>::infinity(), link_up);
+        awaited_.push_back({shot.seq, fate.due_s});
         send_frame(std::move(frame), fate);
       }
     }
@@ -408,11 +521,18 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   // before the link closes.
   if (opt_.lockstep) await_answers(std::numeric_limits<double>::infinity(), links_.link.connected());
   cmd = {};
+  if (runner_) {
+    camera_.close();
+    runner_->stop();
+    take_runner_events();
+    frames_sent_ = static_cast<int>(runner_->frames_sent());
+  }
   report_.set_frames(frames_sent_, answers_lost_);
   report_.finish();
   // Landed on the floor (a landing in place, or a miss) is a landing, but not the one asked for.
   if (landed && !world_.drone().resting()) landed = false;
   auto s = report_.summarise(outcome, landed, world_.time(), common::to_seconds(wall_.now() - wall_start));
+  if (runner_) s.control_loop = runner_->loop_stats();
   if (landed && !s.landed) {
     s.outcome = "landed off the platform";
     // The transition before Landed says why (a landing in place, and its reason).

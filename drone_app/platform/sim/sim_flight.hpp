@@ -5,6 +5,7 @@
 #include <condition_variable>
 #include <deque>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -13,9 +14,11 @@
 #include "drone_app/command_latch.hpp"
 #include "drone_app/control/control_params.hpp"
 #include "drone_app/flight_core.hpp"
+#include "drone_app/flight_runner.hpp"
 #include "drone_app/mocap_pose_source.hpp"
 #include "drone_app/platform/sim/flight_report.hpp"
 #include "drone_app/platform/sim/in_process_mocap.hpp"
+#include "drone_app/platform/sim/sim_devices.hpp"
 #include "protocol/image_codec.hpp"
 #include "protocol/link/link_client.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
@@ -23,19 +26,22 @@
 #include "sim/world.hpp"
 
 // drone_app's sim platform: the simulated world stepped at 1 kHz on one
-// thread, the flight core at the control rate, and the camera's frames sent to an ordinary
-// ground station over the real link; the world's mocap is served to it over VRPN. Two time
-// modes:
-//  - paced: sim time follows wall time times `speed`; the drone's pose comes from its own
-//    VRPN client, answers are applied when they arrive: as in flight. With the scenario's
-//    paced_delays, the mocap server also holds each sample back by the scenario's mocap
-//    latency, and an answer is applied no sooner than the scenario's link delay after its
-//    frame's capture, or lost as the scenario says: on top of the sockets' own.
-//  - lockstep: each frame waits for its answer, which is applied the link's delay (the
-//    scenario's, drawn per answer) after the frame's true capture, or lost as the scenario
-//    says; the drone's mocap is decoded in-process. Deterministic for a seed while
-//    the ground station answers. While the link is down nothing can be waited for, so time
-//    runs at wall pace until it is back (the drone's failsafes run on that time).
+// thread, and the camera's frames sent to an ordinary ground station over the real link; the
+// world's mocap is served to it over VRPN. Two time modes:
+//  - paced: sim time follows wall time times `speed`, and the drone flies its own runtime:
+//    FlightRunner's control, camera and reporter threads on simulated devices that the world
+//    feeds (IMU, motors, camera, sonar, battery), its pose and the platform's from its own
+//    VRPN client, its frames JPEG-encoded and sent by its camera thread, answers applied when
+//    they arrive: as in flight. With the scenario's paced_delays, the mocap server also holds
+//    each sample back by the scenario's mocap latency, and an answer is applied no sooner than
+//    the scenario's link delay after its frame's capture, or lost as the scenario says: on
+//    top of the sockets' own.
+//  - lockstep: the flight core is stepped at the control rate from the world's own loop;
+//    each frame waits for its answer, which is applied the link's delay (the scenario's,
+//    drawn per answer) after the frame's true capture, or lost as the scenario says; the
+//    drone's mocap is decoded in-process. Deterministic for a seed while the ground station
+//    answers. While the link is down nothing can be waited for, so time runs at wall pace
+//    until it is back (the drone's failsafes run on that time).
 namespace alight::drone_app::sim_platform {
 
 // Simulated time as a clock the link and VRPN threads can read: wall time since an anchor,
@@ -47,6 +53,8 @@ class SimClock final : public common::Clock {
   void sleep_until(common::Nanos deadline) override;
   // From now on, sim time `sim` runs at `speed` times wall time.
   void anchor(common::Nanos sim, double speed);
+  // From now on, sim time runs at `speed` times wall time, on from where it is.
+  void set_speed(double speed);
   // Sim time t_s (from the run's start) on this clock's time line.
   static common::Nanos at(double t_s) { return common::from_seconds(kEpochS + t_s); }
   static double seconds(common::Nanos n) { return common::to_seconds(n) - kEpochS; }
@@ -115,6 +123,7 @@ class SimFlight {
   protocol::ImageFrame frame_of(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose,
                                 std::optional<double> sonar);
   void send_frame(protocol::ImageFrame f, Fate fate);
+  void remember_sent(uint32_t seq, Fate fate);  // for its answer's round trip, state and fate
   bool wait_answer(uint32_t seq);
   // Lockstep: waits for the answers due by due_by_s (a frame's is due the link's latency
   // after its capture) that have not come yet. The world flies on until then, so the station
@@ -125,6 +134,8 @@ class SimFlight {
   std::optional<hal::PoseSample> pose_now(double now_s);
   std::optional<TargetMocap> target_mocap() const;
   void pace(double t_s, bool link_up);
+  // Paced: the mission's transitions that the runner's reporter handed over, into the report.
+  void take_runner_events();
 
   sim::Scenario sc_;
   sim::World& world_;
@@ -135,7 +146,19 @@ class SimFlight {
   SimOptions opt_;
   FlightReport report_;
   InProcessMocap in_process_;
-  std::optional<MocapPoseSource> drone_pose_;  // paced: the drone's own VRPN client, as in flight
+  // Paced: the drone's own runtime, on the world's devices and its own VRPN client.
+  std::optional<MocapPoseSource> drone_pose_, target_pose_;
+  SimImu imu_;
+  SimMotors motors_;
+  SimCamera camera_;
+  SimAltimeter altimeter_;
+  SimBattery battery_;
+  std::optional<hal::Platform> devices_;
+  std::unique_ptr<FlightRunner> runner_;
+  std::vector<Event> runner_events_;  // guarded by mu_
+  // Paced: the world's own pace, measured, for a clock that it cannot keep up with.
+  common::Nanos pace_wall_{0};
+  double pace_world_s_ = 0, speed_ = 1.0;
   protocol::JpegEncoder encoder_;
   common::SteadyClock wall_;
   protocol::vrpn::AxisTransform to_mocap_;  // world to the mocap system's axes, for our server

@@ -1,6 +1,7 @@
 // The sim platform's pure parts: the in-process mocap (the VRPN client's own decoding, the
 // mocap axes and the latency), the flight report's figures against hand-made flights, the
-// sim clock, and the mission section's checks.
+// sim clock, the simulated devices that a paced run's FlightRunner flies on, and the mission
+// section's checks.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -12,6 +13,7 @@
 #include "drone_app/mission_params.hpp"
 #include "drone_app/platform/sim/flight_report.hpp"
 #include "drone_app/platform/sim/in_process_mocap.hpp"
+#include "drone_app/platform/sim/sim_devices.hpp"
 #include "drone_app/platform/sim/sim_flight.hpp"
 
 namespace alight::drone_app::sim_platform {
@@ -81,6 +83,78 @@ TEST(SimClock, RunsAtItsSpeedFromItsAnchor) {
   EXPECT_GE(elapsed, 0.2);
   EXPECT_NEAR(SimClock::seconds(t0), 10.0, 0.05);
   EXPECT_DOUBLE_EQ(SimClock::seconds(SimClock::at(3.25)), 3.25);
+}
+
+// A clock slowed while a thread sleeps on it (a paced world that cannot keep up) goes on from
+// where it was, and the sleeper does not wake before its deadline on the slower clock.
+TEST(SimClock, SlowedWhileASleeperWaitsItNeitherJumpsNorWakesItEarly) {
+  SimClock c;
+  c.anchor(SimClock::at(0), 4.0);
+  const auto deadline = c.now() + common::from_seconds(0.4);  // 100 ms of wall time at 4x
+  common::Nanos woke{0};
+  std::thread sleeper([&] {
+    c.sleep_until(deadline);
+    woke = c.now();
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  const auto before = c.now();
+  c.set_speed(1.0);
+  const auto after = c.now();
+  sleeper.join();
+  EXPECT_GE(after, before);
+  EXPECT_LT(common::to_seconds(after - before), 0.01);
+  EXPECT_GE(woke + std::chrono::microseconds(1), deadline);
+}
+
+// The devices keep hal's contracts as the drone's drivers do.
+TEST(SimDevices, MotorsIgnoreCommandsWhileDisarmedAndStayDeadAfterAKill) {
+  SimMotors m;
+  m.command({1, 1, 1, 1});
+  EXPECT_EQ(m.thrust(), (std::array<double, 4>{}));
+  ASSERT_TRUE(m.arm());
+  m.command({1, 2, 3, 4});
+  EXPECT_EQ(m.thrust(), (std::array<double, 4>{1, 2, 3, 4}));
+  EXPECT_TRUE(m.armed());
+  m.disarm();
+  EXPECT_EQ(m.thrust(), (std::array<double, 4>{}));
+  ASSERT_TRUE(m.arm());
+  m.command({1, 2, 3, 4});
+  m.kill();
+  EXPECT_FALSE(m.armed());
+  EXPECT_EQ(m.thrust(), (std::array<double, 4>{}));
+  EXPECT_FALSE(m.arm());
+  m.command({1, 1, 1, 1});
+  EXPECT_EQ(m.thrust(), (std::array<double, 4>{}));
+}
+
+TEST(SimDevices, TheImuGivesEachSampleOnceAndTheSonarKeepsItsLast) {
+  SimImu imu;
+  EXPECT_FALSE(imu.latest());
+  imu.put({1, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+  imu.put({2, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()});
+  const auto s = imu.latest();
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->time_ns, 2);
+  EXPECT_FALSE(imu.latest());
+  SimAltimeter sonar;
+  sonar.put({5, 0.7});
+  EXPECT_DOUBLE_EQ(sonar.latest()->height_m, 0.7);
+  EXPECT_DOUBLE_EQ(sonar.latest()->height_m, 0.7);
+}
+
+TEST(SimDevices, TheCameraHandsOverItsNewestFrameAndClosingWakesItsReader) {
+  SimCamera cam;
+  cam.put({1, 7, 2, 1, {0, 0}});
+  cam.put({2, 8, 2, 1, {0, 0}});
+  const auto f = cam.next_frame();
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->frame_seq, 8u);
+  std::optional<hal::CameraImage> got = hal::CameraImage{};
+  std::thread reader([&] { got = cam.next_frame(); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  cam.close();
+  reader.join();
+  EXPECT_FALSE(got);
 }
 
 // A flight of 10 s: the target drives along x at 0.1 m/s; the drone lands at 8 s, 2 cm behind.
@@ -173,6 +247,13 @@ TEST(FlightReport, JsonQuotesTextAndWritesNullForUndefinedFigures) {
   EXPECT_NE(json.find("\"outcome\": \"said \\\"no\\\"\""), std::string::npos);
   EXPECT_NE(json.find("\"scenario\": \"a\\\\b\""), std::string::npos);
   EXPECT_NE(json.find("\"touchdown_error_m\": null"), std::string::npos);
+  EXPECT_NE(json.find("\"control_loop\": null"), std::string::npos);
+  s.control_loop = common::LoopStats{400, 2, 3, 199.5, 120'000, 900'000, 2'000'000};
+  EXPECT_NE(
+      FlightReport::to_json(s, "x", 1).find(
+          "\"control_loop\": {\"cycles\": 400, \"rate_hz\": 199.5, \"jitter_p50_us\": 120, "
+          "\"jitter_p99_us\": 900, \"jitter_max_us\": 2000, \"overruns\": 2, \"skipped\": 3}"),
+      std::string::npos);
 }
 
 TEST(MissionParams, DefaultsMatchTheStructsAndBadValuesAreNamed) {
