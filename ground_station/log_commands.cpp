@@ -304,10 +304,11 @@ int run_replay(const ReplayOptions& o) {
   }
 
   common::SteadyClock clock;  // only the per-stage timings use it, and they are not compared
-  // prediction: ours, the prediction minus the truth at the time it predicts; paper: the
-  // paper's measure (its section V-B), the truth minus the prediction at the same time, from
-  // the first detection on.
-  AxisErrors estimate, prediction, paper;
+  // vision: the measurement minus the truth at capture, over every detection; prediction:
+  // ours, the prediction minus the truth at the time it predicts; paper: the paper's measure
+  // (its section V-B), the truth minus the prediction at the same time, from the first
+  // detection on.
+  AxisErrors vision, estimate, prediction, paper;
   uint64_t detected = 0, identical = 0, compared = 0, switches = 0;
   const auto same_state = [](protocol::TargetState a, const protocol::TargetState& b) {
     a.decode_ns = b.decode_ns;
@@ -343,9 +344,9 @@ int run_replay(const ReplayOptions& o) {
         const auto a = handler->handle(*frame);
         detected += a.detected;
         seen = seen || a.detected;
-        if (seen && s.truth_time_ns && a.filter_valid) {
-          if (const auto tr = truth.at(*s.truth_time_ns))
-            paper.add((tr->head<2>() - a.predicted.head<2>()).eval());
+        if (const auto tr = s.truth_time_ns ? truth.at(*s.truth_time_ns) : std::nullopt) {
+          if (a.detected) vision.add((a.measured.head<2>() - tr->head<2>()).eval());
+          if (seen && a.filter_valid) paper.add((tr->head<2>() - a.predicted.head<2>()).eval());
         }
         if (a.detected) {
           if (last_marker != protocol::MarkerUsed::kNone && last_marker != a.marker_used) ++switches;
@@ -374,7 +375,8 @@ int run_replay(const ReplayOptions& o) {
   if (estimate.n() == 0) {
     std::printf("truth       no mocap of the target in the log: no error figures\n");
   }
-  for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"estimate", &estimate},
+  for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"vision", &vision},
+                                {"estimate", &estimate},
                                 {"prediction", &prediction},
                                 {"paper", &paper}}) {
     if (e->n() == 0) continue;
@@ -386,7 +388,8 @@ int run_replay(const ReplayOptions& o) {
     std::ofstream js(o.json);
     js << "{\"frames\": " << total << ", \"detected\": " << detected << ", \"marker_switches\": " << switches
        << ", \"compared\": " << compared << ", \"identical\": " << identical;
-    for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"estimate", &estimate},
+    for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"vision", &vision},
+                                  {"estimate", &estimate},
                                   {"prediction", &prediction},
                                   {"paper", &paper}}) {
       js << ", \"" << name << "\": {\"samples\": " << e->n() << ", \"mean\": [" << AxisErrors::mean(e->e[0]) << ", "

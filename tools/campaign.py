@@ -74,6 +74,8 @@ def fly(a, scenario, out, label=""):
         # The paper's measure of the same prediction: truth - prediction at the same time.
         "paper_error_mean_x_m": mean_of("paper_error_mean_m", 0),
         "paper_error_mean_y_m": mean_of("paper_error_mean_m", 1),
+        "vision_mean_x_m": mean_of("vision_mean_m", 0),
+        "vision_mean_y_m": mean_of("vision_mean_m", 1),
         "time_to_land_s": spread([r["time_to_land_s"] for r in ok]),
         "failures": [{"seed": s, "outcome": r.get("outcome"),
                       "replay": f"./alight demo --scenario {scenario} --seed {s} --lockstep"}
@@ -99,6 +101,8 @@ def print_report(report, out):
             print(f"  prediction mean {axis}     ours: median {report[f'prediction_mean_{axis}_m']['median']:+.3f} m, "
                   f"RMS median {report[f'prediction_rms_{axis}_m']['median']:.3f} m; the paper's measure: median "
                   f"{report[f'paper_error_mean_{axis}_m']['median']:+.3f} m")
+        print(f"  vision mean           x median {report['vision_mean_x_m']['median']:+.3f} m,"
+              f" y median {report['vision_mean_y_m']['median']:+.3f} m (measured - truth at capture)")
         tl = report["time_to_land_s"]
         print(f"  time to land          median {tl['median']:.1f} s, p95 {tl['p95']:.1f} s")
     for fail in report["failures"]:

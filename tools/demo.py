@@ -39,6 +39,9 @@ def print_table(s, run_dir):
              " (predicted - truth when predicted)")
         line("", f"the paper's: mean {num(s['paper_error_mean_m'][k], '+.3f')} m,"
                  f" RMS {num(s['paper_error_rms_m'][k], '.3f')} m (truth - prediction; paper {paper:+.2f} m)")
+    line("vision error", f"x mean {num(s['vision_mean_m'][0], '+.3f')} m, RMS {num(s['vision_rms_m'][0], '.3f')} m;"
+                         f" y mean {num(s['vision_mean_m'][1], '+.3f')} m, RMS {num(s['vision_rms_m'][1], '.3f')} m"
+                         " (measured - truth at capture)")
     line("detection rate", f"{num(s['detection_rate'], '.1f', 100)} % of frames while aligning and descending")
     line("reply latency", f"p50 {num(s['latency_p50_ms'], '.2f')} ms, p99 {num(s['latency_p99_ms'], '.2f')} ms"
                           " (frame out -> answer in)")

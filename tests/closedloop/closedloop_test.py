@@ -103,6 +103,9 @@ class Recorder(unittest.TestCase):
             self.assertAlmostEqual(j["prediction"]["rms"][axis], s["prediction_rms_m"][axis], delta=0.005)
             # And the paper's measure of it, truth minus prediction at the same time.
             self.assertAlmostEqual(j["paper"]["mean"][axis], s["paper_error_mean_m"][axis], delta=0.005)
+            # And the vision's measurement, against the same truth at capture.
+            self.assertAlmostEqual(j["vision"]["mean"][axis], s["vision_mean_m"][axis], delta=0.005)
+            self.assertAlmostEqual(j["vision"]["rms"][axis], s["vision_rms_m"][axis], delta=0.005)
         self.assertAlmostEqual(j["paper"]["samples"], s["paper_samples"], delta=0.02 * s["paper_samples"])
 
         # The station recorded every target mocap sample, from the first simulated instant: a

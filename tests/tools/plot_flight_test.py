@@ -41,8 +41,11 @@ class NoAnswers(unittest.TestCase):
                    "touchdown_offset_m": [None, None], "touchdown_speed_mps": None, "time_to_land_s": None,
                    "prediction_mean_m": [None, None], "prediction_rms_m": [None, None],
                    "paper_error_mean_m": [None, None], "paper_error_rms_m": [None, None], "detection_rate": None,
+                   "vision_mean_m": [None, None], "vision_rms_m": [None, None],
                    "latency_p50_ms": None, "latency_p99_ms": None, "frames_sent": 600, "answers": 0,
-                   "sim_time_s": 60.0, "wall_time_s": 12.0, "real_time_factor": 5.0}
+                   "sim_time_s": 60.0, "wall_time_s": 12.0, "real_time_factor": 5.0,
+                   "control_loop": {"cycles": 11000, "rate_hz": 199.8, "jitter_p50_us": 90, "jitter_p99_us": 1400,
+                                    "jitter_max_us": 4700, "overruns": 0, "skipped": 0}}
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
             demo.print_table(summary, "/tmp/run")
@@ -52,6 +55,8 @@ class NoAnswers(unittest.TestCase):
         self.assertIn("the paper's: mean none m", text)
         self.assertIn("./alight demo --scenario lab_moving", text)
         self.assertIn("600 sent, 0 answered", text)
+        self.assertIn("vision error          x mean none m", text)
+        self.assertIn("control loop          199.8 Hz, jitter p50 90 us, p99 1400 us, 0 overruns", text)
 
 
 if __name__ == "__main__":
