@@ -16,6 +16,11 @@ target_link_libraries(alight_vision PUBLIC alight::common ${OpenCV_LIBS} PRIVATE
 # OpenCV 4.6's headers mix enum types in arithmetic, which C++20 deprecates.
 target_compile_options(alight_vision PUBLIC -Wno-deprecated-enum-enum-conversion)
 
+# The rig's hand-eye, time-offset and platform-body calibration (Eigen's Levenberg-Marquardt).
+add_library(alight_rig rig/rig_calibration.cpp)
+add_library(alight::rig ALIAS alight_rig)
+target_link_libraries(alight_rig PUBLIC alight::common PRIVATE alight_warnings)
+
 add_library(alight_estimation estimation/target_filter.cpp)
 add_library(alight::estimation ALIAS alight_estimation)
 target_link_libraries(alight_estimation PUBLIC alight::common PRIVATE alight_warnings)

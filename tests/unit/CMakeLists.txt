@@ -46,6 +46,9 @@ if(ALIGHT_BUILD_GROUND)
   alight_test(camera_errors_test
     SOURCES ground_station/camera_errors_test.cpp
     LIBS alight::vision alight::sim)
+  alight_test(rig_calibration_test
+    SOURCES ground_station/rig_calibration_test.cpp
+    LIBS alight::rig)
   alight_test(vision_commands_test
     SOURCES ground_station/vision_commands_test.cpp
     LIBS alight::ground alight::sim_render)

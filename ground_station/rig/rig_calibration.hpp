@@ -1,0 +1,108 @@
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "common/camera_model.hpp"
+
+// The rig's own errors, estimated from a flight over the marker: where the camera sits in the
+// drone's mocap body (a hand-eye problem: the marker's corners in each image against the
+// drone's and the platform's mocap poses), the time offset between the images' stamps and the
+// mocap, and where the marker sits in the platform's mocap body. Pure: views and pose tracks
+// in, an estimate with its uncertainty or a refusal naming the motion that is missing out.
+namespace alight::ground_station::rig {
+
+// One rigid body's mocap samples on one timeline, interpolated: the position linearly, the
+// attitude by slerp; nothing outside the samples or across a gap longer than max_gap_ns.
+class PoseTrack {
+ public:
+  explicit PoseTrack(int64_t max_gap_ns = 100'000'000) : max_gap_ns_(max_gap_ns) {}
+  void add(int64_t t_ns, const Eigen::Isometry3d& T_world_body);
+  void sort();  // before at(), once every sample is in
+  std::optional<Eigen::Isometry3d> at(int64_t t_ns) const;
+  bool empty() const { return samples_.empty(); }
+  size_t size() const { return samples_.size(); }
+
+ private:
+  struct Sample {
+    int64_t t_ns;
+    Eigen::Vector3d p;
+    Eigen::Quaterniond q;
+  };
+  int64_t max_gap_ns_;
+  std::vector<Sample> samples_;
+};
+
+// One image in which the marker was found.
+struct View {
+  int64_t stamp_ns = 0;                        // the image's capture stamp, on the tracks' timeline
+  std::vector<Eigen::Vector3d> object_points;  // the markers' corners, in the target frame
+  std::vector<Eigen::Vector2d> pixels;         // where the image shows them (distorted pixels)
+  Eigen::Isometry3d T_cam_target = Eigen::Isometry3d::Identity();  // the PnP pose from them
+};
+
+// What is estimated.
+struct Rig {
+  Eigen::Isometry3d T_body_cam =
+      Eigen::Isometry3d::Identity();  // the camera in the drone's mocap body
+  double stamp_offset_s = 0;          // an image's stamp minus the instant it shows
+  // The marker's frame in the platform's mocap body. Estimated as a turn about the body's z
+  // and a shift in its x-y plane on top of the nominal one; a shift along z cannot be told
+  // from the camera's own along the drone body's z.
+  Eigen::Isometry3d T_platform_target = Eigen::Isometry3d::Identity();
+};
+
+struct Residuals {
+  double reprojection_px = 0;  // RMS over every corner
+  double position_cm =
+      0;  // RMS over the views: the marker by the camera (PnP) minus by the platform's mocap
+};
+
+struct RigSolution {
+  Rig rig;
+  // One standard deviation of each estimated value, in the order of `kNames`.
+  static constexpr int kParams = 10;
+  static constexpr const char* kNames[kParams] = {"mount roll (deg)",
+                                                  "mount pitch (deg)",
+                                                  "mount yaw (deg)",
+                                                  "mount x (m)",
+                                                  "mount y (m)",
+                                                  "mount z (m)",
+                                                  "stamp offset (s)",
+                                                  "marker yaw in the platform body (deg)",
+                                                  "marker x in the platform body (m)",
+                                                  "marker y in the platform body (m)"};
+  std::array<double, kParams> sigma{};
+  Residuals before, after;  // with the nominal rig, and with this one
+  size_t views_used = 0, views_dropped = 0;
+};
+
+struct RigOptions {
+  double offset_search_s = 0.15;  // the stamp offset is searched over +- this, then refined
+  double offset_step_s = 0.005;
+  size_t min_views = 30;
+  // An estimate less certain than this (one standard deviation) is refused, naming the motion
+  // that would settle it.
+  double max_sigma_deg = 0.1, max_sigma_m = 0.0025, max_sigma_s = 0.001;
+  double max_rms_px = 2.0;  // after calibration: worse, and no one rig explains the views
+};
+
+struct Refusal {
+  std::string why;
+};
+
+// From the nominal rig (the mount as configured, no offsets) to the one that best explains the
+// views, by Levenberg-Marquardt on the corners' reprojection error; views fitting far worse
+// than the rest (a wrong detection) are dropped once.
+std::variant<RigSolution, Refusal> calibrate(const common::CameraModel& camera,
+                                             const std::vector<View>& views, const PoseTrack& drone,
+                                             const PoseTrack& platform, const Rig& nominal,
+                                             const RigOptions& options = {});
+
+}  // namespace alight::ground_station::rig
