@@ -17,42 +17,68 @@ using mission::State;
 
 SimClock::SimClock() { anchor(at(0), 1.0); }
 
+common::Nanos SimClock::by_wall(common::Nanos wall) const {
+  return sim_anchor_ + common::Nanos(static_cast<int64_t>(
+                           static_cast<double>((wall - wall_anchor_).count()) * speed_));
+}
+
 common::Nanos SimClock::now() const {
   const auto w = wall_.now();
   std::lock_guard l(mu_);
-  return sim_anchor_ + common::Nanos(static_cast<int64_t>(static_cast<double>((w - wall_anchor_).count()) * speed_));
+  const auto t = by_wall(w);
+  return bounded_ ? std::min(t, world_) : t;
+}
+
+common::Nanos SimClock::paced() const {
+  const auto w = wall_.now();
+  std::lock_guard l(mu_);
+  return by_wall(w);
 }
 
 void SimClock::sleep_until(common::Nanos deadline) {
-  // Again if the speed changed while it slept: a sleeper never wakes before its deadline.
-  // (Within a microsecond: the wall's nanoseconds times a speed round.)
-  while (now() + std::chrono::microseconds(1) < deadline) {
-    common::Nanos wall_deadline;
-    {
-      std::lock_guard l(mu_);
-      wall_deadline =
-          wall_anchor_ + common::Nanos(static_cast<int64_t>(std::ceil(
-                             static_cast<double>((deadline - sim_anchor_).count()) / speed_)));
+  std::unique_lock l(mu_);
+  while (true) {
+    if (bounded_ && world_ < deadline) {
+      cv_.wait(l);
+      continue;
     }
-    wall_.sleep_until(wall_deadline);
+    // Within a microsecond: the wall's nanoseconds times a speed round.
+    if (by_wall(wall_.now()) + std::chrono::microseconds(1) >= deadline) return;
+    const auto wall_deadline =
+        wall_anchor_ + common::Nanos(static_cast<int64_t>(std::ceil(
+                           static_cast<double>((deadline - sim_anchor_).count()) / speed_)));
+    cv_.wait_until(
+        l, std::chrono::steady_clock::time_point(
+               std::chrono::duration_cast<std::chrono::steady_clock::duration>(wall_deadline)));
   }
 }
 
 void SimClock::anchor(common::Nanos sim, double speed) {
   const auto w = wall_.now();
-  std::lock_guard l(mu_);
-  wall_anchor_ = w;
-  sim_anchor_ = sim;
-  speed_ = speed;
+  {
+    std::lock_guard l(mu_);
+    wall_anchor_ = w;
+    sim_anchor_ = sim;
+    speed_ = speed;
+  }
+  cv_.notify_all();
 }
 
-void SimClock::set_speed(double speed) {
-  const auto w = wall_.now();
-  std::lock_guard l(mu_);
-  sim_anchor_ +=
-      common::Nanos(static_cast<int64_t>(static_cast<double>((w - wall_anchor_).count()) * speed_));
-  wall_anchor_ = w;
-  speed_ = speed;
+void SimClock::world_at(common::Nanos t) {
+  {
+    std::lock_guard l(mu_);
+    world_ = t;
+    bounded_ = true;
+  }
+  cv_.notify_all();
+}
+
+void SimClock::release() {
+  {
+    std::lock_guard l(mu_);
+    bounded_ = false;
+  }
+  cv_.notify_all();
 }
 
 SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCore& core,
@@ -225,33 +251,21 @@ void SimFlight::take_answers(double now_s) {
 
 void SimFlight::pace(double t_s, bool link_up) {
   if (opt_.lockstep && link_up) return;
-  // A world slower than its pace (a slow machine, a sanitizer build) would fall ever further
-  // behind the clock that the link's and the mocap's threads stamp with, until the drone took
-  // its own poses for ones from the future and dropped them. Past 100 ms behind, the clock
-  // follows the world: the run goes slower than asked, and its real-time factor says so.
-  // Lockstep without a link sets the clock back to the world's time. Paced, where the
-  // runner's control loop keeps its schedule on this clock, the clock is never set back (the
-  // loop would stand still until it caught up): it is slowed to 90 % of the pace the world
-  // kept over the last half second of wall time.
   const auto world_now = SimClock::at(t_s);
-  const auto wall = wall_.now();
-  const bool behind = clock_.now() - world_now > std::chrono::milliseconds(100);
-  if (opt_.lockstep) {
-    if (behind) clock_.anchor(world_now, 1.0);
-  } else if (wall - pace_wall_ >= std::chrono::milliseconds(500)) {
-    const double kept = (t_s - pace_world_s_) / common::to_seconds(wall - pace_wall_);
-    if (behind && pace_wall_.count() > 0 && kept > 0) {
-      speed_ = std::min(speed_, 0.9 * kept);
-      clock_.set_speed(speed_);
+  // The world has got this far: the other threads' clock may go on to here (paced).
+  if (runner_) clock_.world_at(world_now);
+  // A world slower than its pace (a slow machine, a sanitizer build) falls behind the wall.
+  // Past 100 ms behind, the wall's time is set back to the world's, so that the run goes
+  // slower than asked (its real-time factor says so) instead of racing to catch up later; the
+  // clock the other threads read never went past the world, so it does not jump.
+  if (clock_.paced() - world_now > std::chrono::milliseconds(100)) {
+    clock_.anchor(world_now, opt_.lockstep ? 1.0 : opt_.speed);
+    if (!std::exchange(behind_told_, true)) {
+      spdlog::warn(
+          "sim: the world runs behind its pace at t = {:.2f} s; the clock follows it (slower than "
+          "asked)",
+          t_s);
     }
-    pace_wall_ = wall;
-    pace_world_s_ = t_s;
-  }
-  if (behind && !std::exchange(behind_told_, true)) {
-    spdlog::warn(
-        "sim: the world runs behind its pace at t = {:.2f} s; the clock follows it (slower than "
-        "asked)",
-        t_s);
   }
   clock_.sleep_until(world_now);
 }
@@ -297,8 +311,8 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   }
   bool link_up = links_.link.connected();
   clock_.anchor(SimClock::at(0), opt_.lockstep ? 1.0 : opt_.speed);
-  speed_ = opt_.speed;
   if (runner_) {
+    clock_.world_at(SimClock::at(0));
     runner_->on_link(link_up);
     runner_->start();
   }
@@ -522,6 +536,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   if (opt_.lockstep) await_answers(std::numeric_limits<double>::infinity(), links_.link.connected());
   cmd = {};
   if (runner_) {
+    clock_.release();
     camera_.close();
     runner_->stop();
     take_runner_events();

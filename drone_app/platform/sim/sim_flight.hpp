@@ -44,8 +44,10 @@
 //    until it is back (the drone's failsafes run on that time).
 namespace alight::drone_app::sim_platform {
 
-// Simulated time as a clock the link and VRPN threads can read: wall time since an anchor,
-// times the speed, from the sim time at that anchor.
+// Simulated time as a clock the link, VRPN and runner threads can read: wall time since an
+// anchor, times the speed, from the sim time at that anchor. Once the world says where it is
+// (paced runs, every step), it is also never ahead of the world: a thread that reads it or
+// sleeps on it sees no instant the world has not reached, however slow the world runs.
 class SimClock final : public common::Clock {
  public:
   SimClock();
@@ -53,18 +55,26 @@ class SimClock final : public common::Clock {
   void sleep_until(common::Nanos deadline) override;
   // From now on, sim time `sim` runs at `speed` times wall time.
   void anchor(common::Nanos sim, double speed);
-  // From now on, sim time runs at `speed` times wall time, on from where it is.
-  void set_speed(double speed);
+  // The world's time, from its thread: the bound on now() from then on, until release().
+  void world_at(common::Nanos t);
+  void release();
+  // The time by the wall alone: what the world keeps its pace against.
+  common::Nanos paced() const;
   // Sim time t_s (from the run's start) on this clock's time line.
   static common::Nanos at(double t_s) { return common::from_seconds(kEpochS + t_s); }
   static double seconds(common::Nanos n) { return common::to_seconds(n) - kEpochS; }
   static constexpr double kEpochS = 1.0;  // sim time 0 is 1 s on the drone's clock: never 0
 
  private:
+  common::Nanos by_wall(common::Nanos wall) const;  // with mu_ held
+
   common::SteadyClock wall_;
   mutable std::mutex mu_;
+  std::condition_variable cv_;  // the world moved, or the anchor did
   common::Nanos wall_anchor_{0}, sim_anchor_{0};
   double speed_ = 1.0;
+  bool bounded_ = false;
+  common::Nanos world_{0};
 };
 
 struct SimOptions {
@@ -156,9 +166,6 @@ class SimFlight {
   std::optional<hal::Platform> devices_;
   std::unique_ptr<FlightRunner> runner_;
   std::vector<Event> runner_events_;  // guarded by mu_
-  // Paced: the world's own pace, measured, for a clock that it cannot keep up with.
-  common::Nanos pace_wall_{0};
-  double pace_world_s_ = 0, speed_ = 1.0;
   protocol::JpegEncoder encoder_;
   common::SteadyClock wall_;
   protocol::vrpn::AxisTransform to_mocap_;  // world to the mocap system's axes, for our server

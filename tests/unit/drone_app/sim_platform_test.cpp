@@ -85,25 +85,33 @@ TEST(SimClock, RunsAtItsSpeedFromItsAnchor) {
   EXPECT_DOUBLE_EQ(SimClock::seconds(SimClock::at(3.25)), 3.25);
 }
 
-// A clock slowed while a thread sleeps on it (a paced world that cannot keep up) goes on from
-// where it was, and the sleeper does not wake before its deadline on the slower clock.
-TEST(SimClock, SlowedWhileASleeperWaitsItNeitherJumpsNorWakesItEarly) {
+// Bounded by the world, the clock is never ahead of it: a sleeper wakes once the world has
+// reached its deadline, however far the wall has gone; released, it follows the wall again.
+TEST(SimClock, BoundedByTheWorldNeitherReadsNorWakesAheadOfIt) {
   SimClock c;
   c.anchor(SimClock::at(0), 4.0);
-  const auto deadline = c.now() + common::from_seconds(0.4);  // 100 ms of wall time at 4x
-  common::Nanos woke{0};
+  c.world_at(SimClock::at(0.01));
+  const auto deadline = SimClock::at(0.02);
+  std::atomic<bool> woke{false};
   std::thread sleeper([&] {
     c.sleep_until(deadline);
-    woke = c.now();
+    woke = true;
   });
-  std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  const auto before = c.now();
-  c.set_speed(1.0);
-  const auto after = c.now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(30));  // 120 ms of the wall's sim time
+  EXPECT_EQ(c.now(), SimClock::at(0.01));
+  EXPECT_GT(c.paced(), SimClock::at(0.1));
+  EXPECT_FALSE(woke);
+  c.world_at(SimClock::at(0.015));
+  std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  EXPECT_FALSE(woke);
+  c.world_at(SimClock::at(0.02));
   sleeper.join();
-  EXPECT_GE(after, before);
-  EXPECT_LT(common::to_seconds(after - before), 0.01);
-  EXPECT_GE(woke + std::chrono::microseconds(1), deadline);
+  EXPECT_TRUE(woke);
+  // The world stopped: a sleeper past its last time wakes by the wall alone.
+  c.release();
+  const auto later = c.now() + common::from_seconds(0.04);
+  c.sleep_until(later);
+  EXPECT_GE(c.now(), later);
 }
 
 // The devices keep hal's contracts as the drone's drivers do.
