@@ -345,9 +345,11 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   opt.jpeg_quality = scenario.camera.jpeg_quality;
   opt.speed = args.speed;
   opt.answer_timeout_s = args.answer_timeout_s;
-  sp::SimFlight flight(scenario, world, core, control,
-                       sp::SimLinks{link, mocap_server, mocap_client.get(), *protocol::vrpn::axis_preset(mocap.frame, mocap.scale)},
-                       sim_clock, opt);
+  sp::SimFlight flight(
+      scenario, world, core, control,
+      sp::SimLinks{link, mocap_server, mocap_client.get(),
+                   *protocol::vrpn::axis_preset(mocap.frame, mocap.scale), recorder.pose_handler()},
+      sim_clock, opt);
   flight_ptr = &flight;
   link.start();
   if (mocap_client) mocap_client->start();

@@ -38,12 +38,13 @@ add_library(alight_ground
   drone_sessions.cpp
   operator_console.cpp
   process_memory.cpp
+  rig_commands.cpp
   terminal.cpp
   vision_commands.cpp
 )
 add_library(alight::ground ALIAS alight_ground)
 target_link_libraries(alight_ground
-  PUBLIC alight::protocol alight::common alight::vision alight::vrpn alight::estimation
+  PUBLIC alight::protocol alight::common alight::vision alight::vrpn alight::estimation alight::rig
   PRIVATE NLopt::nlopt_cxx alight_warnings)
 
 add_executable(ground_station main.cpp)

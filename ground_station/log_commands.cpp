@@ -20,15 +20,11 @@
 #include "protocol/log/flight_log.hpp"
 
 namespace alight::ground_station {
-namespace {
-
 namespace lg = protocol::log;
 
-// Gives every record of a log to `each`, in file order, reading it as a stream (memory stays
-// bounded however long the log), then logs what was skipped unless told not to (a second pass
-// over the same file). nullopt when the file cannot be opened.
-std::optional<lg::ReadStats> each_record(const std::string& file, const std::function<void(const lg::Record&)>& each,
-                                         bool warn = true) {
+std::optional<lg::ReadStats> each_record(const std::string& file,
+                                         const std::function<void(const lg::Record&)>& each,
+                                         bool warn) {
   lg::Reader reader;
   std::string error;
   if (!reader.open(file, error)) {
@@ -42,6 +38,8 @@ std::optional<lg::ReadStats> each_record(const std::string& file, const std::fun
   }
   return reader.stats();
 }
+
+namespace {
 
 // What a first pass over a ground-station log keeps: its header, the sequences the filter sees
 // and the target's truth, but no pixels.

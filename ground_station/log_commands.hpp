@@ -1,7 +1,11 @@
 #pragma once
 
+#include <functional>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "protocol/log/flight_log.hpp"
 
 // `ground_station log info|export` and `ground_station replay`: the recorder's files, read back.
 namespace alight::ground_station {
@@ -35,6 +39,13 @@ struct TuneOptions {
   bool force = false;   // overwrite out
   std::string json;
 };
+
+// Every record of a log file to `each`, in file order, read as a stream (memory stays bounded
+// however long the log); nullopt (the reason logged) when the file cannot be opened. With
+// warn, what the reader skipped (damaged records, a cut end) is logged after.
+std::optional<protocol::log::ReadStats> each_record(
+    const std::string& file, const std::function<void(const protocol::log::Record&)>& each,
+    bool warn = true);
 
 int run_log_info(const LogInfoOptions& o);
 int run_tune(const TuneOptions& o);

@@ -2,10 +2,9 @@
 // state.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
-
-#include <CLI/CLI.hpp>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/posix/stream_descriptor.hpp>
 #include <boost/asio/steady_timer.hpp>
@@ -27,24 +26,25 @@
 #include "common/logging.hpp"
 #include "common/printable.hpp"
 #include "common/service_loop.hpp"
-#include "ground_station/estimation/target_filter.hpp"
-#include "ground_station/frame_annotator.hpp"
-#include "ground_station/frame_handler.hpp"
 #include "ground_station/command_client.hpp"
 #include "ground_station/drone_sessions.hpp"
+#include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/filter_tuning.hpp"
+#include "ground_station/frame_annotator.hpp"
+#include "ground_station/frame_handler.hpp"
 #include "ground_station/ground_setup.hpp"
 #include "ground_station/log_commands.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/operator_console.hpp"
 #include "ground_station/process_memory.hpp"
+#include "ground_station/rig_commands.hpp"
 #include "ground_station/session_pipeline.hpp"
 #include "ground_station/terminal.hpp"
 #include "ground_station/video_sink.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "ground_station/vision_commands.hpp"
-#include "protocol/link/link_server.hpp"
 #include "protocol/auth.hpp"
+#include "protocol/link/link_server.hpp"
 #include "protocol/log/recorder.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
@@ -541,8 +541,16 @@ int main(int argc, char** argv) {
   tune_cmd->add_option("--out", tune.out, "the preset to write (default: config/kf_tuned.yaml)");
   tune_cmd->add_flag("--force", tune.force, "replace --out if it exists");
   tune_cmd->add_option("--json", tune.json, "also write the figures to this JSON file");
+  auto* rig_cmd =
+      app.add_subcommand("calibrate-rig",
+                         "from drone_app logs of a flight over the marker: the camera's mount in "
+                         "the drone's mocap body, the images' "
+                         "stamp offset and the marker's place in the platform's mocap body");
+  ground_station::CalibrateRigOptions rig;
+  rig_cmd->add_option("files", rig.files, "drone_app .alog files (drone_app --record DIR)")
+      ->required();
   // The common options (--key, --config, --set, --log-level) may also follow these.
-  for (auto* sub : {serve_cmd, command_cmd, replay_cmd, tune_cmd}) sub->fallthrough();
+  for (auto* sub : {serve_cmd, command_cmd, replay_cmd, tune_cmd, rig_cmd}) sub->fallthrough();
   app.require_subcommand(0, 1);
   if (const auto code = common::parse_command_line(app, argc, argv)) return *code;
 
@@ -560,6 +568,11 @@ int main(int argc, char** argv) {
     if (log_export_cmd->parsed()) return ground_station::run_log_export(log_export);
     if (log_plot_cmd->parsed()) return ground_station::run_log_plot(log_plot);
     if (tune_cmd->parsed()) return ground_station::run_tune(tune);
+    if (rig_cmd->parsed()) {
+      rig.config_file = opts.config_file;
+      rig.overrides = opts.overrides;
+      return ground_station::run_calibrate_rig(rig);
+    }
     if (command_cmd->parsed()) return ground_station::run_command(opts, command_opts);
     if (keygen_cmd->parsed()) {
       if (const auto why = protocol::auth::create_key_file(keygen_file); !why.empty()) {

@@ -244,6 +244,30 @@ class Ports(unittest.TestCase):
         self.assertTrue(again[0] and again[0]["landed"], again)
 
 
+class RigCalibration(unittest.TestCase):
+    def test_a_landing_without_a_turn_is_refused_naming_the_turn_and_the_stations_log_is_refused(self):
+        """lab_static's landing (take-off, align, descend: no yaw) leaves the camera's offset in
+        the body and the marker's in the platform undetermined; calibrate-rig says so, and that
+        it reads the drone's log, not the station's."""
+        d = work_dir("rig_lab_static")
+        logs = os.path.join(d, "logs")
+        shutil.rmtree(logs, ignore_errors=True)
+        s, _ = alight_sim.run_flight(BIN, "lab_static", d, lockstep=True, video=False,
+                                     drone_args=("--record", logs), ground_args=("--record", logs))
+        self.assertIsNotNone(s, "no summary")
+        drone = [os.path.join(logs, f) for f in os.listdir(logs) if f.startswith("drone_app-")]
+        ground = [os.path.join(logs, f) for f in os.listdir(logs) if f.startswith("ground_station-")]
+        gs = os.path.join(BIN, "ground_station")
+        r = subprocess.run([gs, "calibrate-rig", drone[0]], capture_output=True, text=True, timeout=600)
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertRegex(r.stdout, r"the marker found in [1-9]\d\d")
+        self.assertIn("cannot calibrate: this flight does not determine the camera's offset in the body from the "
+                      "marker's in the platform: turn the drone (yaw) over the marker", r.stdout)
+        r = subprocess.run([gs, "calibrate-rig", ground[0]], capture_output=True, text=True, timeout=600)
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertIn("calibrate-rig reads drone_app's", r.stderr)
+
+
 class Operator(unittest.TestCase):
     def command(self, f, *args, key=True, timeout_s=10):
         gs = os.path.join(BIN, "ground_station")

@@ -60,6 +60,7 @@ void InProcessMocap::deliver(double now_s) {
     const auto payload = std::span<const uint8_t>(pending_.front().bytes).subspan(vrpn::kHeaderSize, h.payload_size());
     if (auto pose = session_.on_message(h, payload, static_cast<int64_t>(std::llround((pending_.front().due_s + epoch_s_) * 1e9)))) {
       latest_[pose->body] = *pose;
+      if (on_pose_) on_pose_(*pose);
     }
     pending_.pop_front();
   }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <deque>
+#include <functional>
 #include <optional>
 
 #include "protocol/vrpn/client_session.hpp"
@@ -26,6 +27,10 @@ class InProcessMocap {
   void push(size_t body, const protocol::vrpn::FeedSample& s);
   // Delivers what is due by now_s; the newest pose of each body so far.
   void deliver(double now_s);
+  // Called with each pose as it is delivered.
+  void on_pose(std::function<void(const protocol::vrpn::BodyPose&)> handler) {
+    on_pose_ = std::move(handler);
+  }
   const std::optional<protocol::vrpn::BodyPose>& latest(size_t body) const { return latest_[body]; }
 
  private:
@@ -41,6 +46,7 @@ class InProcessMocap {
   uint32_t seq_ = 0;
   std::deque<Pending> pending_;
   std::vector<std::optional<protocol::vrpn::BodyPose>> latest_;
+  std::function<void(const protocol::vrpn::BodyPose&)> on_pose_;
 };
 
 }  // namespace alight::drone_app::sim_platform

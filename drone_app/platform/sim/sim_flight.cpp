@@ -100,7 +100,10 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
       mocap_delay_(scenario.mocap_latency_s, scenario.mocap_latency_jitter_s,
                    scenario.seed * 7919u + 12) {
   report_.set_scenario(sc_.name, sc_.seed);
-  if (opt_.lockstep) return;
+  if (opt_.lockstep) {
+    if (links_.on_pose) in_process_.on_pose(links_.on_pose);
+    return;
+  }
   if (!links_.mocap_client)
     throw std::invalid_argument("SimFlight: a paced run needs the drone's own mocap client");
   drone_pose_.emplace(*links_.mocap_client, 0);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -96,6 +97,9 @@ struct SimLinks {
   protocol::vrpn::MocapServer& mocap_server;
   protocol::vrpn::MocapClient* mocap_client;  // paced mode: the drone's own VRPN client
   protocol::vrpn::AxisTransform mocap_axes;   // the mocap system's axes, as configured
+  // Lockstep: each pose the in-process mocap delivers (to the drone's recorder, as the paced
+  // mode's client hands it its poses).
+  std::function<void(const protocol::vrpn::BodyPose&)> on_pose = {};
 };
 
 class SimFlight {

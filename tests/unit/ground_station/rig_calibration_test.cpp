@@ -50,7 +50,7 @@ struct Motion {
   double tilt_rad = 3 * kDeg;
 };
 
-struct Fixture : ::testing::Test {
+struct RigFlight : ::testing::Test {
   common::CameraModel camera =
       common::load_camera_model(common::config_path("camera_ardrone2_bottom.yaml"));
   common::MarkerLayout layout =
@@ -59,7 +59,7 @@ struct Fixture : ::testing::Test {
   // Where the marker is: 0.2 m above the floor, turned 0.3 rad.
   Eigen::Isometry3d T_world_target;
 
-  Fixture() {
+  RigFlight() {
     const auto mount = common::extrinsics(common::CameraConfig{});
     nominal.T_body_cam = pose(mount.t_body_cam, mount.q_body_cam.toRotationMatrix());
     // The target frame's z is up, the platform body's down (the station's convention).
@@ -130,7 +130,7 @@ struct Fixture : ::testing::Test {
   }
 };
 
-TEST_F(Fixture, ACalibrationFlightGivesTheMountTheStampOffsetAndTheMarkerInThePlatform) {
+TEST_F(RigFlight, ACalibrationFlightGivesTheMountTheStampOffsetAndTheMarkerInThePlatform) {
   const auto f = fly(Motion{});
   ASSERT_GT(f.views.size(), 500u);
   const auto result = calibrate(camera, f.views, f.drone, f.platform, nominal);
@@ -155,7 +155,7 @@ TEST_F(Fixture, ACalibrationFlightGivesTheMountTheStampOffsetAndTheMarkerInThePl
 // Without a turn, only the drone's tilts tell the camera's offset in the body from the
 // marker's in the platform (the one turns with the drone, the other does not): the half degree
 // of a calm hover is not enough. (Three degrees of tilt settle them to 1.5 mm.)
-TEST_F(Fixture, AFlightThatNeverTurnsIsRefusedForTheOffsets) {
+TEST_F(RigFlight, AFlightThatNeverTurnsIsRefusedForTheOffsets) {
   Motion m;
   m.yaw = [](double) { return 0.2; };
   m.tilt_rad = 0.5 * kDeg;
@@ -166,7 +166,7 @@ TEST_F(Fixture, AFlightThatNeverTurnsIsRefusedForTheOffsets) {
   EXPECT_NE(r->why.find("turn the drone (yaw) over the marker"), std::string::npos) << r->why;
 }
 
-TEST_F(Fixture, AHoverThatNeverMovesIsRefusedForTheStampOffset) {
+TEST_F(RigFlight, AHoverThatNeverMovesIsRefusedForTheStampOffset) {
   Motion m;
   m.height = [](double) { return 0.8; };
   m.yaw = [](double) { return 0.2; };
@@ -180,7 +180,7 @@ TEST_F(Fixture, AHoverThatNeverMovesIsRefusedForTheStampOffset) {
       << r->why;
 }
 
-TEST_F(Fixture, NoPlatformBodyOrNoDetectionIsRefusedSayingWhat) {
+TEST_F(RigFlight, NoPlatformBodyOrNoDetectionIsRefusedSayingWhat) {
   const auto f = fly(Motion{}, 4);
   const PoseTrack none;
   const auto no_platform = calibrate(camera, f.views, f.drone, none, nominal);
