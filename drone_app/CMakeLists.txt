@@ -6,6 +6,7 @@ add_library(alight_drone
   control/vertical_speed.cpp
   control/control_params.cpp
   control/quadrotor_control.cpp
+  mission/calibration_pattern.cpp
   mission/mission.cpp
   flight_core.cpp
   flight_runner.cpp

@@ -288,6 +288,17 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
       setpoint_ = hold_;
       hold_psi_ = common::yaw_of(in.pose->q_world_body);
     }
+    // The pattern flies about the marker where the platform's mocap (or else the estimate)
+    // put it when it began: a static marker.
+    if (state_ == State::kCalibrate) {
+      if (const TargetMocap* platform = platform_mocap(in)) {
+        calibration_centre_ = platform->pose.head<3>();
+      } else if (const auto t = target_now(in)) {
+        calibration_centre_ = t->head<3>();
+      } else {
+        calibration_centre_ = hold_ + Eigen::Vector3d(0, 0, mp_.hover_altitude_m);
+      }
+    }
   } else {
     time_in_state_s_ += dt;
   }
@@ -349,6 +360,14 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
       setpoint_.z() = state_ == State::kTouchdown ? floor_z : std::min(floor_z, setpoint_.z() + rate * dt);
       p_d.z() = setpoint_.z();
       if (state_ == State::kDescend && setpoint_.z() < floor_z) v_d.z() = rate;
+      break;
+    }
+    case State::kCalibrate: {
+      const auto pt = mission::pattern_at(mp_.calibration, time_in_state_s_);
+      p_d.head<2>() = calibration_centre_.head<2>() + pt.offset;
+      p_d.z() = calibration_centre_.z() - pt.height_m;
+      v_d.head<2>() = pt.velocity;
+      psi_d = hold_psi_ + pt.yaw_offset_rad;
       break;
     }
     case State::kTargetLost:

@@ -118,6 +118,8 @@ class FlightCore {
   Eigen::Vector3d hold_ = Eigen::Vector3d::Zero();      // where the current state holds or starts
   Eigen::Vector3d setpoint_ = Eigen::Vector3d::Zero();  // the moving setpoint (climbs, descents)
   double hold_psi_ = 0;
+  Eigen::Vector3d calibration_centre_ =
+      Eigen::Vector3d::Zero();  // the marker, when the pattern began
   std::optional<Eigen::Vector4d> last_target_;
   int64_t last_detection_ns_ = 0;  // capture time of the newest answer with a detection
   bool detected_once_ = false;

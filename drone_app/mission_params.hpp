@@ -21,6 +21,9 @@ struct MissionParamsFlat {
   double filter_sigma_ok_m, filter_agree_m, trust_sigma_m, descent_pause_error_m, ground_height_m;
   double sonar_timeout_s, mocap_lost_descent_mps;
   bool follow_target_heading, compensate_latency;
+  bool calibration_flight;
+  double calibration_low_m, calibration_high_m, calibration_leg_s, calibration_yaw_deg,
+      calibration_side_m;
 };
 
 const common::ParamTable<MissionParamsFlat>& mission_param_table();

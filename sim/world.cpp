@@ -73,6 +73,17 @@ Eigen::Isometry3d World::T_cam_target() const {
   return (T_world_body * T_body_cam_).inverse() * vehicle_.T_world_target();
 }
 
+Eigen::Isometry3d World::T_world_plate() const {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = vehicle_.plate_attitude().toRotationMatrix();
+  T.translation() = vehicle_.state().plate_centre(vehicle_.params().plate_height_m);
+  return T;
+}
+
+Eigen::Isometry3d World::T_platform_body_target() const {
+  return (T_world_plate() * platform_pivot_).inverse() * vehicle_.T_world_target();
+}
+
 Eigen::Isometry3d World::T_cam_target_seen() const {
   const auto& c = sc_.camera;
   if (c.vibration_px <= 0) return T_cam_target();
@@ -113,11 +124,7 @@ WorldStep World::step(const std::array<double, 4>& motor_n, double dt) {
       drone_feed_.step(t_, drone_body.translation(), Eigen::Quaterniond(drone_body.linear()));
   mocap_lost_.update(surface_below().z - d.p.z(), d.v.z());
   if (mocap_lost_.struck) out.drone_mocap.reset();
-  const auto& v = vehicle_.state();
-  Eigen::Isometry3d T_world_plate = Eigen::Isometry3d::Identity();
-  T_world_plate.linear() = vehicle_.plate_attitude().toRotationMatrix();
-  T_world_plate.translation() = v.plate_centre(vehicle_.params().plate_height_m);
-  const Eigen::Isometry3d platform_body = T_world_plate * platform_pivot_;
+  const Eigen::Isometry3d platform_body = T_world_plate() * platform_pivot_;
   out.ugv_mocap =
       ugv_feed_.step(t_, platform_body.translation(), Eigen::Quaterniond(platform_body.linear()));
   past_.push_back({t_, T_cam_target_seen()});

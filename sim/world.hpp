@@ -60,6 +60,11 @@ class World {
   bool camera_due() const { return t_ + 1e-9 >= next_frame_s_; }
   CameraShot capture();
   Eigen::Isometry3d T_cam_target() const;  // now, the truth
+  // The rig as it truly is, for judging a calibration of it: the camera in the drone's mocap
+  // body (its mount and the body's pivot together), and the marker in the platform's mocap
+  // body, now.
+  Eigen::Isometry3d T_mocap_body_cam() const { return drone_pivot_.inverse() * T_body_cam_; }
+  Eigen::Isometry3d T_platform_body_target() const;
   // Where the camera looks from now: the truth, shaken by the scenario's vibration.
   Eigen::Isometry3d T_cam_target_seen() const;
   // The surface under the drone now.
@@ -83,6 +88,8 @@ class World {
   };
   Scenario sc_;
   common::CameraExtrinsics mount_;
+  Eigen::Isometry3d T_world_plate()
+      const;  // the plate's body frame (z down), unturned to the target's
   Eigen::Isometry3d T_body_cam_;
   Quadrotor drone_;
   GroundVehicle vehicle_;

@@ -5,6 +5,8 @@
 #include <span>
 #include <string_view>
 
+#include "drone_app/mission/calibration_pattern.hpp"
+
 // The landing mission as data: states, a table of transitions with their
 // triggers and reasons, and a pure next(). Which setpoints each state flies is the runner's
 // business; what may spin the motors is the safety gate's.
@@ -28,8 +30,10 @@ enum class State : uint8_t {
   kAbort,         // operator: hold, then land in place
   kLandInPlace,   // descending at the current x, y on mocap
   kKill,          // operator: motors off at once
+  kCalibrate,  // the calibration flight (mission.calibration_flight): the pattern over the static
+               // marker
 };
-inline constexpr int kStateCount = 17;
+inline constexpr int kStateCount = 18;
 std::string_view name(State s);
 
 // What the mission sees each control cycle. Times are seconds; heights metres, up positive.
@@ -69,6 +73,9 @@ struct Params {
   double link_lost_land_after_s = 5.0;
   double abort_hold_s = 2.0;
   double track_min_s = 3.0;  // moving platform: follow on mocap at least this long
+  // Before the landing, the calibration pattern over a static marker, once it is in view.
+  bool calibration_flight = false;
+  CalibrationPattern calibration;
 };
 
 struct Transition {

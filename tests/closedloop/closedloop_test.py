@@ -4,8 +4,10 @@ judged on the simulator's truth. Each test is one ctest entry:
 """
 
 import argparse
+import csv
 import filecmp
 import json
+import math
 import shutil
 import os
 import re
@@ -266,6 +268,47 @@ class RigCalibration(unittest.TestCase):
         r = subprocess.run([gs, "calibrate-rig", ground[0]], capture_output=True, text=True, timeout=600)
         self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
         self.assertIn("calibrate-rig reads drone_app's", r.stderr)
+
+
+    def test_the_calibration_flight_gives_the_rig_as_the_simulator_made_it(self):
+        """lab_static with the calibration pattern before the landing: calibrate-rig on the
+        drone's log finds the camera in the drone's mocap body within 0.2 degrees and 5 mm, the
+        stamp offset (against the mocap's arrival, so less its latency) within 2 ms, and the
+        marker in the platform's mocap body within 5 mm and 0.2 degrees. The camera's own
+        intrinsics are left true here: calibrate-rig does not estimate them."""
+        d = work_dir("rig_calibration_flight")
+        logs = os.path.join(d, "logs")
+        shutil.rmtree(logs, ignore_errors=True)
+        sets = ["mission.calibration_flight=true", "scenario.duration_s=90", "camera_errors.focal_scale=0",
+                "camera_errors.principal_point_px=[0,0]", "camera_errors.distortion=[0,0,0,0,0]"]
+        s, _ = alight_sim.run_flight(BIN, "lab_static", d, lockstep=True, video=False,
+                                     drone_args=["--record", logs] + [a for o in sets for a in ("--set", o)])
+        self.assertIsNotNone(s, "no summary")
+        self.assertTrue(s["landed"], s["outcome"])
+        with open(os.path.join(d, "events.csv")) as f:
+            st = [r["state"] for r in csv.DictReader(f)]
+        self.assertLess(st.index("Calibrate"), st.index("Descend"), st)
+        drone = [os.path.join(logs, f) for f in os.listdir(logs) if f.startswith("drone_app-")]
+        r = subprocess.run([os.path.join(BIN, "ground_station"), "calibrate-rig", drone[0]], capture_output=True,
+                           text=True, timeout=600)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        out = r.stdout
+        truth = s["rig_truth"]
+        q = [float(v) for v in re.search(r"camera\.q_body_cam=\[([^\]]+)\]", out).group(1).split(",")]
+        t = [float(v) for v in re.search(r"camera\.t_body_cam=\[([^\]]+)\]", out).group(1).split(",")]
+        dot = abs(sum(a * b for a, b in zip(q, truth["body_cam"]["q"])))
+        self.assertLess(math.degrees(2 * math.acos(min(1.0, dot))), 0.2, out)
+        self.assertLess(math.dist(t, truth["body_cam"]["t"]), 0.005, out)
+        offset_ms = float(re.search(r"stamp offset\s+([+-][\d.]+) ms", out).group(1))
+        self.assertAlmostEqual(offset_ms, 1e3 * (truth["stamp_offset_s"] - truth["mocap_latency_s"]), delta=2.0)
+        m = re.search(r"turned ([+-][\d.]+) deg about its z \(\+- [\d.]+\), at x ([+-][\d.]+) y ([+-][\d.]+) m", out)
+        # The marker's frame is the platform body's turned over about x (z up), which leaves its
+        # x axis where it was: the printed turn is that axis's heading in the body.
+        w, x, y, z = truth["platform_target"]["q"]
+        yaw = math.degrees(math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+        self.assertLess(abs(float(m.group(1)) - yaw), 0.2, (out, yaw))
+        self.assertLess(math.dist([float(m.group(2)), float(m.group(3))], truth["platform_target"]["t"][:2]), 0.005,
+                        out)
 
 
 class Operator(unittest.TestCase):

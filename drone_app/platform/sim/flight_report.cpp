@@ -199,6 +199,23 @@ std::string FlightReport::to_json(const Summary& s, const std::string& scenario,
   } else {
     o << "null";
   }
+  o << ",\n  \"rig_truth\": ";
+  if (const auto& r = s.rig) {
+    auto pose = [&](const Eigen::Isometry3d& T) {
+      const Eigen::Quaterniond q(T.linear());
+      o << "{\"q\": [" << num(q.w()) << ", " << num(q.x()) << ", " << num(q.y()) << ", "
+        << num(q.z()) << "], \"t\": [" << num(T.translation().x()) << ", "
+        << num(T.translation().y()) << ", " << num(T.translation().z()) << "]}";
+    };
+    o << "{\"body_cam\": ";
+    pose(r->T_body_cam);
+    o << ", \"platform_target\": ";
+    pose(r->T_platform_target);
+    o << ", \"stamp_offset_s\": " << num(r->stamp_offset_s)
+      << ", \"mocap_latency_s\": " << num(r->mocap_latency_s) << "}";
+  } else {
+    o << "null";
+  }
   o << "\n}\n";
   return o.str();
 }

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -71,6 +72,15 @@ struct Summary {
   double wall_time_s = 0;
   // The drone's control loop, where it ran on its own thread (paced runs), in simulated time.
   std::optional<common::LoopStats> control_loop;
+  // The rig as the simulator made it, to judge a calibration from this flight's log by
+  // (ground_station calibrate-rig): the camera in the drone's mocap body, the marker in the
+  // platform's, the images' stamp offset and the mocap's mean latency.
+  struct Rig {
+    Eigen::Isometry3d T_body_cam = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d T_platform_target = Eigen::Isometry3d::Identity();
+    double stamp_offset_s = 0, mocap_latency_s = 0;
+  };
+  std::optional<Rig> rig;
 };
 
 class FlightReport {

@@ -30,6 +30,7 @@ fuzz_target(vrpn ${root}/protocol/vrpn/client_session.cpp ${root}/protocol/vrpn/
   ${root}/protocol/vrpn/wire.cpp)
 fuzz_target(flight_log ${protocol_sources} ${root}/protocol/log/flight_log.cpp)
 fuzz_target(flight_core ${root}/drone_app/flight_core.cpp ${root}/drone_app/mission/mission.cpp
+  ${root}/drone_app/mission/calibration_pattern.cpp
   ${root}/drone_app/control/attitude_estimator.cpp ${root}/drone_app/control/quadrotor_control.cpp
   ${root}/drone_app/control/land_detector.cpp ${root}/drone_app/control/vertical_speed.cpp
   ${root}/common/quaternion.cpp)

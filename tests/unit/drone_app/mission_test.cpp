@@ -284,3 +284,62 @@ TEST(Mission, MotorsGate) {
 
 }  // namespace
 }  // namespace alight::drone_app::mission
+
+namespace alight::drone_app::mission {
+namespace {
+
+// The calibration flight: from Hover once the marker is in view, the pattern, then the landing
+// as always; the failsafes and the operator's land apply during it as in any flight.
+TEST(Mission, TheCalibrationFlightFliesThePatternBeforeTheLanding) {
+  Params p;
+  p.calibration_flight = true;
+  auto go = [&](State from, const Inputs& in) { return next(from, in, p); };
+  Inputs i = healthy();
+  i.time_in_state_s = 0;
+  ASSERT_TRUE(go(State::kHover, i));
+  EXPECT_EQ(go(State::kHover, i)->to, State::kCalibrate);
+  i.target_fresh = false;
+  EXPECT_FALSE(go(State::kHover, i));      // not before the marker is in view
+  EXPECT_FALSE(go(State::kCalibrate, i));  // and its loss is no failsafe here: it flies on mocap
+  i = healthy();
+  i.moving_platform = true;
+  EXPECT_EQ(go(State::kHover, i)->to,
+            State::kTrackOnMocap);  // a moving platform is not calibrated on
+  i = healthy();
+  i.time_in_state_s = p.calibration.duration_s() - 0.01;
+  EXPECT_FALSE(go(State::kCalibrate, i));
+  i.time_in_state_s = p.calibration.duration_s();
+  EXPECT_EQ(go(State::kCalibrate, i)->to, State::kAlign);
+  i = healthy();
+  i.land = true;
+  EXPECT_EQ(go(State::kCalibrate, i)->to, State::kAlign);
+  i = healthy();
+  i.mocap_fresh = false;
+  EXPECT_EQ(go(State::kCalibrate, i)->to, State::kMocapLost);
+  i = healthy();
+  i.link_up = false;
+  EXPECT_EQ(go(State::kCalibrate, i)->to, State::kLinkLost);
+  EXPECT_EQ(name(State::kCalibrate), "Calibrate");
+  EXPECT_TRUE(motors_allowed(State::kCalibrate));
+  // Without the calibration flight, Hover goes to Align as it always did.
+  EXPECT_EQ(next(State::kHover, healthy(), kParams)->to, State::kAlign);
+}
+
+TEST(CalibrationPattern, ThreeHeightsASweepAndSidewaysMovesWithTheirRates) {
+  const CalibrationPattern p;
+  EXPECT_DOUBLE_EQ(pattern_at(p, 1).height_m, 0.6);
+  EXPECT_DOUBLE_EQ(pattern_at(p, 17).height_m, 1.0);
+  EXPECT_DOUBLE_EQ(pattern_at(p, 47).height_m, 1.4);
+  double max_yaw = 0, max_x = 0;
+  for (double t = 0; t < p.duration_s(); t += 0.05) {
+    const auto a = pattern_at(p, t), b = pattern_at(p, t + 1e-6);
+    EXPECT_NEAR(((b.offset - a.offset) / 1e-6 - a.velocity).norm(), 0, 1e-4) << t;
+    max_yaw = std::max(max_yaw, std::abs(a.yaw_offset_rad));
+    max_x = std::max(max_x, std::abs(a.offset.x()));
+  }
+  EXPECT_NEAR(max_yaw, p.yaw_rad, 0.01);
+  EXPECT_NEAR(max_x, p.side_m, 0.001);
+}
+
+}  // namespace
+}  // namespace alight::drone_app::mission
