@@ -161,7 +161,6 @@ void SimFlight::on_command(const protocol::Command& c) {
 }
 
 std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
-  if (!opt_.lockstep) return drone_pose_ ? drone_pose_->latest() : std::nullopt;
   in_process_.deliver(now_s);
   const auto& p = in_process_.latest(0);
   if (!p) return std::nullopt;
@@ -169,9 +168,7 @@ std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
 }
 
 std::optional<TargetMocap> SimFlight::target_mocap() const {
-  const std::optional<vrpn::BodyPose> p = opt_.lockstep            ? in_process_.latest(1)
-                                          : links_.mocap_client ? links_.mocap_client->latest(1)
-                                                                : std::nullopt;
+  const auto& p = in_process_.latest(1);
   if (!p) return std::nullopt;
   return to_target_mocap(to_pose_sample(*p));
 }

@@ -145,6 +145,7 @@ class SimFlight {
   // simulated time as if the world had stopped for it.
   void await_answers(double due_by_s, bool link_up);
   void take_answers(double now_s);
+  // Lockstep: the drone's and the platform's mocap as the in-process client has them.
   std::optional<hal::PoseSample> pose_now(double now_s);
   std::optional<TargetMocap> target_mocap() const;
   void pace(double t_s, bool link_up);
