@@ -16,6 +16,9 @@ mission:
   descent_rate_mps: 0.2     # ours: slow, to keep the images sharp (the paper gives no rate)
   touchdown_height_m: 0.15  # ours: the paper stops at "a constant height small enough" (section V)
   link_lost_land_after_s: 5.0
+  # true: before landing, fly the calibration pattern over the static marker and record it for
+  # ground_station calibrate-rig (the mission.calibration_* keys shape the pattern).
+  calibration_flight: false
 mocap:
   enabled: true
   server: 127.0.0.1:3883  # the VRPN server; with --platform sim, where the simulator serves it

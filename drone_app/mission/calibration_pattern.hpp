@@ -1,6 +1,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <numbers>
 
 // The flight that calibrates the rig (ground_station calibrate-rig): over a static marker, at
 // three heights in turn, a slow yaw sweep and small sideways moves at once. The turns tell the
@@ -12,7 +13,8 @@ namespace alight::drone_app::mission {
 struct CalibrationPattern {
   double low_m = 0.6, high_m = 1.4;  // heights over the marker, first and last (the middle between)
   double leg_s = 16;                 // time at each height
-  double yaw_rad = 0.8;              // the sweep's amplitude about the heading it began with
+  double yaw_rad =
+      45 * std::numbers::pi / 180;   // the sweep's amplitude about the heading it began with
   double side_m = 0.15;              // the sideways moves' amplitude, on each axis
   double duration_s() const { return 3 * leg_s; }
 };
