@@ -549,6 +549,11 @@ int main(int argc, char** argv) {
   ground_station::CalibrateRigOptions rig;
   rig_cmd->add_option("files", rig.files, "drone_app .alog files (drone_app --record DIR)")
       ->required();
+  rig_cmd->add_option("--intrinsics", rig.intrinsics_out,
+                      "also estimate the camera's focal lengths, principal point and k1 (k2 kept), "
+                      "and write them to "
+                      "this calibration file");
+  rig_cmd->add_flag("--force", rig.force, "replace the --intrinsics file if it exists");
   // The common options (--key, --config, --set, --log-level) may also follow these.
   for (auto* sub : {serve_cmd, command_cmd, replay_cmd, tune_cmd, rig_cmd}) sub->fallthrough();
   app.require_subcommand(0, 1);

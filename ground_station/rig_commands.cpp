@@ -4,11 +4,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 
 #include "common/cli.hpp"
 #include "ground_station/ground_setup.hpp"
 #include "ground_station/log_commands.hpp"
 #include "ground_station/rig/rig_calibration.hpp"
+#include "ground_station/vision/calibration.hpp"
 #include "ground_station/vision/marker_detector.hpp"
 #include "ground_station/vision/marker_pose.hpp"
 #include "protocol/image_codec.hpp"
@@ -112,6 +114,11 @@ std::string vec(const Eigen::Vector3d& v, int decimals) {
 
 int run_calibrate_rig(const CalibrateRigOptions& o) {
   const auto setup = load_ground_setup(o.config_file, "kf_paper_moving.yaml", o.overrides);
+  // Before reading the logs, not after.
+  if (!o.intrinsics_out.empty() && std::filesystem::exists(o.intrinsics_out) && !o.force) {
+    spdlog::critical("calibrate-rig: {} exists: --force replaces it", o.intrinsics_out);
+    return common::kExitFailure;
+  }
   Flights flights;
   for (size_t i = 0; i < o.files.size(); ++i) {
     std::string error;
@@ -135,8 +142,10 @@ int run_calibrate_rig(const CalibrateRigOptions& o) {
       "platform poses\n",
       flights.images, o.files.size(), flights.views.size(), flights.drone.size(),
       flights.platform.size());
-  const auto result =
-      rig::calibrate(setup.camera, flights.views, flights.drone, flights.platform, nominal);
+  rig::RigOptions options;
+  options.intrinsics = !o.intrinsics_out.empty();
+  const auto result = rig::calibrate(setup.camera, flights.views, flights.drone, flights.platform,
+                                     nominal, options);
   if (const auto* r = std::get_if<rig::Refusal>(&result)) {
     std::printf("calibrate-rig: cannot calibrate: %s\n", r->why.c_str());
     return common::kExitFailure;
@@ -150,10 +159,12 @@ int run_calibrate_rig(const CalibrateRigOptions& o) {
   std::printf("                       configured   calibrated\n");
   std::printf("  reprojection         %7.2f px   %7.2f px   (RMS over the corners)\n",
               s.before.reprojection_px, s.after.reprojection_px);
+  // The marker by the camera is each image's PnP pose, solved through the configured camera.
   std::printf(
-      "  marker position      %7.2f cm   %7.2f cm   (RMS: by the camera minus by the platform's "
+      "  marker position      %7.2f cm   %7.2f cm   (RMS: by the camera%s minus by the platform's "
       "mocap)\n",
-      s.before.position_cm, s.after.position_cm);
+      s.before.position_cm, s.after.position_cm,
+      options.intrinsics ? " through the configured intrinsics" : "");
   const Eigen::AngleAxisd turn(s.rig.T_body_cam.linear() * nominal.T_body_cam.linear().transpose());
   const Eigen::Vector3d w = turn.angle() * turn.axis() / kDeg;
   std::printf("  camera in the drone's mocap body, from the configured mount:\n");
@@ -175,6 +186,32 @@ int run_calibrate_rig(const CalibrateRigOptions& o) {
       "(+- %.4f, %.4f)\n",
       std::atan2(shift.linear()(1, 0), shift.linear()(0, 0)) / kDeg, sg[7], shift.translation().x(),
       shift.translation().y(), sg[8], sg[9]);
+  if (options.intrinsics) {
+    const auto& c = s.camera;
+    const auto& g = setup.camera;
+    std::printf("  the camera's own, from its calibration file's:\n");
+    std::printf("    fx %.2f fy %.2f px (+- %.2f, %.2f), from %.2f %.2f\n", c.fx, c.fy, sg[10],
+                sg[11], g.fx, g.fy);
+    std::printf("    cx %.2f cy %.2f px (+- %.2f, %.2f), from %.2f %.2f\n", c.cx, c.cy, sg[12],
+                sg[13], g.cx, g.cy);
+    std::printf("    k1 %+.4f (+- %.4f), from %+.4f; k2 kept at the file's %+.4f\n", c.dist[0],
+                sg[14], g.dist[0], g.dist[1]);
+    vision::CalibrationResult cal;
+    cal.camera = c;
+    cal.rms_reprojection_px = s.after.reprojection_px;
+    cal.images_used = s.views_used;
+    cv::FileStorage fs(o.intrinsics_out, cv::FileStorage::WRITE);
+    if (!fs.isOpened()) {
+      spdlog::critical("calibrate-rig: cannot write {}", o.intrinsics_out);
+      return common::kExitFailure;
+    }
+    vision::write_camera_keys(fs, cal);
+    fs << "calibrated_from"
+       << "the landing marker's corners in flight, with the mocap (ground_station calibrate-rig)";
+    fs.release();
+    std::printf("  wrote %s: the ground station reads it with --set camera.calibration=%s\n",
+                o.intrinsics_out.c_str(), o.intrinsics_out.c_str());
+  }
   Eigen::Quaterniond q(s.rig.T_body_cam.linear());
   if (q.w() < 0) q.coeffs() *= -1;
   std::printf(

@@ -10,6 +10,8 @@ struct CalibrateRigOptions {
   std::vector<std::string> files;  // drone_app logs
   std::string config_file;  // the station's: the camera, the marker and the mount as configured
   std::vector<std::string> overrides;
+  std::string intrinsics_out;  // non-empty: estimate the intrinsics too, and write them here
+  bool force = false;          // replace intrinsics_out if it exists
 };
 
 int run_calibrate_rig(const CalibrateRigOptions& o);

@@ -65,6 +65,7 @@ class World {
   // body, now.
   Eigen::Isometry3d T_mocap_body_cam() const { return drone_pivot_.inverse() * T_body_cam_; }
   Eigen::Isometry3d T_platform_body_target() const;
+  const common::CameraModel& camera_model() const { return camera_.camera(); }  // as it truly is
   // Where the camera looks from now: the truth, shaken by the scenario's vibration.
   Eigen::Isometry3d T_cam_target_seen() const;
   // The surface under the drone now.

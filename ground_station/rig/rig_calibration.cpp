@@ -1,8 +1,9 @@
 #include "ground_station/rig/rig_calibration.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <cassert>
 #include <cmath>
 #include <numbers>
 #include <unsupported/Eigen/NonLinearOptimization>
@@ -44,7 +45,8 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180;
 constexpr int kN = RigSolution::kParams;
-constexpr int kOffset = 6;  // the stamp offset's index
+constexpr int kOffset = 6;       // the stamp offset's index
+constexpr int kIntrinsics = 10;  // the first of the camera's own
 using Params = Eigen::Matrix<double, kN, 1>;
 
 // The unknowns as increments on the nominal rig, scaled so that each is of order one: mrad
@@ -64,6 +66,18 @@ Rig rig_of(const Rig& nominal, const Params& x) {
   shift.translation() = Eigen::Vector3d(1e-3 * x[8], 1e-3 * x[9], 0);
   r.T_platform_target = shift * nominal.T_platform_target;
   return r;
+}
+
+// The camera's own unknowns as increments on the given camera: px, and hundredths for k1, k2.
+common::CameraModel camera_of(const common::CameraModel& given, const Params& x) {
+  common::CameraModel c = given;
+  c.fx += x[kIntrinsics];
+  c.fy += x[kIntrinsics + 1];
+  c.cx += x[kIntrinsics + 2];
+  c.cy += x[kIntrinsics + 3];
+  c.dist[0] += 0.01 * x[kIntrinsics + 4];
+  c.dist[1] += 0.01 * x[kIntrinsics + 5];
+  return c;
 }
 
 struct Poses {
@@ -89,7 +103,7 @@ struct Reprojection {
   using ValueType = Eigen::VectorXd;
   using JacobianType = Eigen::MatrixXd;
 
-  const common::CameraModel* camera;
+  common::CameraModel camera;  // as given: the increments are on it
   std::vector<const View*> views;
   const PoseTrack* drone;
   const PoseTrack* platform;
@@ -111,7 +125,9 @@ struct Reprojection {
   }
 
   int operator()(const Eigen::VectorXd& free, Eigen::VectorXd& f) const {
-    const Rig r = rig_of(nominal, full(free));
+    const Params x = full(free);
+    const Rig r = rig_of(nominal, x);
+    const common::CameraModel cam = camera_of(camera, x);
     f.resize(n_values);
     int k = 0;
     for (const View* v : views) {
@@ -127,7 +143,7 @@ struct Reprojection {
           f[k++] = 100;
           continue;
         }
-        const Eigen::Vector2d e = camera->project(p) - v->pixels[i];
+        const Eigen::Vector2d e = cam.project(p) - v->pixels[i];
         f[k++] = e.x();
         f[k++] = e.y();
       }
@@ -137,9 +153,15 @@ struct Reprojection {
 };
 
 Reprojection problem(const common::CameraModel& camera, const std::vector<const View*>& views,
-                     const PoseTrack& drone, const PoseTrack& platform, const Rig& nominal) {
+                     const PoseTrack& drone, const PoseTrack& platform, const Rig& nominal,
+                     bool intrinsics) {
   Reprojection f;
-  f.camera = &camera;
+  // k2 (the last) is held at the camera's file: a flight over one marker seldom sees it far
+  // enough out to tell it (the calibration flight leaves it 0.6 px uncertain at the image's
+  // corner in the simulator).
+  for (int i = kIntrinsics; i < kN; ++i)
+    f.held[static_cast<size_t>(i)] = !intrinsics || i == kN - 1;
+  f.camera = camera;
   f.views = views;
   f.drone = &drone;
   f.platform = &platform;
@@ -213,35 +235,41 @@ std::vector<double> view_errors(const Reprojection& f, const Params& x) {
   return out;
 }
 
-// One standard deviation of each parameter (in the scaled units), from the Jacobian at x and
-// the residuals' own spread; infinite along a direction the views do not constrain.
+// One standard deviation of each free parameter (in the scaled units; 0 for a held one), from
+// the Jacobian at x and the residuals' own spread; infinite along a direction the views do not
+// constrain.
 Params sigmas(const Reprojection& f, const Params& x) {
-  assert(f.inputs() == kN);
+  const int n = f.inputs();
+  Eigen::VectorXd free(n);
+  for (int i = 0, k = 0; i < kN; ++i) {
+    if (!f.held[static_cast<size_t>(i)]) free[k++] = x[i];
+  }
   Eigen::NumericalDiff<Reprojection, Eigen::Central> diff(f, 1e-8);
-  Eigen::VectorXd free = x;
-  Eigen::MatrixXd J(f.values(), kN);
+  Eigen::MatrixXd J(f.values(), n);
   diff.df(free, J);
   Eigen::VectorXd r;
   f(free, r);
-  const double s2 = r.squaredNorm() / std::max(1, f.values() - kN);
-  const Eigen::Matrix<double, kN, kN> H = J.transpose() * J;
+  const double s2 = r.squaredNorm() / std::max(1, f.values() - n);
+  const Eigen::MatrixXd H = J.transpose() * J;
   // Through the eigen-decomposition: a direction with (nearly) no information gets an
   // infinite spread instead of a number from a failed inverse.
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, kN, kN>> eig(H);
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(H);
   const double top = eig.eigenvalues().maxCoeff();
-  Eigen::Matrix<double, kN, 1> inv = Eigen::Matrix<double, kN, 1>::Zero();
-  for (int i = 0; i < kN; ++i) {
+  Eigen::VectorXd inv(n);
+  for (int i = 0; i < n; ++i) {
     const double l = eig.eigenvalues()[i];
     inv[i] = l > 1e-12 * top ? 1 / l : std::numeric_limits<double>::infinity();
   }
-  Params out;
-  for (int p = 0; p < kN; ++p) {
+  Params out = Params::Zero();
+  for (int p = 0, k = 0; p < kN; ++p) {
+    if (f.held[static_cast<size_t>(p)]) continue;
     double v = 0;
-    for (int i = 0; i < kN; ++i) {
-      const double c = eig.eigenvectors()(p, i);
+    for (int i = 0; i < n; ++i) {
+      const double c = eig.eigenvectors()(k, i);
       if (c * c > 1e-12) v += c * c * inv[i];
     }
     out[p] = std::sqrt(s2 * v);
+    ++k;
   }
   return out;
 }
@@ -286,7 +314,7 @@ std::variant<RigSolution, Refusal> calibrate(const common::CameraModel& camera,
   std::vector<const View*> sample;
   const size_t every = std::max<size_t>(1, usable.size() / 200);
   for (size_t i = 0; i < usable.size(); i += every) sample.push_back(usable[i]);
-  auto search = problem(camera, sample, drone, platform, nominal);
+  auto search = problem(camera, sample, drone, platform, nominal, false);
   search.held[kOffset] = true;
   Params best = Params::Zero();
   double best_cost = std::numeric_limits<double>::infinity();
@@ -301,7 +329,7 @@ std::variant<RigSolution, Refusal> calibrate(const common::CameraModel& camera,
       best = x;
     }
   }
-  auto full = problem(camera, usable, drone, platform, nominal);
+  auto full = problem(camera, usable, drone, platform, nominal, o.intrinsics);
   Params x = solve(full, best);
   // A view fitting far worse than the others is a wrong detection: dropped, once.
   const auto errors = view_errors(full, x);
@@ -314,18 +342,20 @@ std::variant<RigSolution, Refusal> calibrate(const common::CameraModel& camera,
     if (errors[i] <= limit) kept.push_back(usable[i]);
   }
   if (kept.size() < usable.size() && kept.size() >= o.min_views) {
-    full = problem(camera, kept, drone, platform, nominal);
+    full = problem(camera, kept, drone, platform, nominal, o.intrinsics);
     x = solve(full, x);
     usable = kept;
   }
   out.views_used = usable.size();
   out.views_dropped = views.size() - usable.size();
   out.rig = rig_of(nominal, x);
-  out.after = residuals(camera, usable, drone, platform, out.rig);
+  out.camera = camera_of(camera, x);
+  out.after = residuals(out.camera, usable, drone, platform, out.rig);
   const Params s = sigmas(full, x);
   for (int i = 0; i < kN; ++i) {
-    const bool angle = i < 3 || i == 7;
-    out.sigma[static_cast<size_t>(i)] = angle ? 1e-3 * s[i] / kDeg : 1e-3 * s[i];
+    const bool angle = i < 3 || i == 7, pixels = i >= kIntrinsics && i < kIntrinsics + 4;
+    const double scale = i >= kIntrinsics + 4 ? 0.01 : (pixels ? 1.0 : 1e-3);
+    out.sigma[static_cast<size_t>(i)] = angle ? 1e-3 * s[i] / kDeg : scale * s[i];
   }
 
   if (out.after.reprojection_px > o.max_rms_px) {
@@ -338,21 +368,36 @@ std::variant<RigSolution, Refusal> calibrate(const common::CameraModel& camera,
   // What the flight left undetermined, each with the motion that settles it.
   const auto& sg = out.sigma;
   std::string missing;
-  auto need = [&](bool undetermined, const std::string& what) {
-    if (!undetermined) return;
-    missing += (missing.empty() ? "" : "; ") + what;
+  // Each with its spread, against the most it may be.
+  auto need = [&](double sigma, double limit, const char* unit, const std::string& what) {
+    if (sigma <= limit) return;
+    const std::string spread =
+        std::isfinite(sigma) ? fmt::format("{:.3g} {}", sigma, unit) : "unbounded";
+    missing += fmt::format("{}{} (one standard deviation {}, at most {:.3g} {} taken)",
+                           missing.empty() ? "" : "; ", what, spread, limit, unit);
   };
-  need(std::max(sg[0], sg[1]) > o.max_sigma_deg,
+  need(std::max(sg[0], sg[1]), o.max_sigma_deg, "deg",
        "the camera's tilt: hover at more than one height, or turn the drone over the marker");
-  need(std::max(sg[2], sg[7]) > o.max_sigma_deg,
+  need(std::max(sg[2], sg[7]), o.max_sigma_deg, "deg",
        "the camera's turn about the body's z from the marker's in the platform: fly sideways over "
-       "the marker, so that "
-       "it is seen away from the image's centre");
-  need(std::max({sg[3], sg[4], sg[8], sg[9]}) > o.max_sigma_m,
+       "the marker, so "
+       "that it is seen away from the image's centre");
+  need(std::max({sg[3], sg[4], sg[8], sg[9]}), o.max_sigma_m, "m",
        "the camera's offset in the body from the marker's in the platform: turn the drone (yaw) "
        "over the marker");
-  need(sg[5] > o.max_sigma_m, "the camera's height in the body: hover at more than one height");
-  need(sg[kOffset] > o.max_sigma_s,
+  need(sg[5], o.max_sigma_m, "m", "the camera's height in the body: hover at more than one height");
+  need(std::max(sg[kIntrinsics], sg[kIntrinsics + 1]), o.max_sigma_focal_px, "px",
+       "the focal length: hover at more than one height over the marker");
+  need(std::max(sg[kIntrinsics + 2], sg[kIntrinsics + 3]), o.max_sigma_centre_px, "px",
+       "the principal point: fly sideways over the marker, so that it is seen across the image");
+  // The distortion by what its spread moves the image's corner (k1 r^2 of the corner's radius
+  // r, times the focal length and r).
+  const double r = std::hypot(camera.width / 2.0 / camera.fx, camera.height / 2.0 / camera.fy);
+  need(camera.fx * r * sg[kIntrinsics + 4] * r * r, o.max_sigma_corner_px,
+       "px at the image's corner",
+       "the distortion: fly sideways over the marker, so that it is seen out towards the image's "
+       "edges");
+  need(sg[kOffset], o.max_sigma_s, "s",
        "the stamp offset: move while the marker is in view (climb, descend or sidestep over it)");
   if (!missing.empty()) return Refusal{"this flight does not determine " + missing};
   return out;

@@ -60,26 +60,21 @@ struct Rig {
 
 struct Residuals {
   double reprojection_px = 0;  // RMS over every corner
-  double position_cm =
-      0;  // RMS over the views: the marker by the camera (PnP) minus by the platform's mocap
+  // RMS over the views: the marker by the camera (PnP) minus by the platform's mocap.
+  double position_cm = 0;
 };
 
 struct RigSolution {
   Rig rig;
-  // One standard deviation of each estimated value, in the order of `kNames`.
-  static constexpr int kParams = 10;
-  static constexpr const char* kNames[kParams] = {"mount roll (deg)",
-                                                  "mount pitch (deg)",
-                                                  "mount yaw (deg)",
-                                                  "mount x (m)",
-                                                  "mount y (m)",
-                                                  "mount z (m)",
-                                                  "stamp offset (s)",
-                                                  "marker yaw in the platform body (deg)",
-                                                  "marker x in the platform body (m)",
-                                                  "marker y in the platform body (m)"};
+  // One standard deviation of each value, in this order: the mount's turn about the body's x,
+  // y and z (deg), its position in the body (x, y, z, m), the stamp offset (s), the marker's
+  // turn in the platform body (deg) and its x and y there (m); then the camera's own, with
+  // RigOptions::intrinsics (else 0: held at the camera given): fx, fy, cx, cy (px), k1, k2
+  // (k2 always held).
+  static constexpr int kParams = 16;
   std::array<double, kParams> sigma{};
-  Residuals before, after;  // with the nominal rig, and with this one
+  common::CameraModel camera;  // the camera it was solved with: the one given, or the one estimated
+  Residuals before, after;     // with the nominal rig and the given camera, and with these
   size_t views_used = 0, views_dropped = 0;
 };
 
@@ -91,6 +86,12 @@ struct RigOptions {
   // that would settle it.
   double max_sigma_deg = 0.1, max_sigma_m = 0.0025, max_sigma_s = 0.001;
   double max_rms_px = 2.0;  // after calibration: worse, and no one rig explains the views
+  // Also the camera's focal lengths, principal point and first radial distortion term, k1
+  // (the mocap's distances fix the scale that a nearly level marker alone would leave open; k2
+  // stays the camera file's).
+  bool intrinsics = false;
+  double max_sigma_focal_px = 1.0, max_sigma_centre_px = 1.0;
+  double max_sigma_corner_px = 0.5;  // the distortion's spread, by what it moves the image's corner
 };
 
 struct Refusal {

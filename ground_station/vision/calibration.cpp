@@ -95,15 +95,20 @@ CalibrationResult calibrate(const std::vector<std::pair<std::string, cv::Mat>>& 
   return out;
 }
 
-void write_calibration(const CalibrationResult& r, const BoardSpec& board, const std::string& path) {
-  cv::FileStorage fs(path, cv::FileStorage::WRITE);
-  if (!fs.isOpened()) throw std::runtime_error("cannot write " + path);
+void write_camera_keys(cv::FileStorage& fs, const CalibrationResult& r) {
   const auto& c = r.camera;
   fs << "image_width" << c.width << "image_height" << c.height;
   fs << "camera_matrix" << (cv::Mat_<double>(3, 3) << c.fx, 0, c.cx, 0, c.fy, c.cy, 0, 0, 1);
   fs << "distortion_coefficients" << (cv::Mat_<double>(1, 5) << c.dist[0], c.dist[1], c.dist[2], c.dist[3], c.dist[4]);
   fs << "rms_reprojection_error_px" << r.rms_reprojection_px;
   fs << "images_used" << static_cast<int>(r.images_used);
+}
+
+void write_calibration(const CalibrationResult& r, const BoardSpec& board,
+                       const std::string& path) {
+  cv::FileStorage fs(path, cv::FileStorage::WRITE);
+  if (!fs.isOpened()) throw std::runtime_error("cannot write " + path);
+  write_camera_keys(fs, r);
   fs << "board" << (board.kind == BoardKind::kChessboard ? "chessboard" : "charuco");
   fs << "board_squares" << (cv::Mat_<int>(1, 2) << board.squares_x, board.squares_y);
   fs << "board_square_m" << board.square_m;

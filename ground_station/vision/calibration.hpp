@@ -35,5 +35,8 @@ CalibrationResult calibrate(const std::vector<std::pair<std::string, cv::Mat>>& 
 // Writes the calibration as cv::FileStorage YAML (the layout load_camera_model reads), with the
 // RMS reprojection error and the board as comments-by-key.
 void write_calibration(const CalibrationResult& r, const BoardSpec& board, const std::string& path);
+// The keys every calibration file has (the camera, the fit's RMS error, the views it took),
+// into a file open for writing; the caller adds what the calibration was made from.
+void write_camera_keys(cv::FileStorage& fs, const CalibrationResult& r);
 
 }  // namespace alight::ground_station::vision

@@ -270,17 +270,13 @@ class RigCalibration(unittest.TestCase):
         self.assertIn("calibrate-rig reads drone_app's", r.stderr)
 
 
-    def test_the_calibration_flight_gives_the_rig_as_the_simulator_made_it(self):
-        """lab_static with the calibration pattern before the landing: calibrate-rig on the
-        drone's log finds the camera in the drone's mocap body within 0.2 degrees and 5 mm, the
-        stamp offset (against the mocap's arrival, so less its latency) within 2 ms, and the
-        marker in the platform's mocap body within 5 mm and 0.2 degrees. The camera's own
-        intrinsics are left true here: calibrate-rig does not estimate them."""
-        d = work_dir("rig_calibration_flight")
+    def fly_calibration(self, name, sets=()):
+        """lab_static with the calibration pattern before the landing, recorded; its summary and
+        the drone's log."""
+        d = work_dir(name)
         logs = os.path.join(d, "logs")
         shutil.rmtree(logs, ignore_errors=True)
-        sets = ["mission.calibration_flight=true", "scenario.duration_s=90", "camera_errors.focal_scale=0",
-                "camera_errors.principal_point_px=[0,0]", "camera_errors.distortion=[0,0,0,0,0]"]
+        sets = ["mission.calibration_flight=true", "scenario.duration_s=90", *sets]
         s, _ = alight_sim.run_flight(BIN, "lab_static", d, lockstep=True, video=False,
                                      drone_args=["--record", logs] + [a for o in sets for a in ("--set", o)])
         self.assertIsNotNone(s, "no summary")
@@ -288,12 +284,18 @@ class RigCalibration(unittest.TestCase):
         with open(os.path.join(d, "events.csv")) as f:
             st = [r["state"] for r in csv.DictReader(f)]
         self.assertLess(st.index("Calibrate"), st.index("Descend"), st)
-        drone = [os.path.join(logs, f) for f in os.listdir(logs) if f.startswith("drone_app-")]
-        r = subprocess.run([os.path.join(BIN, "ground_station"), "calibrate-rig", drone[0]], capture_output=True,
+        return s, [os.path.join(logs, f) for f in os.listdir(logs) if f.startswith("drone_app-")][0]
+
+    def calibrate_rig(self, *args, code=0):
+        r = subprocess.run([os.path.join(BIN, "ground_station"), "calibrate-rig", *args], capture_output=True,
                            text=True, timeout=600)
-        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
-        out = r.stdout
-        truth = s["rig_truth"]
+        self.assertEqual(r.returncode, code, r.stdout + r.stderr)
+        return r
+
+    def check_rig(self, out, truth):
+        """The camera in the drone's mocap body within 0.2 degrees and 5 mm, the stamp offset
+        (against the mocap's arrival, so less its latency) within 2 ms, the marker in the
+        platform's mocap body within 5 mm and 0.2 degrees."""
         q = [float(v) for v in re.search(r"camera\.q_body_cam=\[([^\]]+)\]", out).group(1).split(",")]
         t = [float(v) for v in re.search(r"camera\.t_body_cam=\[([^\]]+)\]", out).group(1).split(",")]
         dot = abs(sum(a * b for a, b in zip(q, truth["body_cam"]["q"])))
@@ -309,6 +311,38 @@ class RigCalibration(unittest.TestCase):
         self.assertLess(abs(float(m.group(1)) - yaw), 0.2, (out, yaw))
         self.assertLess(math.dist([float(m.group(2)), float(m.group(3))], truth["platform_target"]["t"][:2]), 0.005,
                         out)
+
+    def test_the_calibration_flight_gives_the_rig_as_the_simulator_made_it(self):
+        """With the camera's intrinsics left true: the rig alone."""
+        s, log = self.fly_calibration("rig_calibration_flight", ["camera_errors.focal_scale=0",
+                                                                 "camera_errors.principal_point_px=[0,0]",
+                                                                 "camera_errors.distortion=[0,0,0,0,0]"])
+        self.check_rig(self.calibrate_rig(log).stdout, s["rig_truth"])
+
+    def test_with_intrinsics_the_lab_camera_and_the_rig_come_out_together_and_no_file_is_replaced(self):
+        """With every one of lab_static's errors (the focal length 3 % long, the principal point
+        4 and 3 px off, k1 -0.08 and k2 +0.02 against the nominal file): --intrinsics finds fx, fy
+        within 1 %, the principal point within 1 px and k1 within 0.01 (k2 is kept at the
+        file's), and the rig as well as with a true camera; the file it writes is not replaced
+        by a second run without --force."""
+        s, log = self.fly_calibration("rig_calibration_intrinsics")
+        cam = os.path.join(os.path.dirname(log), "camera_calibrated.yaml")
+        if os.path.exists(cam):
+            os.remove(cam)
+        out = self.calibrate_rig(log, "--intrinsics", cam).stdout
+        self.check_rig(out, s["rig_truth"])
+        truth = s["rig_truth"]["camera"]
+        fx, fy = (float(v) for v in re.search(r"fx ([\d.]+) fy ([\d.]+) px", out).groups())
+        cx, cy = (float(v) for v in re.search(r"cx ([\d.]+) cy ([\d.]+) px", out).groups())
+        k1 = float(re.search(r"k1 ([+-][\d.]+)", out).group(1))
+        self.assertLess(abs(fx / truth["fx"] - 1), 0.01, out)
+        self.assertLess(abs(fy / truth["fy"] - 1), 0.01, out)
+        self.assertLess(math.dist([cx, cy], [truth["cx"], truth["cy"]]), 1.0, out)
+        self.assertLess(abs(k1 - truth["k1"]), 0.01, out)
+        with open(cam) as f:
+            self.assertIn("camera_matrix", f.read())
+        again = self.calibrate_rig(log, "--intrinsics", cam, code=1)
+        self.assertIn("exists: --force replaces it", again.stderr)
 
 
 class Operator(unittest.TestCase):

@@ -211,8 +211,12 @@ std::string FlightReport::to_json(const Summary& s, const std::string& scenario,
     pose(r->T_body_cam);
     o << ", \"platform_target\": ";
     pose(r->T_platform_target);
+    const auto& c = r->camera;
     o << ", \"stamp_offset_s\": " << num(r->stamp_offset_s)
-      << ", \"mocap_latency_s\": " << num(r->mocap_latency_s) << "}";
+      << ", \"mocap_latency_s\": " << num(r->mocap_latency_s)
+      << ", \"camera\": {\"fx\": " << num(c.fx) << ", \"fy\": " << num(c.fy)
+      << ", \"cx\": " << num(c.cx) << ", \"cy\": " << num(c.cy) << ", \"k1\": " << num(c.dist[0])
+      << ", \"k2\": " << num(c.dist[1]) << "}}";
   } else {
     o << "null";
   }

@@ -7,6 +7,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "common/camera_model.hpp"
 #include "common/fixed_rate_loop.hpp"
 #include "drone_app/mission/mission.hpp"
 #include "protocol/messages.hpp"
@@ -74,11 +75,12 @@ struct Summary {
   std::optional<common::LoopStats> control_loop;
   // The rig as the simulator made it, to judge a calibration from this flight's log by
   // (ground_station calibrate-rig): the camera in the drone's mocap body, the marker in the
-  // platform's, the images' stamp offset and the mocap's mean latency.
+  // platform's, the images' stamp offset, the mocap's mean latency and the camera's intrinsics.
   struct Rig {
     Eigen::Isometry3d T_body_cam = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d T_platform_target = Eigen::Isometry3d::Identity();
     double stamp_offset_s = 0, mocap_latency_s = 0;
+    common::CameraModel camera;  // the intrinsics, as the simulator draws through them
   };
   std::optional<Rig> rig;
 };

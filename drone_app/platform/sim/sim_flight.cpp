@@ -549,7 +549,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   auto s = report_.summarise(outcome, landed, world_.time(), common::to_seconds(wall_.now() - wall_start));
   if (runner_) s.control_loop = runner_->loop_stats();
   s.rig = Summary::Rig{world_.T_mocap_body_cam(), world_.T_platform_body_target(),
-                       sc_.stamp_offset_s, sc_.mocap_latency_s};
+                       sc_.stamp_offset_s, sc_.mocap_latency_s, world_.camera_model()};
   if (landed && !s.landed) {
     s.outcome = "landed off the platform";
     // The transition before Landed says why (a landing in place, and its reason).

@@ -89,7 +89,9 @@ struct RigFlight : ::testing::Test {
                            m.tilt_rad * std::cos(2 * std::numbers::pi * t / 4), m.yaw(t)));
   }
 
-  Flight fly(const Motion& m, double duration_s = 24) const {
+  Flight fly(const Motion& m, double duration_s = 24) const { return fly(m, camera, duration_s); }
+  // Drawn through `seen_by`, which need not be the camera the calibration is given.
+  Flight fly(const Motion& m, const common::CameraModel& seen_by, double duration_s) const {
     Flight f;
     const Eigen::Isometry3d platform_body = T_world_target * truth.T_platform_target.inverse();
     for (int i = 0; i * (1.0 / 120) <= duration_s + 0.5; ++i) {
@@ -112,7 +114,7 @@ struct RigFlight : ::testing::Test {
         std::vector<Eigen::Vector2d> px;
         for (const auto& c : layout.corners(i)) {
           const Eigen::Vector3d p = T_cam_target * c;
-          const Eigen::Vector2d q = camera.project(p);
+          const Eigen::Vector2d q = seen_by.project(p);
           if (p.z() < 0.05 || q.x() < 2 || q.y() < 2 || q.x() > camera.width - 3 ||
               q.y() > camera.height - 3)
             break;
@@ -150,6 +152,40 @@ TEST_F(RigFlight, ACalibrationFlightGivesTheMountTheStampOffsetAndTheMarkerInThe
   EXPECT_LT(s->after.reprojection_px, 0.5);
   EXPECT_LT(s->after.position_cm, 0.5 * s->before.position_cm);
   for (double sigma : s->sigma) EXPECT_TRUE(std::isfinite(sigma));
+}
+
+// A camera that is not its file (the focal length 3 % long, the principal point 4 and 3 px off,
+// k1 -0.08): with the intrinsics estimated too, they and the rig come out together; the mocap's
+// distances fix the focal length that a nearly level marker alone would not.
+TEST_F(RigFlight, WithTheIntrinsicsTheCameraAndTheRigComeOutTogether) {
+  common::CameraModel seen = camera;
+  seen.fx *= 1.03;
+  seen.fy *= 1.03;
+  seen.cx += 4;
+  seen.cy -= 3;
+  seen.dist[0] = -0.08;
+  const auto f = fly(Motion{}, seen, 24);
+  RigOptions o;
+  o.intrinsics = true;
+  const auto result = calibrate(camera, f.views, f.drone, f.platform, nominal, o);
+  const auto* s = std::get_if<RigSolution>(&result);
+  ASSERT_NE(s, nullptr) << std::get<Refusal>(result).why;
+  EXPECT_NEAR(s->camera.fx / seen.fx, 1, 0.005);
+  EXPECT_NEAR(s->camera.fy / seen.fy, 1, 0.005);
+  EXPECT_NEAR(s->camera.cx, seen.cx, 1.0);
+  EXPECT_NEAR(s->camera.cy, seen.cy, 1.0);
+  EXPECT_NEAR(s->camera.dist[0], seen.dist[0], 0.01);
+  EXPECT_EQ(s->camera.dist[1], camera.dist[1]);  // k2 is kept
+  EXPECT_LT(Eigen::Quaterniond(s->rig.T_body_cam.linear())
+                    .angularDistance(Eigen::Quaterniond(truth.T_body_cam.linear())) /
+                kDeg,
+            0.2);
+  EXPECT_LT((s->rig.T_body_cam.translation() - truth.T_body_cam.translation()).norm(), 0.005);
+  EXPECT_LT(s->after.reprojection_px, 0.5);
+  // Without them, the rig takes up what the file gets wrong, and fits worse.
+  const auto rig_only = calibrate(camera, f.views, f.drone, f.platform, nominal);
+  if (const auto* r = std::get_if<RigSolution>(&rig_only))
+    EXPECT_GT(r->after.reprojection_px, s->after.reprojection_px);
 }
 
 // Without a turn, only the drone's tilts tell the camera's offset in the body from the
