@@ -50,11 +50,12 @@ bool read_flight(const std::string& file, int64_t shift_ns, const GroundSetup& s
   protocol::ImageDecoder decoder;
   std::vector<uint8_t> gray;
   vision::Detections previous;
-  bool first = true;
+  bool first = true, drones = false;
   const auto stats = each_record(file, [&](const lg::Record& r) {
     if (!error.empty()) return;
     if (const auto* h = std::get_if<lg::Header>(&r); h && first) {
-      if (h->program.rfind("drone_app", 0) != 0) {
+      drones = h->program.rfind("drone_app", 0) == 0;
+      if (!drones) {
         error = file + " is " + (h->program.empty() ? "not drone_app's" : h->program + "'s") +
                 " log: calibrate-rig reads drone_app's (drone_app --record DIR), whose images and "
                 "mocap poses share "
@@ -62,6 +63,8 @@ bool read_flight(const std::string& file, int64_t shift_ns, const GroundSetup& s
       }
     }
     first = false;
+    // A file that does not begin as drone_app's log begins is not read as one.
+    if (!drones) return;
     if (const auto* mo = std::get_if<lg::MocapRecord>(&r)) {
       const auto T = pose_of(mo->p_world, mo->q_world_body);
       if (mo->body == "drone") out.drone.add(mo->time_ns + shift_ns, T);
@@ -100,6 +103,8 @@ bool read_flight(const std::string& file, int64_t shift_ns, const GroundSetup& s
     out.views.push_back(std::move(v));
   });
   if (!stats && error.empty()) error = "cannot read " + file;
+  if (error.empty() && !drones)
+    error = file + " does not begin with a log's header: it is not a drone_app log";
   return error.empty();
 }
 

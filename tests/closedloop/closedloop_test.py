@@ -250,7 +250,8 @@ class RigCalibration(unittest.TestCase):
     def test_a_landing_without_a_turn_is_refused_naming_the_turn_and_the_stations_log_is_refused(self):
         """lab_static's landing (take-off, align, descend: no yaw) leaves the camera's offset in
         the body and the marker's in the platform undetermined; calibrate-rig says so, and that
-        it reads the drone's log, not the station's."""
+        it reads the drone's log, not the station's; a cut log is read to its cut, and a file
+        that is no log is refused."""
         d = work_dir("rig_lab_static")
         logs = os.path.join(d, "logs")
         shutil.rmtree(logs, ignore_errors=True)
@@ -268,6 +269,25 @@ class RigCalibration(unittest.TestCase):
         r = subprocess.run([gs, "calibrate-rig", ground[0]], capture_output=True, text=True, timeout=600)
         self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
         self.assertIn("calibrate-rig reads drone_app's", r.stderr)
+        # A log cut mid-write is read up to the cut, saying so; a file that is no log, or none,
+        # is refused saying which.
+        with open(drone[0], "rb") as f:
+            data = f.read()
+        cut, junk = os.path.join(d, "cut.alog"), os.path.join(d, "junk.alog")
+        with open(cut, "wb") as f:
+            f.write(data[:len(data) // 2])
+        with open(junk, "wb") as f:
+            f.write(bytes(range(256)) * 4)
+        r = subprocess.run([gs, "calibrate-rig", cut], capture_output=True, text=True, timeout=600)
+        self.assertIn("cut short", r.stderr)
+        self.assertRegex(r.stdout, r"the marker found in [1-9]\d\d")
+        r = subprocess.run([gs, "calibrate-rig", junk], capture_output=True, text=True, timeout=600)
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertIn("does not begin with a log's header", r.stderr)
+        r = subprocess.run([gs, "calibrate-rig", os.path.join(d, "missing.alog")], capture_output=True, text=True,
+                           timeout=600)
+        self.assertEqual(r.returncode, 1, r.stdout + r.stderr)
+        self.assertIn("cannot read", r.stderr)
 
 
     def fly_calibration(self, name, sets=()):
