@@ -8,6 +8,7 @@ add_library(alight_common
   histogram.cpp
   logging.cpp
   marker_layout.cpp
+  pose_track.cpp
   printable.cpp
   quaternion.cpp
   realtime.cpp

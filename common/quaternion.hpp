@@ -7,6 +7,9 @@
 // axis, which points down, so positive yaw turns the nose from x (forward) towards y (right).
 namespace alight::common {
 
+// Degrees to radians: configuration keys and printed figures are in degrees.
+inline constexpr double kRadPerDeg = 3.14159265358979323846 / 180;
+
 // Wraps an angle (rad) to (-pi, pi].
 double wrap_angle(double a);
 

@@ -1,5 +1,7 @@
 #include "drone_app/mission_params.hpp"
 
+#include "common/quaternion.hpp"
+
 namespace alight::drone_app {
 
 const common::ParamTable<MissionParamsFlat>& mission_param_table() {
@@ -75,8 +77,8 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
         .add("calibration_leg_s", &F::calibration_leg_s, m.calibration.leg_s, "s",
              "time at each of its three heights", {2.0, 120.0})
         .add("calibration_yaw_deg", &F::calibration_yaw_deg,
-             m.calibration.yaw_rad * 180 / 3.14159265358979323846, "deg",
-             "its yaw sweep's amplitude", {0.0, 90.0})
+             m.calibration.yaw_rad / common::kRadPerDeg, "deg", "its yaw sweep's amplitude",
+             {0.0, 90.0})
         .add("calibration_side_m", &F::calibration_side_m, m.calibration.side_m, "m",
              "its sideways moves' amplitude on each axis", {0.0, 1.0});
     t.require("touchdown_height_m", [](const F& f) { return f.touchdown_height_m < f.hover_altitude_m; },
@@ -102,7 +104,7 @@ MissionConfig to_config(const MissionParamsFlat& f) {
                f.track_min_s,
                f.calibration_flight,
                {f.calibration_low_m, f.calibration_high_m, f.calibration_leg_s,
-                f.calibration_yaw_deg * 3.14159265358979323846 / 180, f.calibration_side_m}};
+                f.calibration_yaw_deg * common::kRadPerDeg, f.calibration_side_m}};
   c.flight.climb_rate_mps = f.climb_rate_mps;
   c.flight.descent_rate_mps = f.descent_rate_mps;
   c.flight.land_in_place_rate_mps = f.land_in_place_rate_mps;

@@ -61,22 +61,6 @@ std::string vec(const Eigen::VectorXd& v) {
 
 }  // namespace
 
-void MocapTruth::sort() {
-  std::sort(samples_.begin(), samples_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-}
-
-std::optional<Eigen::Vector3d> MocapTruth::at(int64_t t) const {
-  auto it = std::lower_bound(samples_.begin(), samples_.end(), t, [](const auto& s, int64_t v) { return s.first < v; });
-  if (it == samples_.end()) return std::nullopt;
-  if (it->first == t) return it->second;
-  if (it == samples_.begin()) return std::nullopt;
-  const auto& b = *it;
-  const auto& a = *(it - 1);
-  if (b.first - a.first > 100'000'000) return std::nullopt;
-  const double u = double(t - a.first) / double(b.first - a.first);
-  return a.second + u * (b.second - a.second);
-}
-
 void SequenceBuilder::add(const lg::Record& r) {
   if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
     auto& seq = by_session_[m->session];

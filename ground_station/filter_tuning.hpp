@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/pose_track.hpp"
 #include "ground_station/estimation/target_filter.hpp"
 #include "protocol/log/flight_log.hpp"
 
@@ -21,13 +22,13 @@ namespace alight::ground_station::tuning {
 // more than 0.1 s.
 class MocapTruth {
  public:
-  void add(int64_t t_ns, const Eigen::Vector3d& p) { samples_.emplace_back(t_ns, p); }
-  void sort();
-  std::optional<Eigen::Vector3d> at(int64_t t_ns) const;
-  bool empty() const { return samples_.empty(); }
+  void add(int64_t t_ns, const Eigen::Vector3d& p) { track_.add(t_ns, p); }
+  void sort() { track_.sort(); }
+  std::optional<Eigen::Vector3d> at(int64_t t_ns) const { return track_.position_at(t_ns); }
+  bool empty() const { return track_.empty(); }
 
  private:
-  std::vector<std::pair<int64_t, Eigen::Vector3d>> samples_;
+  common::PoseTrack track_;
 };
 
 // One frame as the filter sees it, with where it sits on the truth's timeline.

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "common/cli.hpp"
+#include "common/quaternion.hpp"
 #include "ground_station/ground_setup.hpp"
 #include "ground_station/log_commands.hpp"
 #include "ground_station/rig/rig_calibration.hpp"
@@ -21,7 +22,6 @@ namespace lg = protocol::log;
 
 namespace {
 
-constexpr double kDeg = 3.14159265358979323846 / 180;
 // Each log's times are moved this far from the one before, so that the tracks of two flights
 // (on clocks that may overlap) are never interpolated across.
 constexpr int64_t kLogSpacingNs = 1'000'000'000'000'000;
@@ -66,11 +66,11 @@ bool read_flight(const std::string& file, int64_t shift_ns, const GroundSetup& s
     // A file that does not begin as drone_app's log begins is not read as one.
     if (!drones) return;
     if (const auto* mo = std::get_if<lg::MocapRecord>(&r)) {
-      const auto T = pose_of(mo->p_world, mo->q_world_body);
-      if (mo->body == "drone") out.drone.add(mo->time_ns + shift_ns, T);
+      if (mo->body == "drone") out.drone.add(mo->time_ns + shift_ns, mo->p_world, mo->q_world_body);
       if (mo->body == "target") {
-        out.platform.add(mo->time_ns + shift_ns, T);
-        if (!out.platform_attitude) out.platform_attitude = T.linear();
+        out.platform.add(mo->time_ns + shift_ns, mo->p_world, mo->q_world_body);
+        if (!out.platform_attitude)
+          out.platform_attitude = mo->q_world_body.normalized().toRotationMatrix();
       }
       return;
     }
@@ -106,13 +106,6 @@ bool read_flight(const std::string& file, int64_t shift_ns, const GroundSetup& s
   if (error.empty() && !drones)
     error = file + " does not begin with a log's header: it is not a drone_app log";
   return error.empty();
-}
-
-std::string vec(const Eigen::Vector3d& v, int decimals) {
-  return "[" +
-         fmt::format("{:.{}f}, {:.{}f}, {:.{}f}", v.x(), decimals, v.y(), decimals, v.z(),
-                     decimals) +
-         "]";
 }
 
 }  // namespace
@@ -170,16 +163,18 @@ int run_calibrate_rig(const CalibrateRigOptions& o) {
       "mocap)\n",
       s.before.position_cm, s.after.position_cm,
       options.intrinsics ? " through the configured intrinsics" : "");
-  const Eigen::AngleAxisd turn(s.rig.T_body_cam.linear() * nominal.T_body_cam.linear().transpose());
-  const Eigen::Vector3d w = turn.angle() * turn.axis() / kDeg;
+  const Eigen::Vector3d w =
+      common::rotation_vector(
+          Eigen::Quaterniond(s.rig.T_body_cam.linear() * nominal.T_body_cam.linear().transpose())) /
+      common::kRadPerDeg;
   std::printf("  camera in the drone's mocap body, from the configured mount:\n");
   std::printf(
       "    turned             %+.3f, %+.3f, %+.3f deg about the body's x, y, z (+- %.3f, %.3f, "
       "%.3f)\n",
       w.x(), w.y(), w.z(), sg[0], sg[1], sg[2]);
   const Eigen::Vector3d t = s.rig.T_body_cam.translation();
-  std::printf("    at                 %s m (+- %.4f, %.4f, %.4f)\n", vec(t, 4).c_str(), sg[3],
-              sg[4], sg[5]);
+  std::printf("    at                 [%.4f, %.4f, %.4f] m (+- %.4f, %.4f, %.4f)\n", t.x(), t.y(),
+              t.z(), sg[3], sg[4], sg[5]);
   std::printf(
       "  stamp offset         %+.1f ms (+- %.1f): an image's stamp is this late for the instant it "
       "shows\n",
@@ -189,8 +184,8 @@ int run_calibrate_rig(const CalibrateRigOptions& o) {
       "  marker in the platform's mocap body: turned %+.2f deg about its z (+- %.2f), at x %+.4f y "
       "%+.4f m "
       "(+- %.4f, %.4f)\n",
-      std::atan2(shift.linear()(1, 0), shift.linear()(0, 0)) / kDeg, sg[7], shift.translation().x(),
-      shift.translation().y(), sg[8], sg[9]);
+      common::yaw_of(Eigen::Quaterniond(shift.linear())) / common::kRadPerDeg, sg[7],
+      shift.translation().x(), shift.translation().y(), sg[8], sg[9]);
   if (options.intrinsics) {
     const auto& c = s.camera;
     const auto& g = setup.camera;

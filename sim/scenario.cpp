@@ -3,6 +3,8 @@
 #include <cmath>
 #include <random>
 
+#include "common/quaternion.hpp"
+
 namespace alight::sim {
 
 namespace {
@@ -45,7 +47,7 @@ struct CameraErrorsFlat {
   Eigen::Vector3d mount_rotation_deg, mount_offset_m;
 };
 
-constexpr double kRadPerDeg = M_PI / 180;
+using common::kRadPerDeg;
 
 struct WindFlat {
   Eigen::Vector3d mean_mps;

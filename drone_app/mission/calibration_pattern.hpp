@@ -1,7 +1,8 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <numbers>
+
+#include "common/quaternion.hpp"
 
 // The flight that calibrates the rig (ground_station calibrate-rig): over a static marker, at
 // three heights in turn, a slow yaw sweep and small sideways moves at once. The turns tell the
@@ -14,7 +15,7 @@ struct CalibrationPattern {
   double low_m = 0.6, high_m = 1.4;  // heights over the marker, first and last (the middle between)
   double leg_s = 16;                 // time at each height
   double yaw_rad =
-      45 * std::numbers::pi / 180;   // the sweep's amplitude about the heading it began with
+      45 * common::kRadPerDeg;       // the sweep's amplitude about the heading it began with
   double side_m = 0.15;              // the sideways moves' amplitude, on each axis
   double duration_s() const { return 3 * leg_s; }
 };

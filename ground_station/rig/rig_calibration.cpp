@@ -5,45 +5,15 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <unsupported/Eigen/NumericalDiff>
 
+#include "common/quaternion.hpp"
+
 namespace alight::ground_station::rig {
-
-void PoseTrack::add(int64_t t_ns, const Eigen::Isometry3d& T_world_body) {
-  samples_.push_back(
-      {t_ns, T_world_body.translation(), Eigen::Quaterniond(T_world_body.linear()).normalized()});
-}
-
-void PoseTrack::sort() {
-  std::stable_sort(samples_.begin(), samples_.end(),
-                   [](const Sample& a, const Sample& b) { return a.t_ns < b.t_ns; });
-}
-
-std::optional<Eigen::Isometry3d> PoseTrack::at(int64_t t_ns) const {
-  const auto after = std::lower_bound(samples_.begin(), samples_.end(), t_ns,
-                                      [](const Sample& s, int64_t t) { return s.t_ns < t; });
-  if (after == samples_.end()) return std::nullopt;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  if (after->t_ns == t_ns) {
-    T.linear() = after->q.toRotationMatrix();
-    T.translation() = after->p;
-    return T;
-  }
-  if (after == samples_.begin()) return std::nullopt;
-  const auto before = std::prev(after);
-  if (after->t_ns - before->t_ns > max_gap_ns_) return std::nullopt;
-  const double u =
-      static_cast<double>(t_ns - before->t_ns) / static_cast<double>(after->t_ns - before->t_ns);
-  T.linear() = before->q.slerp(u, after->q).toRotationMatrix();
-  T.translation() = (1 - u) * before->p + u * after->p;
-  return T;
-}
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180;
 constexpr int kN = RigSolution::kParams;
 constexpr int kOffset = 6;       // the stamp offset's index
 constexpr int kIntrinsics = 10;  // the first of the camera's own
@@ -53,11 +23,9 @@ using Params = Eigen::Matrix<double, kN, 1>;
 // (the mount's rotation about the body's axes, the marker's about the platform's z), mm and ms.
 Rig rig_of(const Rig& nominal, const Params& x) {
   Rig r = nominal;
-  const Eigen::Vector3d w = 1e-3 * x.segment<3>(0);
-  const double angle = w.norm();
-  const Eigen::Matrix3d turn = angle > 0 ? Eigen::AngleAxisd(angle, w / angle).toRotationMatrix()
-                                         : Eigen::Matrix3d::Identity();
-  r.T_body_cam.linear() = turn * nominal.T_body_cam.linear();
+  // A rotation vector w is the quaternion exp(w / 2).
+  r.T_body_cam.linear() =
+      common::quat_exp(0.5e-3 * x.segment<3>(0)).toRotationMatrix() * nominal.T_body_cam.linear();
   r.T_body_cam.translation() = nominal.T_body_cam.translation() + 1e-3 * x.segment<3>(3);
   r.stamp_offset_s = nominal.stamp_offset_s + 1e-3 * x[kOffset];
   // In the platform body's axes.
@@ -80,17 +48,19 @@ common::CameraModel camera_of(const common::CameraModel& given, const Params& x)
   return c;
 }
 
-struct Poses {
-  Eigen::Isometry3d drone, platform;
+// Where a rig puts the camera and the marker at the instant a view shows.
+struct Placed {
+  Eigen::Isometry3d world_cam, world_target;
+  Eigen::Isometry3d cam_target() const { return world_cam.inverse() * world_target; }
 };
 
-std::optional<Poses> poses_at(const View& v, const Rig& r, const PoseTrack& drone,
-                              const PoseTrack& platform) {
+std::optional<Placed> placed(const View& v, const Rig& r, const PoseTrack& drone,
+                             const PoseTrack& platform) {
   const int64_t t = v.stamp_ns - std::llround(r.stamp_offset_s * 1e9);
   const auto d = drone.at(t);
   const auto p = platform.at(t);
   if (!d || !p) return std::nullopt;
-  return Poses{*d, *p};
+  return Placed{*d * r.T_body_cam, *p * r.T_platform_target};
 }
 
 // The corners' reprojection errors of the views under a rig: two values a corner. A view
@@ -123,6 +93,18 @@ struct Reprojection {
     }
     return x;
   }
+  Eigen::VectorXd free_of(const Params& x) const {
+    Eigen::VectorXd free(inputs());
+    for (int i = 0, k = 0; i < kN; ++i) {
+      if (!held[static_cast<size_t>(i)]) free[k++] = x[i];
+    }
+    return free;
+  }
+  Eigen::VectorXd residual(const Params& x) const {
+    Eigen::VectorXd r;
+    (*this)(free_of(x), r);
+    return r;
+  }
 
   int operator()(const Eigen::VectorXd& free, Eigen::VectorXd& f) const {
     const Params x = full(free);
@@ -131,14 +113,12 @@ struct Reprojection {
     f.resize(n_values);
     int k = 0;
     for (const View* v : views) {
-      const auto poses = poses_at(*v, r, *drone, *platform);
+      const auto where = placed(*v, r, *drone, *platform);
       const Eigen::Isometry3d T_cam_target =
-          poses ? Eigen::Isometry3d((poses->drone * r.T_body_cam).inverse() * poses->platform *
-                                    r.T_platform_target)
-                : Eigen::Isometry3d::Identity();
+          where ? where->cam_target() : Eigen::Isometry3d::Identity();
       for (size_t i = 0; i < v->object_points.size(); ++i) {
         const Eigen::Vector3d p = T_cam_target * v->object_points[i];
-        if (!poses || p.z() < 0.01) {
+        if (!where || p.z() < 0.01) {
           f[k++] = 100;
           f[k++] = 100;
           continue;
@@ -172,10 +152,7 @@ Reprojection problem(const common::CameraModel& camera, const std::vector<const 
 
 // Levenberg-Marquardt (Eigen's MINPACK port) on central differences, from x's free values.
 Params solve(const Reprojection& f, const Params& x0) {
-  Eigen::VectorXd free(f.inputs());
-  for (int i = 0, k = 0; i < kN; ++i) {
-    if (!f.held[static_cast<size_t>(i)]) free[k++] = x0[i];
-  }
+  Eigen::VectorXd free = f.free_of(x0);
   Eigen::NumericalDiff<Reprojection, Eigen::Central> diff(f, 1e-8);
   Eigen::LevenbergMarquardt<Eigen::NumericalDiff<Reprojection, Eigen::Central>> lm(diff);
   lm.parameters.maxfev = 400;
@@ -183,32 +160,21 @@ Params solve(const Reprojection& f, const Params& x0) {
   return f.full(free);
 }
 
-double sum_sq(const Reprojection& f, const Params& x) {
-  Eigen::VectorXd free(f.inputs()), r;
-  for (int i = 0, k = 0; i < kN; ++i) {
-    if (!f.held[static_cast<size_t>(i)]) free[k++] = x[i];
-  }
-  f(free, r);
-  return r.squaredNorm();
-}
-
 Residuals residuals(const common::CameraModel& camera, const std::vector<const View*>& views,
                     const PoseTrack& drone, const PoseTrack& platform, const Rig& r) {
   double px2 = 0, pos2 = 0;
   size_t corners = 0, n = 0;
   for (const View* v : views) {
-    const auto poses = poses_at(*v, r, drone, platform);
-    if (!poses) continue;
-    const Eigen::Isometry3d T_world_cam = poses->drone * r.T_body_cam;
-    const Eigen::Isometry3d T_world_target = poses->platform * r.T_platform_target;
-    const Eigen::Isometry3d T_cam_target = T_world_cam.inverse() * T_world_target;
+    const auto where = placed(*v, r, drone, platform);
+    if (!where) continue;
+    const Eigen::Isometry3d T_cam_target = where->cam_target();
     for (size_t i = 0; i < v->object_points.size(); ++i) {
       const Eigen::Vector3d p = T_cam_target * v->object_points[i];
       if (p.z() < 0.01) continue;
       px2 += (camera.project(p) - v->pixels[i]).squaredNorm();
       ++corners;
     }
-    pos2 += ((T_world_cam * v->T_cam_target).translation() - T_world_target.translation())
+    pos2 += ((where->world_cam * v->T_cam_target).translation() - where->world_target.translation())
                 .squaredNorm();
     ++n;
   }
@@ -220,11 +186,7 @@ Residuals residuals(const common::CameraModel& camera, const std::vector<const V
 
 // Each view's RMS reprojection error under x.
 std::vector<double> view_errors(const Reprojection& f, const Params& x) {
-  Eigen::VectorXd free(f.inputs()), r;
-  for (int i = 0, k = 0; i < kN; ++i) {
-    if (!f.held[static_cast<size_t>(i)]) free[k++] = x[i];
-  }
-  f(free, r);
+  const Eigen::VectorXd r = f.residual(x);
   std::vector<double> out;
   int k = 0;
   for (const View* v : f.views) {
@@ -240,15 +202,10 @@ std::vector<double> view_errors(const Reprojection& f, const Params& x) {
 // constrain.
 Params sigmas(const Reprojection& f, const Params& x) {
   const int n = f.inputs();
-  Eigen::VectorXd free(n);
-  for (int i = 0, k = 0; i < kN; ++i) {
-    if (!f.held[static_cast<size_t>(i)]) free[k++] = x[i];
-  }
   Eigen::NumericalDiff<Reprojection, Eigen::Central> diff(f, 1e-8);
   Eigen::MatrixXd J(f.values(), n);
-  diff.df(free, J);
-  Eigen::VectorXd r;
-  f(free, r);
+  diff.df(f.free_of(x), J);
+  const Eigen::VectorXd r = f.residual(x);
   const double s2 = r.squaredNorm() / std::max(1, f.values() - n);
   const Eigen::MatrixXd H = J.transpose() * J;
   // Through the eigen-decomposition: a direction with (nearly) no information gets an
@@ -323,7 +280,7 @@ std::variant<RigSolution, Refusal> calibrate(const common::CameraModel& camera,
     search.held_values = Params::Zero();
     search.held_values[kOffset] = 1e3 * s * o.offset_step_s;
     const Params x = solve(search, search.held_values);
-    const double cost = sum_sq(search, x);
+    const double cost = search.residual(x).squaredNorm();
     if (cost < best_cost) {
       best_cost = cost;
       best = x;
@@ -355,7 +312,7 @@ std::variant<RigSolution, Refusal> calibrate(const common::CameraModel& camera,
   for (int i = 0; i < kN; ++i) {
     const bool angle = i < 3 || i == 7, pixels = i >= kIntrinsics && i < kIntrinsics + 4;
     const double scale = i >= kIntrinsics + 4 ? 0.01 : (pixels ? 1.0 : 1e-3);
-    out.sigma[static_cast<size_t>(i)] = angle ? 1e-3 * s[i] / kDeg : scale * s[i];
+    out.sigma[static_cast<size_t>(i)] = angle ? 1e-3 * s[i] / common::kRadPerDeg : scale * s[i];
   }
 
   if (out.after.reprojection_px > o.max_rms_px) {

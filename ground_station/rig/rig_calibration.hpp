@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/camera_model.hpp"
+#include "common/pose_track.hpp"
 
 // The rig's own errors, estimated from a flight over the marker: where the camera sits in the
 // drone's mocap body (a hand-eye problem: the marker's corners in each image against the
@@ -18,26 +19,7 @@
 // in, an estimate with its uncertainty or a refusal naming the motion that is missing out.
 namespace alight::ground_station::rig {
 
-// One rigid body's mocap samples on one timeline, interpolated: the position linearly, the
-// attitude by slerp; nothing outside the samples or across a gap longer than max_gap_ns.
-class PoseTrack {
- public:
-  explicit PoseTrack(int64_t max_gap_ns = 100'000'000) : max_gap_ns_(max_gap_ns) {}
-  void add(int64_t t_ns, const Eigen::Isometry3d& T_world_body);
-  void sort();  // before at(), once every sample is in
-  std::optional<Eigen::Isometry3d> at(int64_t t_ns) const;
-  bool empty() const { return samples_.empty(); }
-  size_t size() const { return samples_.size(); }
-
- private:
-  struct Sample {
-    int64_t t_ns;
-    Eigen::Vector3d p;
-    Eigen::Quaterniond q;
-  };
-  int64_t max_gap_ns_;
-  std::vector<Sample> samples_;
-};
+using common::PoseTrack;
 
 // One image in which the marker was found.
 struct View {

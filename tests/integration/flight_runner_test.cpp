@@ -187,6 +187,7 @@ struct Rig {
   std::mutex gmu;
   std::vector<protocol::Telemetry> telemetry;
   std::vector<protocol::CommandAck> acks;
+  std::vector<mission::State> transitions;  // as the runner's reporter hands them over
   std::unique_ptr<protocol::LinkServer> server;
   std::atomic<protocol::SessionId> drone_id{0};
   std::thread gthread;
@@ -245,6 +246,10 @@ struct Rig {
     RunnerParams rp;
     rp.telemetry_period_s = 0.2;
     runner = std::make_unique<FlightRunner>(platform, *core, *client, rp);
+    runner->on_transition([this](int64_t, const mission::Transition& t) {
+      std::lock_guard l(gmu);
+      transitions.push_back(t.to);
+    });
     client->start();
     dthread = std::thread([this] { dio.run(); });
     runner->start();
@@ -283,6 +288,25 @@ struct Rig {
     world.gate_cv.notify_all();
   }
 };
+
+// A platform that stops the runner the moment its mission ends (the simulator does) still
+// gets the loop's last transitions: started by the platform itself, killed, stopped at once.
+// (The reporter's pass after the loop has ended closes a window of the loop's very last cycle,
+// microseconds wide, that this cannot hit on purpose: it passes without that pass too.)
+TEST(FlightRunner, TheLastTransitionsAreHandedOverWhenItStopsAtOnce) {
+  Rig rig;
+  auto& runner = *rig.runner;
+  runner.start_mission();
+  ASSERT_TRUE(eventually([&] { return runner.state() == mission::State::kTakingOff; }));
+  runner.on_command(protocol::Command{7, protocol::CommandKind::kKill, ""});
+  ASSERT_TRUE(eventually([&] { return runner.state() == mission::State::kKill; }));
+  rig.camera_on = false;
+  runner.stop();
+  std::lock_guard l(rig.gmu);
+  ASSERT_FALSE(rig.transitions.empty());
+  EXPECT_EQ(rig.transitions.front(), mission::State::kArmed);
+  EXPECT_EQ(rig.transitions.back(), mission::State::kKill);
+}
 
 TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {
   Rig rig;

@@ -4,6 +4,8 @@
 #include <numbers>
 #include <sstream>
 
+#include "common/quaternion.hpp"
+
 namespace alight::drone_app::ardrone2 {
 namespace {
 
@@ -64,11 +66,12 @@ std::optional<ImuCalibration> ImuCalibrator::finish(std::string& why) {
   return c;
 }
 
-hal::ImuSample to_imu_sample(const NavFrame& f, const ImuScaling& s, const ImuCalibration& c, int64_t time_ns) {
-  constexpr double kDegToRad = std::numbers::pi / 180.0;
+hal::ImuSample to_imu_sample(const NavFrame& f, const ImuScaling& s, const ImuCalibration& c,
+                             int64_t time_ns) {
   hal::ImuSample out;
   out.time_ns = time_ns;
-  out.gyro = s.gyro_sign.cwiseProduct(raw_gyro(f) - c.gyro_bias_raw) * (kDegToRad / s.gyro_lsb_per_dps);
+  out.gyro = s.gyro_sign.cwiseProduct(raw_gyro(f) - c.gyro_bias_raw) *
+             (common::kRadPerDeg / s.gyro_lsb_per_dps);
   const Eigen::Vector3d centred = raw_acc(f) - Eigen::Vector3d::Constant(s.accel_neutral) - c.accel_offset_raw;
   out.accel = s.accel_sign.cwiseProduct(centred) * (c.accel_scale * s.gravity / s.accel_lsb_per_g);
   return out;

@@ -184,8 +184,9 @@ TEST_F(RigFlight, WithTheIntrinsicsTheCameraAndTheRigComeOutTogether) {
   EXPECT_LT(s->after.reprojection_px, 0.5);
   // Without them, the rig takes up what the file gets wrong, and fits worse.
   const auto rig_only = calibrate(camera, f.views, f.drone, f.platform, nominal);
-  if (const auto* r = std::get_if<RigSolution>(&rig_only))
-    EXPECT_GT(r->after.reprojection_px, s->after.reprojection_px);
+  const auto* r = std::get_if<RigSolution>(&rig_only);
+  ASSERT_NE(r, nullptr) << std::get<Refusal>(rig_only).why;
+  EXPECT_GT(r->after.reprojection_px, s->after.reprojection_px);
 }
 
 // Without a turn, only the drone's tilts tell the camera's offset in the body from the

@@ -175,6 +175,13 @@ struct WorldFixture : ::testing::Test {
     s.camera.noise_sigma = 0;
     return s;
   }
+  // A camera without noise or defocus: what the tests below add is all there is.
+  static CameraSimParams sharp() {
+    CameraSimParams p;
+    p.noise_sigma = 0;
+    p.defocus_sigma_px = 0;
+    return p;
+  }
 };
 
 // The mocap reports the rigid bodies' origins: the drone's airframe pose composed with its
@@ -264,9 +271,7 @@ TEST_F(WorldFixture, TheGroundEffectHoldsADroneUpOnLessThrustNearTheFloor) {
 // Vignetting darkens the corners by its share, a light gradient brightens the side towards the
 // light and darkens the other; the centre keeps its brightness.
 TEST_F(WorldFixture, VignettingAndALightGradientShadeTheImage) {
-  CameraSimParams plain;
-  plain.noise_sigma = 0;
-  plain.defocus_sigma_px = 0;
+  CameraSimParams plain = sharp();
   CameraSimParams shaded = plain;
   shaded.vignetting = 0.3;
   shaded.light_gradient = 0.2;
@@ -297,9 +302,7 @@ TEST_F(WorldFixture, VignettingAndALightGradientShadeTheImage) {
 // Shot noise grows with the light: a bright pixel's spread is sqrt(read^2 + k value), a dark
 // one's nearly the read noise alone.
 TEST_F(WorldFixture, ShotNoiseGrowsWithTheLight) {
-  CameraSimParams clean;
-  clean.noise_sigma = 0;
-  clean.defocus_sigma_px = 0;
+  CameraSimParams clean = sharp();
   CameraSimParams noisy = clean;
   noisy.noise_sigma = 2;
   noisy.shot_noise = 0.5;
@@ -342,9 +345,7 @@ TEST_F(WorldFixture, ShotNoiseGrowsWithTheLight) {
 TEST_F(WorldFixture, ARollingShutterLeansAnEdgeByTheMotionOverTheReadout) {
   const double h = 0.5, v = 1.0, half = layout.plate_half_width_m();
   auto lean_px = [&](double readout_s) {
-    CameraSimParams p;
-    p.noise_sigma = 0;
-    p.defocus_sigma_px = 0;
+    CameraSimParams p = sharp();
     p.exposure_s = 0.001;
     p.readout_s = readout_s;
     CameraSim cam(camera, layout, p, 1);
@@ -376,9 +377,7 @@ TEST_F(WorldFixture, ARollingShutterLeansAnEdgeByTheMotionOverTheReadout) {
 // the start of the readout, its bottom rows the view at the end.
 TEST_F(WorldFixture, ARollingShutterReadsTheFloorOutBandByBand) {
   const double h = 0.5, v = 1.0, half = layout.plate_half_width_m();
-  CameraSimParams p;
-  p.noise_sigma = 0;
-  p.defocus_sigma_px = 0;
+  CameraSimParams p = sharp();
   p.exposure_s = 0.001;
   std::vector<Eigen::Isometry3d> poses;
   for (int i = 0; i <= 13; ++i) poses.push_back(camera_above_target(h, -half + v * i * 0.001, 0));
@@ -435,9 +434,7 @@ TEST_F(WorldFixture, VibrationShakesTheImageByItsRms) {
   // And smears: a sway that swings the image and brings it back within the exposure is drawn
   // over the subframes its swing calls for, not over its (equal) first and last poses alone.
   auto sharpness = [&](double vibration_px) {
-    CameraSimParams p;
-    p.noise_sigma = 0;
-    p.defocus_sigma_px = 0;
+    CameraSimParams p = sharp();
     p.vibration_px = vibration_px;
     CameraSim cam(camera, layout, p, 1);
     std::vector<Eigen::Isometry3d> poses;
