@@ -7,7 +7,9 @@ set(CMAKE_SYSTEM_PROCESSOR armv7l)
 
 set(CMAKE_CXX_COMPILER arm-linux-gnueabihf-g++)
 set(CMAKE_C_COMPILER arm-linux-gnueabihf-gcc)
-set(CMAKE_CXX_FLAGS_INIT "-march=armv7-a -mtune=cortex-a8 -mfpu=neon -mfloat-abi=hard")
+# -Wno-psabi: GCC notes that passing some structs changed ABI in GCC 7.1; everything here is
+# linked statically from one compiler, so no object built by an older GCC can meet ours.
+set(CMAKE_CXX_FLAGS_INIT "-march=armv7-a -mtune=cortex-a8 -mfpu=neon -mfloat-abi=hard -Wno-psabi")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "-static -pthread")
 
 # Only the unpacked armhf packages may provide libraries; host headers that are the same on every

@@ -214,8 +214,8 @@ TEST(StationHardening, AReplayedHelloMakesNoPhantomDroneAndTheKillGoesThrough) {
 }
 
 // A flood of 500 connections against a signed station serving a drone: the station keeps at
-// most link.max_sessions of them (the unproven ones rotating), the drone's replies stay
-// within a frame period of their unloaded time, and once they are closed the memory is back.
+// most link.max_sessions of them (the unproven ones rotating), the drone's replies keep their
+// median and stay within a frame period, and once they are closed the memory is back.
 TEST(StationHardening, AFloodOfConnectionsIsBoundedAndTheDroneIsStillAnswered) {
   protocol::auth::Key key;
   const std::string key_file = new_key("flood", key);
@@ -265,10 +265,14 @@ TEST(StationHardening, AFloodOfConnectionsIsBoundedAndTheDroneIsStillAnswered) {
               idle_kb, peak_kb, after_kb, fds_idle, fds_during, threads_idle, threads_during);
   ASSERT_GT(unloaded.size(), 60u);
   ASSERT_GT(loaded.size(), 60u);
-  // Within a frame period (60 Hz) of the unloaded p99, not a multiple of it: on a shared
-  // 2-core machine the unloaded p99 itself moves by several milliseconds from run to run, and
-  // a station that the flood starved would be hundreds of milliseconds late.
-  EXPECT_LE(p99(loaded), p99(unloaded) + 16.7) << "the flood slowed the drone's replies";
+  // The typical reply is not slowed, and the slowest stay within the drone's frame period
+  // (30 Hz here). Not relative to the unloaded p99: of 90 replies that is the second slowest,
+  // which moves by 15 ms from run to run on a shared 2-core machine (7 ms one run, 24 ms under
+  // the flood in another, with the same medians); a station that the flood starved would be
+  // hundreds of milliseconds late.
+  EXPECT_LE(loaded[loaded.size() / 2], unloaded[unloaded.size() / 2] + 5.0)
+      << "the flood slowed the drone's replies";
+  EXPECT_LT(p99(loaded), 33.0) << "the flood slowed the drone's slowest replies";
   EXPECT_LT(after_kb, 2 * idle_kb);
   EXPECT_GE(after.size(), 20u) << "the drone is no longer answered";
   // The unproven ones rotate: at most link.max_unproven_sessions (8) of them at a time, and a
