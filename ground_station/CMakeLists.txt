@@ -5,6 +5,7 @@ find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/
 add_library(alight_vision
   vision/marker_detector.cpp
   vision/marker_reader.cpp
+  vision/line_fit.cpp
   vision/marker_pose.cpp
   vision/marker_sheet.cpp
   vision/calibration.cpp

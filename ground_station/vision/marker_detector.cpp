@@ -1,11 +1,12 @@
 #include "ground_station/vision/marker_detector.hpp"
 
-#include "ground_station/vision/marker_reader.hpp"
-
 #include <cmath>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
+
+#include "ground_station/vision/line_fit.hpp"
+#include "ground_station/vision/marker_reader.hpp"
 
 namespace alight::ground_station::vision {
 
@@ -66,6 +67,7 @@ MarkerDetector::MarkerDetector(const common::MarkerLayout& layout, DetectorParam
   // small blurred markers; 8 reads the inner marker in 95% of realistic frames at 0.8 m
   // instead of 70% (and 61% instead of 23% at 1.0 m), for a few microseconds a candidate.
   aruco_->perspectiveRemovePixelPerCell = 8;
+  codes_ = std::make_shared<const MarkerCodes>(dictionary_, aruco_->errorCorrectionRate);
 }
 
 void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked, Detections& out) const {
@@ -147,7 +149,7 @@ void MarkerDetector::read_outlines(const cv::Mat& gray,
     bool again = false;
     for (const auto& s : seen) again = again || same_outline(s, quad);
     if (again) continue;
-    const auto read = read_marker(gray, quad, *dictionary_, *aruco_, cell_scratch_);
+    const auto read = read_marker(gray, quad, *codes_, *aruco_, cell_scratch_);
     if (!read) continue;
     size_t index = layout_.markers.size();
     for (size_t i = 0; i < layout_.markers.size(); ++i) {
@@ -433,6 +435,11 @@ bool MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m, float 
       if (best_i < 1) continue;
       before = grad[static_cast<size_t>(best_i - 1)];
       prev = grad[static_cast<size_t>(best_i + 1)];
+      // The window's first and last gradients are not candidates, only neighbours: where one
+      // is the largest, the edge lies at or past the window's end, and the parabola's vertex
+      // would be thrown anywhere along the normal (hundreds of pixels, on a side with no edge
+      // in reach).
+      if (before > best || prev > best) continue;
       // Parabola through the three samples around the maximum.
       const float denom = before - 2 * best + prev;
       const float offset = denom < 0 ? 0.5f * (before - prev) / denom : 0.f;
@@ -440,8 +447,26 @@ bool MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m, float 
     }
     if (edge.size() < 4) return false;
     // Huber's weights keep a stray point (noise, a neighbouring edge) from pulling the line;
-    // the wide search's line only needs to bring the fine one within its reach.
-    cv::fitLine(edge, lines[k], wide ? cv::DIST_L2 : cv::DIST_HUBER, 0, 0.01, 0.01);
+    // the wide search's line only needs to bring the fine one within its reach. Half a pixel,
+    // not the 1.345 of OpenCV's default, for edge points that scatter by 0.1-0.5 px: nearer the
+    // true line than cv::fitLine's Huber with or without strays (vision_test's LineFit). It
+    // starts along the side the points were looked for from, through their median offset,
+    // which the strays do not pull as they pull least squares.
+    if (wide) {
+      cv::fitLine(edge, lines[k], cv::DIST_L2, 0, 0.01, 0.01);
+    } else {
+      lines[k] = fit_line_huber(edge, median_line(edge, dir), 0.5);
+      // An edge's points lie along its line within a fraction of a pixel; points scattered
+      // over the search window are the noise of a side with no edge in reach (a contour that
+      // traced something else), whose line would put the corners anywhere.
+      std::vector<float> off;
+      for (const auto& e : edge)
+        off.push_back(
+            std::abs((e.x - lines[k][2]) * lines[k][1] - (e.y - lines[k][3]) * lines[k][0]));
+      std::nth_element(off.begin(), off.begin() + static_cast<std::ptrdiff_t>(off.size() / 2),
+                       off.end());
+      if (off[off.size() / 2] > 1.0f) return false;
+    }
   }
   std::array<cv::Point2f, 4> refined;
   for (int k = 0; k < 4; ++k) {
@@ -482,7 +507,7 @@ bool MarkerDetector::follow(const cv::Mat& gray, DetectedMarker& m) const {
   // (A refinement that ends within the border margin is not taken, so only the cut rule is left.)
   if (!refine_edges(gray, m, reach) || !refine_edges(gray, m) || cut_by_border(gray, m)) return false;
   m.refined = true;
-  const auto read = read_marker(gray, m.corners, *dictionary_, *aruco_, cell_scratch_);
+  const auto read = read_marker(gray, m.corners, *codes_, *aruco_, cell_scratch_);
   return read && read->id == id && read->corners[0] == m.corners[0];
 }
 
@@ -540,7 +565,9 @@ std::optional<Detections> MarkerDetector::track(const cv::Mat& gray, const Detec
       lost |= cv::boundingRect(pts);
     }
   }
-  if (out.markers.empty()) return std::nullopt;
+  // Every marker lost was leaving the view: a search now could only reject them too, and the
+  // next frame, with nothing to track, searches the whole frame for whatever came into view.
+  if (out.markers.empty()) return lost.area() > 0 ? std::nullopt : std::optional<Detections>(out);
   if (lost.area() > 0) {
     // One marker lost while another was followed: a small one that moved further than its
     // reach, or one that the border now cuts. Its own neighbourhood is searched, not the frame.

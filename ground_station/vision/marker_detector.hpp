@@ -2,12 +2,14 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <opencv2/aruco.hpp>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
 
 #include "common/marker_layout.hpp"
+#include "ground_station/vision/marker_reader.hpp"
 
 namespace alight::ground_station::vision {
 
@@ -60,7 +62,8 @@ struct DetectorParams {
   // one lost while another is found is searched for in its own neighbourhood (unless its
   // motion takes it past the image border: it is cut there, and rejected). When none is
   // found, and at every search_every-th frame in any case (for markers that came into view),
-  // the region and then the whole frame are searched as without tracking.
+  // the region and then the whole frame are searched as without tracking; when every one was
+  // leaving the view, not until the next frame, which has none to track.
   bool track = true;
   double track_reach_cells = 0.45;
   int search_every = 8;
@@ -149,6 +152,7 @@ class MarkerDetector {
   DetectorParams params_;
   cv::Ptr<cv::aruco::Dictionary> dictionary_;
   cv::Ptr<cv::aruco::DetectorParameters> aruco_;
+  std::shared_ptr<const MarkerCodes> codes_;  // shared by copies: built once, never changed
   // Kept to reuse their memory: the searched region smoothed, a candidate warped to cells.
   mutable cv::Mat smoothed_, cell_scratch_;
 };

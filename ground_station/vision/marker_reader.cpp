@@ -5,9 +5,46 @@
 
 namespace alight::ground_station::vision {
 
+namespace {
+
+// A rotation's bytes (OpenCV's byte list: nbytes for each rotation, one after the other).
+uint64_t key(const uint8_t* bytes, int nbytes) {
+  uint64_t k = 0;
+  for (int i = 0; i < nbytes; ++i) k = (k << 8) | bytes[i];
+  return k;
+}
+
+}  // namespace
+
+MarkerCodes::MarkerCodes(cv::Ptr<cv::aruco::Dictionary> dictionary, double error_correction_rate)
+    : dictionary_(std::move(dictionary)),
+      rate_(error_correction_rate),
+      exact_(static_cast<int>(dictionary_->maxCorrectionBits * error_correction_rate) == 0) {
+  if (!exact_) return;
+  const int nbytes = dictionary_->bytesList.cols;
+  for (int m = 0; m < dictionary_->bytesList.rows; ++m) {
+    for (int r = 0; r < 4; ++r) {
+      // emplace keeps the first: the lowest id, and its first rotation, as identify's scan.
+      codes_.emplace(key(dictionary_->bytesList.ptr(m) + r * nbytes, nbytes), std::make_pair(m, r));
+    }
+  }
+}
+
+bool MarkerCodes::identify(const cv::Mat& bits, int& id, int& rotation) const {
+  if (!exact_) return dictionary_->identify(bits, id, rotation, rate_);
+  const cv::Mat bytes = cv::aruco::Dictionary::getByteListFromBits(bits);
+  const auto found = codes_.find(key(bytes.ptr(), bytes.cols));
+  if (found == codes_.end()) return false;
+  id = found->second.first;
+  rotation = found->second.second;
+  return true;
+}
+
 std::optional<MarkerRead> read_marker(const cv::Mat& gray, const std::array<cv::Point2f, 4>& quad,
-                                      const cv::aruco::Dictionary& dictionary,
-                                      const cv::aruco::DetectorParameters& params, cv::Mat& scratch) {
+                                      const MarkerCodes& codes,
+                                      const cv::aruco::DetectorParameters& params,
+                                      cv::Mat& scratch) {
+  const cv::aruco::Dictionary& dictionary = codes.dictionary();
   const int bits = dictionary.markerSize;
   const int border = params.markerBorderBits;
   const int cells = bits + 2 * border;
@@ -45,7 +82,7 @@ std::optional<MarkerRead> read_marker(const cv::Mat& gray, const std::array<cv::
   if (white_in_border > static_cast<int>(bits * bits * params.maxErroneousBitsInBorderRate)) return std::nullopt;
   int index = 0, rotation = 0;
   const cv::Mat inside = cell_bits(cv::Rect(border, border, bits, bits)).clone();
-  if (!dictionary.identify(inside, index, rotation, params.errorCorrectionRate)) return std::nullopt;
+  if (!codes.identify(inside, index, rotation)) return std::nullopt;
   MarkerRead r;
   r.id = index;
   for (int k = 0; k < 4; ++k) r.corners[static_cast<size_t>(k)] = quad[static_cast<size_t>((k + 4 - rotation) % 4)];

@@ -65,7 +65,7 @@ class FrameHandlerTest : public ::testing::Test {
 
 TEST_F(FrameHandlerTest, MeasuresTheTargetInTheWorldFrame) {
   std::vector<double> errors;
-  for (int k = 0; k < 10; ++k) {
+  for (int k = 0; k < 30; ++k) {
     const int64_t t = 123456789 + k * 16'666'667;
     const auto s = make_scene(cam_, ext_, 0.3 * k, 0.8 - 0.5 * k, rng_, t);
     const auto a = handler_.handle(s.frame);
@@ -81,7 +81,7 @@ TEST_F(FrameHandlerTest, MeasuresTheTargetInTheWorldFrame) {
     EXPECT_LT(errors.back(), 0.03) << k;
     EXPECT_LT(std::abs(common::wrap_angle(a.measured[3] - s.psi_target)), 2 * M_PI / 180) << k;
   }
-  EXPECT_EQ(handler_.stats().detected, 10u);
+  EXPECT_EQ(handler_.stats().detected, 30u);
   std::sort(errors.begin(), errors.end());
   EXPECT_LT(errors[errors.size() / 2], 0.01);
 }

@@ -6,10 +6,11 @@
 #include <opencv2/core/persistence.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/config.hpp"
 #include "common/params.hpp"
 #include "common/quaternion.hpp"
+#include "ground_station/vision/line_fit.hpp"
 #include "ground_station/vision/marker_detector.hpp"
-#include "common/config.hpp"
 #include "ground_station/vision/marker_pose.hpp"
 #include "ground_station/vision/marker_reader.hpp"
 #include "ground_station/vision/target_measurement.hpp"
@@ -223,6 +224,7 @@ TEST_F(Vision, ReaderReadsWhatOpenCvReads) {
   const auto dict = cv::aruco::getPredefinedDictionary(layout_.dictionary_id());
   auto params = cv::aruco::DetectorParameters::create();
   params->perspectiveRemovePixelPerCell = 8;
+  const MarkerCodes codes(dict, params->errorCorrectionRate);
   std::mt19937 rng(31);
   cv::Mat scratch;
   int read = 0, unread = 0;
@@ -241,14 +243,15 @@ TEST_F(Vision, ReaderReadsWhatOpenCvReads) {
           const int turn = static_cast<int>(i + k) % 4;
           std::array<cv::Point2f, 4> quad;
           for (int c = 0; c < 4; ++c) quad[static_cast<size_t>(c)] = corners[i][static_cast<size_t>((c + turn) % 4)];
-          const auto r = read_marker(img, quad, *dict, *params, scratch);
+          const auto r = read_marker(img, quad, codes, *params, scratch);
           ASSERT_TRUE(r) << "id " << ids[i] << " at " << h << " m, noise " << noise;
           EXPECT_EQ(r->id, ids[i]);
           for (size_t c = 0; c < 4; ++c) EXPECT_EQ(r->corners[c], corners[i][c]);
           ++read;
         }
         for (const auto& q : rejected) {
-          EXPECT_FALSE(read_marker(img, {q[0], q[1], q[2], q[3]}, *dict, *params, scratch)) << h << " m, noise " << noise;
+          EXPECT_FALSE(read_marker(img, {q[0], q[1], q[2], q[3]}, codes, *params, scratch))
+              << h << " m, noise " << noise;
           ++unread;
         }
       }
@@ -256,6 +259,106 @@ TEST_F(Vision, ReaderReadsWhatOpenCvReads) {
   }
   EXPECT_GT(read, 100);
   EXPECT_GT(unread, 20);
+}
+
+// A marker side's line, fitted as the detector does (Huber's loss, 0.5 px): as near the true
+// line as cv::fitLine's DIST_HUBER (the same kind of loss, 1.345 px, from random starts) or
+// nearer, with and without a share of strays on one side (a neighbouring edge, a smear), which
+// pull least squares off; and as near as least squares without them.
+TEST(LineFit, AsNearTheTrueLineAsOpenCvsHuberWithOrWithoutStrays) {
+  std::mt19937 rng(3);
+  std::normal_distribution<float> noise(0, 0.3f);
+  std::uniform_real_distribution<float> u(0, 1);
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  for (const float strays : {0.0f, 0.15f, 0.3f}) {
+    std::vector<double> ours_off, theirs_off, l2_off;
+    for (int trial = 0; trial < 400; ++trial) {
+      const float angle = 6.2832f * u(rng);
+      const cv::Point2f dir(std::cos(angle), std::sin(angle)), normal(-dir.y, dir.x);
+      const cv::Point2f a(100 * u(rng), 100 * u(rng));
+      const float len = 20 + 60 * u(rng);
+      std::vector<cv::Point2f> pts;
+      for (int i = 0; i < 30; ++i) {
+        const float across = u(rng) < strays ? 2.0f + 3.0f * u(rng) : noise(rng);
+        pts.push_back(a + dir * (len * (0.15f + 0.7f * (static_cast<float>(i) + 0.5f) / 30)) +
+                      normal * across);
+      }
+      // Looked for from a side a little off the true one, as a contour's is.
+      const cv::Point2f side_dir(std::cos(angle + 0.02f), std::sin(angle + 0.02f));
+      const cv::Vec4f ours = fit_line_huber(pts, median_line(pts, side_dir), 0.5);
+      cv::Vec4f theirs, l2;
+      cv::fitLine(pts, theirs, cv::DIST_HUBER, 0, 0.01, 0.01);
+      cv::fitLine(pts, l2, cv::DIST_L2, 0, 0.01, 0.01);
+      EXPECT_NEAR(std::hypot(ours[0], ours[1]), 1.0, 1e-5);
+      // The distance from the true line at the side's ends, where the corners are.
+      const auto off = [&](const cv::Vec4f& l) {
+        const auto d = [&](const cv::Point2f& p) {
+          return std::abs((p.x - l[2]) * l[1] - (p.y - l[3]) * l[0]);
+        };
+        return static_cast<double>(std::max(d(a), d(a + dir * len)));
+      };
+      ours_off.push_back(off(ours));
+      theirs_off.push_back(off(theirs));
+      l2_off.push_back(off(l2));
+    }
+    const double ours = median(ours_off), theirs = median(theirs_off), l2 = median(l2_off);
+    std::printf(
+        "strays %.0f%%: median distance from the true line at the ends: ours %.3f px, "
+        "cv::fitLine's Huber "
+        "%.3f px, least squares %.3f px\n",
+        100 * strays, ours, theirs, l2);
+    EXPECT_LE(ours, theirs) << "strays " << strays;
+    EXPECT_LE(ours, strays > 0 ? 0.8 * l2 : 1.05 * l2) << "strays " << strays;
+  }
+}
+
+// The codes' lookup is held to OpenCV's Dictionary::identify: for every code of 4x4
+// dictionaries (correction 0, the lookup) and of 5x5 and 6x6 ones (identify itself), in each
+// rotation, the code with a bit or two flipped, and random bit patterns.
+TEST(MarkerCodes, IdentifyAsOpenCvDoes) {
+  std::mt19937 rng(5);
+  for (const auto name : {cv::aruco::DICT_4X4_50, cv::aruco::DICT_4X4_1000, cv::aruco::DICT_5X5_250,
+                          cv::aruco::DICT_6X6_100}) {
+    const auto dict = cv::aruco::getPredefinedDictionary(name);
+    const double rate = cv::aruco::DetectorParameters::create()->errorCorrectionRate;
+    const MarkerCodes codes(dict, rate);
+    const int n = dict->markerSize;
+    int agreed = 0, identified = 0;
+    const auto check = [&](const cv::Mat& bits) {
+      int id = -1, rotation = -1, want_id = -1, want_rotation = -1;
+      const bool want = dict->identify(bits, want_id, want_rotation, rate);
+      ASSERT_EQ(codes.identify(bits, id, rotation), want) << "dictionary " << name;
+      if (want) {
+        EXPECT_EQ(id, want_id) << "dictionary " << name;
+        EXPECT_EQ(rotation, want_rotation) << "dictionary " << name;
+        ++identified;
+      }
+      ++agreed;
+    };
+    for (int m = 0; m < dict->bytesList.rows; ++m) {
+      cv::Mat bits = cv::aruco::Dictionary::getBitsFromByteList(dict->bytesList.row(m), n);
+      for (int r = 0; r < 4; ++r) {
+        check(bits);
+        cv::Mat flipped = bits.clone();
+        for (int f = 0; f < 2; ++f) {
+          const int at = static_cast<int>(rng() % static_cast<unsigned>(n * n));
+          flipped.at<uint8_t>(at / n, at % n) ^= 1;
+          check(flipped);
+        }
+        cv::rotate(bits, bits, cv::ROTATE_90_CLOCKWISE);
+      }
+    }
+    for (int k = 0; k < 2000; ++k) {
+      cv::Mat bits(n, n, CV_8UC1);
+      for (int i = 0; i < n * n; ++i) bits.at<uint8_t>(i / n, i % n) = rng() & 1;
+      check(bits);
+    }
+    EXPECT_EQ(agreed, dict->bytesList.rows * 12 + 2000);
+    EXPECT_GE(identified, dict->bytesList.rows * 4) << "dictionary " << name;
+  }
 }
 
 // A whole-frame search stops its threshold passes once every marker that can be accepted has
