@@ -540,6 +540,41 @@ TEST_F(Vision, TrackingLetsGoOfWhatIsNotThere) {
   EXPECT_GT(rejected, 0);
 }
 
+// The inner marker alone (0.3 m up) sliding out of the frame, tracked from frame to frame: in
+// the frame where its motion takes it past the border nothing is searched (it is cut there, and
+// a search would reject it too), and the next frame, with nothing to track, searches the whole
+// frame; without that, the leaving frame took a region search and a whole-frame one, the
+// slowest frame of a tracked flight.
+TEST_F(Vision, AMarkerLeavingTheViewIsNotSearchedForUntilTheNextFrame) {
+  std::mt19937 rng(47);
+  Detections last;
+  int left_at = -1;
+  std::vector<Detections> seen;
+  for (int i = 0; i < 60 && left_at < 0; ++i) {
+    const auto T = sim::camera_above_target(0.3, 0.004 * i, 0.0, 0.3);
+    seen.push_back(
+        detector_.detect(renderer_.render(T, testing::realistic(), rng), last.region, &last));
+    if (!last.markers.empty() && seen.back().markers.empty()) left_at = i;
+    last = seen.back();
+  }
+  ASSERT_GT(left_at, 5) << "the marker never left the view";
+  const Detections& leaving = seen[static_cast<size_t>(left_at)];
+  EXPECT_TRUE(leaving.tracked);
+  EXPECT_EQ(leaving.threshold_passes, 0);
+  EXPECT_GE(leaving.rejected_at_border, 1u);
+  const auto T_next = sim::camera_above_target(0.3, 0.004 * (left_at + 1), 0.0, 0.3);
+  const auto next = detector_.detect(renderer_.render(T_next, testing::realistic(), rng),
+                                     leaving.region, &leaving);
+  EXPECT_FALSE(next.tracked);
+  EXPECT_FALSE(next.used_roi);
+  EXPECT_GE(next.threshold_passes, 1);
+  // Back over the marker, that search finds it.
+  const auto back = detector_.detect(
+      renderer_.render(sim::camera_above_target(0.3, 0.0, 0.0, 0.3), testing::realistic(), rng),
+      next.region, &next);
+  EXPECT_FALSE(back.markers.empty());
+}
+
 TEST_F(Vision, MarkersCutByTheImageBorderAreRejected) {
   // The outer marker sliding out of the frame: never reported with clipped corners.
   std::mt19937 rng(23);
