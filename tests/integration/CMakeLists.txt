@@ -1,7 +1,4 @@
 alight_test(link_test SOURCES link_loopback_test.cpp signed_link_test.cpp LIBS alight::link SERIAL "*At60Hz*")
-if(CMAKE_CROSSCOMPILING)
-  target_compile_definitions(link_test PRIVATE ALIGHT_TEST_UNDER_EMULATOR=1)
-endif()
 
 if(ALIGHT_BUILD_GROUND)  # the script drives both binaries
   add_test(NAME binaries.start_connect_stop_and_config_errors

@@ -271,15 +271,12 @@ TEST(LinkLoopback, ThousandFramesAt60HzAnsweredWhileMisbehavingClientsAreDropped
     next += period;
     std::this_thread::sleep_until(next);
   }
-  // Under QEMU on a shared 2-core VM the 16.7 ms pace is now and then missed by a frame or two
-  // when the host is busy (reproduced with both cores loaded); the link then does what it is
-  // built to do, newest wins. There, up to 1 % may be replaced, each one accounted for; on the
-  // host, none.
-#ifdef ALIGHT_TEST_UNDER_EMULATOR
+  // On a shared 2-core VM the 16.7 ms pace is now and then missed by a frame or two, under QEMU
+  // when the host is busy (reproduced with both cores loaded) and on the host too (4 of 1,000
+  // in one host run with nothing else running); the link then does what it is built to do,
+  // newest wins. Up to 1 % may be replaced, each one accounted for: a server that a misbehaving
+  // client stalled for the 300 ms of its silence timeout would lose 18 in a row.
   constexpr uint64_t kMayBeReplaced = 10;
-#else
-  constexpr uint64_t kMayBeReplaced = 0;
-#endif
   EXPECT_TRUE(eventually([&] { return drone.answers() + drone.images_replaced() >= 1000; }))
       << drone.answers() << " answers, " << drone.images_replaced() << " images replaced, "
       << server.images_.load() << " images at the server";
