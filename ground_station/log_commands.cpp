@@ -14,6 +14,7 @@
 #include <optional>
 
 #include "common/clock.hpp"
+#include "common/csv_field.hpp"
 #include "ground_station/filter_tuning.hpp"
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/ground_setup.hpp"
@@ -77,14 +78,6 @@ int64_t time_of(const lg::Record& r) {
 }
 
 const char* dir_name(lg::Direction d) { return d == lg::Direction::kSent ? "sent" : "received"; }
-
-// A CSV field: quoted when it holds a comma, a quote or a line break.
-std::string csv_text(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return out + "\"";
-}
 
 struct AxisErrors {
   std::vector<double> e[2];
@@ -205,29 +198,35 @@ int run_log_export(const LogExportOptions& o) {
         s << "," << t->decode_ns << "," << t->detect_ns << "," << t->pose_ns << "," << t->filter_ns << "," << t->total_ns
           << "\n";
       } else if (const auto* te = std::get_if<protocol::Telemetry>(&m->message)) {
-        out("telemetry", "time_ns,direction,session,drone_time_ns,phase,phase_name,last_transition,loop_rate_hz,jitter_p50_us,jitter_p99_us,jitter_max_us,overruns,battery_v,battery_fraction,rtt_ms")
-            << pre << "," << te->time_ns << "," << int(te->mission_phase) << "," << csv_text(te->phase_name) << ","
-            << csv_text(te->last_transition) << "," << te->loop_rate_hz << "," << te->loop_jitter_p50_us << ","
-            << te->loop_jitter_p99_us << "," << te->loop_jitter_max_us << "," << te->loop_overruns << ","
-            << te->battery_v << "," << te->battery_fraction << "," << te->link_rtt_ms << "\n";
+        out("telemetry",
+            "time_ns,direction,session,drone_time_ns,phase,phase_name,last_transition,loop_rate_hz,"
+            "jitter_p50_us,jitter_p99_us,jitter_max_us,overruns,battery_v,battery_fraction,rtt_ms")
+            << pre << "," << te->time_ns << "," << int(te->mission_phase) << ","
+            << common::csv_field(te->phase_name) << "," << common::csv_field(te->last_transition)
+            << "," << te->loop_rate_hz << "," << te->loop_jitter_p50_us << ","
+            << te->loop_jitter_p99_us << "," << te->loop_jitter_max_us << "," << te->loop_overruns
+            << "," << te->battery_v << "," << te->battery_fraction << "," << te->link_rtt_ms
+            << "\n";
       } else if (const auto* c = std::get_if<protocol::Command>(&m->message)) {
         out("commands", "time_ns,direction,session,command_id,kind,drone_id,accepted,reason")
-            << pre << "," << c->command_id << "," << int(c->kind) << "," << csv_text(c->drone_id) << ",,\n";
+            << pre << "," << c->command_id << "," << int(c->kind) << ","
+            << common::csv_field(c->drone_id) << ",,\n";
       } else if (const auto* a = std::get_if<protocol::CommandAck>(&m->message)) {
         out("commands", "time_ns,direction,session,command_id,kind,drone_id,accepted,reason")
-            << pre << "," << a->command_id << "," << int(a->kind) << ",," << a->accepted << "," << csv_text(a->reason)
-            << "\n";
+            << pre << "," << a->command_id << "," << int(a->kind) << ",," << a->accepted << ","
+            << common::csv_field(a->reason) << "\n";
       } else if (const auto* h = std::get_if<protocol::Hello>(&m->message)) {
         out("hellos", "time_ns,direction,session,role,drone_id,camera_model_id,software")
-            << pre << "," << int(h->role) << "," << csv_text(h->drone_id) << "," << csv_text(h->camera_model_id) << ","
-            << csv_text(h->software) << "\n";
+            << pre << "," << int(h->role) << "," << common::csv_field(h->drone_id) << ","
+            << common::csv_field(h->camera_model_id) << "," << common::csv_field(h->software)
+            << "\n";
       } else if (const auto* hb = std::get_if<protocol::Heartbeat>(&m->message)) {
         out("heartbeats", "time_ns,direction,session,send_time_ns,echo_time_ns,echo_hold_ns")
             << pre << "," << hb->send_time_ns << "," << hb->echo_time_ns << "," << hb->echo_hold_ns << "\n";
       }
     } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r)) {
       out("mocap", "time_ns,body,x,y,z,qw,qx,qy,qz,vx,vy,vz,velocity_valid,server_time_s")
-          << mo->time_ns << "," << csv_text(mo->body) << "," << mo->p_world.x() << ","
+          << mo->time_ns << "," << common::csv_field(mo->body) << "," << mo->p_world.x() << ","
           << mo->p_world.y() << "," << mo->p_world.z() << "," << mo->q_world_body.w() << ","
           << mo->q_world_body.x() << "," << mo->q_world_body.y() << "," << mo->q_world_body.z()
           << "," << mo->v_world.x() << "," << mo->v_world.y() << "," << mo->v_world.z() << ","
@@ -236,7 +235,7 @@ int run_log_export(const LogExportOptions& o) {
           // Unix seconds from the mocap server: to the nanosecond, not to 9 significant digits.
           << fmt::format("{:.9f}", mo->server_time_s) << "\n";
     } else if (const auto* e = std::get_if<lg::EventRecord>(&r)) {
-      out("events", "time_ns,text") << e->time_ns << "," << csv_text(e->text) << "\n";
+      out("events", "time_ns,text") << e->time_ns << "," << common::csv_field(e->text) << "\n";
     }
   });
   if (!stats) return 1;

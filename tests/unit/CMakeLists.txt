@@ -6,6 +6,7 @@ alight_test(common_test
     common/params_test.cpp
     common/logging_test.cpp
     common/config_path_test.cpp
+    common/csv_field_test.cpp
   LIBS alight::common)
 
 alight_test(protocol_test

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/csv_field.hpp"
 #include "common/quaternion.hpp"
 
 namespace alight::drone_app::sim_platform {
@@ -273,7 +274,9 @@ bool FlightReport::write(const std::string& dir, const Summary& s, std::string& 
   f.close();
   if (!open("events.csv", f)) return false;
   f << "t,state,reason\n";
-  for (const auto& e : events_) f << e.t << "," << mission::name(e.to) << "," << quoted(e.reason) << "\n";
+  for (const auto& e : events_) {
+    f << e.t << "," << mission::name(e.to) << "," << common::csv_field(e.reason) << "\n";
+  }
   f.close();
   if (!open("summary.json", f)) return false;
   f << to_json(s, scenario_, seed_);

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numeric>
+#include <sstream>
 #include <thread>
 
 #include "common/config.hpp"
@@ -220,6 +221,54 @@ TEST(FlightReport, SummaryFiguresOfAKnownFlight) {
   off.set_start(0);
   off.on_touchdown(5, false, Eigen::Vector2d(1, 1), 1);
   EXPECT_FALSE(off.summarise("landed", true, 6, 1).landed);
+}
+
+// events.csv read back by Python's csv module (what tools/alight_sim.py and a lab's scripts
+// read it with): reasons with commas, double quotes, backslashes, line breaks and control
+// characters come back byte for byte. Before, they were quoted as JSON strings (\" for a
+// quote), which a CSV reader takes apart.
+TEST(FlightReport, EventsCsvReadsBackInPythonsCsvModule) {
+  FlightReport r;
+  const std::vector<std::string> reasons = {"plain",
+                                            "marker lost, climbing",
+                                            "say \"hi\", twice \"\"",
+                                            "a \\ backslash\\",
+                                            "two\nlines\r\nand a CR\r",
+                                            "tab\tbell\x07escape\x1b[2J",
+                                            "",
+                                            "\"",
+                                            ","};
+  for (size_t i = 0; i < reasons.size(); ++i)
+    r.add_event({0.5 * static_cast<double>(i), mission::State::kHover, reasons[i]});
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("alight_events_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::string error;
+  ASSERT_TRUE(r.write(dir.string(), r.summarise("landed", true, 1, 0), error)) << error;
+  const std::string cmd =
+      "/usr/bin/python3 -c \"import csv,sys; "
+      "[print(row['t'], row['state'], row['reason'].encode().hex()) "
+      "for row in csv.DictReader(open(sys.argv[1], newline=''))]\" " +
+      (dir / "events.csv").string();
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  while (const size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  ASSERT_EQ(::pclose(p), 0) << out;
+  std::istringstream lines(out);
+  for (size_t i = 0; i < reasons.size(); ++i) {
+    std::string t, state, hex;
+    ASSERT_TRUE(lines >> t >> state) << "row " << i << " of:\n" << out;
+    if (!reasons[i].empty()) lines >> hex;
+    std::string back;
+    for (size_t k = 0; k + 1 < hex.size(); k += 2)
+      back += static_cast<char>(std::stoi(hex.substr(k, 2), nullptr, 16));
+    EXPECT_EQ(std::stod(t), 0.5 * static_cast<double>(i));
+    EXPECT_EQ(state, "Hover");
+    EXPECT_EQ(back, reasons[i]) << "row " << i;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(FlightReport, WritesItsFilesAndSaysWhenItCannot) {
