@@ -35,6 +35,12 @@ else()
   pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
 endif()
 
+if(ALIGHT_BUILD_GROUND)
+  # Every JSON the host side writes (the simulator's summary, detect's lines, the log
+  # commands' reports): one library that escapes every string and writes no NaN.
+  find_package(nlohmann_json 3.11 REQUIRED)
+endif()
+
 add_subdirectory(common)
 add_subdirectory(protocol)
 add_subdirectory(drone_app)

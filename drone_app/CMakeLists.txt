@@ -48,7 +48,8 @@ if(ALIGHT_BUILD_GROUND)
     platform/sim/sim_devices.cpp
     platform/sim/sim_flight.cpp
   )
-  target_link_libraries(alight_drone_sim PUBLIC alight_drone alight::sim alight::vrpn PRIVATE alight_warnings)
+  target_link_libraries(alight_drone_sim PUBLIC alight_drone alight::sim alight::vrpn
+                        PRIVATE nlohmann_json::nlohmann_json alight_warnings)
   target_link_libraries(drone_app PRIVATE alight_drone_sim)
   target_compile_definitions(drone_app PRIVATE ALIGHT_HAVE_SIM)
 endif()

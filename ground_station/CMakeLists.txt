@@ -46,7 +46,7 @@ add_library(alight_ground
 add_library(alight::ground ALIAS alight_ground)
 target_link_libraries(alight_ground
   PUBLIC alight::protocol alight::common alight::vision alight::vrpn alight::estimation alight::rig
-  PRIVATE NLopt::nlopt_cxx alight_warnings)
+  PRIVATE NLopt::nlopt_cxx nlohmann_json::nlohmann_json alight_warnings)
 
 add_executable(ground_station main.cpp)
 target_link_libraries(ground_station PRIVATE alight_ground alight::link alight_warnings)

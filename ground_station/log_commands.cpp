@@ -11,6 +11,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "common/clock.hpp"
@@ -78,6 +79,12 @@ int64_t time_of(const lg::Record& r) {
 }
 
 const char* dir_name(lg::Direction d) { return d == lg::Direction::kSent ? "sent" : "received"; }
+
+// A figure for a JSON report: null when it is not finite (no samples, say), which JSON has no
+// number for.
+nlohmann::ordered_json json_number(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr;
+}
 
 struct AxisErrors {
   std::vector<double> e[2];
@@ -382,18 +389,24 @@ int run_replay(const ReplayOptions& o) {
                 AxisErrors::rms(e->e[1]), AxisErrors::p95(e->e[1]), e->n());
   }
   if (!o.json.empty()) {
-    std::ofstream js(o.json);
-    js << "{\"frames\": " << total << ", \"detected\": " << detected << ", \"marker_switches\": " << switches
-       << ", \"compared\": " << compared << ", \"identical\": " << identical;
+    nlohmann::ordered_json j = {{"frames", total},
+                                {"detected", detected},
+                                {"marker_switches", switches},
+                                {"compared", compared},
+                                {"identical", identical}};
     for (const auto& [name, e] : {std::pair<const char*, const AxisErrors*>{"vision", &vision},
                                   {"estimate", &estimate},
                                   {"prediction", &prediction},
                                   {"paper", &paper}}) {
-      js << ", \"" << name << "\": {\"samples\": " << e->n() << ", \"mean\": [" << AxisErrors::mean(e->e[0]) << ", "
-         << AxisErrors::mean(e->e[1]) << "], \"rms\": [" << AxisErrors::rms(e->e[0]) << ", " << AxisErrors::rms(e->e[1])
-         << "], \"p95\": [" << AxisErrors::p95(e->e[0]) << ", " << AxisErrors::p95(e->e[1]) << "]}";
+      j[name] = {
+          {"samples", e->n()},
+          {"mean",
+           {json_number(AxisErrors::mean(e->e[0])), json_number(AxisErrors::mean(e->e[1]))}},
+          {"rms", {json_number(AxisErrors::rms(e->e[0])), json_number(AxisErrors::rms(e->e[1]))}},
+          {"p95", {json_number(AxisErrors::p95(e->e[0])), json_number(AxisErrors::p95(e->e[1]))}}};
     }
-    js << "}\n";
+    std::ofstream js(o.json);
+    js << j.dump(2) << "\n";
     if (!js) {
       spdlog::critical("{}: cannot write", o.json);
       return 1;
@@ -480,14 +493,17 @@ int run_tune(const TuneOptions& o) {
   }
   std::printf("wrote %s (use it with --kf %s)\n", out.c_str(), out.c_str());
   if (!o.json.empty()) {
-    std::ofstream js(o.json);
     const auto e = [](const tuning::ErrorStats& s) {
-      return fmt::format("{{\"rms\": {}, \"mean\": [{}, {}], \"samples\": {}}}", s.rms_horizontal, s.mean.x(),
-                         s.mean.y(), s.n);
+      return nlohmann::ordered_json{{"rms", json_number(s.rms_horizontal)},
+                                    {"mean", {json_number(s.mean.x()), json_number(s.mean.y())}},
+                                    {"samples", s.n}};
     };
-    js << "{\"evaluations\": " << r.evaluations << ", \"train_before\": " << e(r.train_before)
-       << ", \"train_after\": " << e(r.train_after) << ", \"held_before\": " << e(r.held_before)
-       << ", \"held_after\": " << e(r.held_after) << ", \"out\": \"" << out << "\"}\n";
+    const nlohmann::ordered_json j = {
+        {"evaluations", r.evaluations},    {"train_before", e(r.train_before)},
+        {"train_after", e(r.train_after)}, {"held_before", e(r.held_before)},
+        {"held_after", e(r.held_after)},   {"out", out}};
+    std::ofstream js(o.json);
+    js << j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) << "\n";
   }
   return 0;
 }

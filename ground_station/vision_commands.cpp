@@ -3,9 +3,10 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <sstream>
 
 #include "common/camera_model.hpp"
 #include "common/marker_layout.hpp"
@@ -19,31 +20,30 @@ namespace alight::ground_station {
 
 namespace {
 
-std::string json_string(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-      continue;
-    }
-    o += c;
-  }
-  return o + "\"";
+using Json = nlohmann::ordered_json;
+
+// A figure to the decimals it deserves (a pixel to a thousandth, a metre to a hundredth of a
+// millimetre); a value that is not finite is null.
+Json rounded(double v, int decimals) {
+  if (!std::isfinite(v)) return nullptr;
+  const double scale = std::pow(10.0, decimals);
+  return std::round(v * scale) / scale;
 }
 
-std::string pose_json(const vision::MarkerPose& p) {
+Json pose_json(const vision::MarkerPose& p) {
   const Eigen::Quaterniond q(p.T_cam_target.linear());
   const Eigen::Vector3d t = p.T_cam_target.translation();
-  char b[256];
-  std::snprintf(b, sizeof b,
-                "{\"t_cam_target_m\":[%.5f,%.5f,%.5f],\"q_cam_target_wxyz\":[%.6f,%.6f,%.6f,%.6f],"
-                "\"reprojection_px\":%.3f,\"ambiguous\":%s,\"fallback\":%s}",
-                t.x(), t.y(), t.z(), q.w(), q.x(), q.y(), q.z(), p.reprojection_px, p.ambiguous ? "true" : "false",
-                p.fallback ? "true" : "false");
-  return b;
+  return {{"t_cam_target_m", {rounded(t.x(), 5), rounded(t.y(), 5), rounded(t.z(), 5)}},
+          {"q_cam_target_wxyz",
+           {rounded(q.w(), 6), rounded(q.x(), 6), rounded(q.y(), 6), rounded(q.z(), 6)}},
+          {"reprojection_px", rounded(p.reprojection_px, 3)},
+          {"ambiguous", p.ambiguous},
+          {"fallback", p.fallback}};
+}
+
+// One line of output: any byte of a path that is not UTF-8 replaced, not refused.
+void print_line(const Json& j) {
+  std::printf("%s\n", j.dump(-1, ' ', false, Json::error_handler_t::replace).c_str());
 }
 
 }  // namespace
@@ -60,18 +60,23 @@ int run_detect_command(const DetectCommandOptions& o) {
   vision::MarkerSelector selector(layout, sp);
   int unreadable = 0;
   for (const auto& path : o.images) {
-    std::ostringstream line;
-    line << "{\"image\":" << json_string(path);
+    Json line;
+    line["image"] = path;
     const cv::Mat img = cv::imread(path, cv::IMREAD_GRAYSCALE);
     if (img.empty()) {
       ++unreadable;
-      std::printf("%s,\"ok\":false,\"error\":\"cannot read the image\"}\n", line.str().c_str());
+      line["ok"] = false;
+      line["error"] = "cannot read the image";
+      print_line(line);
       continue;
     }
     if (img.cols != camera.width || img.rows != camera.height) {
       ++unreadable;
-      std::printf("%s,\"ok\":false,\"error\":\"image is %dx%d, the calibration is for %dx%d\"}\n", line.str().c_str(),
-                  img.cols, img.rows, camera.width, camera.height);
+      line["ok"] = false;
+      line["error"] = "image is " + std::to_string(img.cols) + "x" + std::to_string(img.rows) +
+                      ", the calibration is for " + std::to_string(camera.width) + "x" +
+                      std::to_string(camera.height);
+      print_line(line);
       continue;
     }
     const auto t0 = std::chrono::steady_clock::now();
@@ -97,32 +102,31 @@ int run_detect_command(const DetectCommandOptions& o) {
     }
     const auto pick = selector.select(solved, altitude);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    line << ",\"ok\":true,\"markers\":[";
+    line["ok"] = true;
+    line["markers"] = Json::array();
     for (size_t i = 0; i < solved.size(); ++i) {
       const auto& m = *of[i];
-      char head[96];
-      std::snprintf(head, sizeof head, "%s{\"id\":%d,\"side_px\":%.2f,\"corners_px\":[", i ? "," : "", m.id, m.side_px);
-      line << head;
-      for (int k = 0; k < 4; ++k) {
-        char c[48];
-        std::snprintf(c, sizeof c, "%s[%.3f,%.3f]", k ? "," : "", m.corners[k].x, m.corners[k].y);
-        line << c;
-      }
-      line << "],\"pose\":" << pose_json(solved[i]) << "}";
+      Json corners = Json::array();
+      for (const auto& c : m.corners) corners.push_back({rounded(c.x, 3), rounded(c.y, 3)});
+      line["markers"].push_back({{"id", m.id},
+                                 {"side_px", rounded(m.side_px, 2)},
+                                 {"corners_px", corners},
+                                 {"pose", pose_json(solved[i])}});
     }
-    line << "],\"selected\":";
     if (joint) {
-      line << "\"joint\",\"joint_pose\":" << pose_json(*joint);
+      line["selected"] = "joint";
+      line["joint_pose"] = pose_json(*joint);
     } else if (pick) {
-      line << of[*pick]->id;
+      line["selected"] = of[*pick]->id;
     } else {
-      line << "null";
+      line["selected"] = nullptr;
     }
-    char tail[160];
-    std::snprintf(tail, sizeof tail, ",\"altitude_m\":%.3f,\"ignored_ids\":%u,\"rejected\":%u,\"time_ms\":%.3f}", altitude,
-                  found.ignored_ids, found.rejected_small + found.rejected_at_border + found.rejected_inconsistent, ms);
-    line << tail;
-    std::printf("%s\n", line.str().c_str());
+    line["altitude_m"] = rounded(altitude, 3);
+    line["ignored_ids"] = found.ignored_ids;
+    line["rejected"] =
+        found.rejected_small + found.rejected_at_border + found.rejected_inconsistent;
+    line["time_ms"] = rounded(ms, 3);
+    print_line(line);
   }
   return unreadable == 0 ? 0 : 1;
 }

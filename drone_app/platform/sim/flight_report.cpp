@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "common/csv_field.hpp"
@@ -40,22 +42,6 @@ void moments(const std::vector<Eigen::Vector2d>& e, Eigen::Vector2d& mean, Eigen
   const double n = static_cast<double>(e.size());
   mean /= n;
   rms = (rms / n).cwiseSqrt();
-}
-
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.6g", v);
-  return b;
-}
-
-std::string quoted(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
 }
 
 }  // namespace
@@ -155,74 +141,75 @@ Summary FlightReport::summarise(const std::string& outcome, bool landed, double 
 }
 
 std::string FlightReport::to_json(const Summary& s, const std::string& scenario, uint32_t seed) {
-  std::ostringstream o;
-  o << "{\n"
-    << "  \"scenario\": " << quoted(scenario) << ",\n"
-    << "  \"seed\": " << seed << ",\n"
-    << "  \"landed\": " << (s.landed ? "true" : "false") << ",\n"
-    << "  \"outcome\": " << quoted(s.outcome) << ",\n"
-    << "  \"time_to_land_s\": " << num(s.time_to_land_s) << ",\n"
-    << "  \"touchdown_error_m\": " << num(s.touchdown_error_m) << ",\n"
-    << "  \"touchdown_offset_m\": [" << num(s.touchdown_offset.x()) << ", "
-    << num(s.touchdown_offset.y()) << "],\n"
-    << "  \"touchdown_speed_mps\": " << num(s.touchdown_speed_mps) << ",\n"
-    << "  \"frames_sent\": " << s.frames_sent << ",\n"
-    << "  \"answers\": " << s.answers << ",\n"
-    << "  \"answers_lost\": " << s.answers_lost << ",\n"
-    << "  \"detection_rate\": " << num(s.detection_rate) << ",\n"
-    << "  \"prediction_samples\": " << s.prediction_samples << ",\n"
-    << "  \"prediction_mean_m\": [" << num(s.prediction_mean_m.x()) << ", "
-    << num(s.prediction_mean_m.y()) << "],\n"
-    << "  \"prediction_rms_m\": [" << num(s.prediction_rms_m.x()) << ", "
-    << num(s.prediction_rms_m.y()) << "],\n"
-    << "  \"paper_samples\": " << s.paper_samples << ",\n"
-    << "  \"paper_error_mean_m\": [" << num(s.paper_error_mean_m.x()) << ", "
-    << num(s.paper_error_mean_m.y()) << "],\n"
-    << "  \"paper_error_rms_m\": [" << num(s.paper_error_rms_m.x()) << ", "
-    << num(s.paper_error_rms_m.y()) << "],\n"
-    << "  \"vision_mean_m\": [" << num(s.vision_mean_m.x()) << ", " << num(s.vision_mean_m.y())
-    << "],\n"
-    << "  \"vision_rms_m\": [" << num(s.vision_rms_m.x()) << ", " << num(s.vision_rms_m.y())
-    << "],\n"
-    << "  \"latency_p50_ms\": " << num(s.latency_p50_ms) << ",\n"
-    << "  \"latency_p99_ms\": " << num(s.latency_p99_ms) << ",\n"
-    << "  \"sim_time_s\": " << num(s.sim_time_s) << ",\n"
-    << "  \"wall_time_s\": " << num(s.wall_time_s) << ",\n"
-    << "  \"real_time_factor\": " << num(s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0)
-    << ",\n"
-    << "  \"control_loop\": ";
+  // Six significant digits, as the figures deserve; a value that is not finite is null.
+  const auto num = [](double v) -> nlohmann::ordered_json {
+    if (!std::isfinite(v)) return nullptr;
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return std::strtod(b, nullptr);
+  };
+  const auto pair = [&](const Eigen::Vector2d& v) {
+    return nlohmann::ordered_json::array({num(v.x()), num(v.y())});
+  };
+  nlohmann::ordered_json j;
+  j["scenario"] = scenario;
+  j["seed"] = seed;
+  j["landed"] = s.landed;
+  j["outcome"] = s.outcome;
+  j["time_to_land_s"] = num(s.time_to_land_s);
+  j["touchdown_error_m"] = num(s.touchdown_error_m);
+  j["touchdown_offset_m"] = pair(s.touchdown_offset);
+  j["touchdown_speed_mps"] = num(s.touchdown_speed_mps);
+  j["frames_sent"] = s.frames_sent;
+  j["answers"] = s.answers;
+  j["answers_lost"] = s.answers_lost;
+  j["detection_rate"] = num(s.detection_rate);
+  j["prediction_samples"] = s.prediction_samples;
+  j["prediction_mean_m"] = pair(s.prediction_mean_m);
+  j["prediction_rms_m"] = pair(s.prediction_rms_m);
+  j["paper_samples"] = s.paper_samples;
+  j["paper_error_mean_m"] = pair(s.paper_error_mean_m);
+  j["paper_error_rms_m"] = pair(s.paper_error_rms_m);
+  j["vision_mean_m"] = pair(s.vision_mean_m);
+  j["vision_rms_m"] = pair(s.vision_rms_m);
+  j["latency_p50_ms"] = num(s.latency_p50_ms);
+  j["latency_p99_ms"] = num(s.latency_p99_ms);
+  j["sim_time_s"] = num(s.sim_time_s);
+  j["wall_time_s"] = num(s.wall_time_s);
+  j["real_time_factor"] = num(s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0);
+  j["control_loop"] = nullptr;
   if (const auto& l = s.control_loop) {
-    o << "{\"cycles\": " << l->cycles << ", \"rate_hz\": " << num(l->achieved_rate_hz)
-      << ", \"jitter_p50_us\": " << num(l->jitter_p50_ns / 1e3)
-      << ", \"jitter_p99_us\": " << num(l->jitter_p99_ns / 1e3)
-      << ", \"jitter_max_us\": " << num(l->jitter_max_ns / 1e3) << ", \"overruns\": " << l->overruns
-      << ", \"skipped\": " << l->skipped << "}";
-  } else {
-    o << "null";
+    j["control_loop"] = {{"cycles", l->cycles},
+                         {"rate_hz", num(l->achieved_rate_hz)},
+                         {"jitter_p50_us", num(l->jitter_p50_ns / 1e3)},
+                         {"jitter_p99_us", num(l->jitter_p99_ns / 1e3)},
+                         {"jitter_max_us", num(l->jitter_max_ns / 1e3)},
+                         {"overruns", l->overruns},
+                         {"skipped", l->skipped}};
   }
-  o << ",\n  \"rig_truth\": ";
+  j["rig_truth"] = nullptr;
   if (const auto& r = s.rig) {
-    auto pose = [&](const Eigen::Isometry3d& T) {
+    const auto pose = [&](const Eigen::Isometry3d& T) {
       const Eigen::Quaterniond q(T.linear());
-      o << "{\"q\": [" << num(q.w()) << ", " << num(q.x()) << ", " << num(q.y()) << ", "
-        << num(q.z()) << "], \"t\": [" << num(T.translation().x()) << ", "
-        << num(T.translation().y()) << ", " << num(T.translation().z()) << "]}";
+      const Eigen::Vector3d t = T.translation();
+      return nlohmann::ordered_json{{"q", {num(q.w()), num(q.x()), num(q.y()), num(q.z())}},
+                                    {"t", {num(t.x()), num(t.y()), num(t.z())}}};
     };
-    o << "{\"body_cam\": ";
-    pose(r->T_body_cam);
-    o << ", \"platform_target\": ";
-    pose(r->T_platform_target);
     const auto& c = r->camera;
-    o << ", \"stamp_offset_s\": " << num(r->stamp_offset_s)
-      << ", \"mocap_latency_s\": " << num(r->mocap_latency_s)
-      << ", \"camera\": {\"fx\": " << num(c.fx) << ", \"fy\": " << num(c.fy)
-      << ", \"cx\": " << num(c.cx) << ", \"cy\": " << num(c.cy) << ", \"k1\": " << num(c.dist[0])
-      << ", \"k2\": " << num(c.dist[1]) << "}}";
-  } else {
-    o << "null";
+    j["rig_truth"] = {{"body_cam", pose(r->T_body_cam)},
+                      {"platform_target", pose(r->T_platform_target)},
+                      {"stamp_offset_s", num(r->stamp_offset_s)},
+                      {"mocap_latency_s", num(r->mocap_latency_s)},
+                      {"camera",
+                       {{"fx", num(c.fx)},
+                        {"fy", num(c.fy)},
+                        {"cx", num(c.cx)},
+                        {"cy", num(c.cy)},
+                        {"k1", num(c.dist[0])},
+                        {"k2", num(c.dist[1])}}}};
   }
-  o << "\n}\n";
-  return o.str();
+  // Bytes that are not UTF-8 (a scenario file's name is the user's) are replaced, not refused.
+  return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
 }
 
 bool FlightReport::write(const std::string& dir, const Summary& s, std::string& error) const {

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numeric>
 #include <sstream>
 #include <thread>
@@ -296,21 +297,51 @@ TEST(FlightReport, WritesItsFilesAndSaysWhenItCannot) {
   EXPECT_NE(error.find("cannot write"), std::string::npos);
 }
 
-TEST(FlightReport, JsonQuotesTextAndWritesNullForUndefinedFigures) {
+// summary.json read back by Python's json module (what the campaign and the plots read it
+// with), refusing NaN and Infinity, which JSON has no number for: text with quotes,
+// backslashes, line breaks and control characters comes back byte for byte, a byte that is
+// not UTF-8 as U+FFFD, and an undefined figure as null. Before, a line break or a control
+// character was written raw (invalid JSON).
+TEST(FlightReport, SummaryJsonReadsBackInPythonsJsonModule) {
   Summary s;
-  s.outcome = "said \"no\"";
+  s.outcome = "said \"no\"\nthen\ttab\x01\x1b[2J";
   s.touchdown_error_m = std::nan("");
-  const auto json = FlightReport::to_json(s, "a\\b", 1);
-  EXPECT_NE(json.find("\"outcome\": \"said \\\"no\\\"\""), std::string::npos);
-  EXPECT_NE(json.find("\"scenario\": \"a\\\\b\""), std::string::npos);
-  EXPECT_NE(json.find("\"touchdown_error_m\": null"), std::string::npos);
-  EXPECT_NE(json.find("\"control_loop\": null"), std::string::npos);
+  s.time_to_land_s = std::numeric_limits<double>::infinity();
   s.control_loop = common::LoopStats{400, 2, 3, 199.5, 120'000, 900'000, 2'000'000};
-  EXPECT_NE(
-      FlightReport::to_json(s, "x", 1).find(
-          "\"control_loop\": {\"cycles\": 400, \"rate_hz\": 199.5, \"jitter_p50_us\": 120, "
-          "\"jitter_p99_us\": 900, \"jitter_max_us\": 2000, \"overruns\": 2, \"skipped\": 3}"),
-      std::string::npos);
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("alight_summary_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto file = (dir / "summary.json").string();
+  std::ofstream(file) << FlightReport::to_json(s, "a\\b \"c\" \xff", 1);
+  const std::string cmd =
+      "/usr/bin/python3 -c \"import json,sys\n"
+      "def bad(c): raise ValueError(c)\n"
+      "d = json.load(open(sys.argv[1]), parse_constant=bad)\n"
+      "print(d['scenario'].encode().hex(), d['outcome'].encode().hex())\n"
+      "print(d['touchdown_error_m'], d['time_to_land_s'], d['rig_truth'])\n"
+      "print(json.dumps(d['control_loop'], sort_keys=True))\" " +
+      file;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string out;
+  char buf[4096];
+  while (const size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+  ASSERT_EQ(::pclose(p), 0) << out;
+  const auto hex = [](const std::string& text) {
+    std::string h;
+    char b[3];
+    for (const unsigned char c : text) {
+      std::snprintf(b, sizeof b, "%02x", c);
+      h += b;
+    }
+    return h;
+  };
+  const std::string want =
+      hex("a\\b \"c\" \xef\xbf\xbd") + " " + hex(s.outcome) + "\nNone None None\n" +
+      "{\"cycles\": 400, \"jitter_max_us\": 2000.0, \"jitter_p50_us\": 120.0, "
+      "\"jitter_p99_us\": 900.0, \"overruns\": 2, \"rate_hz\": 199.5, \"skipped\": 3}\n";
+  EXPECT_EQ(out, want);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(MissionParams, DefaultsMatchTheStructsAndBadValuesAreNamed) {

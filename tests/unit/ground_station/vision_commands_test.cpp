@@ -87,6 +87,56 @@ TEST(DetectCommand, OneJsonLinePerImageWithErrorsPerImage) {
   EXPECT_THAT(lines[3], HasSubstr("image is 100x100, the calibration is for 320x240"));
 }
 
+// detect's lines read back by Python's json module, one per image, for paths with quotes, a
+// comma, a backslash, a line break and a control character in them: each path comes back byte
+// for byte. Before, a line break or a control byte went out raw (invalid JSON).
+TEST(DetectCommand, HostilePathsReadBackInPythonsJsonModule) {
+  const common::CameraModel cam;
+  const auto layout = common::default_earuco_layout();
+  const sim::MarkerRenderer r(cam, layout);
+  std::mt19937 rng(2);
+  const std::vector<std::string> names = {"say \"hi\", twice.png", "back\\slash.png",
+                                          "two\nlines.png", "bell\x07.png"};
+  DetectCommandOptions o;
+  o.camera_file = std::string(ALIGHT_CONFIG_DIR) + "/camera_ardrone2_bottom.yaml";
+  o.layout_file = std::string(ALIGHT_CONFIG_DIR) + "/marker_earuco.yaml";
+  const cv::Mat img =
+      r.render(sim::camera_above_target(1.0, 0.0, 0.0, 0.3), vision::testing::realistic(), rng);
+  for (const auto& n : names) {
+    ASSERT_TRUE(cv::imwrite(kOut + "/" + n, img)) << n;
+    o.images.push_back(kOut + "/" + n);
+  }
+  o.images.push_back(kOut + "/missing \"file\".png");
+  ::testing::internal::CaptureStdout();
+  run_detect_command(o);
+  const std::string out = ::testing::internal::GetCapturedStdout();
+  const std::string file = kOut + "/detect_hostile.jsonl";
+  std::ofstream(file) << out;
+  const std::string cmd =
+      "/usr/bin/python3 -c \"import json,sys\n"
+      "def bad(c): raise ValueError(c)\n"
+      "for l in open(sys.argv[1]):\n"
+      "  d = json.loads(l, parse_constant=bad)\n"
+      "  print(d['image'].encode().hex(), d['ok'])\" " +
+      file;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  std::string got;
+  char buf[4096];
+  while (const size_t n = std::fread(buf, 1, sizeof buf, p)) got.append(buf, n);
+  ASSERT_EQ(::pclose(p), 0) << got << "\n" << out;
+  std::string want;
+  for (size_t i = 0; i < o.images.size(); ++i) {
+    char b[3];
+    for (const unsigned char c : o.images[i]) {
+      std::snprintf(b, sizeof b, "%02x", c);
+      want += b;
+    }
+    want += i < names.size() ? " True\n" : " False\n";
+  }
+  EXPECT_EQ(got, want) << out;
+}
+
 }  // namespace
 }  // namespace alight::ground_station
 
