@@ -8,9 +8,9 @@
 #include <fstream>
 #include <limits>
 #include <numeric>
-#include <sstream>
 #include <thread>
 
+#include "../python_reads.hpp"
 #include "common/config.hpp"
 #include "drone_app/mission_params.hpp"
 #include "drone_app/platform/sim/flight_report.hpp"
@@ -246,29 +246,18 @@ TEST(FlightReport, EventsCsvReadsBackInPythonsCsvModule) {
   std::filesystem::create_directories(dir);
   std::string error;
   ASSERT_TRUE(r.write(dir.string(), r.summarise("landed", true, 1, 0), error)) << error;
-  const std::string cmd =
-      "/usr/bin/python3 -c \"import csv,sys; "
-      "[print(row['t'], row['state'], row['reason'].encode().hex()) "
-      "for row in csv.DictReader(open(sys.argv[1], newline=''))]\" " +
-      (dir / "events.csv").string();
-  FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  char buf[4096];
-  while (const size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  ASSERT_EQ(::pclose(p), 0) << out;
-  std::istringstream lines(out);
+  const std::string out = testing::python_reads(
+      "import csv, sys\n"
+      "for row in csv.DictReader(open(sys.argv[1], newline='')):\n"
+      "  print(row['t'], row['state'], row['reason'].encode().hex())\n",
+      (dir / "events.csv").string());
+  std::string want;
   for (size_t i = 0; i < reasons.size(); ++i) {
-    std::string t, state, hex;
-    ASSERT_TRUE(lines >> t >> state) << "row " << i << " of:\n" << out;
-    if (!reasons[i].empty()) lines >> hex;
-    std::string back;
-    for (size_t k = 0; k + 1 < hex.size(); k += 2)
-      back += static_cast<char>(std::stoi(hex.substr(k, 2), nullptr, 16));
-    EXPECT_EQ(std::stod(t), 0.5 * static_cast<double>(i));
-    EXPECT_EQ(state, "Hover");
-    EXPECT_EQ(back, reasons[i]) << "row " << i;
+    char t[32];
+    std::snprintf(t, sizeof t, "%g", 0.5 * static_cast<double>(i));
+    want += std::string(t) + " Hover " + testing::hex(reasons[i]) + "\n";
   }
+  EXPECT_EQ(out, want);
   std::filesystem::remove_all(dir);
 }
 
@@ -313,31 +302,17 @@ TEST(FlightReport, SummaryJsonReadsBackInPythonsJsonModule) {
   std::filesystem::create_directories(dir);
   const auto file = (dir / "summary.json").string();
   std::ofstream(file) << FlightReport::to_json(s, "a\\b \"c\" \xff", 1);
-  const std::string cmd =
-      "/usr/bin/python3 -c \"import json,sys\n"
+  const std::string out = testing::python_reads(
+      "import json, sys\n"
       "def bad(c): raise ValueError(c)\n"
       "d = json.load(open(sys.argv[1]), parse_constant=bad)\n"
       "print(d['scenario'].encode().hex(), d['outcome'].encode().hex())\n"
       "print(d['touchdown_error_m'], d['time_to_land_s'], d['rig_truth'])\n"
-      "print(json.dumps(d['control_loop'], sort_keys=True))\" " +
-      file;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string out;
-  char buf[4096];
-  while (const size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
-  ASSERT_EQ(::pclose(p), 0) << out;
-  const auto hex = [](const std::string& text) {
-    std::string h;
-    char b[3];
-    for (const unsigned char c : text) {
-      std::snprintf(b, sizeof b, "%02x", c);
-      h += b;
-    }
-    return h;
-  };
+      "print(json.dumps(d['control_loop'], sort_keys=True))\n",
+      file);
   const std::string want =
-      hex("a\\b \"c\" \xef\xbf\xbd") + " " + hex(s.outcome) + "\nNone None None\n" +
+      testing::hex("a\\b \"c\" \xef\xbf\xbd") + " " + testing::hex(s.outcome) +
+      "\nNone None None\n" +
       "{\"cycles\": 400, \"jitter_max_us\": 2000.0, \"jitter_p50_us\": 120.0, "
       "\"jitter_p99_us\": 900.0, \"overruns\": 2, \"rate_hz\": 199.5, \"skipped\": 3}\n";
   EXPECT_EQ(out, want);

@@ -1,3 +1,5 @@
+#include "ground_station/vision_commands.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -6,8 +8,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
+#include "../python_reads.hpp"
 #include "ground_station/vision/marker_sheet.hpp"
-#include "ground_station/vision_commands.hpp"
 #include "vision_scenes.hpp"
 
 namespace alight::ground_station {
@@ -112,28 +114,16 @@ TEST(DetectCommand, HostilePathsReadBackInPythonsJsonModule) {
   const std::string out = ::testing::internal::GetCapturedStdout();
   const std::string file = kOut + "/detect_hostile.jsonl";
   std::ofstream(file) << out;
-  const std::string cmd =
-      "/usr/bin/python3 -c \"import json,sys\n"
+  const std::string got = testing::python_reads(
+      "import json, sys\n"
       "def bad(c): raise ValueError(c)\n"
       "for l in open(sys.argv[1]):\n"
       "  d = json.loads(l, parse_constant=bad)\n"
-      "  print(d['image'].encode().hex(), d['ok'])\" " +
-      file;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  ASSERT_NE(p, nullptr);
-  std::string got;
-  char buf[4096];
-  while (const size_t n = std::fread(buf, 1, sizeof buf, p)) got.append(buf, n);
-  ASSERT_EQ(::pclose(p), 0) << got << "\n" << out;
+      "  print(d['image'].encode().hex(), d['ok'])\n",
+      file);
   std::string want;
-  for (size_t i = 0; i < o.images.size(); ++i) {
-    char b[3];
-    for (const unsigned char c : o.images[i]) {
-      std::snprintf(b, sizeof b, "%02x", c);
-      want += b;
-    }
-    want += i < names.size() ? " True\n" : " False\n";
-  }
+  for (size_t i = 0; i < o.images.size(); ++i)
+    want += testing::hex(o.images[i]) + (i < names.size() ? " True\n" : " False\n");
   EXPECT_EQ(got, want) << out;
 }
 
