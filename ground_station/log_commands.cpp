@@ -80,12 +80,6 @@ int64_t time_of(const lg::Record& r) {
 
 const char* dir_name(lg::Direction d) { return d == lg::Direction::kSent ? "sent" : "received"; }
 
-// A figure for a JSON report: null when it is not finite (no samples, say), which JSON has no
-// number for.
-nlohmann::ordered_json json_number(double v) {
-  return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr;
-}
-
 struct AxisErrors {
   std::vector<double> e[2];
   void add(const Eigen::Vector2d& d) {
@@ -398,12 +392,10 @@ int run_replay(const ReplayOptions& o) {
                                   {"estimate", &estimate},
                                   {"prediction", &prediction},
                                   {"paper", &paper}}) {
-      j[name] = {
-          {"samples", e->n()},
-          {"mean",
-           {json_number(AxisErrors::mean(e->e[0])), json_number(AxisErrors::mean(e->e[1]))}},
-          {"rms", {json_number(AxisErrors::rms(e->e[0])), json_number(AxisErrors::rms(e->e[1]))}},
-          {"p95", {json_number(AxisErrors::p95(e->e[0])), json_number(AxisErrors::p95(e->e[1]))}}};
+      j[name] = {{"samples", e->n()},
+                 {"mean", {AxisErrors::mean(e->e[0]), AxisErrors::mean(e->e[1])}},
+                 {"rms", {AxisErrors::rms(e->e[0]), AxisErrors::rms(e->e[1])}},
+                 {"p95", {AxisErrors::p95(e->e[0]), AxisErrors::p95(e->e[1])}}};
     }
     std::ofstream js(o.json);
     js << j.dump(2) << "\n";
@@ -494,9 +486,8 @@ int run_tune(const TuneOptions& o) {
   std::printf("wrote %s (use it with --kf %s)\n", out.c_str(), out.c_str());
   if (!o.json.empty()) {
     const auto e = [](const tuning::ErrorStats& s) {
-      return nlohmann::ordered_json{{"rms", json_number(s.rms_horizontal)},
-                                    {"mean", {json_number(s.mean.x()), json_number(s.mean.y())}},
-                                    {"samples", s.n}};
+      return nlohmann::ordered_json{
+          {"rms", s.rms_horizontal}, {"mean", {s.mean.x(), s.mean.y()}}, {"samples", s.n}};
     };
     const nlohmann::ordered_json j = {
         {"evaluations", r.evaluations},    {"train_before", e(r.train_before)},

@@ -23,9 +23,8 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 // A figure to the decimals it deserves (a pixel to a thousandth, a metre to a hundredth of a
-// millimetre); a value that is not finite is null.
-Json rounded(double v, int decimals) {
-  if (!std::isfinite(v)) return nullptr;
+// millimetre). One that is not finite stays so, and the library writes it as null.
+double rounded(double v, int decimals) {
   const double scale = std::pow(10.0, decimals);
   return std::round(v * scale) / scale;
 }

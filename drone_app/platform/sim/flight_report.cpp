@@ -140,9 +140,9 @@ Summary FlightReport::summarise(const std::string& outcome, bool landed, double 
 }
 
 std::string FlightReport::to_json(const Summary& s, const std::string& scenario, uint32_t seed) {
-  // Six significant digits, as the figures deserve; a value that is not finite is null.
-  const auto num = [](double v) -> nlohmann::ordered_json {
-    if (!std::isfinite(v)) return nullptr;
+  // Six significant digits, as the figures deserve. A figure that is not finite (no samples)
+  // stays so, and the library writes it as null.
+  const auto num = [](double v) {
     char b[32];
     std::snprintf(b, sizeof b, "%.6g", v);
     return std::strtod(b, nullptr);

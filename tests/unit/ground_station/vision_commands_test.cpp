@@ -90,15 +90,17 @@ TEST(DetectCommand, OneJsonLinePerImageWithErrorsPerImage) {
 }
 
 // detect's lines read back by Python's json module, one per image, for paths with quotes, a
-// comma, a backslash, a line break and a control character in them: each path comes back byte
-// for byte. Before, a line break or a control byte went out raw (invalid JSON).
+// comma, a backslash, a line break, a control character and a byte that is not UTF-8 (a
+// Latin-1 name) in them: each path comes back byte for byte, the last with U+FFFD for that
+// byte. Before, that byte went out raw, and the line was not UTF-8, which JSON must be (the
+// others it escaped already).
 TEST(DetectCommand, HostilePathsReadBackInPythonsJsonModule) {
   const common::CameraModel cam;
   const auto layout = common::default_earuco_layout();
   const sim::MarkerRenderer r(cam, layout);
   std::mt19937 rng(2);
   const std::vector<std::string> names = {"say \"hi\", twice.png", "back\\slash.png",
-                                          "two\nlines.png", "bell\x07.png"};
+                                          "two\nlines.png", "bell\x07.png", "caf\xe9.png"};
   DetectCommandOptions o;
   o.camera_file = std::string(ALIGHT_CONFIG_DIR) + "/camera_ardrone2_bottom.yaml";
   o.layout_file = std::string(ALIGHT_CONFIG_DIR) + "/marker_earuco.yaml";
@@ -117,13 +119,17 @@ TEST(DetectCommand, HostilePathsReadBackInPythonsJsonModule) {
   const std::string got = testing::python_reads(
       "import json, sys\n"
       "def bad(c): raise ValueError(c)\n"
-      "for l in open(sys.argv[1]):\n"
+      "for l in open(sys.argv[1], encoding='utf-8'):\n"
       "  d = json.loads(l, parse_constant=bad)\n"
       "  print(d['image'].encode().hex(), d['ok'])\n",
       file);
   std::string want;
-  for (size_t i = 0; i < o.images.size(); ++i)
-    want += testing::hex(o.images[i]) + (i < names.size() ? " True\n" : " False\n");
+  for (size_t i = 0; i < o.images.size(); ++i) {
+    std::string shown = o.images[i];
+    if (const auto at = shown.find('\xe9'); at != std::string::npos)
+      shown.replace(at, 1, "\xef\xbf\xbd");
+    want += testing::hex(shown) + (i < names.size() ? " True\n" : " False\n");
+  }
   EXPECT_EQ(got, want) << out;
 }
 
