@@ -5,6 +5,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <atomic>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
@@ -50,6 +51,7 @@ struct SimArgs {
   int seed = -1;
   double answer_timeout_s = 2.0;
   std::string record_dir;
+  int render_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 };
 
 protocol::Hello our_hello(const drone_app::DroneParams& drone) {
@@ -273,9 +275,10 @@ void print_summary(const drone_app::sim_platform::Summary& s, const std::string&
 int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control_file,
             const std::vector<std::string>& scenario_overrides, const common::CommonOptions& opts) {
   namespace sp = drone_app::sim_platform;
-  // The camera's images are small: OpenCV's worker threads would cost more than they share,
-  // and a campaign already runs one flight per core.
-  cv::setNumThreads(1);
+  // The camera draws its rows on OpenCV's threads: in lockstep the ground station waits for
+  // each frame, so its core is free while the frame is drawn. A campaign flying one run per
+  // core asks for one.
+  cv::setNumThreads(args.render_threads);
   const auto drone = cfg.get(drone_app::drone_param_table());
   const auto link_params = cfg.get(protocol::client_param_table());
   const auto mission = drone_app::to_config(cfg.get(drone_app::mission_param_table()));
@@ -412,6 +415,9 @@ int main(int argc, char** argv) {
   app.add_option("--out", sim.out_dir, "sim: directory for flight.csv, answers.csv, timing.csv, events.csv and summary.json");
   app.add_option("--answer-timeout", sim.answer_timeout_s, "sim, lockstep: seconds to wait for one answer")
       ->check(CLI::Range(0.05, 60.0))
+      ->capture_default_str();
+  app.add_option("--render-threads", sim.render_threads, "sim: threads drawing the camera's images")
+      ->check(CLI::Range(1, 64))
       ->capture_default_str();
   app.add_option("--record", sim.record_dir,
                  "record every message sent and received, and the mocap, to DIR/drone_app-<time>.alog");

@@ -4,6 +4,7 @@
 #include <boost/math/distributions/normal.hpp>
 #include <cmath>
 #include <opencv2/aruco.hpp>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
@@ -14,6 +15,26 @@ namespace {
 constexpr uint8_t kWhite = 235;
 constexpr uint8_t kBlack = 20;
 constexpr uint8_t kBackground = 60;  // beyond the floor's edge
+
+constexpr uint64_t kSplitMixStep = 0x9E3779B97F4A7C15ull;
+
+// One row's rays and samples, for the thread drawing it.
+struct RowBuffers {
+  explicit RowBuffers(int n) : xn(n), yn(n), value(n), coverage(n) {}
+  std::vector<float> xn, yn, value, coverage;
+};
+
+// body(v0, v1) over rows [0, rows) in stripes on OpenCV's thread pool. A lockstep flight waits
+// on each frame, and the ground station, on the other core, waits on the frame too. A row's
+// pixels are the same whichever thread draws them: the image does not depend on the
+// threads.
+template <typename Body>
+void in_row_stripes(int rows, const Body& body) {
+  constexpr int kStripes =
+      8;  // more than the cores, so that a core the station holds is not waited for
+  cv::parallel_for_(
+      cv::Range(0, rows), [&](const cv::Range& r) { body(r.start, r.end); }, kStripes);
+}
 
 }  // namespace
 
@@ -276,15 +297,14 @@ void MarkerRenderer::expose_bands(const std::vector<Band>& bands, double gain, c
   for (size_t b = 0; b < bands.size(); ++b) {
     CV_Assert(!bands[b].poses.empty() && (b == 0 || bands[b].row0 == bands[b - 1].row1));
   }
-  for (auto* v : {&scratch.xn, &scratch.yn, &scratch.value, &scratch.coverage}) v->resize(acc.cols);
-  float* xn = scratch.xn.data();
-  float* yn = scratch.yn.data();
-  float* value = scratch.value.data();
-  float* coverage = scratch.coverage.data();
-  // Every band's poses' plane-from-ray maps, one band after the other.
+  // Every band's poses' plane-from-ray maps, one band after the other, and where each band's
+  // start in that list.
   std::vector<Eigen::Matrix3f>& B = scratch.plane_from_ray;
+  std::vector<size_t>& first_pose = scratch.first_pose;
   B.clear();
+  first_pose.clear();
   for (const auto& band : bands) {
+    first_pose.push_back(B.size());
     for (const auto& T : band.poses) {
       Eigen::Matrix3d M;
       M.col(0) = T.linear().col(0);
@@ -293,6 +313,11 @@ void MarkerRenderer::expose_bands(const std::vector<Band>& bands, double gain, c
       B.push_back(M.inverse().cast<float>());
     }
   }
+  // The band that image row v belongs to, at or after band b.
+  auto band_of = [&](int v, size_t b) {
+    while (v >= bands[b].row1) ++b;
+    return b;
+  };
   // The floor is only background: each band's rows get the mean floor over that band's poses,
   // drawn at half resolution and scaled up while a pixel of that spans at most 1.5 of its
   // texels, so that it looks as render() draws it. None where the plate covers every pixel at
@@ -310,21 +335,26 @@ void MarkerRenderer::expose_bands(const std::vector<Band>& bands, double gain, c
     const RayGrid& grid = halve ? half_pixels_ : pixels_;
     cv::Mat& floor = halve ? scratch.coarse : scratch.under;
     floor.create(grid.rows(), grid.cols(), CV_32FC1);
-    floor.setTo(0);
-    size_t band = 0, first_pose = 0;
-    for (int v = 0; v < floor.rows; ++v) {
-      // The band of the image row this floor row stands for.
-      const int image_row = v * acc.rows / floor.rows;
-      while (image_row >= bands[band].row1) first_pose += bands[band++].poses.size();
-      const size_t n = bands[band].poses.size();
-      const float share = 1.f / static_cast<float>(n);
-      grid.row(v, 0, floor.cols, xn, yn);
-      float* out = floor.ptr<float>(v);
-      for (size_t i = first_pose; i < first_pose + n; ++i) {
-        sample_plane(B[i], xn, yn, floor.cols, floor_.plane, grid.focal_px(), value, coverage);
-        for (int u = 0; u < floor.cols; ++u) out[u] += share * (kBackground + coverage[u] * (value[u] - kBackground));
+    in_row_stripes(floor.rows, [&](int v0, int v1) {
+      RowBuffers row(floor.cols);
+      size_t band = 0;
+      for (int v = v0; v < v1; ++v) {
+        // The band of the image row this floor row stands for.
+        band = band_of(v * acc.rows / floor.rows, band);
+        const size_t n = bands[band].poses.size();
+        const float share = 1.f / static_cast<float>(n);
+        grid.row(v, 0, floor.cols, row.xn.data(), row.yn.data());
+        float* out = floor.ptr<float>(v);
+        std::fill(out, out + floor.cols, 0.f);
+        for (size_t i = first_pose[band]; i < first_pose[band] + n; ++i) {
+          sample_plane(B[i], row.xn.data(), row.yn.data(), floor.cols, floor_.plane,
+                       grid.focal_px(), row.value.data(), row.coverage.data());
+          for (int u = 0; u < floor.cols; ++u) {
+            out[u] += share * (kBackground + row.coverage[u] * (row.value[u] - kBackground));
+          }
+        }
       }
-    }
+    });
     if (halve) cv::resize(scratch.coarse, scratch.under, acc.size(), 0, 0, cv::INTER_LINEAR);
     cv::scaleAdd(scratch.under, gain, acc, acc);
   }
@@ -333,24 +363,36 @@ void MarkerRenderer::expose_bands(const std::vector<Band>& bands, double gain, c
   // image where the plate covers a pixel wholly or not at all; along the edge, one that grows
   // with how far the floor moves over the exposure (the fast-path test holds the whole image
   // to render()'s).
-  size_t k = 0;
+  std::vector<cv::Rect>& boxes = scratch.plate_boxes;
+  std::vector<const PlaneTexture*>& levels = scratch.plate_levels;
+  boxes.clear();
+  levels.clear();
   for (const auto& band : bands) {
-    const float weight =
-        static_cast<float>(gain / static_cast<double>(std::max<size_t>(1, band.poses.size())));
     for (const auto& pose : band.poses) {
-      const PlaneTexture& plate = plate_levels_[level_for(plate_levels_, pose, 2)].plane;
-      const cv::Rect box =
-          plate_box(pose) & cv::Rect(0, band.row0, camera_.width, band.row1 - band.row0);
-      for (int v = box.y; v < box.y + box.height; ++v) {
-        pixels_.row(v, box.x, box.x + box.width, xn, yn);
-        sample_plane(B[k], xn, yn, box.width, plate, pixels_.focal_px(), value, coverage);
-        float* out = acc.ptr<float>(v) + box.x;
-        const float* below = scratch.under.ptr<float>(v) + box.x;
-        for (int u = 0; u < box.width; ++u) out[u] += weight * coverage[u] * (value[u] - below[u]);
-      }
-      ++k;
+      levels.push_back(&plate_levels_[level_for(plate_levels_, pose, 2)].plane);
+      boxes.push_back(plate_box(pose) &
+                      cv::Rect(0, band.row0, camera_.width, band.row1 - band.row0));
     }
   }
+  in_row_stripes(acc.rows, [&](int v0, int v1) {
+    RowBuffers row(acc.cols);
+    for (size_t b = band_of(v0, 0); b < bands.size() && bands[b].row0 < v1; ++b) {
+      const float weight = static_cast<float>(
+          gain / static_cast<double>(std::max<size_t>(1, bands[b].poses.size())));
+      for (size_t k = first_pose[b]; k < first_pose[b] + bands[b].poses.size(); ++k) {
+        const cv::Rect& box = boxes[k];
+        for (int v = std::max(v0, box.y); v < std::min(v1, box.y + box.height); ++v) {
+          pixels_.row(v, box.x, box.x + box.width, row.xn.data(), row.yn.data());
+          sample_plane(B[k], row.xn.data(), row.yn.data(), box.width, *levels[k],
+                       pixels_.focal_px(), row.value.data(), row.coverage.data());
+          float* out = acc.ptr<float>(v) + box.x;
+          const float* below = scratch.under.ptr<float>(v) + box.x;
+          for (int u = 0; u < box.width; ++u)
+            out[u] += weight * row.coverage[u] * (row.value[u] - below[u]);
+        }
+      }
+    }
+  });
 }
 
 std::array<Eigen::Vector2d, 4> MarkerRenderer::project_corners(const Eigen::Isometry3d& T, size_t i) const {
@@ -392,26 +434,31 @@ void add_fast_gaussian_noise(cv::Mat& image, double sigma, std::mt19937& rng, do
     }
     return q;
   }();
-  // SplitMix64, seeded from the caller's generator: one draw of it per frame.
-  uint64_t state = (static_cast<uint64_t>(rng()) << 32) | rng();
-  auto next = [&state] {
-    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  };
+  // SplitMix64, seeded from the caller's generator: one draw of it per frame. Its state only
+  // counts, so each row starts where the rows before it left it, whichever thread draws it.
+  const uint64_t seed = (static_cast<uint64_t>(rng()) << 32) | rng();
+  const uint64_t draws_per_row = static_cast<uint64_t>(image.cols + 3) / 4;
   const float s = static_cast<float>(sigma), read = static_cast<float>(sigma * sigma),
               shot = static_cast<float>(shot_noise);
-  for (int v = 0; v < image.rows; ++v) {
-    float* p = image.ptr<float>(v);
-    uint64_t bits = 0;
-    for (int u = 0; u < image.cols; ++u) {
-      if (u % 4 == 0) bits = next();
-      const float spread = shot > 0 ? std::sqrt(read + shot * std::max(p[u], 0.f)) : s;
-      p[u] += spread * quantile[bits & 0xFFFF];
-      bits >>= 16;
+  in_row_stripes(image.rows, [&](int v0, int v1) {
+    uint64_t state = seed + kSplitMixStep * draws_per_row * static_cast<uint64_t>(v0);
+    auto next = [&state] {
+      uint64_t z = (state += kSplitMixStep);
+      z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+      z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+      return z ^ (z >> 31);
+    };
+    for (int v = v0; v < v1; ++v) {
+      float* p = image.ptr<float>(v);
+      uint64_t bits = 0;
+      for (int u = 0; u < image.cols; ++u) {
+        if (u % 4 == 0) bits = next();
+        const float spread = shot > 0 ? std::sqrt(read + shot * std::max(p[u], 0.f)) : s;
+        p[u] += spread * quantile[bits & 0xFFFF];
+        bits >>= 16;
+      }
     }
-  }
+  });
 }
 
 Eigen::Isometry3d camera_above_target(double h, double ox, double oy, double yaw, double roll, double pitch) {

@@ -53,8 +53,10 @@ class MarkerRenderer {
   };
   struct Scratch {
     cv::Mat coarse, under;
-    std::vector<float> xn, yn, value, coverage;
-    std::vector<Eigen::Matrix3f> plane_from_ray;
+    std::vector<Eigen::Matrix3f> plane_from_ray;    // each band's poses', one band after the other
+    std::vector<size_t> first_pose;                 // where each band's start in that list
+    std::vector<cv::Rect> plate_boxes;              // and, per pose, the pixels the plate can cover
+    std::vector<const PlaneTexture*> plate_levels;  // and the plate's level to draw
     std::vector<Band> bands;
   };
   void expose(const std::vector<Eigen::Isometry3d>& T_cam_target_over_exposure, double gain, cv::Mat& acc,

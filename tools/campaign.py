@@ -40,9 +40,11 @@ def fly(a, scenario, out, label=""):
     seeds = list(range(a.first_seed, a.first_seed + a.runs))
     results = {}
     started = time.time()
+    # The cores shared out: a drone draws its camera's images on as many threads as it has.
+    render = ("--render-threads", str(max(1, (os.cpu_count() or 1) // a.jobs)))
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
         futures = {pool.submit(alight_sim.run_flight, a.bin, scenario, os.path.join(out, f"seed-{s}"), True, 1.0, s,
-                               a.video): s for s in seeds}
+                               a.video, drone_args=render): s for s in seeds}
         landed = 0
         progress(label, 0, len(seeds), 0, started)
         for f in as_completed(futures):

@@ -4,8 +4,11 @@
 // paper's blur from 0.3 to 4 m. A lockstep run draws 60 frames and steps 1000 times per
 // simulated second, so these bound its real-time factor. Each frame is drawn twice: by the
 // camera's fast path, and (the *_Reference lines) by the path the simulator used before it,
-// MarkerRenderer::render for each subframe, in the same run.
+// MarkerRenderer::render for each subframe, in the same run. And the fast path on one thread
+// and on two.
 #include <benchmark/benchmark.h>
+
+#include <opencv2/core/utility.hpp>
 
 #include "common/camera_config.hpp"
 #include "sim/world.hpp"
@@ -55,6 +58,23 @@ void render(benchmark::State& state, const char* name, double speed, bool distor
 void render_by_height(benchmark::State& state, bool reference) {
   draw(state, "paper_moving", static_cast<double>(state.range(0)) / 100, 0.3, false, reference);
 }
+// The same at 0.3 and 1.2 m on one thread and on two (the argument: the threads), as a
+// lockstep flight draws (drone_app's --render-threads). Time is wall time.
+void render_on_threads(benchmark::State& state, double height_m) {
+  cv::setNumThreads(static_cast<int>(state.range(0)));
+  draw(state, "paper_moving", height_m, 0.3, false, false);
+  cv::setNumThreads(1);
+}
+BENCHMARK_CAPTURE(render_on_threads, At30cm, 0.3)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(render_on_threads, At120cm, 1.2)
+    ->Arg(1)
+    ->Arg(2)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, Still, "paper_moving", 0.0, false, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, PaperBlur, "paper_moving", 0.3, false, false)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(render, HeavyBlur, "blur_dropouts", 0.6, false, false)->Unit(benchmark::kMillisecond);
@@ -71,7 +91,8 @@ BENCHMARK_CAPTURE(render_by_height, PaperBlur_Reference, true)->Arg(30)->Arg(50)
 }  // namespace
 
 int main(int argc, char** argv) {
-  // As drone_app's simulator runs: one thread for OpenCV (see drone_app/main.cpp).
+  // One thread, as each of a campaign's runs draws (see drone_app/main.cpp), but where a
+  // benchmark says otherwise.
   cv::setNumThreads(1);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/camera_config.hpp"
@@ -281,6 +282,33 @@ TEST_F(CameraFixture, TheFastExposureDrawsWhatTheReferenceDraws) {
   }
 }
 
+// The camera draws its rows, and their noise, on OpenCV's threads: the image is the same bit
+// for bit on one thread as on several, sharp or smeared, through a rolling shutter's bands,
+// with the floor in view or covered, with read and photon noise.
+TEST_F(CameraFixture, TheImageIsTheSameOnOneThreadAsOnSeveral) {
+  CameraSimParams p;
+  p.noise_sigma = 3;
+  p.shot_noise = 0.5;
+  CameraSimParams rolling = p;
+  rolling.readout_s = 0.012;
+  const int threads = cv::getNumThreads();
+  for (const auto& params : {p, rolling}) {
+    for (double h : {0.25, 1.2, 3.0}) {
+      std::vector<Eigen::Isometry3d> smeared;
+      for (int i = 0; i <= 20; ++i)
+        smeared.push_back(camera_above_target(h, 0.03 + 0.002 * i, -0.02, 0.4 + 0.01 * i, 0.1));
+      CameraSim one(camera, layout, params, 7), several(camera, layout, params, 7);
+      cv::setNumThreads(1);
+      const cv::Mat serial = one.capture(smeared, 0);
+      cv::setNumThreads(std::max(threads, 4));
+      const cv::Mat parallel = several.capture(smeared, 0);
+      cv::setNumThreads(threads);
+      EXPECT_EQ(cv::norm(serial, parallel, cv::NORM_INF), 0.0)
+          << "at " << h << " m, " << (params.readout_s > 0 ? "rolling" : "global") << " shutter";
+    }
+  }
+}
+
 // Where the plate covers the whole view the fast path draws no floor; where its edge is in
 // view, the floor beyond it is drawn. The plate's edge is stepped in quarter pixels from 3 to
 // 1 px inside the image's last column: the columns whose pixel centres lie a pixel or more
@@ -324,6 +352,8 @@ TEST(FastGaussianNoise, IsNormalAndFreshAtEveryDraw) {
   EXPECT_NEAR(cv::mean(product)[0] / 4.0, 0, 0.01) << "two draws are correlated";
   cv::Mat shifted = a(cv::Rect(1, 0, 639, 480)).mul(a(cv::Rect(0, 0, 639, 480)));
   EXPECT_NEAR(cv::mean(shifted)[0] / 4.0, 0, 0.01) << "neighbouring pixels are correlated";
+  cv::Mat below = a(cv::Rect(0, 1, 640, 479)).mul(a(cv::Rect(0, 0, 640, 479)));
+  EXPECT_NEAR(cv::mean(below)[0] / 4.0, 0, 0.01) << "neighbouring rows are correlated";
 }
 
 TEST_F(CameraFixture, OcclusionsExposureChangesAndNoiseApplyOnlyInTheirWindows) {
