@@ -34,6 +34,11 @@ runner:                   # how the flight loop drives real hardware (--platform
   battery_low_v: 10.2     # 3 cells
   moving_platform: false  # true when the platform drives: track it on mocap first
   telemetry_period_s: 1.0
+  # The pose each image is sent with: the newest (false), or the one of the instant the image
+  # shows, stamp_offset_s before its stamp, and the image stamped so. Set both from what
+  # `ground_station calibrate-rig` prints; the simulator honours them too.
+  pose_at_stamp: false
+  stamp_offset_s: 0.0
 ardrone2:                 # the AR.Drone 2's devices (--platform ardrone2); see the README
   gpio_device: /dev/gpio
   navboard_device: /dev/ttyO1

@@ -11,6 +11,7 @@ add_library(alight_drone
   flight_core.cpp
   flight_runner.cpp
   image_frame_builder.cpp
+  pose_history.cpp
   runner_params.cpp
 )
 target_link_libraries(alight_drone

@@ -105,6 +105,10 @@ void FlightRunner::control_loop() {
     in.now_ns = tick.woke.count();
     in.imu = hw_.imu.latest();
     in.pose = hw_.pose.latest();
+    if (p_.pose_at_stamp && in.pose) {
+      std::lock_guard lock(poses_mu_);
+      poses_.add(*in.pose);
+    }
     if (hw_.target) {
       if (const auto t = hw_.target->latest()) in.target_mocap = to_target_mocap(*t);
     }
@@ -204,8 +208,17 @@ void FlightRunner::camera_loop() {
   while (running_) {
     const auto img = hw_.camera.next_frame();
     if (!img) break;
-    link_.post(make_image_frame(img->capture_time_ns, img->frame_seq, img->width, img->height, img->gray,
-                                hw_.pose.latest(), hw_.altimeter.latest(), p_.jpeg ? &encoder : nullptr));
+    int64_t shown_ns = img->capture_time_ns;
+    std::optional<hal::PoseSample> pose;
+    if (p_.pose_at_stamp) {
+      shown_ns -= common::from_seconds(p_.stamp_offset_s).count();
+      std::lock_guard lock(poses_mu_);
+      pose = poses_.at(shown_ns, kMaxPoseGapNs);
+    } else {
+      pose = hw_.pose.latest();
+    }
+    link_.post(make_image_frame(shown_ns, img->frame_seq, img->width, img->height, img->gray, pose,
+                                hw_.altimeter.latest(), p_.jpeg ? &encoder : nullptr));
     ++frames_sent_;
   }
 }

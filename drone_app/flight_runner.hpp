@@ -12,6 +12,7 @@
 #include "drone_app/command_latch.hpp"
 #include "drone_app/flight_core.hpp"
 #include "drone_app/hal/hal.hpp"
+#include "drone_app/pose_history.hpp"
 #include "protocol/link/link_client.hpp"
 
 namespace alight::drone_app {
@@ -25,6 +26,10 @@ struct RunnerParams {
   double battery_low_v = 10.2;  // AR.Drone 2: 3 cells
   bool moving_platform = false;
   double telemetry_period_s = 1.0;
+  // Each image with the pose of the instant it shows, stamp_offset_s before its stamp, and
+  // stamped so (ground_station calibrate-rig measures the offset); else with the newest pose.
+  bool pose_at_stamp = false;
+  double stamp_offset_s = 0;
 };
 
 // The edges of the flight application: one fixed-rate control loop that
@@ -105,6 +110,9 @@ class FlightRunner {
   std::string_view last_fault_;
   std::string last_reason_ = "start-up";  // the reporter's
   std::function<void(int64_t, const mission::Transition&)> transition_sink_;
+  // The loop's poses, for the camera thread to pair its images with (pose_at_stamp).
+  std::mutex poses_mu_;
+  PoseHistory poses_;
 };
 
 }  // namespace alight::drone_app

@@ -348,6 +348,9 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   opt.jpeg_quality = scenario.camera.jpeg_quality;
   opt.speed = args.speed;
   opt.answer_timeout_s = args.answer_timeout_s;
+  const auto runner = cfg.get(drone_app::runner_param_table());
+  opt.pose_at_stamp = runner.pose_at_stamp;
+  opt.stamp_offset_s = runner.stamp_offset_s;
   sp::SimFlight flight(
       scenario, world, core, control,
       sp::SimLinks{link, mocap_server, mocap_client.get(),

@@ -219,6 +219,11 @@ int run_calibrate_rig(const CalibrateRigOptions& o) {
   std::printf(
       "  --set camera.q_body_cam=[%.6f,%.6f,%.6f,%.6f] --set camera.t_body_cam=[%.4f,%.4f,%.4f]\n",
       q.w(), q.x(), q.y(), q.z(), t.x(), t.y(), t.z());
+  // The offset is against the poses' arrival on the drone, which is where drone_app pairs them.
+  std::printf(
+      "The images' stamps, for drone_app's runner section (or its command line):\n"
+      "  --set runner.pose_at_stamp=true --set runner.stamp_offset_s=%.4f\n",
+      s.rig.stamp_offset_s);
   return common::kExitOk;
 }
 

@@ -333,11 +333,33 @@ class RigCalibration(unittest.TestCase):
                         out)
 
     def test_the_calibration_flight_gives_the_rig_as_the_simulator_made_it(self):
-        """With the camera's intrinsics left true: the rig alone."""
-        s, log = self.fly_calibration("rig_calibration_flight", ["camera_errors.focal_scale=0",
-                                                                 "camera_errors.principal_point_px=[0,0]",
-                                                                 "camera_errors.distortion=[0,0,0,0,0]"])
-        self.check_rig(self.calibrate_rig(log).stdout, s["rig_truth"])
+        """With the camera's intrinsics left true: the rig alone. Then the settings it prints,
+        applied to lab_moving (the same rig, the platform driving): the station's measure of the
+        marker comes within a few millimetres of the truth at each image's stamp, where the
+        nominal mount left it 4 cm off; the drone's stamp settings, on top of the camera's
+        mount, halve what the mount leaves along the platform's way."""
+        true_camera = ["camera_errors.focal_scale=0", "camera_errors.principal_point_px=[0,0]",
+                       "camera_errors.distortion=[0,0,0,0,0]"]
+        s, log = self.fly_calibration("rig_calibration_flight", true_camera)
+        out = self.calibrate_rig(log).stdout
+        self.check_rig(out, s["rig_truth"])
+        mount = re.search(r"^  (--set camera\.q_body_cam=\S+ --set camera\.t_body_cam=\S+)$", out, re.M).group(1).split()
+        stamps = re.search(r"^  (--set runner\.pose_at_stamp=true --set runner\.stamp_offset_s=\S+)$", out,
+                           re.M).group(1).split()
+        sets = [a for o in true_camera for a in ("--set", o)]
+
+        def vision_x(name, drone=(), ground=()):
+            r, _ = alight_sim.run_flight(BIN, "lab_moving", work_dir(name), lockstep=True, video=False,
+                                         drone_args=sets + list(drone), ground_args=list(ground))
+            self.assertIsNotNone(r, "no summary")
+            return abs(r["vision_mean_m"][0]), r["vision_rms_m"][0]
+        nominal = vision_x("rig_applied_none")
+        mounted = vision_x("rig_applied_mount", ground=mount)
+        stamped = vision_x("rig_applied_mount_stamps", drone=stamps, ground=mount)
+        self.assertGreater(nominal[0], 0.03, (nominal, mounted, stamped))
+        self.assertLess(mounted[0], 0.006, (nominal, mounted, stamped))
+        self.assertLess(stamped[0], 0.7 * mounted[0], (nominal, mounted, stamped))
+        self.assertLess(stamped[1], mounted[1], (nominal, mounted, stamped))
 
     def test_with_intrinsics_the_lab_camera_and_the_rig_come_out_together_and_no_file_is_replaced(self):
         """With every one of lab_static's errors (the focal length 3 % long, the principal point

@@ -2,18 +2,21 @@
 // rigid-body plant through fake devices, a 60 Hz camera thread streaming to a loopback ground
 // station that answers with the target's state, telemetry and commands on the real link; and
 // the kill path while that loop is stuck in an overrun.
+#include "drone_app/flight_runner.hpp"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <condition_variable>
 #include <cstdlib>
+#include <map>
 #include <mutex>
 #include <new>
 #include <thread>
 
 #include "../unit/drone_app/rigid_body_plant.hpp"
-#include "drone_app/flight_runner.hpp"
 #include "eventually.hpp"
 #include "protocol/link/link_server.hpp"
 
@@ -55,11 +58,16 @@ struct World {
   std::condition_variable gate_cv;
   bool stall = false, stalled = false;
   control::MixerParams mixer;
+  std::vector<hal::PoseSample> poses_given;  // every pose FakePose handed out
+  std::map<uint32_t, int64_t> stamps;        // every image's stamp, by its sequence number
   World() {
     plant.floor_z = 0;
     plant.platform_xy = Eigen::Vector2d(0.3, -0.2);
     plant.platform_z = -0.2;
     t_ns = clock.now().count();
+    // Room for a minute of the loop's reads, so that keeping them allocates nothing in the
+    // loop, which the landing test holds to allocating nothing.
+    poses_given.reserve(12'000);
   }
   void advance() {  // with mu held
     const int64_t now = clock.now().count();
@@ -127,7 +135,8 @@ struct FakePose final : hal::PoseSource {
   std::optional<hal::PoseSample> latest() override {
     std::lock_guard l(w.mu);
     w.advance();
-    return hal::PoseSample{w.t_ns, w.plant.p, w.plant.q, w.plant.v, true};
+    w.poses_given.push_back({w.t_ns, w.plant.p, w.plant.q, w.plant.v, true});
+    return w.poses_given.back();
   }
 };
 // The platform on mocap, as the lab's tracker would give it: still, where the test's station says.
@@ -161,6 +170,10 @@ struct FakeCamera final : hal::Camera {
     hal::CameraImage img;
     img.capture_time_ns = w.clock.now().count();
     img.frame_seq = seq++;
+    {
+      std::lock_guard l(w.mu);
+      w.stamps[img.frame_seq] = img.capture_time_ns;
+    }
     img.width = 320;
     img.height = 240;
     img.gray.assign(320 * 240, 128);
@@ -187,6 +200,7 @@ struct Rig {
   std::mutex gmu;
   std::vector<protocol::Telemetry> telemetry;
   std::vector<protocol::CommandAck> acks;
+  std::vector<protocol::ImageFrame> frames;  // as the station received them
   std::vector<mission::State> transitions;  // as the runner's reporter hands them over
   std::unique_ptr<protocol::LinkServer> server;
   std::atomic<protocol::SessionId> drone_id{0};
@@ -201,11 +215,21 @@ struct Rig {
   std::unique_ptr<FlightRunner> runner;
   std::thread dthread;
 
-  Rig() {
+  static RunnerParams quick() {
+    RunnerParams rp;
+    rp.telemetry_period_s = 0.2;
+    return rp;
+  }
+  explicit Rig(RunnerParams rp = quick()) {
     protocol::LinkServer::Handlers sh;
     sh.on_connected = [this](protocol::SessionId id, const protocol::Hello&) { drone_id = id; };
     sh.on_message = [this](protocol::SessionId id, protocol::Message&& m) {
       if (const auto* f = std::get_if<protocol::ImageFrame>(&m)) {
+        {
+          std::lock_guard l(gmu);
+          frames.push_back(*f);
+          frames.back().pixels.clear();
+        }
         protocol::TargetState t;
         t.capture_time_ns = f->capture_time_ns;
         t.frame_seq = f->frame_seq;
@@ -243,8 +267,6 @@ struct Rig {
       if (const auto* c = std::get_if<protocol::Command>(&m)) runner->on_command(*c);
     };
     client = std::make_unique<protocol::LinkClient>(dio, cp, world.clock, protocol::Hello{}, ch);
-    RunnerParams rp;
-    rp.telemetry_period_s = 0.2;
     runner = std::make_unique<FlightRunner>(platform, *core, *client, rp);
     runner->on_transition([this](int64_t, const mission::Transition& t) {
       std::lock_guard l(gmu);
@@ -306,6 +328,53 @@ TEST(FlightRunner, TheLastTransitionsAreHandedOverWhenItStopsAtOnce) {
   ASSERT_FALSE(rig.transitions.empty());
   EXPECT_EQ(rig.transitions.front(), mission::State::kArmed);
   EXPECT_EQ(rig.transitions.back(), mission::State::kKill);
+}
+
+// With pose_at_stamp, each image leaves stamped stamp_offset_s before its camera's stamp, with
+// the pose of that instant: between the two poses the control loop read either side of it,
+// in proportion, while the drone climbs.
+TEST(FlightRunner, WithPoseAtStampEachImageGoesWithThePoseOfItsInstant) {
+  RunnerParams rp = Rig::quick();
+  rp.pose_at_stamp = true;
+  rp.stamp_offset_s = 0.03;
+  Rig rig(rp);
+  rig.runner->start_mission();
+  // Until the images' poses have climbed a few centimetres.
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::lock_guard l(rig.gmu);
+        return rig.frames.size() >= 60 && rig.frames.back().pose_valid &&
+               rig.frames.back().p_world_body.z() < -0.1;
+      },
+      30s));
+  std::vector<protocol::ImageFrame> frames;
+  {
+    std::lock_guard l(rig.gmu);
+    frames = rig.frames;
+  }
+  std::lock_guard l(rig.world.mu);
+  const auto& given = rig.world.poses_given;
+  int checked = 0;
+  double climbed = 0;
+  for (const auto& f : frames) {
+    ASSERT_EQ(f.capture_time_ns, rig.world.stamps.at(f.frame_seq) - 30'000'000) << f.frame_seq;
+    // The loop's poses either side of the instant; none yet for the first frames.
+    auto after = std::find_if(given.begin(), given.end(),
+                              [&](const auto& p) { return p.time_ns > f.capture_time_ns; });
+    if (after == given.begin() || after == given.end()) continue;
+    auto before = std::prev(after);
+    while (before != given.begin() && std::prev(before)->time_ns == before->time_ns) --before;
+    ASSERT_TRUE(f.pose_valid) << f.frame_seq;
+    const double k = static_cast<double>(f.capture_time_ns - before->time_ns) /
+                     static_cast<double>(after->time_ns - before->time_ns);
+    const Eigen::Vector3d expected =
+        before->p_world_body + k * (after->p_world_body - before->p_world_body);
+    EXPECT_LT((f.p_world_body - expected).norm(), 1e-9) << f.frame_seq;
+    climbed = std::max(climbed, -f.p_world_body.z());
+    ++checked;
+  }
+  EXPECT_GT(checked, 40);
+  EXPECT_GT(climbed, 0.05) << "the drone did not move: the poses would agree whichever was sent";
 }
 
 TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {

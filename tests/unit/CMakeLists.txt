@@ -76,6 +76,7 @@ endif()
 alight_test(drone_control_test
   SOURCES drone_app/control_test.cpp drone_app/mission_test.cpp drone_app/attitude_estimator_test.cpp
     drone_app/flight_core_test.cpp drone_app/command_latch_test.cpp drone_app/landing_sensors_test.cpp
+    drone_app/pose_history_test.cpp
   LIBS alight_drone)
 
 alight_test(ardrone2_test SOURCES drone_app/ardrone2_test.cpp LIBS alight_ardrone2 SERIAL "MotorBoard.NoSpeedFrame*")

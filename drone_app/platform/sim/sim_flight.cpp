@@ -116,6 +116,8 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
   rp.jpeg_quality = opt_.jpeg_quality;
   rp.battery_low_v = opt_.battery_low_v;
   rp.moving_platform = sc_.moving_platform;
+  rp.pose_at_stamp = opt_.pose_at_stamp;
+  rp.stamp_offset_s = opt_.stamp_offset_s;
   runner_ = std::make_unique<FlightRunner>(*devices_, core_, links_.link, rp);
   runner_->on_transition([this](int64_t time_ns, const mission::Transition& t) {
     std::lock_guard l(mu_);
@@ -173,14 +175,14 @@ std::optional<TargetMocap> SimFlight::target_mocap() const {
   return to_target_mocap(to_pose_sample(*p));
 }
 
-protocol::ImageFrame SimFlight::frame_of(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose,
+protocol::ImageFrame SimFlight::frame_of(const sim::CameraShot& shot, int64_t stamp_ns,
+                                         const std::optional<hal::PoseSample>& pose,
                                          std::optional<double> sonar) {
-  const auto capture_ns = SimClock::at(shot.capture_time_s).count();
   std::optional<hal::AltitudeSample> altitude;
-  if (sonar) altitude = hal::AltitudeSample{capture_ns, *sonar};
-  return make_image_frame(capture_ns, shot.seq, shot.image.cols, shot.image.rows,
-                          std::span<const uint8_t>(shot.image.data, shot.image.total()), pose, altitude,
-                          opt_.jpeg ? &encoder_ : nullptr);
+  if (sonar) altitude = hal::AltitudeSample{stamp_ns, *sonar};
+  return make_image_frame(stamp_ns, shot.seq, shot.image.cols, shot.image.rows,
+                          std::span<const uint8_t>(shot.image.data, shot.image.total()), pose,
+                          altitude, opt_.jpeg ? &encoder_ : nullptr);
 }
 
 void SimFlight::remember_sent(uint32_t seq, Fate fate) {
@@ -352,6 +354,9 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     };
     publish("drone", 0, ws.drone_mocap);
     publish("ugv", 1, ws.ugv_mocap);
+    if (opt_.lockstep && opt_.pose_at_stamp) {
+      if (const auto pose = pose_now(t)) poses_.add(*pose);
+    }
     while (!held_mocap_.empty() && held_mocap_.front().due_s <= t + 1e-9) {
       serve(held_mocap_.front().body, held_mocap_.front().sample);
       held_mocap_.pop_front();
@@ -522,7 +527,15 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
         // The station has one frame at a time (a second would take the first one's place, as
         // the newest frame does on a real link), so the last one's answer comes before this
         // one leaves; it was drawn and encoded while the station worked.
-        auto frame = frame_of(shot, pose_now(t), world_.sonar());
+        int64_t stamp_ns = SimClock::at(shot.capture_time_s).count();
+        std::optional<hal::PoseSample> pose;
+        if (opt_.pose_at_stamp) {
+          stamp_ns -= common::from_seconds(opt_.stamp_offset_s).count();
+          pose = poses_.at(stamp_ns, kMaxPoseGapNs);
+        } else {
+          pose = pose_now(t);
+        }
+        auto frame = frame_of(shot, stamp_ns, pose, world_.sonar());
         const Fate fate = fate_of();
         await_answers(std::numeric_limits<double>::infinity(), link_up);
         awaited_.push_back({shot.seq, fate.due_s});

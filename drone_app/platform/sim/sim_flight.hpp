@@ -20,6 +20,7 @@
 #include "drone_app/platform/sim/flight_report.hpp"
 #include "drone_app/platform/sim/in_process_mocap.hpp"
 #include "drone_app/platform/sim/sim_devices.hpp"
+#include "drone_app/pose_history.hpp"
 #include "protocol/image_codec.hpp"
 #include "protocol/link/link_client.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
@@ -90,6 +91,8 @@ struct SimOptions {
   double battery_full_v = 12.4, battery_empty_v = 10.0, battery_life_s = 720;
   double battery_low_v = 10.2;
   double log_period_s = 0.02;     // flight.csv rows
+  bool pose_at_stamp = false;     // the runner section's: each image with its instant's pose
+  double stamp_offset_s = 0;
 };
 
 struct SimLinks {
@@ -134,7 +137,9 @@ class SimFlight {
     Fate fate;
   };
   // The frame as the link carries it (JPEG-encoded when configured), and its sending.
-  protocol::ImageFrame frame_of(const sim::CameraShot& shot, const std::optional<hal::PoseSample>& pose,
+  // Stamped stamp_ns, which is the shot's own but where pose_at_stamp moves it.
+  protocol::ImageFrame frame_of(const sim::CameraShot& shot, int64_t stamp_ns,
+                                const std::optional<hal::PoseSample>& pose,
                                 std::optional<double> sonar);
   void send_frame(protocol::ImageFrame f, Fate fate);
   void remember_sent(uint32_t seq, Fate fate);  // for its answer's round trip, state and fate
@@ -161,6 +166,7 @@ class SimFlight {
   SimOptions opt_;
   FlightReport report_;
   InProcessMocap in_process_;
+  PoseHistory poses_;  // lockstep, pose_at_stamp: the drone's poses as they arrive
   // Paced: the drone's own runtime, on the world's devices and its own VRPN client.
   std::optional<MocapPoseSource> drone_pose_, target_pose_;
   SimImu imu_;
