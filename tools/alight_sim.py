@@ -299,5 +299,26 @@ def run_flight(bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, 
             return flight.summary(), code
 
 
+def add_set_options(ap):
+    """The demo's and the campaign's way to change a setting of either binary for a flight."""
+    ap.add_argument("--set", dest="drone_set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a drone_app setting, a scenario's keys included (drone_app --help-params); repeatable")
+    ap.add_argument("--ground-set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a ground_station setting (ground_station --help-params); repeatable")
+
+
+def set_args(a):
+    """(drone_app's, ground_station's) command-line options of add_set_options' arguments."""
+    return [x for o in a.drone_set for x in ("--set", o)], [x for o in a.ground_set for x in ("--set", o)]
+
+
+def set_options_text(a):
+    """The same, as they are typed after ./alight demo or campaign: for a command to print."""
+    import shlex
+
+    return "".join(f" --set {shlex.quote(o)}" for o in a.drone_set) + \
+        "".join(f" --ground-set {shlex.quote(o)}" for o in a.ground_set)
+
+
 def timestamp():
     return time.strftime("%Y%m%d-%H%M%S")

@@ -27,6 +27,20 @@ def progress(label, done, total, landed, started):
     sys.stderr.flush()
 
 
+# drone_app's and ground_station's exit code for a command line or configuration they refuse.
+USAGE_ERROR = 2
+
+
+def refusal(run_dir, binary):
+    """What the binary's log says it refused at start-up (a bad --set, say), or None."""
+    try:
+        with open(os.path.join(run_dir, f"{binary}.log"), errors="replace") as f:
+            lines = [line for line in f if "] critical configuration error" in line]
+    except OSError:
+        return None
+    return f"{binary}: {lines[0].split('] critical ', 1)[1].strip()}" if lines else None
+
+
 def spread(values):
     """Median, p95, p99 and max of a list; None each without values."""
     return {"median": percentile(values, 50), "p95": percentile(values, 95), "p99": percentile(values, 99),
@@ -41,19 +55,28 @@ def fly(a, scenario, out, label=""):
     results = {}
     started = time.time()
     # The cores shared out: a drone draws its camera's images on as many threads as it has.
-    render = ("--render-threads", str(max(1, (os.cpu_count() or 1) // a.jobs)))
+    render = ["--render-threads", str(max(1, (os.cpu_count() or 1) // a.jobs))]
+    drone_sets, ground_sets = alight_sim.set_args(a)
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
         futures = {pool.submit(alight_sim.run_flight, a.bin, scenario, os.path.join(out, f"seed-{s}"), True, 1.0, s,
-                               a.video, drone_args=render): s for s in seeds}
+                               a.video, drone_args=render + drone_sets, ground_args=ground_sets): s for s in seeds}
         landed = 0
         progress(label, 0, len(seeds), 0, started)
         for f in as_completed(futures):
             s = futures[f]
+            run_dir = os.path.join(out, f"seed-{s}")
             try:
                 summary, code = f.result()
                 results[s] = summary or {"landed": False, "outcome": f"no summary (drone_app exit code {code})"}
+                refused = refusal(run_dir, "drone_app") if code == USAGE_ERROR else None
             except (OSError, alight_sim.GroundStationFailed) as e:  # a failed run, not a crash
                 results[s] = {"landed": False, "outcome": f"could not run: {e}"}
+                refused = refusal(run_dir, "ground_station")
+            if refused:
+                # Every other run would be refused the same way: none is flown.
+                for other in futures:
+                    other.cancel()
+                sys.exit(f"\n[alight] {refused}")
             landed += 1 if results[s].get("landed") else 0
             progress(label, len(results), len(seeds), landed, started)
     sys.stderr.write("\n")
@@ -65,7 +88,8 @@ def fly(a, scenario, out, label=""):
 
     lo, hi = wilson_interval(len(ok), len(seeds))
     report = {
-        "scenario": info["name"], "runs": len(seeds), "landed": len(ok),
+        "scenario": info["name"], "settings": {"drone_app": a.drone_set, "ground_station": a.ground_set},
+        "runs": len(seeds), "landed": len(ok),
         "success_rate": len(ok) / len(seeds), "success_rate_95": [lo, hi],
         "touchdown_error_m": spread([r["touchdown_error_m"] for r in ok]),
         "touchdown_speed_mps": spread([r["touchdown_speed_mps"] for r in ok]),
@@ -80,7 +104,7 @@ def fly(a, scenario, out, label=""):
         "vision_mean_y_m": mean_of("vision_mean_m", 1),
         "time_to_land_s": spread([r["time_to_land_s"] for r in ok]),
         "failures": [{"seed": s, "outcome": r.get("outcome"),
-                      "replay": f"./alight demo --scenario {scenario} --seed {s} --lockstep"}
+                      "replay": f"./alight demo --scenario {scenario} --seed {s} --lockstep{alight_sim.set_options_text(a)}"}
                      for s, r in sorted(results.items()) if not r.get("landed")],
         "wall_time_s": time.time() - started,
     }
@@ -136,11 +160,14 @@ def main():
     ap.add_argument("--bin", default=os.path.join(alight_sim.ROOT, "build", "default", "bin"))
     ap.add_argument("--min-landed", type=int, help="exit 1 unless at least this many runs land (of each scenario)")
     ap.add_argument("--readme", action="store_true", help="with --all: write the table into README.md")
+    alight_sim.add_set_options(ap)
     a = ap.parse_args()
     if a.runs < 1 or a.jobs < 1:
         ap.error("--runs and --jobs must be at least 1")
     if a.readme and not a.all:
         ap.error("--readme needs --all: the README's table has every scenario")
+    if a.readme and (a.drone_set or a.ground_set):
+        ap.error("--readme takes the scenarios as they are: no --set or --ground-set")
     readme = os.path.join(alight_sim.ROOT, "README.md")
     if a.readme:
         with open(readme) as f:
@@ -158,7 +185,8 @@ def main():
     out = a.out or os.path.join(alight_sim.ROOT, "runs", f"campaign-{alight_sim.timestamp()}-{tag}")
     os.makedirs(out, exist_ok=True)
     print(f"[alight] campaign: {a.runs} runs of {', '.join(repr(i['name']) for i in infos)} in lockstep, "
-          f"{a.jobs} at a time, into {out}")
+          f"{a.jobs} at a time{', with' + alight_sim.set_options_text(a) if a.drone_set or a.ground_set else ''}, "
+          f"into {out}")
     started = time.time()
     entries = []
     for k, (name, info) in enumerate(zip(names, infos)):

@@ -68,6 +68,7 @@ def main():
     ap.add_argument("--out", help="run directory (default runs/<timestamp>-<scenario>)")
     ap.add_argument("--no-record", action="store_true", help="do not record the flight (logs/ in the run directory)")
     ap.add_argument("--bin", default=os.path.join(alight_sim.ROOT, "build", "default", "bin"))
+    alight_sim.add_set_options(ap)
     a = ap.parse_args()
     if not 0.05 <= a.speed <= 20:
         ap.error("--speed must be within [0.05, 20]")
@@ -79,9 +80,11 @@ def main():
     mode = "lockstep" if a.lockstep else f"paced at {a.speed:g}x"
     print(f"[alight] flying '{info['name']}' ({mode}); ground station filter {info['kf']}; writing {run_dir}")
     logs = os.path.join(run_dir, "logs")
-    record = () if a.no_record else ("--record", logs)
+    record = [] if a.no_record else ["--record", logs]
+    drone_sets, ground_sets = alight_sim.set_args(a)
     summary, code = alight_sim.run_flight(a.bin, a.scenario, run_dir, lockstep=a.lockstep, speed=a.speed, seed=a.seed,
-                                          view=a.view, quiet=False, drone_args=record, ground_args=record)
+                                          view=a.view, quiet=False, drone_args=record + drone_sets,
+                                          ground_args=record + ground_sets)
     if summary is None:
         sys.exit(f"[alight] the flight wrote no summary (drone_app exit code {code}); see {run_dir}/drone_app.log")
     print_table(summary, run_dir)

@@ -195,11 +195,32 @@ class PaperExperiments(unittest.TestCase):
 class Campaign(unittest.TestCase):
     def test_twenty_seeds_of_the_moving_platform_land_at_least_nineteen_times(self):
         out = os.path.join(WORK, "campaign")
+        # With a setting of each binary that changes nothing here, written in the report.
         r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "campaign.py"), "--bin", BIN, "--scenario",
-                            "paper_moving", "--runs", "20", "--jobs", "1", "--out", out, "--min-landed", "19"],
+                            "paper_moving", "--runs", "20", "--jobs", "1", "--out", out, "--min-landed", "19",
+                            "--set", "runner.stamp_offset_s=0.01", "--ground-set", "camera.layout=marker_earuco.yaml"],
                            capture_output=True, text=True)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
         self.assertIn("landed", r.stdout)
+        with open(os.path.join(out, "campaign.json")) as f:
+            self.assertEqual(json.load(f)["settings"], {"drone_app": ["runner.stamp_offset_s=0.01"],
+                                                        "ground_station": ["camera.layout=marker_earuco.yaml"]})
+
+    def test_a_setting_that_a_binary_refuses_stops_the_campaign_with_its_words(self):
+        """Every run would be refused alike: the campaign stops at the first refusal instead of
+        flying them all, and says what the binary said."""
+        for option, words in (("--set", "drone_app: configuration error: command line --set runner.nosuch=1: key "
+                                        "'runner.nosuch': unknown key"),
+                              ("--ground-set", "ground_station: configuration error: command line --set "
+                                               "camera.nosuch=1: key 'camera.nosuch': unknown key")):
+            out = work_dir("campaign_refused")
+            key = "runner.nosuch=1" if option == "--set" else "camera.nosuch=1"
+            r = subprocess.run([sys.executable, os.path.join(ROOT, "tools", "campaign.py"), "--bin", BIN,
+                                "--scenario", "paper_static", "--runs", "8", "--jobs", "2", "--out", out, option, key],
+                               capture_output=True, text=True, timeout=300)
+            self.assertNotEqual(r.returncode, 0, r.stdout + r.stderr)
+            self.assertIn(f"[alight] {words}", r.stderr)
+            self.assertLess(len([d for d in os.listdir(out) if d.startswith("seed-")]), 8, "it went on")
 
 
 class Ports(unittest.TestCase):
