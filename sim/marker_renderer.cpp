@@ -30,8 +30,8 @@ struct RowBuffers {
 // threads.
 template <typename Body>
 void in_row_stripes(int rows, const Body& body) {
-  constexpr int kStripes =
-      8;  // more than the cores, so that a core the station holds is not waited for
+  // More stripes than cores, so that a core the station holds for a while is not waited for.
+  constexpr int kStripes = 8;
   cv::parallel_for_(
       cv::Range(0, rows), [&](const cv::Range& r) { body(r.start, r.end); }, kStripes);
 }
