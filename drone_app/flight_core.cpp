@@ -374,10 +374,17 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
       if (last_target_) p_d.head<2>() = last_target_->head<2>();
       break;
     case State::kSearch:
-      // Climbing over where the prediction says the platform went.
+      // Climbing over where the platform went: a moving platform's own mocap pose, so that the
+      // climb follows it instead of standing over the place where it was last seen while it
+      // drives away (the station's prediction has coasted since then); else the prediction.
       setpoint_.z() = std::max(hold_.z() - fp_.search_climb_m, setpoint_.z() - fp_.climb_rate_mps * dt);
       p_d = setpoint_;
-      if (last_target_) p_d.head<2>() = last_target_->head<2>();
+      if (const TargetMocap* platform = platform_mocap(in); in.moving_platform && platform) {
+        p_d.head<2>() = platform->pose.head<2>();
+        v_d.head<2>() = platform->v;
+      } else if (last_target_) {
+        p_d.head<2>() = last_target_->head<2>();
+      }
       break;
     case State::kBatteryLow:
     case State::kLandInPlace:

@@ -26,6 +26,61 @@ Matrix8d TargetFilter::transition(double dt) {
   return A;
 }
 
+Vector8d coordinated_turn(const Vector8d& s, double dt, Matrix8d* F) {
+  const double vx = s[4], vy = s[5], w = s[7], wt = w * dt;
+  const double sn = std::sin(wt), cs = std::cos(wt);
+  // x moves by vx a - vy b and y by vx b + vy a, with a = sin(wt) / w and b = (1 - cos(wt)) / w;
+  // da and db are their derivatives in w. Near a straight line, their series (the exact forms
+  // divide by w).
+  double a, b, da, db;
+  if (std::abs(wt) < 1e-4) {
+    const double wt2 = wt * wt;
+    a = dt * (1 - wt2 / 6);
+    b = 0.5 * w * dt * dt * (1 - wt2 / 12);
+    da = -w * dt * dt * dt / 3;
+    db = 0.5 * dt * dt * (1 - wt2 / 4);
+  } else {
+    a = sn / w;
+    b = (1 - cs) / w;
+    da = (wt * cs - sn) / (w * w);
+    db = (wt * sn - (1 - cs)) / (w * w);
+  }
+  Vector8d out = s;
+  out[0] += vx * a - vy * b;
+  out[1] += vx * b + vy * a;
+  out[2] += s[6] * dt;
+  out[3] = common::wrap_angle(s[3] + wt);
+  out[4] = vx * cs - vy * sn;
+  out[5] = vx * sn + vy * cs;
+  if (F) {
+    F->setIdentity();
+    (*F)(0, 4) = a;
+    (*F)(0, 5) = -b;
+    (*F)(0, 7) = vx * da - vy * db;
+    (*F)(1, 4) = b;
+    (*F)(1, 5) = a;
+    (*F)(1, 7) = vx * db + vy * da;
+    (*F)(2, 6) = dt;
+    (*F)(3, 7) = dt;
+    (*F)(4, 4) = cs;
+    (*F)(4, 5) = -sn;
+    (*F)(4, 7) = -dt * (vx * sn + vy * cs);
+    (*F)(5, 4) = sn;
+    (*F)(5, 5) = cs;
+    (*F)(5, 7) = dt * (vx * cs - vy * sn);
+  }
+  return out;
+}
+
+Vector8d TargetFilter::propagate(const Vector8d& s, double dt, Matrix8d* F) const {
+  if (p_.model == MotionModel::kCoordinatedTurn) return coordinated_turn(s, dt, F);
+  const Matrix8d A = transition(dt);
+  if (F) *F = A;
+  Vector8d out = A * s;
+  out[3] = common::wrap_angle(out[3]);
+  return out;
+}
+
 TargetFilter::TargetFilter(const FilterParams& p) : p_(p) {
   s_ = p_.x0;
   P_ = p_.P0.asDiagonal();
@@ -45,9 +100,8 @@ void TargetFilter::reset(const std::optional<Vector4d>& y) {
 }
 
 void TargetFilter::predict(double dt) {
-  const Matrix8d A = transition(dt);
-  s_ = A * s_;
-  s_[3] = common::wrap_angle(s_[3]);
+  Matrix8d A;
+  s_ = propagate(s_, dt, &A);
   P_ = A * P_ * A.transpose();
   P_.diagonal() += p_.Q;
   P_ = 0.5 * (P_ + P_.transpose());
@@ -123,12 +177,10 @@ StepResult TargetFilter::step(int64_t t_ns, const std::optional<Vector4d>& y) {
 }
 
 Vector8d TargetFilter::prediction() const {
-  // s_{k+1|k} = A s_{k|k} with the nominal step; then A^(N-1), or the explicit horizon.
-  Vector8d s = transition(p_.nominal_dt_s) * s_;
-  s = p_.horizon_s >= 0 ? Vector8d(transition(p_.horizon_s) * s)
-                        : Vector8d(transition(p_.nominal_dt_s * std::max(0, p_.N - 1)) * s);
-  s[3] = common::wrap_angle(s[3]);
-  return s;
+  // s_{k+1|k} = A s_{k|k} with the nominal step; then A^(N-1), or the explicit horizon (the
+  // models' steps compose, so N-1 of them are one of N-1 times the length).
+  const Vector8d s = propagate(s_, p_.nominal_dt_s);
+  return propagate(s, p_.horizon_s >= 0 ? p_.horizon_s : p_.nominal_dt_s * std::max(0, p_.N - 1));
 }
 
 double TargetFilter::prediction_lead_s() const {
@@ -139,27 +191,41 @@ const common::ParamTable<FilterParams>& filter_param_table() {
   static const auto table = [] {
     common::ParamTable<FilterParams> t("kf");
     const FilterParams d;
-    t.add("x0", &FilterParams::x0, d.x0, "m, rad, m/s, rad/s", "initial state [x y z psi vx vy vz omega]")
-        .add("P0", &FilterParams::P0, d.P0, "", "initial covariance diagonal, state order", {0.0, {}})
-        .add("Q", &FilterParams::Q, d.Q, "", "process noise diagonal per step, state order", {0.0, {}})
-        .add("R", &FilterParams::R, d.R, "", "measurement noise diagonal [Tx Ty Tz psi]", {1e-12, {}})
-        .add("N", &FilterParams::N, 5, "steps", "prediction steps: s_{k|k+N} = A^(N-1) s_{k+1|k}", {1, 600})
-        .add("nominal_dt_s", &FilterParams::nominal_dt_s, 1.0 / 60, "s", "the prediction's step (camera period)",
-             {1e-4, 1.0})
+    t.add_choice("model", &FilterParams::model, MotionModel::kConstantVelocity,
+                 {{"constant_velocity", MotionModel::kConstantVelocity},
+                  {"coordinated_turn", MotionModel::kCoordinatedTurn}},
+                 "the target's motion: the paper's constant velocity, or turning at omega (an EKF)")
+        .add("x0", &FilterParams::x0, d.x0, "m, rad, m/s, rad/s",
+             "initial state [x y z psi vx vy vz omega]")
+        .add("P0", &FilterParams::P0, d.P0, "", "initial covariance diagonal, state order",
+             {0.0, {}})
+        .add("Q", &FilterParams::Q, d.Q, "", "process noise diagonal per step, state order",
+             {0.0, {}})
+        .add("R", &FilterParams::R, d.R, "", "measurement noise diagonal [Tx Ty Tz psi]",
+             {1e-12, {}})
+        .add("N", &FilterParams::N, 5, "steps", "prediction steps: s_{k|k+N} = A^(N-1) s_{k+1|k}",
+             {1, 600})
+        .add("nominal_dt_s", &FilterParams::nominal_dt_s, 1.0 / 60, "s",
+             "the prediction's step (camera period)", {1e-4, 1.0})
         .add("horizon_s", &FilterParams::horizon_s, -1.0, "s",
-             "if >= 0: predict this far beyond s_{k+1|k} instead of N steps (latency compensation)", {-1.0, 5.0})
+             "if >= 0: predict this far beyond s_{k+1|k} instead of N steps (latency compensation)",
+             {-1.0, 5.0})
         .add_choice("missed_detection", &FilterParams::missed, MissedDetectionPolicy::kHoldLast,
-                    {{"hold_last", MissedDetectionPolicy::kHoldLast}, {"predict_only", MissedDetectionPolicy::kPredictOnly}},
+                    {{"hold_last", MissedDetectionPolicy::kHoldLast},
+                     {"predict_only", MissedDetectionPolicy::kPredictOnly}},
                     "without a detection: reuse the last measurement (the paper) or predict only")
-        .add_choice("init", &FilterParams::init, FilterInit::kPreset,
-                    {{"preset", FilterInit::kPreset}, {"first_measurement", FilterInit::kFirstMeasurement}},
-                    "start from x0 (the paper), or from the first measurement")
-        .add("gating", &FilterParams::gating, false, "", "refuse outliers by their normalised innovation squared")
-        .add("gate_nis", &FilterParams::gate_nis, 18.47, "", "NIS threshold (chi-square, 4 dof; 18.47 is 99.9%)",
-             {1.0, 1e6})
-        .add("reset_after_s", &FilterParams::reset_after_s, 3.0, "s", "no detection for this long: start over",
-             {0.05, 3600.0})
-        .add("dt_min_s", &FilterParams::dt_min_s, 1e-4, "s", "frame intervals are clamped to at least this", {1e-6, 1.0})
+        .add_choice(
+            "init", &FilterParams::init, FilterInit::kPreset,
+            {{"preset", FilterInit::kPreset}, {"first_measurement", FilterInit::kFirstMeasurement}},
+            "start from x0 (the paper), or from the first measurement")
+        .add("gating", &FilterParams::gating, false, "",
+             "refuse outliers by their normalised innovation squared")
+        .add("gate_nis", &FilterParams::gate_nis, 18.47, "",
+             "NIS threshold (chi-square, 4 dof; 18.47 is 99.9%)", {1.0, 1e6})
+        .add("reset_after_s", &FilterParams::reset_after_s, 3.0, "s",
+             "no detection for this long: start over", {0.05, 3600.0})
+        .add("dt_min_s", &FilterParams::dt_min_s, 1e-4, "s",
+             "frame intervals are clamped to at least this", {1e-6, 1.0})
         .add("dt_max_s", &FilterParams::dt_max_s, 0.5, "s", "and at most this", {1e-3, 10.0});
     t.require("dt_max_s", [](const FilterParams& p) { return p.dt_max_s > p.dt_min_s; }, "dt_max_s > dt_min_s");
     return t;

@@ -17,14 +17,22 @@ enum class MissedDetectionPolicy {
   kPredictOnly,  // no update: the state coasts and the covariance grows
 };
 
+enum class MotionModel {
+  kConstantVelocity,  // the paper: every rate constant, the velocity's direction too
+  kCoordinatedTurn,   // the horizontal velocity turns with the heading, at omega
+};
+
 enum class FilterInit {
   kPreset,            // start from the preset's x0 and P0 (the paper)
   kFirstMeasurement,  // position and heading from the first measurement, the rest from x0
 };
 
 // The paper's constant-velocity Kalman filter of the target, state
-// s = [x y z psi vx vy vz omega] in the world frame (m, rad, m/s, rad/s).
+// s = [x y z psi vx vy vz omega] in the world frame (m, rad, m/s, rad/s); or, with the
+// coordinated-turn model, an extended Kalman filter of the same state whose horizontal
+// velocity turns at omega, as a vehicle's does on a curve.
 struct FilterParams {
+  MotionModel model = MotionModel::kConstantVelocity;
   Vector8d x0 = Vector8d::Zero();
   Vector8d P0 = Vector8d::Ones();
   Vector8d Q = Vector8d::Constant(1e-14);   // per step, as the paper gives it
@@ -40,6 +48,11 @@ struct FilterParams {
   double dt_min_s = 1e-4;                   // frame intervals are clamped to this range
   double dt_max_s = 0.5;
 };
+
+// The coordinated-turn model: s moved on by dt at its own speed and turn rate, the turn
+// exact for a constant omega (so that steps compose: dt at once or in parts agree); with F,
+// its Jacobian at s.
+Vector8d coordinated_turn(const Vector8d& s, double dt, Matrix8d* F = nullptr);
 
 // The "kf" section, and the paper's presets in config/kf_paper_*.yaml.
 const common::ParamTable<FilterParams>& filter_param_table();
@@ -78,6 +91,8 @@ class TargetFilter {
   const FilterParams& params() const { return p_; }
 
   static Matrix8d transition(double dt);
+  // The state dt later under the filter's model, and with F, its Jacobian there.
+  Vector8d propagate(const Vector8d& s, double dt, Matrix8d* F = nullptr) const;
 
  private:
   void reset(const std::optional<Vector4d>& measurement);

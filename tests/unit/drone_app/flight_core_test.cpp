@@ -26,6 +26,7 @@ struct Flight {
   bool link_up = true;
   double link_down_s = 0;
   bool detect = true;  // false: the marker is hidden
+  bool platform_mocap = false;  // true: a moving platform, its mocap pose where the target is
   int miss_every = 0;  // > 0: every so many frames the answer comes without a detection
   double sigma_m = 0.1;  // the filter's position sigma in the answers
   int frames = 0;
@@ -66,6 +67,11 @@ struct Flight {
     }
     in.link_up = link_up;
     in.link_down_s = link_down_s;
+    if (platform_mocap) {
+      in.moving_platform = true;
+      in.target_mocap = TargetMocap{now_ns, Eigen::Vector4d(target.x(), target.y(), target.z(), 0),
+                                    Eigen::Vector2d::Zero()};
+    }
     in.start = start;
     in.kill = kill;
     in.abort = abort;
@@ -179,6 +185,30 @@ TEST(FlightCore, TheDescentWaitsWhileTheDroneIsOffTheTarget) {
   f.run_for(30);
   EXPECT_EQ(f.core.state(), State::kLanded);
   EXPECT_LT((f.plant.p.head<2>() - f.target.head<2>()).norm(), 0.05);
+}
+
+// The marker lost in the descent over a moving platform: the search climbs over the platform's
+// mocap pose as it drives away, not over where the marker was last seen.
+TEST(FlightCore, ASearchFollowsAMovingPlatformOnItsMocap) {
+  Flight f;
+  f.platform_mocap = true;
+  f.cycle(true);
+  for (int k = 0; k < 12000 && f.core.state() != State::kDescend; ++k) f.cycle();
+  ASSERT_EQ(f.core.state(), State::kDescend);
+  f.detect = false;
+  for (int k = 0; k < 12000 && f.core.state() != State::kSearch; ++k) f.cycle();
+  ASSERT_EQ(f.core.state(), State::kSearch);
+  const Eigen::Vector2d lost_at = f.target.head<2>();
+  for (int k = 0; k < 300; ++k) {
+    f.target.x() += 0.3 * 0.005;  // driving away at 0.3 m/s
+    f.plant.platform_xy = f.target.head<2>();
+    f.cycle();
+    ASSERT_EQ(f.core.state(), State::kSearch) << "cycle " << k;
+    EXPECT_NEAR(f.last.p_d.x(), f.target.x(), 1e-9) << "cycle " << k;
+    EXPECT_NEAR(f.last.p_d.y(), f.target.y(), 1e-9) << "cycle " << k;
+  }
+  EXPECT_GT((f.target.head<2>() - lost_at).norm(), 0.4);
+  EXPECT_LT((f.plant.p.head<2>() - f.target.head<2>()).norm(), 0.3) << "the drone did not follow";
 }
 
 TEST(FlightCore, TrackOnMocapFollowsTheFreshPlatformPoseOnly) {

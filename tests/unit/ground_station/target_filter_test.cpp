@@ -1,11 +1,13 @@
+#include "ground_station/estimation/target_filter.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cstdio>
 #include <random>
 
 #include "common/config.hpp"
 #include "common/quaternion.hpp"
-#include "ground_station/estimation/target_filter.hpp"
 
 namespace alight::ground_station::estimation {
 namespace {
@@ -229,6 +231,71 @@ TEST(Filter, ResetsAfterALongGapAndCanStartFromTheFirstMeasurement) {
   f.step(200 * kFrameNs, z);
   EXPECT_EQ(f.stats().resets, 1u);
   EXPECT_EQ(f.state().head<4>(), z);
+}
+
+// A vehicle on a circle: speed v, turn rate omega, from the origin along x.
+Vector8d on_circle(double v, double omega, double t) {
+  Vector8d s = Vector8d::Zero();
+  s << v / omega * std::sin(omega * t), v / omega * (1 - std::cos(omega * t)), -0.2,
+      common::wrap_angle(omega * t), v * std::cos(omega * t), v * std::sin(omega * t), 0, omega;
+  return s;
+}
+
+TEST(CoordinatedTurn, FollowsACircleExactlyAndItsStepsCompose) {
+  const Vector8d start = on_circle(0.3, 0.2, 0);
+  for (const double t : {0.5, 3.0, 20.0}) {
+    EXPECT_LT((coordinated_turn(start, t) - on_circle(0.3, 0.2, t)).norm(), 1e-12) << t;
+  }
+  Vector8d stepped = start;
+  for (int i = 0; i < 10; ++i) stepped = coordinated_turn(stepped, 0.3);
+  EXPECT_LT((stepped - on_circle(0.3, 0.2, 3.0)).norm(), 1e-12);
+  // Nearly straight (the series): the constant-velocity step.
+  Vector8d straight = start;
+  straight[7] = 1e-9;
+  Vector8d cv = TargetFilter::transition(2.0) * straight;
+  EXPECT_LT((coordinated_turn(straight, 2.0) - cv).norm(), 1e-9);
+}
+
+TEST(CoordinatedTurn, ItsJacobianIsItsDerivative) {
+  for (const double omega : {0.2, -0.7, 1e-7}) {
+    Vector8d s = on_circle(0.3, 0.2, 1.3);
+    s[6] = 0.05;
+    s[7] = omega;
+    Matrix8d F;
+    coordinated_turn(s, 0.1, &F);
+    for (int j = 0; j < 8; ++j) {
+      Vector8d d = Vector8d::Zero();
+      d[j] = 1e-6;
+      const Vector8d numeric = (coordinated_turn(s + d, 0.1) - coordinated_turn(s - d, 0.1)) / 2e-6;
+      EXPECT_LT((F.col(j) - numeric).norm(), 1e-7) << "omega " << omega << ", column " << j;
+    }
+  }
+}
+
+// Both presets on a platform turning at 0.2 rad/s at 0.3 m/s, measured at 60 Hz with vision's
+// noise: after the first 5 s, the position the turn model sends (its N-step prediction, at its
+// lead after the capture) against the truth then, beside the constant-velocity model's.
+TEST(Filter, TheTurnModelPredictsAPlatformOnACurveBetter) {
+  auto rms_of = [](const FilterParams& p) {
+    TargetFilter f(p);
+    std::mt19937 rng(4);
+    double sum = 0;
+    int n = 0;
+    for (int k = 0; k < 60 * 30; ++k) {
+      const double t = k * kFrameNs * 1e-9;
+      const Vector8d truth = on_circle(0.3, 0.2, t);
+      f.step(k * kFrameNs, noisy(truth.head<4>(), rng, 0.005, 0.01));
+      if (t < 5) continue;
+      const Vector8d later = on_circle(0.3, 0.2, t + f.prediction_lead_s());
+      sum += (f.prediction().head<2>() - later.head<2>()).squaredNorm();
+      ++n;
+    }
+    return std::sqrt(sum / n);
+  };
+  const double cv = rms_of(preset("kf_agile.yaml")), ct = rms_of(preset("kf_turning.yaml"));
+  std::printf("prediction RMS on the curve: constant velocity %.2f mm, coordinated turn %.2f mm\n",
+              1e3 * cv, 1e3 * ct);
+  EXPECT_LT(ct, 0.25 * cv);
 }
 
 TEST(FilterConfig, BadValuesAreNamed) {
