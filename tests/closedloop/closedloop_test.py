@@ -577,6 +577,27 @@ class Failsafes(unittest.TestCase):
         self.assertLess(s["touchdown_error_m"], STATIC_TOUCHDOWN_M)
 
 
+class Turning(unittest.TestCase):
+    def test_a_platform_circling_at_0_2_rad_s_is_landed_on_with_the_turn_model_and_not_without(self):
+        """sharp_turn (1.5 m radius at 0.3 m/s, 12 ms exposure): kf_turning.yaml's coordinated
+        turn lands within 5 cm; the same route with kf_agile.yaml's constant velocity, whose
+        prediction trails the curve, does not land before the scenario's time is out."""
+        path = os.path.join(HERE, "scenarios", "sharp_turn.yaml")
+        s, _ = fly("sharp_turn", path)
+        self.assertIsNotNone(s, "no summary")
+        self.assertTrue(s["landed"], s["outcome"])
+        self.assertLess(s["touchdown_error_m"], STATIC_TOUCHDOWN_M)
+        with open(path) as f:
+            agile = f.read().replace("kf: kf_turning.yaml", "kf: kf_agile.yaml")
+        other = os.path.join(work_dir("sharp_turn_agile_scenario"), "sharp_turn_agile.yaml")
+        os.makedirs(os.path.dirname(other))
+        with open(other, "w") as f:
+            f.write(agile)
+        s, _ = fly("sharp_turn_agile", other)
+        self.assertIsNotNone(s, "no summary")
+        self.assertFalse(s["landed"], s["outcome"])
+
+
 class LabLink(unittest.TestCase):
     def test_answers_come_after_the_scenarios_delays_and_some_are_lost(self):
         """A link of 25 ms median, 80 ms p99, losing 5 % of the answers: the answers applied
