@@ -94,10 +94,21 @@ Eigen::Vector2d FlightCore::target_velocity(const FlightInputs& in) const {
   return in.target->predicted.segment<2>(4);
 }
 
-TargetMocap to_target_mocap(const hal::PoseSample& p) {
+TargetMocap to_target_mocap(const hal::PoseSample& p, const TargetMarkerOffset& marker) {
   TargetMocap m;
   m.time_ns = p.time_ns;
-  m.pose = Eigen::Vector4d(p.p_world_body.x(), p.p_world_body.y(), p.p_world_body.z(), common::yaw_of(p.q_world_body));
+  const Eigen::Vector3d at =
+      p.p_world_body + p.q_world_body * Eigen::Vector3d(marker.xy_m.x(), marker.xy_m.y(), 0);
+  double psi = common::yaw_of(p.q_world_body);
+  if (marker.yaw_rad != 0) {
+    // The turn as the world sees it: of the opposite sign for a body whose z points up.
+    const Eigen::Vector3d a = p.q_world_body * Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d b =
+        p.q_world_body *
+        (Eigen::AngleAxisd(marker.yaw_rad, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d::UnitX());
+    psi = common::wrap_angle(psi + std::atan2(b.y(), b.x()) - std::atan2(a.y(), a.x()));
+  }
+  m.pose = Eigen::Vector4d(at.x(), at.y(), at.z(), psi);
   if (p.velocity_valid) m.v = p.v_world_body.head<2>();
   return m;
 }

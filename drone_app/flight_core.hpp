@@ -37,8 +37,16 @@ struct TargetMocap {
   Eigen::Vector4d pose = Eigen::Vector4d::Zero();  // x y z psi, world
   Eigen::Vector2d v = Eigen::Vector2d::Zero();     // vx vy, world
 };
-// A mocap pose of the platform as FlightCore takes it: position, heading, horizontal velocity.
-TargetMocap to_target_mocap(const hal::PoseSample& p);
+// Where the marker sits in the platform's mocap body, whose origin and axes are wherever the
+// body was defined in the mocap software: its centre in the body's x-y plane and its x axis
+// turned about the body's z (ground_station calibrate-rig measures both).
+struct TargetMarkerOffset {
+  Eigen::Vector2d xy_m = Eigen::Vector2d::Zero();
+  double yaw_rad = 0;
+};
+// A mocap pose of the platform as FlightCore takes it: the marker's position and heading, and
+// the body's horizontal velocity.
+TargetMocap to_target_mocap(const hal::PoseSample& p, const TargetMarkerOffset& marker = {});
 
 // One control cycle's inputs, gathered by the runner from the HAL and the link.
 struct FlightInputs {

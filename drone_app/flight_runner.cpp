@@ -4,13 +4,20 @@
 
 #include <chrono>
 
+#include "common/quaternion.hpp"
 #include "common/realtime.hpp"
 #include "drone_app/image_frame_builder.hpp"
 
 namespace alight::drone_app {
 
-FlightRunner::FlightRunner(hal::Platform& platform, FlightCore& core, protocol::LinkClient& link, RunnerParams params)
-    : hw_(platform), core_(core), link_(link), p_(params) {}
+TargetMarkerOffset target_marker_offset(const RunnerParams& p) {
+  return {Eigen::Vector2d(p.target_marker_offset_m.at(0), p.target_marker_offset_m.at(1)),
+          p.target_marker_yaw_deg * common::kRadPerDeg};
+}
+
+FlightRunner::FlightRunner(hal::Platform& platform, FlightCore& core, protocol::LinkClient& link,
+                           RunnerParams params)
+    : hw_(platform), core_(core), link_(link), p_(params), marker_(target_marker_offset(p_)) {}
 
 FlightRunner::~FlightRunner() { stop(); }
 
@@ -110,7 +117,7 @@ void FlightRunner::control_loop() {
       poses_.add(*in.pose);
     }
     if (hw_.target) {
-      if (const auto t = hw_.target->latest()) in.target_mocap = to_target_mocap(*t);
+      if (const auto t = hw_.target->latest()) in.target_mocap = to_target_mocap(*t, marker_);
     }
     in.altitude = hw_.altimeter.latest();
     in.battery = hw_.battery.latest();

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <vector>
 
 #include "common/fixed_rate_loop.hpp"
 #include "drone_app/command_latch.hpp"
@@ -30,7 +31,12 @@ struct RunnerParams {
   // stamped so (ground_station calibrate-rig measures the offset); else with the newest pose.
   bool pose_at_stamp = false;
   double stamp_offset_s = 0;
+  // The marker in the platform's mocap body (ground_station calibrate-rig measures it).
+  std::vector<double> target_marker_offset_m = {0, 0};
+  double target_marker_yaw_deg = 0;
 };
+// The runner section's marker offset, as to_target_mocap takes it.
+TargetMarkerOffset target_marker_offset(const RunnerParams& p);
 
 // The edges of the flight application: one fixed-rate control loop that
 // pulls the newest samples of every device and steps FlightCore, and one camera thread that
@@ -113,6 +119,7 @@ class FlightRunner {
   // The loop's poses, for the camera thread to pair its images with (pose_at_stamp).
   std::mutex poses_mu_;
   PoseHistory poses_;
+  TargetMarkerOffset marker_;
 };
 
 }  // namespace alight::drone_app

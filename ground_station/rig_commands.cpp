@@ -221,9 +221,13 @@ int run_calibrate_rig(const CalibrateRigOptions& o) {
       q.w(), q.x(), q.y(), q.z(), t.x(), t.y(), t.z());
   // The offset is against the poses' arrival on the drone, which is where drone_app pairs them.
   std::printf(
-      "The images' stamps, for drone_app's runner section (or its command line):\n"
-      "  --set runner.pose_at_stamp=true --set runner.stamp_offset_s=%.4f\n",
-      s.rig.stamp_offset_s);
+      "The images' stamps and the marker in the platform's body, for drone_app's runner section "
+      "(or "
+      "its command line):\n"
+      "  --set runner.pose_at_stamp=true --set runner.stamp_offset_s=%.4f"
+      " --set runner.target_marker_offset_m=[%.4f,%.4f] --set runner.target_marker_yaw_deg=%.2f\n",
+      s.rig.stamp_offset_s, shift.translation().x(), shift.translation().y(),
+      common::yaw_of(Eigen::Quaterniond(shift.linear())) / common::kRadPerDeg);
   return common::kExitOk;
 }
 

@@ -365,8 +365,9 @@ class RigCalibration(unittest.TestCase):
         out = self.calibrate_rig(log).stdout
         self.check_rig(out, s["rig_truth"])
         mount = re.search(r"^  (--set camera\.q_body_cam=\S+ --set camera\.t_body_cam=\S+)$", out, re.M).group(1).split()
-        stamps = re.search(r"^  (--set runner\.pose_at_stamp=true --set runner\.stamp_offset_s=\S+)$", out,
-                           re.M).group(1).split()
+        stamps = re.search(r"^  (--set runner\.pose_at_stamp=true --set runner\.stamp_offset_s=\S+ "
+                           r"--set runner\.target_marker_offset_m=\S+ --set runner\.target_marker_yaw_deg=\S+)$",
+                           out, re.M).group(1).split()
         sets = [a for o in true_camera for a in ("--set", o)]
 
         def vision_x(name, drone=(), ground=()):

@@ -118,6 +118,8 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
   rp.moving_platform = sc_.moving_platform;
   rp.pose_at_stamp = opt_.pose_at_stamp;
   rp.stamp_offset_s = opt_.stamp_offset_s;
+  rp.target_marker_offset_m = {opt_.target_marker.xy_m.x(), opt_.target_marker.xy_m.y()};
+  rp.target_marker_yaw_deg = opt_.target_marker.yaw_rad / common::kRadPerDeg;
   runner_ = std::make_unique<FlightRunner>(*devices_, core_, links_.link, rp);
   runner_->on_transition([this](int64_t time_ns, const mission::Transition& t) {
     std::lock_guard l(mu_);
@@ -172,7 +174,7 @@ std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
 std::optional<TargetMocap> SimFlight::target_mocap() const {
   const auto& p = in_process_.latest(1);
   if (!p) return std::nullopt;
-  return to_target_mocap(to_pose_sample(*p));
+  return to_target_mocap(to_pose_sample(*p), opt_.target_marker);
 }
 
 protocol::ImageFrame SimFlight::frame_of(const sim::CameraShot& shot, int64_t stamp_ns,

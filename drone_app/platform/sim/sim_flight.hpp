@@ -93,6 +93,7 @@ struct SimOptions {
   double log_period_s = 0.02;     // flight.csv rows
   bool pose_at_stamp = false;     // the runner section's: each image with its instant's pose
   double stamp_offset_s = 0;
+  TargetMarkerOffset target_marker;  // and the marker in the platform's mocap body
 };
 
 struct SimLinks {

@@ -1,12 +1,14 @@
 // Closed-loop flights of FlightCore on the rigid-body plant: the whole mission, from the start
 // command to motors off on the platform, with a perfect ground station (the target's state as
 // the estimator would give it), and the failsafes.
+#include "drone_app/flight_core.hpp"
+
 #include <gtest/gtest.h>
 
 #include <functional>
 #include <limits>
 
-#include "drone_app/flight_core.hpp"
+#include "common/quaternion.hpp"
 #include "rigid_body_plant.hpp"
 
 namespace alight::drone_app {
@@ -209,6 +211,29 @@ TEST(FlightCore, ASearchFollowsAMovingPlatformOnItsMocap) {
   }
   EXPECT_GT((f.target.head<2>() - lost_at).norm(), 0.4);
   EXPECT_LT((f.plant.p.head<2>() - f.target.head<2>()).norm(), 0.3) << "the drone did not follow";
+}
+
+// The marker 3 cm along the platform body's x and turned 1 degree about its z: for a body
+// defined with z down (as the world's) and one with z up, turned 90 degrees in the world, the
+// marker's centre and heading in the world; with no offset, the body's own pose.
+TEST(TargetMocap, TheMarkersOffsetInThePlatformBodyMovesItsPositionAndHeading) {
+  const TargetMarkerOffset marker{Eigen::Vector2d(0.03, 0.01), 1.0 * common::kRadPerDeg};
+  const Eigen::Quaterniond turned(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  const Eigen::Quaterniond up =
+      turned * Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  const Eigen::Vector3d p(1, 2, -0.2);
+  const auto down_body = to_target_mocap({5, p, turned, Eigen::Vector3d::Zero(), false}, marker);
+  EXPECT_NEAR(down_body.pose.x(), 1 - 0.01, 1e-12);
+  EXPECT_NEAR(down_body.pose.y(), 2 + 0.03, 1e-12);
+  EXPECT_NEAR(down_body.pose[3], M_PI / 2 + 1.0 * common::kRadPerDeg, 1e-12);
+  const auto up_body = to_target_mocap({5, p, up, Eigen::Vector3d::Zero(), false}, marker);
+  EXPECT_NEAR(up_body.pose.x(), 1 + 0.01, 1e-12);
+  EXPECT_NEAR(up_body.pose.y(), 2 + 0.03, 1e-12);
+  EXPECT_NEAR(common::wrap_angle(up_body.pose[3] - common::yaw_of(up)), -1.0 * common::kRadPerDeg,
+              1e-12);
+  const auto plain = to_target_mocap({5, p, turned, Eigen::Vector3d::Zero(), false});
+  EXPECT_EQ(plain.pose, Eigen::Vector4d(1, 2, -0.2, common::yaw_of(turned)));
+  EXPECT_EQ(plain.time_ns, 5);
 }
 
 TEST(FlightCore, TrackOnMocapFollowsTheFreshPlatformPoseOnly) {
