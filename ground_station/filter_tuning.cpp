@@ -294,8 +294,18 @@ std::string preset_yaml(const FilterParams& p, const std::string& comment) {
   std::string s;
   std::stringstream cs(comment);
   std::string line;
-  while (std::getline(cs, line)) s += "# " + line + "\n";
+  while (std::getline(cs, line)) {
+    // The comment names files, whose names may hold any byte: YAML ends a line at a carriage
+    // return too, and what followed it would be read as keys.
+    for (char& c : line) {
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t') c = '?';
+    }
+    s += "# " + line + "\n";
+  }
   s += "kf:\n";
+  s += fmt::format("  model: {}\n", p.model == estimation::MotionModel::kCoordinatedTurn
+                                        ? "coordinated_turn"
+                                        : "constant_velocity");
   s += "  x0: " + vec(p.x0) + "\n";
   s += "  P0: " + vec(p.P0) + "\n";
   s += "  Q: " + vec(p.Q) + "\n";

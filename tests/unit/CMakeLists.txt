@@ -68,7 +68,8 @@ if(ALIGHT_BUILD_GROUND)
   alight_test(frame_annotator_test
     SOURCES ground_station/frame_annotator_test.cpp
     LIBS alight::ground alight::sim_render)
-  foreach(t vision_test vision_range_test vision_commands_test frame_handler_test frame_annotator_test log_commands_test)
+  foreach(t vision_test vision_range_test vision_commands_test frame_handler_test frame_annotator_test log_commands_test
+      filter_tuning_test)
     target_compile_definitions(${t} PRIVATE ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
   endforeach()
 endif()

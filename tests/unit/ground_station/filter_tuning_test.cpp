@@ -2,7 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <random>
+
+#include "../python_reads.hpp"
+#include "common/config.hpp"
 
 namespace alight::ground_station::tuning {
 namespace {
@@ -88,6 +92,31 @@ TEST(Tuning, TheSearchBeatsABadStartOnHeldOutFrames) {
   const auto yaml = preset_yaml(r.best, "a test");
   EXPECT_NE(yaml.find("# a test\nkf:\n"), std::string::npos);
   EXPECT_NE(yaml.find("missed_detection:"), std::string::npos);
+}
+
+// A written preset reads back as the filter it was made from, the turn model included; a
+// comment naming a file whose name holds a carriage return (a line break to YAML, and to
+// Python's reader, though not to ours) and a newline stays a comment instead of adding keys.
+TEST(Tuning, AWrittenPresetReadsBackAsItsFilterWhateverItsCommentHolds) {
+  auto p = common::Config::from_file(std::string(ALIGHT_CONFIG_DIR) + "/kf_turning.yaml")
+               .get(estimation::filter_param_table());
+  p.N = 7;
+  const std::string path = std::string(ALIGHT_TEST_OUTPUT_DIR) + "/tuned_preset.yaml";
+  {
+    std::ofstream f(path);
+    f << preset_yaml(p, "Tuned from log\rkf:\r  N: 600\nand a\x01second line");
+  }
+  const auto back = common::Config::from_file(path).get(estimation::filter_param_table());
+  EXPECT_EQ(back.model, estimation::MotionModel::kCoordinatedTurn);
+  EXPECT_EQ(back.N, 7);
+  EXPECT_EQ(back.Q, p.Q);
+  EXPECT_EQ(back.R, p.R);
+  EXPECT_EQ(back.missed, p.missed);
+  EXPECT_EQ(testing::python_reads("import sys, yaml\n"
+                                  "d = yaml.safe_load(open(sys.argv[1]))\n"
+                                  "print(sorted(d), d['kf']['N'], d['kf']['model'])\n",
+                                  path),
+            "['kf'] 7 coordinated_turn\n");
 }
 
 }  // namespace
