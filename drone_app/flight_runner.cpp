@@ -10,14 +10,17 @@
 
 namespace alight::drone_app {
 
-TargetMarkerOffset target_marker_offset(const RunnerParams& p) {
-  return {Eigen::Vector2d(p.target_marker_offset_m.at(0), p.target_marker_offset_m.at(1)),
-          p.target_marker_yaw_deg * common::kRadPerDeg};
+TargetMarkerOffset target_marker_offset(const std::vector<double>& xy_m, double yaw_deg) {
+  return {Eigen::Vector2d(xy_m.at(0), xy_m.at(1)), yaw_deg * common::kRadPerDeg};
 }
 
 FlightRunner::FlightRunner(hal::Platform& platform, FlightCore& core, protocol::LinkClient& link,
                            RunnerParams params)
-    : hw_(platform), core_(core), link_(link), p_(params), marker_(target_marker_offset(p_)) {}
+    : hw_(platform),
+      core_(core),
+      link_(link),
+      p_(params),
+      marker_(target_marker_offset(p_.target_marker_offset_m, p_.target_marker_yaw_deg)) {}
 
 FlightRunner::~FlightRunner() { stop(); }
 

@@ -35,8 +35,9 @@ struct RunnerParams {
   std::vector<double> target_marker_offset_m = {0, 0};
   double target_marker_yaw_deg = 0;
 };
-// The runner section's marker offset, as to_target_mocap takes it.
-TargetMarkerOffset target_marker_offset(const RunnerParams& p);
+// The runner section's marker keys (target_marker_offset_m, target_marker_yaw_deg), as
+// to_target_mocap takes them.
+TargetMarkerOffset target_marker_offset(const std::vector<double>& xy_m, double yaw_deg);
 
 // The edges of the flight application: one fixed-rate control loop that
 // pulls the newest samples of every device and steps FlightCore, and one camera thread that

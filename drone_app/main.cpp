@@ -351,7 +351,8 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   const auto runner = cfg.get(drone_app::runner_param_table());
   opt.pose_at_stamp = runner.pose_at_stamp;
   opt.stamp_offset_s = runner.stamp_offset_s;
-  opt.target_marker = drone_app::target_marker_offset(runner);
+  opt.target_marker_offset_m = runner.target_marker_offset_m;
+  opt.target_marker_yaw_deg = runner.target_marker_yaw_deg;
   sp::SimFlight flight(
       scenario, world, core, control,
       sp::SimLinks{link, mocap_server, mocap_client.get(),

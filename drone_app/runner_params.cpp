@@ -21,15 +21,14 @@ const common::ParamTable<RunnerParams>& runner_param_table() {
              "telemetry to the ground station", {0.05, 60.0})
         .add("pose_at_stamp", &R::pose_at_stamp, d.pose_at_stamp, "",
              "send each image with the mocap pose of the instant it shows (stamp_offset_s before "
-             "its stamp), "
-             "not the newest")
+             "its stamp), not the newest")
         .add("stamp_offset_s", &R::stamp_offset_s, d.stamp_offset_s, "s",
              "how late an image's stamp is for the instant it shows, against the poses' arrival "
              "(ground_station calibrate-rig prints it)",
              {-0.2, 0.2})
         .add("target_marker_offset_m", &R::target_marker_offset_m, d.target_marker_offset_m, "m",
-             "the marker's centre in the platform's mocap body, [x, y] (ground_station "
-             "calibrate-rig prints it)",
+             "the marker's centre in the platform's mocap body, [x, y] "
+             "(ground_station calibrate-rig prints it)",
              {-1.0, 1.0})
         .add("target_marker_yaw_deg", &R::target_marker_yaw_deg, d.target_marker_yaw_deg, "deg",
              "the marker's x axis turned about the platform body's z", {-180.0, 180.0});

@@ -180,12 +180,13 @@ int run_calibrate_rig(const CalibrateRigOptions& o) {
       "shows\n",
       1e3 * s.rig.stamp_offset_s, 1e3 * sg[6]);
   const Eigen::Isometry3d shift = s.rig.T_platform_target * nominal.T_platform_target.inverse();
+  const double marker_yaw_deg =
+      common::yaw_of(Eigen::Quaterniond(shift.linear())) / common::kRadPerDeg;
   std::printf(
       "  marker in the platform's mocap body: turned %+.2f deg about its z (+- %.2f), at x %+.4f y "
       "%+.4f m "
       "(+- %.4f, %.4f)\n",
-      common::yaw_of(Eigen::Quaterniond(shift.linear())) / common::kRadPerDeg, sg[7],
-      shift.translation().x(), shift.translation().y(), sg[8], sg[9]);
+      marker_yaw_deg, sg[7], shift.translation().x(), shift.translation().y(), sg[8], sg[9]);
   if (options.intrinsics) {
     const auto& c = s.camera;
     const auto& g = setup.camera;
@@ -222,12 +223,10 @@ int run_calibrate_rig(const CalibrateRigOptions& o) {
   // The offset is against the poses' arrival on the drone, which is where drone_app pairs them.
   std::printf(
       "The images' stamps and the marker in the platform's body, for drone_app's runner section "
-      "(or "
-      "its command line):\n"
+      "(or its command line):\n"
       "  --set runner.pose_at_stamp=true --set runner.stamp_offset_s=%.4f"
       " --set runner.target_marker_offset_m=[%.4f,%.4f] --set runner.target_marker_yaw_deg=%.2f\n",
-      s.rig.stamp_offset_s, shift.translation().x(), shift.translation().y(),
-      common::yaw_of(Eigen::Quaterniond(shift.linear())) / common::kRadPerDeg);
+      s.rig.stamp_offset_s, shift.translation().x(), shift.translation().y(), marker_yaw_deg);
   return common::kExitOk;
 }
 

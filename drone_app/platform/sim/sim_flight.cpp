@@ -98,7 +98,8 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
       link_delay_(scenario.link_latency_s, scenario.link_latency_p99_s),
       link_rng_(scenario.seed * 7919u + 8),
       mocap_delay_(scenario.mocap_latency_s, scenario.mocap_latency_jitter_s,
-                   scenario.seed * 7919u + 12) {
+                   scenario.seed * 7919u + 12),
+      marker_(target_marker_offset(opt_.target_marker_offset_m, opt_.target_marker_yaw_deg)) {
   report_.set_scenario(sc_.name, sc_.seed);
   if (opt_.lockstep) {
     if (links_.on_pose) in_process_.on_pose(links_.on_pose);
@@ -118,8 +119,8 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
   rp.moving_platform = sc_.moving_platform;
   rp.pose_at_stamp = opt_.pose_at_stamp;
   rp.stamp_offset_s = opt_.stamp_offset_s;
-  rp.target_marker_offset_m = {opt_.target_marker.xy_m.x(), opt_.target_marker.xy_m.y()};
-  rp.target_marker_yaw_deg = opt_.target_marker.yaw_rad / common::kRadPerDeg;
+  rp.target_marker_offset_m = opt_.target_marker_offset_m;
+  rp.target_marker_yaw_deg = opt_.target_marker_yaw_deg;
   runner_ = std::make_unique<FlightRunner>(*devices_, core_, links_.link, rp);
   runner_->on_transition([this](int64_t time_ns, const mission::Transition& t) {
     std::lock_guard l(mu_);
@@ -174,7 +175,7 @@ std::optional<hal::PoseSample> SimFlight::pose_now(double now_s) {
 std::optional<TargetMocap> SimFlight::target_mocap() const {
   const auto& p = in_process_.latest(1);
   if (!p) return std::nullopt;
-  return to_target_mocap(to_pose_sample(*p), opt_.target_marker);
+  return to_target_mocap(to_pose_sample(*p), marker_);
 }
 
 protocol::ImageFrame SimFlight::frame_of(const sim::CameraShot& shot, int64_t stamp_ns,

@@ -91,9 +91,12 @@ struct SimOptions {
   double battery_full_v = 12.4, battery_empty_v = 10.0, battery_life_s = 720;
   double battery_low_v = 10.2;
   double log_period_s = 0.02;     // flight.csv rows
-  bool pose_at_stamp = false;     // the runner section's: each image with its instant's pose
+  // The runner section's: each image with its instant's pose, and the marker in the
+  // platform's mocap body.
+  bool pose_at_stamp = false;
   double stamp_offset_s = 0;
-  TargetMarkerOffset target_marker;  // and the marker in the platform's mocap body
+  std::vector<double> target_marker_offset_m = {0, 0};
+  double target_marker_yaw_deg = 0;
 };
 
 struct SimLinks {
@@ -192,6 +195,7 @@ class SimFlight {
     protocol::vrpn::FeedSample sample;
   };
   sim::OrderedDelay mocap_delay_;
+  TargetMarkerOffset marker_;  // lockstep: opt_'s marker keys
   std::deque<HeldSample> held_mocap_;
 
   std::mutex mu_;
