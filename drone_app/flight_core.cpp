@@ -237,12 +237,15 @@ mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fre
     const auto t = target_now(in);
     m.filter_converged = t && (t->head<2>() - platform->pose.head<2>()).norm() < fp_.filter_agree_m;
   }
+  view_angle_rad_ = M_PI / 2;
   if (in.pose) {
     const Eigen::Vector3d& p = in.pose->p_world_body;
     m.altitude_m = -p.z();
     if (const auto t = target_now(in)) {
       m.horizontal_error_m = (p.head<2>() - t->head<2>()).norm();
       m.height_over_target_m = t->z() - p.z();
+      const Eigen::Vector3d in_body = in.pose->q_world_body.conjugate() * (t->head<3>() - p);
+      view_angle_rad_ = std::atan2(in_body.head<2>().norm(), in_body.z());
     } else {
       m.height_over_target_m = m.altitude_m;
     }
@@ -366,8 +369,13 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
       // creeping up to it for ever; Touchdown then holds at the height itself.
       const double floor_z = state_ == State::kTouchdown ? touch_z : touch_z + kDescentOvershootM;
       // As PX4's precision landing does, the descent waits while the drone is off the target,
-      // so the marker stays in a view that narrows as it comes down.
-      const double rate = horizontal_error_m_ <= fp_.descent_pause_error_m ? fp_.descent_rate_mps : 0.0;
+      // so the marker stays in a view that narrows as it comes down; and it slows, then waits,
+      // as the marker nears the image's edge.
+      const double pause_rad = fp_.descent_pause_view_deg * common::kRadPerDeg;
+      const double view_share = std::clamp(2.0 - 2.0 * view_angle_rad_ / pause_rad, 0.0, 1.0);
+      const double rate = horizontal_error_m_ <= fp_.descent_pause_error_m
+                              ? view_share * fp_.descent_rate_mps
+                              : 0.0;
       setpoint_.z() = state_ == State::kTouchdown ? floor_z : std::min(floor_z, setpoint_.z() + rate * dt);
       p_d.z() = setpoint_.z();
       if (state_ == State::kDescend && setpoint_.z() < floor_z) v_d.z() = rate;

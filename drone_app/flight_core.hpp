@@ -25,6 +25,11 @@ struct FlightParams {
   double filter_agree_m = 0.08;      // and, with the platform on mocap, its prediction this close
   double trust_sigma_m = 0.5;        // a prediction less certain than this is not flown to
   double descent_pause_error_m = 0.15;  // the descent waits while the error is larger
+  // The marker's centre this far off the camera's axis, seen from the drone: the descent waits;
+  // from half of it, it slows in proportion. Near the plate a few centimetres off is already
+  // at the image's edge, which a fixed horizontal error does not see. Ours: the AR.Drone 2's
+  // bottom camera sees 20 degrees either side of its axis across its short side.
+  double descent_pause_view_deg = 20;
   bool follow_target_heading = false;
   bool compensate_latency = true;    // move the prediction on by its age, with its velocity
   double ground_height_m = 0.05;     // sonar below this: on the ground
@@ -132,6 +137,7 @@ class FlightCore {
   int64_t last_detection_ns_ = 0;  // capture time of the newest answer with a detection
   bool detected_once_ = false;
   double horizontal_error_m_ = 1e9;
+  double view_angle_rad_ = M_PI / 2;          // the marker's centre off the camera's axis (body z)
   std::optional<hal::PoseSample> last_pose_;  // the newest usable pose
   FlightInputs scratch_;
   control::VerticalSpeedEstimator vz_;

@@ -56,6 +56,10 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
         .add("descent_pause_error_m", &F::descent_pause_error_m, f.descent_pause_error_m, "m",
              "the descent waits while the horizontal error to the prediction is larger",
              {0.01, 5.0})
+        .add("descent_pause_view_deg", &F::descent_pause_view_deg, f.descent_pause_view_deg, "deg",
+             "the descent waits while the marker is this far off the camera's axis, and slows "
+             "from half of it",
+             {1.0, 90.0})
         .add("ground_height_m", &F::ground_height_m, f.ground_height_m, "m",
              "sonar under this: on the ground", {0.0, 0.5})
         .add("sonar_timeout_s", &F::sonar_timeout_s, f.sonar_timeout_s, "s",
@@ -115,6 +119,7 @@ MissionConfig to_config(const MissionParamsFlat& f) {
   c.flight.filter_agree_m = f.filter_agree_m;
   c.flight.trust_sigma_m = f.trust_sigma_m;
   c.flight.descent_pause_error_m = f.descent_pause_error_m;
+  c.flight.descent_pause_view_deg = f.descent_pause_view_deg;
   c.flight.follow_target_heading = f.follow_target_heading;
   c.flight.compensate_latency = f.compensate_latency;
   c.flight.ground_height_m = f.ground_height_m;

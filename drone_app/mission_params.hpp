@@ -18,7 +18,9 @@ struct MissionParamsFlat {
   double target_lost_hold_s, search_climb_s, link_lost_land_after_s, abort_hold_s, track_min_s;
   int search_max_tries;
   double climb_rate_mps, descent_rate_mps, land_in_place_rate_mps, search_climb_m, mocap_timeout_s, target_timeout_s;
-  double filter_sigma_ok_m, filter_agree_m, trust_sigma_m, descent_pause_error_m, ground_height_m;
+  double filter_sigma_ok_m, filter_agree_m, trust_sigma_m, descent_pause_error_m,
+      descent_pause_view_deg;
+  double ground_height_m;
   double sonar_timeout_s, mocap_lost_descent_mps;
   bool follow_target_heading, compensate_latency;
   bool calibration_flight;

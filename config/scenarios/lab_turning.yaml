@@ -10,14 +10,16 @@ scenario:
   duration_s: 75
   seed: 1
   moving_platform: true
-  kf: kf_agile.yaml
+  # The filter with a motion model that turns (ours): turning_platform keeps kf_agile.yaml's
+  # constant velocity, to show what that model does on a curve.
+  kf: kf_turning.yaml
   drone_start: [-0.45, -0.05, 0.0]
   # Answers over the lab's Wi-Fi: most near the median, a long tail, a few lost.
   link_latency_s: 0.025
   link_latency_p99_s: 0.08
   answer_loss: 0.01
 vehicle:
-  # Parked by hand, 10 cm from turning_platform's start (kf_agile.yaml starts from the first
+  # Parked by hand, 10 cm from turning_platform's start (kf_turning.yaml starts from the first
   # measurement, not from its x0).
   start: [-0.43, -0.57, 0.0]
   plate_height_m: 0.2

@@ -583,7 +583,7 @@ class Turning(unittest.TestCase):
         """sharp_turn (1.5 m radius at 0.3 m/s, 12 ms exposure): kf_turning.yaml's coordinated
         turn lands within 5 cm; the same route with kf_agile.yaml's constant velocity, whose
         prediction trails the curve, does not land before the scenario's time is out."""
-        path = os.path.join(HERE, "scenarios", "sharp_turn.yaml")
+        path = os.path.join(alight_sim.ROOT, "config", "scenarios", "sharp_turn.yaml")
         s, _ = fly("sharp_turn", path)
         self.assertIsNotNone(s, "no summary")
         self.assertTrue(s["landed"], s["outcome"])

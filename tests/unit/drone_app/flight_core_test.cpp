@@ -189,6 +189,50 @@ TEST(FlightCore, TheDescentWaitsWhileTheDroneIsOffTheTarget) {
   EXPECT_LT((f.plant.p.head<2>() - f.target.head<2>()).norm(), 0.05);
 }
 
+// Low over the plate a few centimetres off is near the image's edge though well inside
+// descent_pause_error_m: the descent slows from 10 degrees off the camera's axis (half of
+// descent_pause_view_deg) and waits past 20.
+TEST(FlightCore, TheDescentSlowsAndWaitsAsTheMarkerNearsTheImagesEdge) {
+  Flight f;
+  f.cycle(true);
+  for (int k = 0;
+       k < 20000 && !(f.core.state() == State::kDescend && f.target.z() - f.plant.p.z() < 0.30);
+       ++k)
+    f.cycle();
+  ASSERT_EQ(f.core.state(), State::kDescend);
+  const double rate_step = f.flight.descent_rate_mps * 0.005;
+  // The setpoint's fall over one cycle after the target moves `aside`, along y, from right below.
+  const auto fall_with_target_aside = [&](double aside) {
+    f.target.y() = f.plant.p.y() + aside;
+    f.target.x() = f.plant.p.x();
+    f.plant.platform_xy = f.target.head<2>();
+    f.cycle();
+    const double z0 = f.last.p_d.z();
+    f.cycle();
+    return f.last.p_d.z() - z0;
+  };
+  const double h = f.target.z() - f.plant.p.z();
+  EXPECT_NEAR(fall_with_target_aside(h * std::tan(3 * common::kRadPerDeg)), rate_step, 1e-9);
+  // At 15 degrees off, half way from 10 to 20: half the rate.
+  EXPECT_NEAR(fall_with_target_aside(h * std::tan(15 * common::kRadPerDeg)), 0.5 * rate_step,
+              0.05 * rate_step);
+  // Past 20 degrees (about 11 cm at this height, under the 15 cm pause): it waits, cycle after
+  // cycle.
+  const double aside = h * std::tan(21 * common::kRadPerDeg);
+  ASSERT_LT(aside, f.flight.descent_pause_error_m);
+  f.target.y() = f.plant.p.y() + aside;
+  f.plant.platform_xy = f.target.head<2>();
+  f.cycle();
+  const double z_d = f.last.p_d.z();
+  for (int k = 0; k < 10; ++k) {
+    f.cycle();
+    EXPECT_DOUBLE_EQ(f.last.p_d.z(), z_d) << "cycle " << k;
+  }
+  f.run_for(30);
+  EXPECT_EQ(f.core.state(), State::kLanded);
+  EXPECT_LT((f.plant.p.head<2>() - f.target.head<2>()).norm(), 0.05);
+}
+
 // The marker lost in the descent over a moving platform: the search climbs over the platform's
 // mocap pose as it drives away, not over where the marker was last seen.
 TEST(FlightCore, ASearchFollowsAMovingPlatformOnItsMocap) {

@@ -1,8 +1,6 @@
 # An ordinary route for a UGV in an arena: a circle of 1.5 m radius, 0.2 rad/s at 0.3 m/s, for
 # the whole flight, under a 12 ms exposure. A constant-velocity filter trails the curve;
-# kf_turning.yaml's coordinated turn follows it. Kept with the tests until the README's
-# scenario table is flown again with it (that table has a row for every scenario in
-# config/scenarios/).
+# kf_turning.yaml's coordinated turn follows it. The route and its figures are ours.
 scenario:
   name: sharp_turn
   description: platform circling at 0.2 rad/s and 0.3 m/s (a 1.5 m radius), 12 ms exposure
