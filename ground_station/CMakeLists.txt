@@ -1,5 +1,7 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco videoio highgui)
 # A maintained derivative-free optimiser with bounds, for `tune` (Debian's libnlopt-cxx-dev).
+# CRC-32 for the MCAP export (Debian's zlib1g-dev).
+find_package(ZLIB REQUIRED)
 find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
 
 add_library(alight_vision
@@ -33,6 +35,8 @@ add_library(alight_ground
   frame_handler.cpp
   ground_setup.cpp
   log_commands.cpp
+  log_mcap.cpp
+  mcap_writer.cpp
   session_pipeline.cpp
   video_sink.cpp
   mocap_command.cpp
@@ -46,7 +50,7 @@ add_library(alight_ground
 add_library(alight::ground ALIAS alight_ground)
 target_link_libraries(alight_ground
   PUBLIC alight::protocol alight::common alight::vision alight::vrpn alight::estimation alight::rig
-  PRIVATE NLopt::nlopt_cxx nlohmann_json::nlohmann_json alight_warnings)
+  PRIVATE NLopt::nlopt_cxx nlohmann_json::nlohmann_json ZLIB::ZLIB alight_warnings)
 
 add_executable(ground_station main.cpp)
 target_link_libraries(ground_station PRIVATE alight_ground alight::link alight_warnings)

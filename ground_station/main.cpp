@@ -34,6 +34,7 @@
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/ground_setup.hpp"
 #include "ground_station/log_commands.hpp"
+#include "ground_station/log_mcap.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/operator_console.hpp"
 #include "ground_station/process_memory.hpp"
@@ -492,10 +493,17 @@ int main(int argc, char** argv) {
   auto* log_info_cmd = log_cmd->add_subcommand("info", "duration, record counts, rates and gaps of each stream");
   ground_station::LogInfoOptions log_info;
   log_info_cmd->add_option("file", log_info.file, "the .alog file")->required();
-  auto* log_export_cmd = log_cmd->add_subcommand("export", "one CSV per stream (PlotJuggler, pandas, a spreadsheet)");
+  auto* log_export_cmd = log_cmd->add_subcommand(
+      "export",
+      "one CSV per stream (PlotJuggler, pandas, a spreadsheet), or MCAP with Foxglove's schemas");
   ground_station::LogExportOptions log_export;
+  ground_station::LogMcapOptions log_mcap;
   log_export_cmd->add_option("file", log_export.file, "the .alog file")->required();
-  log_export_cmd->add_option("--csv", log_export.csv_dir, "directory for the CSV files")->required();
+  auto* export_to = log_export_cmd->add_option_group("output", "one or both");
+  export_to->add_option("--csv", log_export.csv_dir, "directory for the CSV files");
+  export_to->add_option("--mcap", log_mcap.out, "MCAP file to write (Foxglove opens it)");
+  export_to->require_option(1, 2);
+  log_export_cmd->add_flag("--force", log_mcap.force, "replace the --mcap file if it exists");
   auto* log_plot_cmd = log_cmd->add_subcommand("plot", "the demo's figures (PNG) from a log");
   ground_station::LogPlotOptions log_plot;
   log_plot_cmd->add_option("file", log_plot.file, "the .alog file")->required();
@@ -570,7 +578,14 @@ int main(int argc, char** argv) {
     }
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);
     if (log_info_cmd->parsed()) return ground_station::run_log_info(log_info);
-    if (log_export_cmd->parsed()) return ground_station::run_log_export(log_export);
+    if (log_export_cmd->parsed()) {
+      if (!log_export.csv_dir.empty()) {
+        if (const int rc = ground_station::run_log_export(log_export); rc != 0) return rc;
+      }
+      if (log_mcap.out.empty()) return 0;
+      log_mcap.file = log_export.file;
+      return ground_station::run_log_export_mcap(log_mcap);
+    }
     if (log_plot_cmd->parsed()) return ground_station::run_log_plot(log_plot);
     if (tune_cmd->parsed()) return ground_station::run_tune(tune);
     if (rig_cmd->parsed()) {

@@ -1,5 +1,5 @@
 """`./alight COMMAND --help` prints that command's help and neither installs nor builds
-anything: every tool the script would run (cmake, ctest, apt-get, sudo, dpkg-query) is a stub
+anything: every tool the script would run (cmake, ctest, apt-get, sudo, dpkg-query, npm) is a stub
 that notes its call and fails. Without --help the same stubs are reached, so the check can
 fail."""
 
@@ -10,7 +10,7 @@ import tempfile
 import unittest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-TOOLS = ("cmake", "ctest", "apt-get", "sudo", "dpkg-query")
+TOOLS = ("cmake", "ctest", "apt-get", "sudo", "dpkg-query", "npm")
 
 
 class Help(unittest.TestCase):
