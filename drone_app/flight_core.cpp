@@ -372,7 +372,8 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
       // so the marker stays in a view that narrows as it comes down; and it slows, then waits,
       // as the marker nears the image's edge.
       const double pause_rad = fp_.descent_pause_view_deg * common::kRadPerDeg;
-      const double view_share = std::clamp(2.0 - 2.0 * view_angle_rad_ / pause_rad, 0.0, 1.0);
+      const double view_share =
+          pause_rad > 0 ? std::clamp(2.0 - 2.0 * view_angle_rad_ / pause_rad, 0.0, 1.0) : 1.0;
       const double rate = horizontal_error_m_ <= fp_.descent_pause_error_m
                               ? view_share * fp_.descent_rate_mps
                               : 0.0;

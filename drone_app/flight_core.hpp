@@ -25,11 +25,13 @@ struct FlightParams {
   double filter_agree_m = 0.08;      // and, with the platform on mocap, its prediction this close
   double trust_sigma_m = 0.5;        // a prediction less certain than this is not flown to
   double descent_pause_error_m = 0.15;  // the descent waits while the error is larger
-  // The marker's centre this far off the camera's axis, seen from the drone: the descent waits;
-  // from half of it, it slows in proportion. Near the plate a few centimetres off is already
-  // at the image's edge, which a fixed horizontal error does not see. Ours: the AR.Drone 2's
-  // bottom camera sees 20 degrees either side of its axis across its short side.
-  double descent_pause_view_deg = 20;
+  // When set (> 0): the marker's centre this far off the camera's axis, seen from the drone on
+  // the prediction, makes the descent wait; from half of it, it slows in proportion. Near the
+  // plate a few centimetres off is already at the image's edge, which a fixed horizontal error
+  // does not see. 20 suits the AR.Drone 2's bottom camera (20 degrees either side of its axis
+  // across its short side). Off by default: a drone held off its aim by a steady wind waits
+  // there, which cost lab_moving landings within its minute (see the README).
+  double descent_pause_view_deg = 0;
   bool follow_target_heading = false;
   bool compensate_latency = true;    // move the prediction on by its age, with its velocity
   double ground_height_m = 0.05;     // sonar below this: on the ground

@@ -57,9 +57,9 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
              "the descent waits while the horizontal error to the prediction is larger",
              {0.01, 5.0})
         .add("descent_pause_view_deg", &F::descent_pause_view_deg, f.descent_pause_view_deg, "deg",
-             "the descent waits while the marker is this far off the camera's axis, and slows "
-             "from half of it",
-             {1.0, 90.0})
+             "0: off; else the descent waits while the marker is this far off the camera's axis, "
+             "and slows from half of it (20 for the AR.Drone 2's camera)",
+             {0.0, 90.0})
         .add("ground_height_m", &F::ground_height_m, f.ground_height_m, "m",
              "sonar under this: on the ground", {0.0, 0.5})
         .add("sonar_timeout_s", &F::sonar_timeout_s, f.sonar_timeout_s, "s",

@@ -190,10 +190,12 @@ TEST(FlightCore, TheDescentWaitsWhileTheDroneIsOffTheTarget) {
 }
 
 // Low over the plate a few centimetres off is near the image's edge though well inside
-// descent_pause_error_m: the descent slows from 10 degrees off the camera's axis (half of
-// descent_pause_view_deg) and waits past 20.
+// descent_pause_error_m: with descent_pause_view_deg at 20, the descent slows from 10 degrees
+// off the camera's axis and waits past 20.
 TEST(FlightCore, TheDescentSlowsAndWaitsAsTheMarkerNearsTheImagesEdge) {
   Flight f;
+  f.flight.descent_pause_view_deg = 20;
+  f.core = FlightCore(f.control, f.mission, f.flight);
   f.cycle(true);
   for (int k = 0;
        k < 20000 && !(f.core.state() == State::kDescend && f.target.z() - f.plant.p.z() < 0.30);
