@@ -1,6 +1,6 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco videoio highgui)
 # A maintained derivative-free optimiser with bounds, for `tune` (Debian's libnlopt-cxx-dev).
-# CRC-32 for the MCAP export (Debian's zlib1g-dev).
+# CRC-32 for the MCAP export and the marker PNG's resolution chunk (Debian's zlib1g-dev).
 find_package(ZLIB REQUIRED)
 find_package(NLopt REQUIRED CONFIG PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx NO_DEFAULT_PATH)
 
@@ -15,7 +15,7 @@ add_library(alight_vision
 )
 add_library(alight::vision ALIAS alight_vision)
 target_include_directories(alight_vision PUBLIC ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(alight_vision PUBLIC alight::common ${OpenCV_LIBS} PRIVATE alight_warnings)
+target_link_libraries(alight_vision PUBLIC alight::common ${OpenCV_LIBS} PRIVATE ZLIB::ZLIB alight_warnings)
 # OpenCV 4.6's headers mix enum types in arithmetic, which C++20 deprecates.
 target_compile_options(alight_vision PUBLIC -Wno-deprecated-enum-enum-conversion)
 

@@ -1,5 +1,7 @@
 #include "ground_station/vision/marker_sheet.hpp"
 
+#include <zlib.h>
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -169,6 +171,29 @@ void write_pdf(const MarkerSheet& s, std::ostream& out) {
   out << pdf.str();
 }
 
+// OpenCV's PNG writer gives no resolution, so a printer or a viewer would take the page at
+// 72 or 96 dpi, not at true scale: a pHYs chunk (pixels per metre, PNG specification 11.3.5.3)
+// goes after the IHDR chunk, which is first, after the 8-byte signature.
+void with_resolution(std::vector<uchar>& png, int dpi) {
+  constexpr size_t kAfterIhdr = 8 + 4 + 4 + 13 + 4;
+  if (png.size() < kAfterIhdr || std::string(png.begin() + 12, png.begin() + 16) != "IHDR") {
+    throw std::runtime_error("OpenCV wrote a PNG without its IHDR first");
+  }
+  const auto be32 = [](std::vector<uchar>& out, uint32_t v) {
+    for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<uchar>(v >> shift));
+  };
+  const auto per_metre = static_cast<uint32_t>(std::lround(dpi / 0.0254));
+  std::vector<uchar> chunk;
+  be32(chunk, 9);
+  for (const char c : std::string("pHYs")) chunk.push_back(static_cast<uchar>(c));
+  be32(chunk, per_metre);
+  be32(chunk, per_metre);
+  chunk.push_back(1);  // the unit is the metre
+  be32(chunk,
+       static_cast<uint32_t>(::crc32(0, chunk.data() + 4, static_cast<uInt>(chunk.size() - 4))));
+  png.insert(png.begin() + kAfterIhdr, chunk.begin(), chunk.end());
+}
+
 void write_png(const MarkerSheet& s, const std::string& path, int dpi) {
   const double px_per_mm = dpi / 25.4;
   cv::Mat page(static_cast<int>(std::lround(s.height_mm * px_per_mm)), static_cast<int>(std::lround(s.width_mm * px_per_mm)),
@@ -190,7 +215,13 @@ void write_png(const MarkerSheet& s, const std::string& path, int dpi) {
     cv::putText(page, t.text, P(t.x_mm, t.y_mm), cv::FONT_HERSHEY_SIMPLEX, t.size_mm * px_per_mm / 22, cv::Scalar(0),
                 std::max(1, static_cast<int>(t.size_mm * px_per_mm / 12)), cv::LINE_AA);
   }
-  if (!cv::imwrite(path, page, {cv::IMWRITE_PNG_COMPRESSION, 9})) throw std::runtime_error("cannot write " + path);
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", page, png, {cv::IMWRITE_PNG_COMPRESSION, 9}))
+    throw std::runtime_error("cannot encode " + path);
+  with_resolution(png, dpi);
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  if (!out.flush()) throw std::runtime_error("cannot write " + path);
 }
 
 }  // namespace

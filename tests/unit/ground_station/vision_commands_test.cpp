@@ -37,6 +37,14 @@ TEST(MarkerSheet, PngPrintsTheLayoutAtTrueScale) {
   ASSERT_TRUE(side_px.contains(979));
   EXPECT_NEAR(side_px[190], 285 / 25.4 * dpi, 3);
   EXPECT_NEAR(side_px[979], 50 / 25.4 * dpi, 3);
+  // The page says its own resolution, as Pillow (a reader independent of OpenCV and of us,
+  // checking the chunk's CRC) reads it: a printer then prints it at true scale.
+  EXPECT_EQ(testing::python_reads("import sys\n"
+                                  "from PIL import Image\n"
+                                  "im = Image.open(sys.argv[1]); im.load()\n"
+                                  "print('%.1f %.1f %s' % (im.info['dpi'] + (im.size[0],)))\n",
+                                  kOut + "/sheet.png"),
+            "150.0 150.0 " + std::to_string(page.cols) + "\n");
 }
 
 TEST(MarkerSheet, SvgAndPdfAreWellFormed) {
