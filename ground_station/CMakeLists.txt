@@ -35,6 +35,7 @@ add_library(alight_ground
   frame_handler.cpp
   ground_setup.cpp
   log_commands.cpp
+  log_images.cpp
   log_mcap.cpp
   mcap_writer.cpp
   session_pipeline.cpp

@@ -34,6 +34,7 @@
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/ground_setup.hpp"
 #include "ground_station/log_commands.hpp"
+#include "ground_station/log_images.hpp"
 #include "ground_station/log_mcap.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/operator_console.hpp"
@@ -498,12 +499,22 @@ int main(int argc, char** argv) {
       "one CSV per stream (PlotJuggler, pandas, a spreadsheet), or MCAP with Foxglove's schemas");
   ground_station::LogExportOptions log_export;
   ground_station::LogMcapOptions log_mcap;
+  ground_station::LogImagesOptions log_images;
   log_export_cmd->add_option("file", log_export.file, "the .alog file")->required();
-  auto* export_to = log_export_cmd->add_option_group("output", "one or both");
+  auto* export_to = log_export_cmd->add_option_group("output", "one or more");
   export_to->add_option("--csv", log_export.csv_dir, "directory for the CSV files");
   export_to->add_option("--mcap", log_mcap.out, "MCAP file to write (Foxglove opens it)");
-  export_to->require_option(1, 2);
-  log_export_cmd->add_flag("--force", log_mcap.force, "replace the --mcap file if it exists");
+  export_to->add_option(
+      "--images", log_images.dir,
+      "directory for the camera's frames as PNG (to calibrate the camera from them)");
+  export_to->require_option(1, 3);
+  log_export_cmd->add_option("--every", log_images.every, "--images: every Nth frame")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  bool export_force = false;
+  log_export_cmd->add_flag(
+      "--force", export_force,
+      "replace the --mcap file, or write into an --images directory that holds files");
   auto* log_plot_cmd = log_cmd->add_subcommand("plot", "the demo's figures (PNG) from a log");
   ground_station::LogPlotOptions log_plot;
   log_plot_cmd->add_option("file", log_plot.file, "the .alog file")->required();
@@ -582,9 +593,15 @@ int main(int argc, char** argv) {
       if (!log_export.csv_dir.empty()) {
         if (const int rc = ground_station::run_log_export(log_export); rc != 0) return rc;
       }
-      if (log_mcap.out.empty()) return 0;
-      log_mcap.file = log_export.file;
-      return ground_station::run_log_export_mcap(log_mcap);
+      if (!log_mcap.out.empty()) {
+        log_mcap.file = log_export.file;
+        log_mcap.force = export_force;
+        if (const int rc = ground_station::run_log_export_mcap(log_mcap); rc != 0) return rc;
+      }
+      if (log_images.dir.empty()) return 0;
+      log_images.file = log_export.file;
+      log_images.force = export_force;
+      return ground_station::run_log_export_images(log_images);
     }
     if (log_plot_cmd->parsed()) return ground_station::run_log_plot(log_plot);
     if (tune_cmd->parsed()) return ground_station::run_tune(tune);

@@ -63,10 +63,10 @@ if(ALIGHT_BUILD_GROUND)
     SOURCES ground_station/log_commands_test.cpp
     LIBS alight::ground alight::link)
   # Needs node and tests/tools/node_modules (./alight test runs npm ci there).
-  alight_test(log_mcap_test
-    SOURCES ground_station/log_mcap_test.cpp
+  alight_test(log_export_test
+    SOURCES ground_station/log_mcap_test.cpp ground_station/log_images_test.cpp
     LIBS alight::ground alight::link nlohmann_json::nlohmann_json)
-  target_compile_definitions(log_mcap_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_definitions(log_export_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   alight_test(operator_console_test
     SOURCES ground_station/operator_console_test.cpp ground_station/drone_sessions_test.cpp
     LIBS alight::ground util)
@@ -74,7 +74,7 @@ if(ALIGHT_BUILD_GROUND)
     SOURCES ground_station/frame_annotator_test.cpp
     LIBS alight::ground alight::sim_render)
   foreach(t vision_test vision_range_test vision_commands_test frame_handler_test frame_annotator_test log_commands_test
-      log_mcap_test filter_tuning_test)
+      log_export_test filter_tuning_test)
     target_compile_definitions(${t} PRIVATE ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")
   endforeach()
 endif()
