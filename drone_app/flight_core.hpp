@@ -29,7 +29,7 @@ struct FlightParams {
   // the prediction, makes the descent wait; from half of it, it slows in proportion. Near the
   // plate a few centimetres off is already at the image's edge, which a fixed horizontal error
   // does not see. 20 suits the AR.Drone 2's bottom camera (20 degrees either side of its axis
-  // across its short side). Off by default: a drone held off its aim by a steady wind waits
+  // across its short side). Off by default: a drone held off its aim by a steady error waits
   // there, which cost lab_moving landings within its minute (see the README).
   double descent_pause_view_deg = 0;
   bool follow_target_heading = false;
