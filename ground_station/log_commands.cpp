@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -107,6 +108,20 @@ struct AxisErrors {
 
 }  // namespace
 
+std::string BodyNames::name_of(const std::string& body) {
+  if (const auto it = names_.find(body); it != names_.end()) return it->second;
+  std::string safe;
+  for (const char c : body) {
+    safe +=
+        std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-' ? c : '_';
+  }
+  if (safe.empty()) safe = "_";
+  std::string name = safe;
+  for (int k = 2; taken_.count(name); ++k) name = safe + "_" + std::to_string(k);
+  taken_.insert(name);
+  return names_[body] = name;
+}
+
 int run_log_info(const LogInfoOptions& o) {
   std::map<std::string, uint64_t> counts;
   std::map<std::string, std::pair<int64_t, int64_t>> gap;  // stream -> (last time, largest gap)
@@ -162,46 +177,74 @@ int run_log_export(const LogExportOptions& o) {
     spdlog::critical("{}: {}", o.csv_dir, ec.message());
     return 1;
   }
+  // Every row starts with its time three ways: seconds from the log's start, Unix time (both
+  // through the header's pair of clocks; a log without its header keeps its clock's numbers) and
+  // the recording process's own clock, which the other columns' stamps are on.
+  int64_t clock_at_start_ns = 0, unix_at_start_ns = 0;
   std::map<std::string, std::ofstream> files;
-  const auto out = [&](const std::string& name, const char* header_line) -> std::ofstream& {
+  const auto out = [&](const std::string& name, const char* header_line,
+                       int64_t time_ns) -> std::ofstream& {
     auto [it, fresh] = files.try_emplace(name);
     if (fresh) {
       it->second.open(std::filesystem::path(o.csv_dir) / (name + ".csv"));
-      it->second << header_line << "\n";
+      it->second << "t_s,unix_time_ns,time_ns," << header_line << "\n";
       it->second.precision(9);
     }
+    const int64_t since_start = time_ns - clock_at_start_ns;
+    it->second << fmt::format(
+        "{}{}.{:09d},{},{},", since_start < 0 ? "-" : "", std::abs(since_start) / 1'000'000'000,
+        std::abs(since_start) % 1'000'000'000, since_start + unix_at_start_ns, time_ns);
     return it->second;
   };
+  BodyNames bodies;
   const auto stats = each_record(o.file, [&](const lg::Record& r) {
-    if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
-      const std::string pre = std::to_string(m->time_ns) + "," + dir_name(m->direction) + "," + std::to_string(m->session);
+    if (const auto* h = std::get_if<lg::Header>(&r)) {
+      clock_at_start_ns = h->clock_at_start_ns;
+      unix_at_start_ns = h->unix_at_start_ns;
+    } else if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
+      const std::string pre =
+          std::string(dir_name(m->direction)) + "," + std::to_string(m->session);
+      const int64_t t = m->time_ns;
       if (const auto* f = std::get_if<protocol::ImageFrame>(&m->message)) {
-        out("images", "time_ns,direction,session,capture_time_ns,frame_seq,width,height,format,bytes,pose_valid,x,y,z,qw,qx,qy,qz,vx,vy,vz,altitude_valid,altitude_m")
-            << pre << "," << f->capture_time_ns << "," << f->frame_seq << "," << f->width << "," << f->height << ","
-            << int(f->format) << "," << f->pixels.size() << "," << f->pose_valid << "," << f->p_world_body.x() << ","
-            << f->p_world_body.y() << "," << f->p_world_body.z() << "," << f->q_world_body.w() << ","
-            << f->q_world_body.x() << "," << f->q_world_body.y() << "," << f->q_world_body.z() << ","
-            << f->v_world_body.x() << "," << f->v_world_body.y() << "," << f->v_world_body.z() << ","
-            << f->altitude_valid << "," << f->altitude_m << "\n";
-      } else if (const auto* t = std::get_if<protocol::TargetState>(&m->message)) {
+        out("images",
+            "direction,session,capture_time_ns,frame_seq,width_px,height_px,format,bytes,pose_"
+            "valid,x_m,y_m,z_m,qw,qx,qy,qz,"
+            "vx_mps,vy_mps,vz_mps,altitude_valid,altitude_m",
+            t)
+            << pre << "," << f->capture_time_ns << "," << f->frame_seq << "," << f->width << ","
+            << f->height << "," << int(f->format) << "," << f->pixels.size() << "," << f->pose_valid
+            << "," << f->p_world_body.x() << "," << f->p_world_body.y() << ","
+            << f->p_world_body.z() << "," << f->q_world_body.w() << "," << f->q_world_body.x()
+            << "," << f->q_world_body.y() << "," << f->q_world_body.z() << ","
+            << f->v_world_body.x() << "," << f->v_world_body.y() << "," << f->v_world_body.z()
+            << "," << f->altitude_valid << "," << f->altitude_m << "\n";
+      } else if (const auto* ts = std::get_if<protocol::TargetState>(&m->message)) {
         auto& s = out("target_states",
-                      "time_ns,direction,session,capture_time_ns,frame_seq,detected,filter_valid,marker_used,marker_id,"
-                      "meas_x,meas_y,meas_z,meas_psi,filt_x,filt_y,filt_z,filt_psi,filt_vx,filt_vy,filt_vz,filt_omega,"
-                      "pred_x,pred_y,pred_z,pred_psi,pred_vx,pred_vy,pred_vz,pred_omega,N,horizon_s,"
-                      "var_x,var_y,var_z,var_psi,var_vx,var_vy,var_vz,var_omega,decode_ns,detect_ns,pose_ns,filter_ns,total_ns");
-        s << pre << "," << t->capture_time_ns << "," << t->frame_seq << "," << t->detected << "," << t->filter_valid << ","
-          << int(t->marker_used) << "," << t->marker_id;
-        for (int i = 0; i < 4; ++i) s << "," << t->measured[i];
-        for (int i = 0; i < 8; ++i) s << "," << t->filtered[i];
-        for (int i = 0; i < 8; ++i) s << "," << t->predicted[i];
-        s << "," << int(t->prediction_steps) << "," << t->prediction_horizon_s;
-        for (int i = 0; i < 8; ++i) s << "," << t->covariance_diag[i];
-        s << "," << t->decode_ns << "," << t->detect_ns << "," << t->pose_ns << "," << t->filter_ns << "," << t->total_ns
-          << "\n";
+                      "direction,session,capture_time_ns,frame_seq,detected,filter_valid,marker_"
+                      "used,marker_id,"
+                      "meas_x_m,meas_y_m,meas_z_m,meas_psi_rad,"
+                      "filt_x_m,filt_y_m,filt_z_m,filt_psi_rad,filt_vx_mps,filt_vy_mps,filt_vz_mps,"
+                      "filt_omega_radps,"
+                      "pred_x_m,pred_y_m,pred_z_m,pred_psi_rad,pred_vx_mps,pred_vy_mps,pred_vz_mps,"
+                      "pred_omega_radps,N,"
+                      "horizon_s,var_x_m2,var_y_m2,var_z_m2,var_psi_rad2,var_vx_m2ps2,var_vy_m2ps2,"
+                      "var_vz_m2ps2,"
+                      "var_omega_rad2ps2,decode_ns,detect_ns,pose_ns,filter_ns,total_ns",
+                      t);
+        s << pre << "," << ts->capture_time_ns << "," << ts->frame_seq << "," << ts->detected << ","
+          << ts->filter_valid << "," << int(ts->marker_used) << "," << ts->marker_id;
+        for (int i = 0; i < 4; ++i) s << "," << ts->measured[i];
+        for (int i = 0; i < 8; ++i) s << "," << ts->filtered[i];
+        for (int i = 0; i < 8; ++i) s << "," << ts->predicted[i];
+        s << "," << int(ts->prediction_steps) << "," << ts->prediction_horizon_s;
+        for (int i = 0; i < 8; ++i) s << "," << ts->covariance_diag[i];
+        s << "," << ts->decode_ns << "," << ts->detect_ns << "," << ts->pose_ns << ","
+          << ts->filter_ns << "," << ts->total_ns << "\n";
       } else if (const auto* te = std::get_if<protocol::Telemetry>(&m->message)) {
         out("telemetry",
-            "time_ns,direction,session,drone_time_ns,phase,phase_name,last_transition,loop_rate_hz,"
-            "jitter_p50_us,jitter_p99_us,jitter_max_us,overruns,battery_v,battery_fraction,rtt_ms")
+            "direction,session,drone_time_ns,phase,phase_name,last_transition,loop_rate_hz,"
+            "jitter_p50_us,jitter_p99_us,jitter_max_us,overruns,battery_v,battery_fraction,rtt_ms",
+            t)
             << pre << "," << te->time_ns << "," << int(te->mission_phase) << ","
             << common::csv_field(te->phase_name) << "," << common::csv_field(te->last_transition)
             << "," << te->loop_rate_hz << "," << te->loop_jitter_p50_us << ","
@@ -209,34 +252,37 @@ int run_log_export(const LogExportOptions& o) {
             << "," << te->battery_v << "," << te->battery_fraction << "," << te->link_rtt_ms
             << "\n";
       } else if (const auto* c = std::get_if<protocol::Command>(&m->message)) {
-        out("commands", "time_ns,direction,session,command_id,kind,drone_id,accepted,reason")
+        out("commands", "direction,session,command_id,kind,drone_id,accepted,reason", t)
             << pre << "," << c->command_id << "," << int(c->kind) << ","
             << common::csv_field(c->drone_id) << ",,\n";
       } else if (const auto* a = std::get_if<protocol::CommandAck>(&m->message)) {
-        out("commands", "time_ns,direction,session,command_id,kind,drone_id,accepted,reason")
+        out("commands", "direction,session,command_id,kind,drone_id,accepted,reason", t)
             << pre << "," << a->command_id << "," << int(a->kind) << ",," << a->accepted << ","
             << common::csv_field(a->reason) << "\n";
       } else if (const auto* h = std::get_if<protocol::Hello>(&m->message)) {
-        out("hellos", "time_ns,direction,session,role,drone_id,camera_model_id,software")
+        out("hellos", "direction,session,role,drone_id,camera_model_id,software", t)
             << pre << "," << int(h->role) << "," << common::csv_field(h->drone_id) << ","
             << common::csv_field(h->camera_model_id) << "," << common::csv_field(h->software)
             << "\n";
       } else if (const auto* hb = std::get_if<protocol::Heartbeat>(&m->message)) {
-        out("heartbeats", "time_ns,direction,session,send_time_ns,echo_time_ns,echo_hold_ns")
-            << pre << "," << hb->send_time_ns << "," << hb->echo_time_ns << "," << hb->echo_hold_ns << "\n";
+        out("heartbeats", "direction,session,send_time_ns,echo_time_ns,echo_hold_ns", t)
+            << pre << "," << hb->send_time_ns << "," << hb->echo_time_ns << "," << hb->echo_hold_ns
+            << "\n";
       }
     } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r)) {
-      out("mocap", "time_ns,body,x,y,z,qw,qx,qy,qz,vx,vy,vz,velocity_valid,server_time_s")
-          << mo->time_ns << "," << common::csv_field(mo->body) << "," << mo->p_world.x() << ","
-          << mo->p_world.y() << "," << mo->p_world.z() << "," << mo->q_world_body.w() << ","
-          << mo->q_world_body.x() << "," << mo->q_world_body.y() << "," << mo->q_world_body.z()
-          << "," << mo->v_world.x() << "," << mo->v_world.y() << "," << mo->v_world.z() << ","
-          << mo->velocity_valid
+      // One file a body, so that each column is one body's.
+      out("mocap_" + bodies.name_of(mo->body),
+          "body,x_m,y_m,z_m,qw,qx,qy,qz,vx_mps,vy_mps,vz_mps,velocity_valid,server_time_s",
+          mo->time_ns)
+          << common::csv_field(mo->body) << "," << mo->p_world.x() << "," << mo->p_world.y() << ","
+          << mo->p_world.z() << "," << mo->q_world_body.w() << "," << mo->q_world_body.x() << ","
+          << mo->q_world_body.y() << "," << mo->q_world_body.z() << "," << mo->v_world.x() << ","
+          << mo->v_world.y() << "," << mo->v_world.z() << "," << mo->velocity_valid
           << ","
           // Unix seconds from the mocap server: to the nanosecond, not to 9 significant digits.
           << fmt::format("{:.9f}", mo->server_time_s) << "\n";
     } else if (const auto* e = std::get_if<lg::EventRecord>(&r)) {
-      out("events", "time_ns,text") << e->time_ns << "," << common::csv_field(e->text) << "\n";
+      out("events", "text", e->time_ns) << common::csv_field(e->text) << "\n";
     }
   });
   if (!stats) return 1;

@@ -3,11 +3,9 @@
 #include <sodium.h>
 #include <spdlog/spdlog.h>
 
-#include <cctype>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <set>
 
 #include "ground_station/log_commands.hpp"
 #include "ground_station/mcap_writer.hpp"
@@ -164,14 +162,6 @@ std::string base64(const std::vector<uint8_t>& bin) {
 // place with U+FFFD where its bad bytes were; a non-finite number is null.
 std::string text(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
 
-// A mocap body's name as a topic: its bytes outside [A-Za-z0-9_.-] become '_'.
-std::string body_topic(const std::string& body) {
-  std::string t = "/mocap/";
-  for (const char c : body)
-    t += std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-' ? c : '_';
-  return body.empty() ? t + "_" : t;
-}
-
 class Export {
  public:
   explicit Export(McapWriter& w) : w_(w) {
@@ -226,11 +216,7 @@ class Export {
   void write(uint16_t channel, uint64_t t, const json& j) { w_.write(channel, t, t, text(j)); }
   uint16_t mocap_channel(const std::string& body) {
     if (const auto it = bodies_.find(body); it != bodies_.end()) return it->second;
-    // Two names that map to one topic (a space and an underscore) each keep their own.
-    std::string topic = body_topic(body);
-    for (int k = 2; topics_.count(topic); ++k) topic = body_topic(body) + "_" + std::to_string(k);
-    topics_.insert(topic);
-    return bodies_[body] = w_.add_channel(pose_schema_, topic, "json");
+    return bodies_[body] = w_.add_channel(pose_schema_, "/mocap/" + names_.name_of(body), "json");
   }
   void message(const lg::MessageRecord& m) {
     const uint64_t t = unix_ns(m.time_ns);
@@ -305,7 +291,7 @@ class Export {
            predicted_ = 0;
   uint16_t target_state_ = 0, telemetry_ = 0, commands_ = 0, acks_ = 0, events_ = 0;
   std::map<std::string, uint16_t> bodies_;
-  std::set<std::string> topics_;
+  BodyNames names_;
   int64_t clock_at_start_ns_ = 0, unix_at_start_ns_ = 0;
   std::string program_;
 };

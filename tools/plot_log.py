@@ -38,14 +38,13 @@ def interp(ts, vs, t):
 def main(csv_dir, out_dir):
     images, n_img = load(csv_dir, "images")
     states, n_st = load(csv_dir, "target_states")
-    mocap, n_mo = load(csv_dir, "mocap")
-    if not (n_img or n_st or n_mo):
+    # The recorder names the two bodies by their roles.
+    target, n_target = load(csv_dir, "mocap_target")
+    drone, n_drone = load(csv_dir, "mocap_drone")
+    if not (n_img or n_st or n_target or n_drone):
         sys.exit("plot_log: the log has no frames, answers or mocap to plot")
     # Arrival (record) time -> the mocap server's time of the newest target sample by then.
-    anchors = []
-    if n_mo:
-        anchors = sorted((float(t), float(st)) for t, st, b in zip(mocap["time_ns"], mocap["server_time_s"], mocap["body"])
-                         if b == "target")
+    anchors = sorted((float(t), float(st)) for t, st in zip(target.get("time_ns", []), target.get("server_time_s", [])))
     arrival = [a[0] for a in anchors]
 
     def place(record_ns):
@@ -62,33 +61,28 @@ def main(csv_dir, out_dir):
     img_t = [place(t) for t in images.get("time_ns", [])]
     st_t = [frame_at.get((c, q), place(t)) for t, c, q in
             zip(states.get("time_ns", []), states.get("capture_time_ns", []), states.get("frame_seq", []))]
-    mo_t = [float(v) if anchors else float(t) * 1e-9 for t, v in zip(mocap.get("time_ns", []), mocap.get("server_time_s", []))]
-    t0 = min(x for x in (img_t[:1] + st_t[:1] + mo_t[:1]))
+    def mocap_times(body):
+        return [float(v) if anchors else float(t) * 1e-9 for t, v in zip(body.get("time_ns", []), body.get("server_time_s", []))]
+
+    target_t, drone_t = mocap_times(target), mocap_times(drone)
+    t0 = min(x for x in (img_t[:1] + st_t[:1] + target_t[:1] + drone_t[:1]))
     img_t = [t - t0 for t in img_t]
     st_t = [t - t0 for t in st_t]
-    mo_t = [t - t0 for t in mo_t]
+    target_t = [t - t0 for t in target_t]
+    drone_t = [t - t0 for t in drone_t]
     os.makedirs(out_dir, exist_ok=True)
     written = []
     save = saver(out_dir, written)
 
-    truth = {}
-    if n_mo:
-        tm = mo_t
-        for axis in ("x", "y"):
-            vals = floats(mocap, axis)
-            truth[axis] = ([t for t, b in zip(tm, mocap["body"]) if b == "target"],
-                           [v for v, b in zip(vals, mocap["body"]) if b == "target"])
-        drone_t = [t for t, b in zip(tm, mocap["body"]) if b == "drone"]
-        drone_z = [-v for v, b in zip(floats(mocap, "z"), mocap["body"]) if b == "drone"]
-    else:
-        drone_t, drone_z = [], []
+    truth = {axis: (target_t, floats(target, axis + "_m")) for axis in ("x", "y")} if n_target else {}
+    drone_z = [-v for v in floats(drone, "z_m")] if n_drone else []
     ts = st_t
     detected = [int(v) for v in states.get("detected", [])]
 
     if n_img or drone_t:
         fig, ax = plt.subplots(figsize=(8, 3.5))
         if n_img:
-            alt = [-v for v in floats(images, "z")]
+            alt = [-v for v in floats(images, "z_m")]
             ax.plot(img_t, alt, label="drone altitude (pose in the frames)")
         elif drone_t:
             ax.plot(drone_t, drone_z, label="drone altitude (mocap)")
@@ -107,12 +101,12 @@ def main(csv_dir, out_dir):
             fig, ax = plt.subplots(figsize=(8, 3.5))
             if axis in truth and truth[axis][0]:
                 ax.plot(truth[axis][0], truth[axis][1], color="k", label="truth (mocap)")
-            meas = [(t, v) for t, v, d in zip(ts, floats(states, "meas_" + axis), detected) if d]
+            meas = [(t, v) for t, v, d in zip(ts, floats(states, f"meas_{axis}_m"), detected) if d]
             if meas:
                 ax.plot(*zip(*meas), ".", ms=2, color="tab:orange", label="vision")
             valid = [int(v) for v in states["filter_valid"]]
-            filt = [(t, v) for t, v, ok in zip(ts, floats(states, "filt_" + axis), valid) if ok]
-            pred = [(t, v) for t, v, ok in zip(ts, floats(states, "pred_" + axis), valid) if ok]
+            filt = [(t, v) for t, v, ok in zip(ts, floats(states, f"filt_{axis}_m"), valid) if ok]
+            pred = [(t, v) for t, v, ok in zip(ts, floats(states, f"pred_{axis}_m"), valid) if ok]
             if filt:
                 ax.plot(*zip(*filt), color="tab:blue", lw=1, label="filtered")
             if pred:
@@ -125,7 +119,7 @@ def main(csv_dir, out_dir):
         fig, ax = plt.subplots(figsize=(8, 3.5))
         valid = [int(v) for v in states["filter_valid"]]
         for axis in ("vx", "vy"):
-            pts = [(t, v) for t, v, ok in zip(ts, floats(states, "pred_" + axis), valid) if ok]
+            pts = [(t, v) for t, v, ok in zip(ts, floats(states, f"pred_{axis}_mps"), valid) if ok]
             if pts:
                 ax.plot(*zip(*pts), label=f"predicted {axis}")
         ax.set_xlabel("t (s)")
@@ -138,7 +132,7 @@ def main(csv_dir, out_dir):
             fig, ax = plt.subplots(figsize=(8, 3.5))
             for axis in ("x", "y"):
                 err = []
-                for t, v, h, ok in zip(ts, floats(states, "pred_" + axis), horizon, valid):
+                for t, v, h, ok in zip(ts, floats(states, f"pred_{axis}_m"), horizon, valid):
                     tr = interp(truth[axis][0], truth[axis][1], t + h) if ok else None
                     if tr is not None:
                         err.append((t, v - tr))

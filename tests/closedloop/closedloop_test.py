@@ -121,7 +121,7 @@ class Recorder(unittest.TestCase):
         self.assertIn("TargetState received", info)
         csv = os.path.join(d, "csv")
         listed = self.run_tool("log", "export", ground[0], "--csv", csv)
-        for name in ("images", "target_states", "mocap", "events", "heartbeats", "hellos"):
+        for name in ("images", "target_states", "mocap_target", "mocap_drone", "events", "heartbeats", "hellos"):
             self.assertIn(f"{name}.csv", listed)
         with open(os.path.join(csv, "target_states.csv")) as f:
             self.assertEqual(sum(1 for _ in f) - 1, j["compared"])  # one row a live answer

@@ -23,7 +23,8 @@ std::vector<std::string> split(const std::string& line) {
 }
 
 // A mocap server stamps in Unix seconds (1.8e9 in 2026): the export keeps every microsecond of
-// it, where 9 significant digits would have left 10-second steps.
+// it, where 9 significant digits would have left 10-second steps. Each row's own time is
+// written three ways, each exact: from the log's start, in Unix time, on the process's clock.
 TEST(LogExport, MocapServerTimesAreWrittenExactly) {
   const auto dir = std::filesystem::path(ALIGHT_TEST_OUTPUT_DIR) / "log_export_times";
   std::filesystem::remove_all(dir);
@@ -34,6 +35,8 @@ TEST(LogExport, MocapServerTimesAreWrittenExactly) {
     lg::Writer w;
     lg::Header header;
     header.program = "log_commands_test";
+    header.clock_at_start_ns = 1797182180123456789 - 2'500'000'000;
+    header.unix_at_start_ns = 1'800'000'000'000'000'000;
     ASSERT_EQ(w.open(file, header), "");
     for (size_t i = 0; i < std::size(server_s); ++i) {
       lg::MocapRecord m;
@@ -45,23 +48,27 @@ TEST(LogExport, MocapServerTimesAreWrittenExactly) {
     w.close();
   }
   ASSERT_EQ(run_log_export({file, (dir / "csv").string()}), 0);
-  std::ifstream csv(dir / "csv" / "mocap.csv");
+  std::ifstream csv(dir / "csv" / "mocap_target.csv");
   std::string line;
   ASSERT_TRUE(std::getline(csv, line));
   const auto header = split(line);
   ASSERT_EQ(header.back(), "server_time_s");
-  ASSERT_EQ(header.front(), "time_ns");
+  ASSERT_EQ(std::vector<std::string>(header.begin(), header.begin() + 5),
+            (std::vector<std::string>{"t_s", "unix_time_ns", "time_ns", "body", "x_m"}));
   for (size_t i = 0; i < std::size(server_s); ++i) {
     ASSERT_TRUE(std::getline(csv, line)) << i;
     const auto cells = split(line);
     ASSERT_EQ(cells.size(), header.size()) << line;
-    EXPECT_EQ(cells.front(), std::to_string(1797182180123456789 + static_cast<int64_t>(i)));
+    EXPECT_EQ(cells[0], "2.50000000" + std::to_string(i));
+    EXPECT_EQ(cells[1], std::to_string(1'800'000'002'500'000'000 + static_cast<int64_t>(i)));
+    EXPECT_EQ(cells[2], std::to_string(1797182180123456789 + static_cast<int64_t>(i)));
     EXPECT_NEAR(std::stod(cells.back()), server_s[i], 1e-6) << cells.back();
   }
 }
 
 // A log's text (mocap body names, event texts) with commas, quotes, backslashes, line breaks
 // and control characters in it, exported and read back by Python's csv module: byte for byte.
+// Each body has its own file, named by what is left of its name, each name kept apart.
 TEST(LogExport, HostileTextReadsBackInPythonsCsvModule) {
   const auto dir = std::filesystem::path(ALIGHT_TEST_OUTPUT_DIR) / "log_export_text";
   std::filesystem::remove_all(dir);
@@ -98,8 +105,13 @@ TEST(LogExport, HostileTextReadsBackInPythonsCsvModule) {
             name + "'].encode().hex())\n",
         (dir / "csv" / csv).string());
   };
-  EXPECT_EQ(column("mocap.csv", "body"), want);
   EXPECT_EQ(column("events.csv", "text"), want);
+  const std::vector<std::string> files = {"mocap_plain.csv",      "mocap_tar_get.csv",
+                                          "mocap_say__hi_.csv",   "mocap_back_slash.csv",
+                                          "mocap_two__lines.csv", "mocap_bell__escape__2J.csv",
+                                          "mocap__.csv"};
+  for (size_t i = 0; i < texts.size(); ++i)
+    EXPECT_EQ(column(files[i], "body"), testing::hex(texts[i]) + "\n") << files[i];
 }
 
 }  // namespace
