@@ -22,17 +22,34 @@ VideoSink::~VideoSink() {
   if (view_) cv::destroyAllWindows();
 }
 
+void VideoSink::open(const cv::Size& size) {
+  // An .mp4 is H.264 through OpenCV's FFmpeg backend (a tenth of the MJPEG's size), or MPEG-4
+  // part 2 where that FFmpeg has no H.264 encoder; anything else, or an FFmpeg that writes
+  // neither, is a Motion-JPEG AVI from OpenCV's own encoder.
+  if (path_.ends_with(".mp4")) {
+    for (const int fourcc : {cv::VideoWriter::fourcc('a', 'v', 'c', '1'),
+                             cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
+      if (writer_.open(path_, cv::CAP_FFMPEG, fourcc, fps_, size)) return;
+    }
+    const std::string avi = path_.substr(0, path_.size() - 4) + ".avi";
+    spdlog::warn(
+        "video: cannot write {} (no FFmpeg encoder for it, or no such directory); trying {}", path_,
+        avi);
+    path_ = avi;
+  }
+  writer_.open(path_, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_,
+               size);
+  // Quality 75 keeps a minute of 640x480 at about 25 MB rather than 140.
+  if (writer_.isOpened()) writer_.set(cv::VIDEOWRITER_PROP_QUALITY, 75);
+  if (!writer_.isOpened()) {
+    spdlog::error("video: cannot write {}; going on without the video", path_);
+    failed_ = true;
+  }
+}
+
 void VideoSink::add(const cv::Mat& bgr) {
   if (!path_.empty() && !failed_) {
-    if (!writer_.isOpened()) {
-      writer_.open(path_, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_, bgr.size());
-      // Quality 75 keeps a minute of 640x480 at about 25 MB rather than 140.
-      if (writer_.isOpened()) writer_.set(cv::VIDEOWRITER_PROP_QUALITY, 75);
-      if (!writer_.isOpened()) {
-        spdlog::error("video: cannot write {}; going on without the video", path_);
-        failed_ = true;
-      }
-    }
+    if (!writer_.isOpened()) open(bgr.size());
     if (writer_.isOpened()) writer_.write(bgr);
   }
   if (view_) {

@@ -131,7 +131,7 @@ class Flight:
                          for a in ("--set", f"mocap.{k}=0.02")]
         self.gs_base += common + list(ground_args)
         if video:
-            self.gs_base += ["--video", os.path.join(out_dir, "camera.avi")]
+            self.gs_base += ["--video", os.path.join(out_dir, "camera.mp4")]
         if view:
             self.gs_base += ["--view"]
         self.drone_base = [os.path.join(bin_dir, "drone_app"), "--platform", "sim", "--scenario", self.info["path"],

@@ -71,7 +71,7 @@ if(ALIGHT_BUILD_GROUND)
     SOURCES ground_station/operator_console_test.cpp ground_station/drone_sessions_test.cpp
     LIBS alight::ground util)
   alight_test(frame_annotator_test
-    SOURCES ground_station/frame_annotator_test.cpp
+    SOURCES ground_station/frame_annotator_test.cpp ground_station/video_sink_test.cpp
     LIBS alight::ground alight::sim_render)
   foreach(t vision_test vision_range_test vision_commands_test frame_handler_test frame_annotator_test log_commands_test
       log_export_test filter_tuning_test)

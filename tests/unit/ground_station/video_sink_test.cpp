@@ -1,0 +1,63 @@
+// The annotated view's file, read back by OpenCV's FFmpeg demuxer and decoder.
+#include "ground_station/video_sink.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgproc.hpp>
+
+namespace alight::ground_station {
+namespace {
+
+cv::Mat frame(int k) {
+  cv::Mat m(240, 320, CV_8UC3, cv::Scalar(40, 90, 160));
+  cv::circle(m, {40 + 4 * k, 120}, 25, cv::Scalar(255, 255, 255), cv::FILLED);
+  return m;
+}
+
+// Each frame read back as it was written, within what a lossy codec leaves (a few grey levels
+// on average), and the file's codec the one its extension asks for.
+void expect_read_back(const std::string& path, const char* codec, int frames) {
+  cv::VideoCapture in(path);
+  ASSERT_TRUE(in.isOpened()) << path;
+  const int fourcc = static_cast<int>(in.get(cv::CAP_PROP_FOURCC));
+  const std::string got{static_cast<char>(fourcc & 0xff), static_cast<char>((fourcc >> 8) & 0xff),
+                        static_cast<char>((fourcc >> 16) & 0xff),
+                        static_cast<char>((fourcc >> 24) & 0xff)};
+  EXPECT_EQ(got, codec) << path;
+  cv::Mat f;
+  int n = 0;
+  while (in.read(f)) {
+    ASSERT_EQ(f.size(), cv::Size(320, 240));
+    EXPECT_LT(cv::norm(f, frame(n), cv::NORM_L1) / f.total() / 3, 4.0) << path << " frame " << n;
+    ++n;
+  }
+  EXPECT_EQ(n, frames) << path;
+}
+
+TEST(VideoSink, AnMp4IsH264AndAnAviMotionJpeg) {
+  const auto dir = std::filesystem::path(ALIGHT_TEST_OUTPUT_DIR) / "video_sink";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"view.mp4", "view.avi"}) {
+    VideoSink sink((dir / name).string(), false, 60);
+    for (int k = 0; k < 30; ++k) sink.add(frame(k));
+    EXPECT_FALSE(sink.failed());
+    EXPECT_EQ(sink.path(), (dir / name).string());
+  }
+  expect_read_back((dir / "view.mp4").string(), "avc1", 30);
+  expect_read_back((dir / "view.avi").string(), "MJPG", 30);
+  EXPECT_LT(std::filesystem::file_size(dir / "view.mp4"),
+            std::filesystem::file_size(dir / "view.avi") / 3);
+}
+
+TEST(VideoSink, AFileThatCannotBeWrittenLeavesTheStationRunning) {
+  VideoSink sink("/nonexistent/dir/view.mp4", false, 60);
+  sink.add(frame(0));
+  sink.add(frame(1));
+  EXPECT_TRUE(sink.failed());
+  EXPECT_EQ(sink.frames(), 2u);
+}
+
+}  // namespace
+}  // namespace alight::ground_station
