@@ -428,6 +428,7 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
     // Motors off, or nothing to fly on (a stale pose is the MocapLost state's business).
     out.motors_on = fly && state_ == State::kArmed;
     thrust_fraction_ = 0;
+    if (!fly) position_integral_.setZero();
     return out;
   }
   if (!estimator_.attitude().coeffs().allFinite()) estimator_ready_ = false;  // starts again on the next sample
@@ -440,7 +441,15 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
     cmd = mocap_lost_descent(q, dt);
   } else {
     const Eigen::Vector3d v = in.pose->velocity_valid ? in.pose->v_world_body : Eigen::Vector3d::Zero();
-    cmd = control::position_control(in.pose->p_world_body, v, p_d, v_d, psi_d, c_.position);
+    const Eigen::Vector3d a_i(position_integral_.x(), position_integral_.y(), 0);
+    cmd = control::position_control(in.pose->p_world_body, v, p_d, v_d, psi_d, c_.position, a_i);
+    // Grown in the air only, and not while the command is limited (it would wind up).
+    if (fp_.position_ki > 0 && state_ != State::kTakingOff && !cmd.saturated) {
+      position_integral_ -= fp_.position_ki * dt * (in.pose->p_world_body - p_d).head<2>();
+      const double n = position_integral_.norm();
+      if (n > fp_.position_integral_max_mps2)
+        position_integral_ *= fp_.position_integral_max_mps2 / n;
+    }
   }
   auto mixed = mixer_.mix(cmd.thrust_n, control::attitude_torque(q, cmd.q_d, w, c_.attitude));
   const auto finite = [](const std::array<double, 4>& f) { return std::all_of(f.begin(), f.end(), [](double x) { return std::isfinite(x); }); };

@@ -32,6 +32,12 @@ struct FlightParams {
   // across its short side). Off by default: a drone held off its aim by a steady error waits
   // there, which cost lab_moving landings within its minute (see the README).
   double descent_pause_view_deg = 0;
+  // Integral action on the horizontal position error, (m/s^2) per (m s): a steady push (a
+  // mocap body defined a degree off the airframe's, a draught) otherwise holds the drone
+  // a / kx off its aim. 0, the paper's law, by default. Its share is limited to
+  // position_integral_max_mps2 and is not grown while the command is saturated.
+  double position_ki = 0;
+  double position_integral_max_mps2 = 1.0;
   bool follow_target_heading = false;
   bool compensate_latency = true;    // move the prediction on by its age, with its velocity
   double ground_height_m = 0.05;     // sonar below this: on the ground
@@ -139,6 +145,7 @@ class FlightCore {
   int64_t last_detection_ns_ = 0;  // capture time of the newest answer with a detection
   bool detected_once_ = false;
   double horizontal_error_m_ = 1e9;
+  Eigen::Vector2d position_integral_ = Eigen::Vector2d::Zero();  // m/s^2, world x y
   double view_angle_rad_ = M_PI / 2;          // the marker's centre off the camera's axis (body z)
   std::optional<hal::PoseSample> last_pose_;  // the newest usable pose
   FlightInputs scratch_;

@@ -67,6 +67,11 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
         .add("mocap_lost_descent_mps", &F::mocap_lost_descent_mps, f.mocap_lost_descent_mps, "m/s",
              "vertical speed of the level descent after mocap loss (accelerometer and sonar)",
              {0.1, 1.0})
+        .add("position_ki", &F::position_ki, f.position_ki, "(m/s^2)/(m s)",
+             "integral action on the horizontal position error (0: the paper's law)", {0.0, 10.0})
+        .add("position_integral_max_mps2", &F::position_integral_max_mps2,
+             f.position_integral_max_mps2, "m/s^2", "the integral's largest share of the command",
+             {0.0, 5.0})
         .add("follow_target_heading", &F::follow_target_heading, f.follow_target_heading, "",
              "turn with the target's heading while landing")
         .add("compensate_latency", &F::compensate_latency, f.compensate_latency, "",
@@ -125,6 +130,8 @@ MissionConfig to_config(const MissionParamsFlat& f) {
   c.flight.ground_height_m = f.ground_height_m;
   c.flight.sonar_timeout_s = f.sonar_timeout_s;
   c.flight.mocap_lost_descent_mps = f.mocap_lost_descent_mps;
+  c.flight.position_ki = f.position_ki;
+  c.flight.position_integral_max_mps2 = f.position_integral_max_mps2;
   return c;
 }
 

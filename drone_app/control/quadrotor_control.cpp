@@ -25,13 +25,13 @@ Eigen::Quaterniond desired_tilt(const Eigen::Vector3d& b, const Eigen::Vector3d&
 
 ThrustCommand position_control(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                                const Eigen::Vector3d& p_d, const Eigen::Vector3d& v_d, double psi_d,
-                               const PositionGains& g) {
+                               const PositionGains& g, const Eigen::Vector3d& a_i) {
   ThrustCommand out;
   const Eigen::Vector3d e = p - p_d, de = v - v_d;
   const Eigen::Vector3d up(0, 0, -1);
   // Force in the world frame: the feedback acceleration, and gravity's weight held up.
-  Eigen::Vector3d f =
-      g.mass_kg * (-g.kx.cwiseProduct(e) - g.kv.cwiseProduct(de)) + g.mass_kg * g.gravity * up;
+  Eigen::Vector3d f = g.mass_kg * (-g.kx.cwiseProduct(e) - g.kv.cwiseProduct(de) + a_i) +
+                      g.mass_kg * g.gravity * up;
   // Tilt limit: keep the vertical part, shrink the horizontal part to the allowed cone. A
   // force pointing down (a commanded fall faster than gravity) is not followed: the vertical
   // part is held at the minimum thrust, up.

@@ -39,10 +39,12 @@ struct ThrustCommand {
 // u = -Kx e - Kv de with e = p - p_d, plus gravity compensation, as a force in the world frame;
 // limited in tilt (about the vertical) and in magnitude; then the attitude that points the
 // thrust axis along it by the paper's shortest arc q'_d = (b.u + |u|, b x u), normalised, and
-// turned about the thrust axis to the desired heading psi_d.
+// turned about the thrust axis to the desired heading psi_d. a_i, an acceleration added to the
+// feedback, is the caller's integral of the error (zero: the paper's law).
 ThrustCommand position_control(const Eigen::Vector3d& p, const Eigen::Vector3d& v,
                                const Eigen::Vector3d& p_d, const Eigen::Vector3d& v_d, double psi_d,
-                               const PositionGains& gains);
+                               const PositionGains& gains,
+                               const Eigen::Vector3d& a_i = Eigen::Vector3d::Zero());
 
 // The paper's formula on its own: the rotation taking unit b onto the direction of u (any
 // length). u parallel to b gives the identity; u antiparallel to b a half turn about an axis

@@ -235,6 +235,29 @@ TEST(FlightCore, TheDescentSlowsAndWaitsAsTheMarkerNearsTheImagesEdge) {
   EXPECT_LT((f.plant.p.head<2>() - f.target.head<2>()).norm(), 0.05);
 }
 
+// A steady push of 1 m/s^2 along x (a draught, or a mocap body defined some degrees off the
+// airframe's; the accelerometer does not feel it) holds the paper's law 13 cm off its aim, and
+// it lands there (inside the descent's 15 cm pause). With integral action the offset goes and
+// it lands on the target.
+TEST(FlightCore, IntegralActionTakesOutASteadyPush) {
+  for (const double ki : {0.0, 2.0}) {
+    Flight f;
+    f.flight.position_ki = ki;
+    f.core = FlightCore(f.control, f.mission, f.flight);
+    f.plant.push = Eigen::Vector3d(1.0, 0, 0);
+    f.cycle(true);
+    f.run_for(60);
+    EXPECT_EQ(f.core.state(), State::kLanded) << "ki " << ki;
+    const double off = (f.plant.p.head<2>() - f.target.head<2>()).norm();
+    std::printf("ki %.1f: landed %.1f cm off the target\n", ki, 100 * off);
+    if (ki == 0) {
+      EXPECT_GT(off, 0.10);
+    } else {
+      EXPECT_LT(off, 0.02);
+    }
+  }
+}
+
 // The marker lost in the descent over a moving platform: the search climbs over the platform's
 // mocap pose as it drives away, not over where the marker was last seen.
 TEST(FlightCore, ASearchFollowsAMovingPlatformOnItsMocap) {

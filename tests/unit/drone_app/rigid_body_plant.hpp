@@ -22,12 +22,15 @@ struct Plant {
   double platform_z = std::numeric_limits<double>::infinity(), platform_half_m = 0.25;
   double floor_z = std::numeric_limits<double>::infinity();
   Eigen::Vector3d specific_force = Eigen::Vector3d(0, 0, -9.81);  // what an accelerometer reads, body frame
+  Eigen::Vector3d push =
+      Eigen::Vector3d::Zero();  // a steady outside acceleration in the air (a draught), world
 
   void step(double thrust, const Eigen::Vector3d& tau, double dt) {
     w += dt * J.inverse() * (tau - w.cross(J * w));
     q = (q * common::quat_exp(0.5 * dt * w)).normalized();
     const Eigen::Vector3d thrust_world = q * Eigen::Vector3d(0, 0, -thrust) / m;
-    v += dt * (thrust_world + Eigen::Vector3d(0, 0, g));
+    v +=
+        dt * (thrust_world + Eigen::Vector3d(0, 0, g) + (contact ? Eigen::Vector3d::Zero() : push));
     p += dt * v;
     const bool over_platform = (p.head<2>() - platform_xy).cwiseAbs().maxCoeff() < platform_half_m;
     const double ground = over_platform ? std::min(platform_z, floor_z) : floor_z;
