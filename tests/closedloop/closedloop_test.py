@@ -135,11 +135,13 @@ class Recorder(unittest.TestCase):
         # held-out part of the landing must come out at least ten times better, and the preset
         # written must load and replay.
         bad = os.path.join(ROOT, "tests", "data", "kf", "kf_deliberately_bad.yaml")
-        tuned = os.path.join(d, "kf_tuned.yaml")
+        # A preset's path with a quote, a comma and a backslash in it: the report names it whole.
+        tuned = os.path.join(d, 'kf "tuned", v1\\b.yaml')
         tj = os.path.join(d, "tune.json")
         self.run_tool("tune", ground[0], "--kf", bad, "--out", tuned, "--json", tj, "--max-evals", "200")
         with open(tj) as f:
             t = json.load(f)
+        self.assertEqual(t["out"], tuned)
         self.assertGreater(t["held_before"]["samples"], 50, t)
         self.assertLess(t["held_after"]["rms"], t["held_before"]["rms"] / 10, t)
         self.assertLess(t["train_after"]["rms"], t["train_before"]["rms"] / 10, t)
