@@ -419,9 +419,8 @@ int main(int argc, char** argv) {
         ->capture_default_str()
         ->group(group);
     on.add_option("--video", serve_opts.video,
-                  "write the annotated camera view (detections, marker used, prediction) to this "
-                  ".mp4 (H.264) or .avi "
-                  "(Motion-JPEG)")
+                  "write the annotated camera view (detections, marker used, prediction) to "
+                  "this .mp4 (H.264) or .avi (Motion-JPEG)")
         ->group(group);
     on.add_flag("--view", serve_opts.view,
                 "show the annotated camera view live, when there is a display")

@@ -42,20 +42,20 @@ class McapWriter {
     uint64_t start_ns, end_ns, offset, length, index_length, records_size;
     std::map<uint16_t, uint64_t> index_offsets;
   };
-  void put(const std::string& bytes);  // to the file, counted and CRC'd
+  void put(const std::vector<uint8_t>& bytes);  // to the file, counted and CRC'd
   void flush_chunk();
 
   std::FILE* file_ = nullptr;
   std::string path_, error_;
   uint64_t offset_ = 0;
   unsigned long data_crc_ = 0;                    // zlib's running CRC-32 of the file so far
-  std::string schema_records_, channel_records_;  // copies, for the summary
+  std::vector<uint8_t> schema_records_, channel_records_;  // copies, for the summary
   uint16_t schemas_ = 0, channels_ = 0;
   std::map<uint16_t, uint32_t> sequence_;
   std::map<uint16_t, uint64_t> channel_counts_;
   uint64_t message_count_ = 0, first_ns_ = 0, last_ns_ = 0;
   // The open chunk: its records, and each channel's (log time, offset in the records).
-  std::string chunk_;
+  std::vector<uint8_t> chunk_;
   std::map<uint16_t, std::vector<std::pair<uint64_t, uint64_t>>> chunk_index_;
   uint64_t chunk_start_ns_ = 0, chunk_end_ns_ = 0;
   bool chunk_has_messages_ = false;
