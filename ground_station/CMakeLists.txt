@@ -45,6 +45,7 @@ add_library(alight_ground
   operator_console.cpp
   process_memory.cpp
   rig_commands.cpp
+  safe_names.cpp
   terminal.cpp
   vision_commands.cpp
 )

@@ -4,7 +4,6 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -20,6 +19,7 @@
 #include "ground_station/filter_tuning.hpp"
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/ground_setup.hpp"
+#include "ground_station/safe_names.hpp"
 #include "protocol/log/flight_log.hpp"
 
 namespace alight::ground_station {
@@ -108,20 +108,6 @@ struct AxisErrors {
 
 }  // namespace
 
-std::string BodyNames::name_of(const std::string& body) {
-  if (const auto it = names_.find(body); it != names_.end()) return it->second;
-  std::string safe;
-  for (const char c : body) {
-    safe +=
-        std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '-' ? c : '_';
-  }
-  if (safe.empty()) safe = "_";
-  std::string name = safe;
-  for (int k = 2; taken_.count(name); ++k) name = safe + "_" + std::to_string(k);
-  taken_.insert(name);
-  return names_[body] = name;
-}
-
 int run_log_info(const LogInfoOptions& o) {
   std::map<std::string, uint64_t> counts;
   std::map<std::string, std::pair<int64_t, int64_t>> gap;  // stream -> (last time, largest gap)
@@ -196,7 +182,7 @@ int run_log_export(const LogExportOptions& o) {
         std::abs(since_start) % 1'000'000'000, since_start + unix_at_start_ns, time_ns);
     return it->second;
   };
-  BodyNames bodies;
+  SafeNames bodies;
   const auto stats = each_record(o.file, [&](const lg::Record& r) {
     if (const auto* h = std::get_if<lg::Header>(&r)) {
       clock_at_start_ns = h->clock_at_start_ns;

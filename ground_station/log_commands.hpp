@@ -1,9 +1,7 @@
 #pragma once
 
 #include <functional>
-#include <map>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -48,17 +46,6 @@ struct TuneOptions {
 std::optional<protocol::log::ReadStats> each_record(
     const std::string& file, const std::function<void(const protocol::log::Record&)>& each,
     bool warn = true);
-
-// A mocap body's name as a file or topic name: its bytes outside [A-Za-z0-9_.-] become '_',
-// and a second body that comes out the same (a space and an underscore) gets "_2", and so on.
-class BodyNames {
- public:
-  std::string name_of(const std::string& body);
-
- private:
-  std::map<std::string, std::string> names_;
-  std::set<std::string> taken_;
-};
 
 int run_log_info(const LogInfoOptions& o);
 int run_tune(const TuneOptions& o);

@@ -9,6 +9,7 @@
 
 #include "ground_station/log_commands.hpp"
 #include "ground_station/mcap_writer.hpp"
+#include "ground_station/safe_names.hpp"
 #include "protocol/log/flight_log.hpp"
 
 namespace alight::ground_station {
@@ -291,7 +292,7 @@ class Export {
            predicted_ = 0;
   uint16_t target_state_ = 0, telemetry_ = 0, commands_ = 0, acks_ = 0, events_ = 0;
   std::map<std::string, uint16_t> bodies_;
-  BodyNames names_;
+  SafeNames names_;
   int64_t clock_at_start_ns_ = 0, unix_at_start_ns_ = 0;
   std::string program_;
 };

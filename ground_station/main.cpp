@@ -79,7 +79,7 @@ struct AnswerStats {
 
 struct ServeOptions {
   std::string kf_file = "kf_paper_moving.yaml";
-  std::string video;   // annotated camera view, Motion-JPEG AVI
+  std::string video;   // annotated camera view: an .mp4 or .avi, one a drone
   bool view = false;   // the same, live in a window
   std::string record;  // flight recorder directory
   bool no_console = false;  // no keys or status area even in a terminal
@@ -141,23 +141,24 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
            (truth->stale(1, now) ? "STALE" : "ok");
   };
 
-  // The annotated view of every drone's frames, drawn on the pipelines' worker threads.
-  std::unique_ptr<ground_station::VideoSink> video;
-  std::mutex video_mu;
+  // The annotated view of each drone's frames, drawn on the pipelines' worker threads.
+  std::unique_ptr<ground_station::VideoSinks> videos;
   if (!serve_opts.video.empty() || serve_opts.view) {
-    video = std::make_unique<ground_station::VideoSink>(serve_opts.video, serve_opts.view, 60.0);
+    videos = std::make_unique<ground_station::VideoSinks>(serve_opts.video, serve_opts.view, 60.0);
   }
-  ground_station::SessionPipeline::FrameObserver observer;
-  if (video) {
-    observer = [&](const protocol::ImageFrame& f, const ground_station::FrameHandler& handler,
-                   const protocol::TargetState& a) {
+  const auto observer_for = [&](const std::string& drone_id) {
+    ground_station::SessionPipeline::FrameObserver observer;
+    if (!videos) return observer;
+    observer = [&, drone_id](const protocol::ImageFrame& f,
+                             const ground_station::FrameHandler& handler,
+                             const protocol::TargetState& a) {
       if (handler.last_gray().size() != static_cast<size_t>(camera.width) * camera.height) return;
       const cv::Mat gray(camera.height, camera.width, CV_8UC1, const_cast<uint8_t*>(handler.last_gray().data()));
-      const cv::Mat picture = ground_station::annotate_frame(gray, handler.last_detections(), a, f, camera, extrinsics);
-      std::lock_guard lock(video_mu);
-      video->add(picture);
+      videos->add(drone_id, ground_station::annotate_frame(gray, handler.last_detections(), a, f,
+                                                           camera, extrinsics));
     };
-  }
+    return observer;
+  };
 
   // Drones and `ground_station command` consoles, and where commands and answers go. Command
   // ids start at random each run: an answer for a command cannot be guessed.
@@ -208,14 +209,15 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     auto handler = std::make_unique<ground_station::FrameHandler>(clock, camera, layout, extrinsics,
                                                                   filter_params);
     pipelines[id] = std::make_unique<ground_station::SessionPipeline>(
-        std::move(handler), clock, [&, id](protocol::TargetState&& a) {
+        std::move(handler), clock,
+        [&, id](protocol::TargetState&& a) {
           asio::post(io, [&, id, a = std::move(a)] {
             second.add(a);
             ++answered_total;
             server_ptr->send(id, a);
           });
         },
-        observer);
+        observer_for(peer.drone_id));
   };
   h.on_message = [&](protocol::SessionId id, protocol::Message&& m) {
     if (auto* frame = std::get_if<protocol::ImageFrame>(&m)) {

@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <opencv2/highgui.hpp>
 
 namespace alight::ground_station {
@@ -57,6 +58,30 @@ void VideoSink::add(const cv::Mat& bgr) {
     cv::waitKey(1);
   }
   ++frames_;
+}
+
+VideoSink& VideoSinks::sink(const std::string& drone_id) {
+  if (const auto it = sinks_.find(drone_id); it != sinks_.end()) return *it->second;
+  std::string path = path_;
+  if (!sinks_.empty() && !path.empty()) {
+    const std::filesystem::path p(path_);
+    path = (p.parent_path() /
+            (p.stem().string() + "-" + names_.name_of(drone_id) + p.extension().string()))
+               .string();
+  }
+  auto& s = sinks_[drone_id];
+  s = std::make_unique<VideoSink>(path, view_ && sinks_.size() == 1, fps_);
+  return *s;
+}
+
+void VideoSinks::add(const std::string& drone_id, const cv::Mat& bgr) {
+  std::lock_guard lock(mu_);
+  sink(drone_id).add(bgr);
+}
+
+std::string VideoSinks::path_of(const std::string& drone_id) {
+  std::lock_guard lock(mu_);
+  return sink(drone_id).path();
 }
 
 }  // namespace alight::ground_station

@@ -51,6 +51,29 @@ TEST(VideoSink, AnMp4IsH264AndAnAviMotionJpeg) {
             std::filesystem::file_size(dir / "view.avi") / 3);
 }
 
+// Two drones' frames, interleaved as their pipelines deliver them, each into its own file; a
+// drone whose id would climb out of the directory stays in it.
+TEST(VideoSinks, EachDroneHasItsOwnFileBesideTheFirst) {
+  const auto dir = std::filesystem::path(ALIGHT_TEST_OUTPUT_DIR) / "video_sinks";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string base = (dir / "run.mp4").string();
+  {
+    VideoSinks videos(base, false, 60);
+    for (int k = 0; k < 20; ++k) {
+      videos.add("ardrone2-01", frame(k));
+      if (k % 2 == 0) videos.add("ardrone2-02", frame(k / 2));
+      if (k < 5) videos.add("../../x", frame(k));
+    }
+    EXPECT_EQ(videos.path_of("ardrone2-01"), base);
+    EXPECT_EQ(videos.path_of("ardrone2-02"), (dir / "run-ardrone2-02.mp4").string());
+    EXPECT_EQ(videos.path_of("../../x"), (dir / "run-.._.._x.mp4").string());
+  }
+  expect_read_back(base, "avc1", 20);
+  expect_read_back((dir / "run-ardrone2-02.mp4").string(), "avc1", 10);
+  expect_read_back((dir / "run-.._.._x.mp4").string(), "avc1", 5);
+}
+
 TEST(VideoSink, AFileThatCannotBeWrittenLeavesTheStationRunning) {
   VideoSink sink("/nonexistent/dir/view.mp4", false, 60);
   sink.add(frame(0));
