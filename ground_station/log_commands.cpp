@@ -166,7 +166,7 @@ int run_log_export(const LogExportOptions& o) {
   // Every row starts with its time three ways: seconds from the log's start, Unix time (both
   // through the header's pair of clocks; a log without its header keeps its clock's numbers) and
   // the recording process's own clock, which the other columns' stamps are on.
-  int64_t clock_at_start_ns = 0, unix_at_start_ns = 0;
+  lg::Header header;
   std::map<std::string, std::ofstream> files;
   const auto out = [&](const std::string& name, const char* header_line,
                        int64_t time_ns) -> std::ofstream& {
@@ -176,17 +176,16 @@ int run_log_export(const LogExportOptions& o) {
       it->second << "t_s,unix_time_ns,time_ns," << header_line << "\n";
       it->second.precision(9);
     }
-    const int64_t since_start = time_ns - clock_at_start_ns;
+    const int64_t since_start = time_ns - header.clock_at_start_ns;
     it->second << fmt::format(
         "{}{}.{:09d},{},{},", since_start < 0 ? "-" : "", std::abs(since_start) / 1'000'000'000,
-        std::abs(since_start) % 1'000'000'000, since_start + unix_at_start_ns, time_ns);
+        std::abs(since_start) % 1'000'000'000, header.unix_ns(time_ns), time_ns);
     return it->second;
   };
   SafeNames bodies;
   const auto stats = each_record(o.file, [&](const lg::Record& r) {
     if (const auto* h = std::get_if<lg::Header>(&r)) {
-      clock_at_start_ns = h->clock_at_start_ns;
-      unix_at_start_ns = h->unix_at_start_ns;
+      header = *h;
     } else if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
       const std::string pre =
           std::string(dir_name(m->direction)) + "," + std::to_string(m->session);

@@ -184,9 +184,7 @@ class Export {
 
   void add(const lg::Record& r) {
     if (const auto* h = std::get_if<lg::Header>(&r)) {
-      clock_at_start_ns_ = h->clock_at_start_ns;
-      unix_at_start_ns_ = h->unix_at_start_ns;
-      program_ = h->program;
+      header_ = *h;
     } else if (const auto* m = std::get_if<lg::MessageRecord>(&r)) {
       message(*m);
     } else if (const auto* mo = std::get_if<lg::MocapRecord>(&r)) {
@@ -201,17 +199,16 @@ class Export {
             {{"timestamp", stamp(t)},
              {"level", 2},
              {"message", e->text},
-             {"name", program_},
+             {"name", header_.program},
              {"file", ""},
              {"line", 0}});
     }
   }
 
  private:
-  // The log's clock in Unix time, through its header's pair of clocks (a log without its
-  // header keeps its own clock's numbers).
+  // MCAP's times are unsigned: a time before 1970 (a header-less log's clock gone wrong) is 0.
   uint64_t unix_ns(int64_t t) const {
-    const int64_t u = t - clock_at_start_ns_ + unix_at_start_ns_;
+    const int64_t u = header_.unix_ns(t);
     return u > 0 ? static_cast<uint64_t>(u) : 0;
   }
   void write(uint16_t channel, uint64_t t, const json& j) { w_.write(channel, t, t, text(j)); }
@@ -293,8 +290,7 @@ class Export {
   uint16_t target_state_ = 0, telemetry_ = 0, commands_ = 0, acks_ = 0, events_ = 0;
   std::map<std::string, uint16_t> bodies_;
   SafeNames names_;
-  int64_t clock_at_start_ns_ = 0, unix_at_start_ns_ = 0;
-  std::string program_;
+  lg::Header header_;
 };
 
 }  // namespace

@@ -35,6 +35,9 @@ struct Header {
   int64_t unix_at_start_ns = 0;  // ...and the wall clock then, to place the log in a day
   std::string config;            // the configuration as loaded, overrides included (YAML)
   bool operator==(const Header&) const = default;
+  // A time on the process clock in Unix time, through the pair of clocks above (a default
+  // header, for a log without one, keeps the clock's own numbers).
+  int64_t unix_ns(int64_t time_ns) const { return time_ns - clock_at_start_ns + unix_at_start_ns; }
 };
 
 enum class Direction : uint8_t { kReceived = 1, kSent = 2 };
