@@ -43,6 +43,7 @@
 #include "ground_station/session_pipeline.hpp"
 #include "ground_station/terminal.hpp"
 #include "ground_station/video_sink.hpp"
+#include "ground_station/vision/marker_sheet.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "ground_station/vision_commands.hpp"
 #include "protocol/auth.hpp"
@@ -475,6 +476,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   marker_cmd->add_option("--out", marker_opts.out, "output file: .svg, .pdf or .png")->required();
   marker_cmd->add_option("--dpi", marker_opts.dpi, "resolution of a .png")->capture_default_str();
+  std::string papers;
+  for (const auto& name : ground_station::vision::paper_names())
+    papers += (papers.empty() ? "" : ", ") + name;
+  marker_cmd
+      ->add_option("--paper", marker_opts.paper,
+                   "paper to print on (" + papers +
+                       "); a plate larger than the paper is printed in tiles, one page each (.svg "
+                       "and .png: one file a page)")
+      ->capture_default_str();
   auto* calibrate_cmd = app.add_subcommand(
       "calibrate", "calibrate the camera from images of a chessboard or ChArUco board");
   ground_station::CalibrateCommandOptions cal;

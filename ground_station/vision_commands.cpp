@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <stdexcept>
 
 #include "common/camera_model.hpp"
 #include "common/marker_layout.hpp"
@@ -133,10 +134,28 @@ int run_detect_command(const DetectCommandOptions& o) {
 int run_marker_command(const MarkerCommandOptions& o) {
   const auto layout = common::load_marker_layout(o.layout_file);
   if (o.dpi < 72 || o.dpi > 2400) throw common::ConfigError("command line --dpi", "", "expected a resolution in [72, 2400]");
-  const auto sheet = vision::make_marker_sheet(layout);
+  vision::MarkerSheet sheet;
+  try {
+    sheet = vision::make_marker_sheet(layout, o.paper);
+  } catch (const std::invalid_argument& e) {
+    throw common::ConfigError("command line --paper", "", e.what());
+  }
   vision::write_marker_sheet(sheet, o.out, o.dpi);
-  spdlog::info("wrote {} ({} page, plate {:.0f} mm square); print at 100% and check the 100 mm bar", o.out, sheet.page_name,
-               sheet.plate_mm);
+  const auto files = vision::sheet_files(sheet, o.out);
+  if (sheet.pages.size() == 1) {
+    spdlog::info(
+        "wrote {} ({} page, plate {:.0f} mm square); print at 100% and check the 100 mm bar", o.out,
+        sheet.page_name, sheet.plate_mm);
+  } else {
+    spdlog::info(
+        "wrote {} {} pages ({} rows of {}) in {}{}: the plate, {:.0f} mm square, in tiles; print "
+        "each at 100%, "
+        "check its 100 mm bar, cut at the marks on its left and top edges and lay the cut edges on "
+        "the "
+        "neighbours' marks",
+        sheet.pages.size(), sheet.page_name, sheet.rows, sheet.columns, files.front(),
+        files.size() > 1 ? " ... " + files.back() : "", sheet.plate_mm);
+  }
   return 0;
 }
 

@@ -23,6 +23,7 @@ struct MarkerCommandOptions {
   std::string layout_file;
   std::string out;  // .svg, .pdf or .png
   int dpi = 300;
+  std::string paper = "fit";  // vision::paper_names()
 };
 
 // `ground_station marker`: writes a print-ready page of the layout at true scale.

@@ -13,34 +13,41 @@
 
 namespace alight::ground_station::vision {
 
-MarkerSheet make_marker_sheet(const common::MarkerLayout& layout) {
-  MarkerSheet s;
-  const double plate_mm = 2000 * layout.plate_half_width_m();
-  // The smallest ISO A page, portrait, that holds the plate with a 15 mm margin and room for
-  // the labels and the scale bar below it.
-  const std::pair<const char*, std::pair<double, double>> pages[] = {
-      {"A4", {210, 297}}, {"A3", {297, 420}}, {"A2", {420, 594}}, {"A1", {594, 841}}, {"A0", {841, 1189}}};
-  const double need_w = plate_mm + 30, need_h = plate_mm + 30 + 40;
-  s.page_name = "custom";
-  s.width_mm = need_w;
-  s.height_mm = need_h;
-  for (const auto& [name, size] : pages) {
-    if (size.first >= need_w && size.second >= need_h) {
-      s.page_name = name;
-      s.width_mm = size.first;
-      s.height_mm = size.second;
-      break;
-    }
+namespace {
+
+struct Paper {
+  const char* name;
+  double w_mm, h_mm;  // portrait
+};
+// ISO 216's A series first, smallest first ("fit" takes the first that holds the plate).
+constexpr Paper kPapers[] = {{"A4", 210, 297},       {"A3", 297, 420},  {"A2", 420, 594},
+                             {"A1", 594, 841},       {"A0", 841, 1189}, {"letter", 215.9, 279.4},
+                             {"legal", 215.9, 355.6}};
+constexpr size_t kIsoPapers = 5;
+
+// A whole page: the plate 15 mm from the top, centred, with 40 mm below for the labels and the
+// scale bar.
+constexpr double kPlateMarginMm = 15, kTextBandMm = 40;
+// A tile: 10 mm margins (most printers' unprintable edge is under 5 mm), the labels and the
+// bar in a band under the window, and each window running this far past its neighbour's cut
+// edge, for the glue and to lay the squares over each other.
+constexpr double kTileMarginMm = 10, kTileBandMm = 28, kOverlapMm = 10, kTickMm = 5;
+
+std::string marker_sizes(const common::MarkerLayout& layout) {
+  std::string sizes = layout.dictionary + " ";
+  for (size_t i = 0; i < layout.markers.size(); ++i) {
+    char b[96];
+    std::snprintf(b, sizeof b, "%s id %d: %.1f mm", i == 0 ? "" : ",", layout.markers[i].id,
+                  1000 * layout.markers[i].side_m);
+    sizes += b;
   }
-  s.plate_mm = plate_mm;
-  s.plate_x_mm = (s.width_mm - plate_mm) / 2;
-  s.plate_y_mm = 15;
-  const double ox = s.plate_x_mm + plate_mm / 2, oy = s.plate_y_mm + plate_mm / 2;  // target origin
+  return sizes;
+}
+
+void draw_cells(const common::MarkerLayout& layout, double ox, double oy, MarkerSheet& s) {
   const auto dict = cv::aruco::getPredefinedDictionary(layout.dictionary_id());
   const int cells = layout.marker_bits + 2;
-  std::string sizes;
-  for (size_t i = 0; i < layout.markers.size(); ++i) {
-    const auto& m = layout.markers[i];
+  for (const auto& m : layout.markers) {
     cv::Mat bits;
     cv::aruco::drawMarker(dict, m.id, cells, bits, 1);  // one pixel a cell
     const double cell = 1000 * m.side_m / cells;
@@ -54,19 +61,134 @@ MarkerSheet make_marker_sheet(const common::MarkerLayout& layout) {
                            -m.rotation_rad * 180 / M_PI});
       }
     }
-    char b[96];
-    std::snprintf(b, sizeof b, "%sid %d: %.1f mm", sizes.empty() ? "" : ", ", m.id, 1000 * m.side_m);
-    sizes += b;
   }
-  const double text_y = s.plate_y_mm + plate_mm + 10;
-  s.labels.push_back({s.plate_x_mm, text_y, 4.5, layout.dictionary + "  " + sizes});
-  s.labels.push_back({s.plate_x_mm, text_y + 7, 3.5,
+}
+
+// Ticks in the margin, outside the window, on the line x = at (vertical) or y = at.
+void ticks(SheetPage& p, bool vertical, double at) {
+  if (vertical) {
+    p.marks.push_back({at, p.at_y_mm - 1 - kTickMm, at, p.at_y_mm - 1});
+    p.marks.push_back(
+        {at, p.at_y_mm + p.window_h_mm + 1, at, p.at_y_mm + p.window_h_mm + 1 + kTickMm});
+  } else {
+    p.marks.push_back({p.at_x_mm - 1 - kTickMm, at, p.at_x_mm - 1, at});
+    p.marks.push_back(
+        {p.at_x_mm + p.window_w_mm + 1, at, p.at_x_mm + p.window_w_mm + 1 + kTickMm, at});
+  }
+}
+
+MarkerSheet whole_page(const common::MarkerLayout& layout, const std::string& name, double w,
+                       double h) {
+  MarkerSheet s;
+  s.page_name = name;
+  s.page_w_mm = w;
+  s.page_h_mm = h;
+  s.plate_mm = 2000 * layout.plate_half_width_m();
+  s.plate_x_mm = (w - s.plate_mm) / 2;
+  s.plate_y_mm = kPlateMarginMm;
+  draw_cells(layout, s.plate_x_mm + s.plate_mm / 2, s.plate_y_mm + s.plate_mm / 2, s);
+  SheetPage p;
+  p.window_w_mm = w;
+  p.window_h_mm = h;
+  const double text_y = s.plate_y_mm + s.plate_mm + 10;
+  p.labels.push_back({s.plate_x_mm, text_y, 4.5, marker_sizes(layout)});
+  p.labels.push_back({s.plate_x_mm, text_y + 7, 3.5,
                       "Print at 100% (no fit to page). Check: the bar below must measure 100 mm. "
                       "Keep the white margin: the outer marker is not detected without it."});
-  s.scale_bar_x_mm = s.plate_x_mm;
-  s.scale_bar_y_mm = text_y + 14;
-  s.labels.push_back({s.plate_x_mm + 105, text_y + 18, 3.5, "100 mm"});
+  p.scale_bar_x_mm = s.plate_x_mm;
+  p.scale_bar_y_mm = text_y + 14;
+  p.labels.push_back({s.plate_x_mm + 105, text_y + 18, 3.5, "100 mm"});
+  s.pages.push_back(std::move(p));
   return s;
+}
+
+MarkerSheet tiles(const common::MarkerLayout& layout, const Paper& paper) {
+  MarkerSheet s;
+  s.page_name = paper.name;
+  s.plate_mm = 2000 * layout.plate_half_width_m();
+  // Portrait, or landscape where that takes fewer pages.
+  int best = 0;
+  for (const auto& [w, h] :
+       {std::pair{paper.w_mm, paper.h_mm}, std::pair{paper.h_mm, paper.w_mm}}) {
+    const int columns =
+        static_cast<int>(std::ceil(s.plate_mm / (w - 2 * kTileMarginMm - kOverlapMm)));
+    const int rows = static_cast<int>(
+        std::ceil(s.plate_mm / (h - 2 * kTileMarginMm - kTileBandMm - kOverlapMm)));
+    if (best == 0 || rows * columns < best) {
+      best = rows * columns;
+      s.page_w_mm = w;
+      s.page_h_mm = h;
+      s.rows = rows;
+      s.columns = columns;
+    }
+  }
+  draw_cells(layout, s.plate_mm / 2, s.plate_mm / 2, s);
+  // Even tiles: each page prints its share of the plate and the overlap past it.
+  const double cell_w = s.plate_mm / s.columns, cell_h = s.plate_mm / s.rows;
+  const std::string sizes = marker_sizes(layout);
+  for (int r = 0; r < s.rows; ++r) {
+    for (int c = 0; c < s.columns; ++c) {
+      SheetPage p;
+      p.window_x_mm = c * cell_w;
+      p.window_y_mm = r * cell_h;
+      p.window_w_mm = cell_w + (c + 1 < s.columns ? kOverlapMm : 0);
+      p.window_h_mm = cell_h + (r + 1 < s.rows ? kOverlapMm : 0);
+      p.at_x_mm = kTileMarginMm;
+      p.at_y_mm = kTileMarginMm;
+      // Cut along the left and top edges where a neighbour lies under them; lay the cut edge
+      // on the neighbour's marks, where this page's window starts on it.
+      if (c > 0) ticks(p, true, p.at_x_mm);
+      if (r > 0) ticks(p, false, p.at_y_mm);
+      if (c + 1 < s.columns) ticks(p, true, p.at_x_mm + cell_w);
+      if (r + 1 < s.rows) ticks(p, false, p.at_y_mm + cell_h);
+      const double text_y = p.at_y_mm + p.window_h_mm + kTickMm + 6;
+      char b[160];
+      std::snprintf(
+          b, sizeof b, "Page %d of %d: row %d, column %d of %d x %d (%s), printed at 100%%.",
+          r * s.columns + c + 1, s.rows * s.columns, r + 1, c + 1, s.rows, s.columns, paper.name);
+      p.labels.push_back({p.at_x_mm, text_y, 3.5, b});
+      p.labels.push_back({p.at_x_mm, text_y + 5, 3,
+                          "Cut at the marks on the left and top edges; lay each cut edge on its "
+                          "neighbour's marks, squares over squares."});
+      p.labels.push_back({p.at_x_mm, text_y + 9.5, 3, sizes});
+      p.scale_bar_x_mm = p.at_x_mm;
+      p.scale_bar_y_mm = text_y + 12;
+      p.labels.push_back({p.at_x_mm + 105, text_y + 15, 3, "100 mm"});
+      s.pages.push_back(std::move(p));
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+std::vector<std::string> paper_names() {
+  std::vector<std::string> names{"fit"};
+  for (const auto& p : kPapers) names.emplace_back(p.name);
+  return names;
+}
+
+MarkerSheet make_marker_sheet(const common::MarkerLayout& layout, const std::string& paper) {
+  const double plate_mm = 2000 * layout.plate_half_width_m();
+  const double need_w = plate_mm + 2 * kPlateMarginMm,
+               need_h = plate_mm + kPlateMarginMm + kTextBandMm;
+  const auto holds = [&](double w, double h) { return w >= need_w && h >= need_h; };
+  if (paper == "fit") {
+    for (size_t i = 0; i < kIsoPapers; ++i) {
+      if (holds(kPapers[i].w_mm, kPapers[i].h_mm))
+        return whole_page(layout, kPapers[i].name, kPapers[i].w_mm, kPapers[i].h_mm);
+    }
+    return whole_page(layout, "custom", need_w, need_h);
+  }
+  for (const auto& p : kPapers) {
+    if (paper != p.name) continue;
+    if (holds(p.w_mm, p.h_mm)) return whole_page(layout, p.name, p.w_mm, p.h_mm);
+    if (holds(p.h_mm, p.w_mm)) return whole_page(layout, p.name, p.h_mm, p.w_mm);
+    return tiles(layout, p);
+  }
+  std::string known;
+  for (const auto& n : paper_names()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown paper '" + paper + "': expected one of " + known);
 }
 
 namespace {
@@ -89,13 +211,19 @@ std::string xml_escape(const std::string& t) {
   return o;
 }
 
-void write_svg(const MarkerSheet& s, std::ostream& out) {
+void write_svg(const MarkerSheet& s, const SheetPage& p, std::ostream& out) {
   out << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << s.width_mm << "mm\" height=\"" << s.height_mm
-      << "mm\" viewBox=\"0 0 " << s.width_mm << " " << s.height_mm << "\">\n"
-      << "<rect x=\"0\" y=\"0\" width=\"" << s.width_mm << "\" height=\"" << s.height_mm << "\" fill=\"white\"/>\n"
-      << "<rect x=\"" << s.plate_x_mm << "\" y=\"" << s.plate_y_mm << "\" width=\"" << s.plate_mm << "\" height=\""
-      << s.plate_mm << "\" fill=\"none\" stroke=\"#bbbbbb\" stroke-width=\"0.2\"/>\n";
+      << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << s.page_w_mm << "mm\" height=\""
+      << s.page_h_mm << "mm\" viewBox=\"0 0 " << s.page_w_mm << " " << s.page_h_mm << "\">\n"
+      << "<rect x=\"0\" y=\"0\" width=\"" << s.page_w_mm << "\" height=\"" << s.page_h_mm
+      << "\" fill=\"white\"/>\n"
+      << "<clipPath id=\"window\"><rect x=\"" << p.at_x_mm << "\" y=\"" << p.at_y_mm
+      << "\" width=\"" << p.window_w_mm << "\" height=\"" << p.window_h_mm << "\"/></clipPath>\n"
+      << "<g clip-path=\"url(#window)\"><g transform=\"translate(" << p.at_x_mm - p.window_x_mm
+      << " " << p.at_y_mm - p.window_y_mm << ")\">\n"
+      << "<rect x=\"" << s.plate_x_mm << "\" y=\"" << s.plate_y_mm << "\" width=\"" << s.plate_mm
+      << "\" height=\"" << s.plate_mm
+      << "\" fill=\"none\" stroke=\"#bbbbbb\" stroke-width=\"0.2\"/>\n";
   for (const auto& q : s.black) {
     // Each cell is drawn slightly larger so neighbouring cells print without hairline gaps.
     out << "<rect x=\"" << q.x_mm << "\" y=\"" << q.y_mm << "\" width=\"" << q.size_mm + 0.01 << "\" height=\""
@@ -103,8 +231,14 @@ void write_svg(const MarkerSheet& s, std::ostream& out) {
     if (q.rotation_deg != 0) out << " transform=\"rotate(" << q.rotation_deg << " " << q.cx_mm << " " << q.cy_mm << ")\"";
     out << "/>\n";
   }
-  out << "<rect x=\"" << s.scale_bar_x_mm << "\" y=\"" << s.scale_bar_y_mm << "\" width=\"100\" height=\"3\" fill=\"black\"/>\n";
-  for (const auto& t : s.labels) {
+  out << "</g></g>\n";
+  for (const auto& m : p.marks) {
+    out << "<line x1=\"" << m.x0_mm << "\" y1=\"" << m.y0_mm << "\" x2=\"" << m.x1_mm << "\" y2=\""
+        << m.y1_mm << "\" stroke=\"black\" stroke-width=\"0.25\"/>\n";
+  }
+  out << "<rect x=\"" << p.scale_bar_x_mm << "\" y=\"" << p.scale_bar_y_mm
+      << "\" width=\"100\" height=\"3\" fill=\"black\"/>\n";
+  for (const auto& t : p.labels) {
     out << "<text x=\"" << t.x_mm << "\" y=\"" << t.y_mm << "\" font-family=\"sans-serif\" font-size=\"" << t.size_mm
         << "\">" << xml_escape(t.text) << "</text>\n";
   }
@@ -120,39 +254,62 @@ std::string pdf_escape(const std::string& t) {
   return o;
 }
 
-void write_pdf(const MarkerSheet& s, std::ostream& out) {
-  // One page, vector content, in points (1 mm = 72 / 25.4 pt), y up from the bottom.
+// One page's content stream, in points (1 mm = 72 / 25.4 pt), y up from the bottom.
+std::string pdf_page(const MarkerSheet& s, const SheetPage& p) {
   const double k = 72.0 / 25.4;
+  const double dx = p.at_x_mm - p.window_x_mm, dy = p.at_y_mm - p.window_y_mm;
+  const auto X = [&](double x_mm) { return x_mm * k; };
+  const auto Y = [&](double y_mm) { return (s.page_h_mm - y_mm) * k; };
   std::ostringstream c;
   c.setf(std::ios::fixed);
   c.precision(3);
-  c << "0 g\n";
+  // The window clips the canvas, shifted onto the page.
+  c << "q " << X(p.at_x_mm) << " " << Y(p.at_y_mm + p.window_h_mm) << " " << p.window_w_mm * k
+    << " " << p.window_h_mm * k << " re W n\n0 g\n";
   for (const auto& q : s.black) {
     c << "q ";
     if (q.rotation_deg != 0) {
       const double a = -q.rotation_deg * M_PI / 180;  // page y flips, so the sense flips too
-      const double px = q.cx_mm * k, py = (s.height_mm - q.cy_mm) * k;
+      const double px = X(q.cx_mm + dx), py = Y(q.cy_mm + dy);
       c << std::cos(a) << " " << std::sin(a) << " " << -std::sin(a) << " " << std::cos(a) << " "
         << px - std::cos(a) * px + std::sin(a) * py << " " << py - std::sin(a) * px - std::cos(a) * py << " cm ";
     }
-    c << q.x_mm * k << " " << (s.height_mm - q.y_mm - q.size_mm) * k << " " << (q.size_mm + 0.01) * k << " "
+    c << X(q.x_mm + dx) << " " << Y(q.y_mm + dy + q.size_mm) << " " << (q.size_mm + 0.01) * k << " "
       << (q.size_mm + 0.01) * k << " re f Q\n";
   }
-  c << "0.73 G 0.5 w " << s.plate_x_mm * k << " " << (s.height_mm - s.plate_y_mm - s.plate_mm) * k << " " << s.plate_mm * k
-    << " " << s.plate_mm * k << " re S\n";
-  c << s.scale_bar_x_mm * k << " " << (s.height_mm - s.scale_bar_y_mm - 3) * k << " " << 100 * k << " " << 3 * k << " re f\n";
-  for (const auto& t : s.labels) {
-    c << "BT /F1 " << t.size_mm * k << " Tf " << t.x_mm * k << " " << (s.height_mm - t.y_mm) * k << " Td ("
+  c << "0.73 G 0.5 w " << X(s.plate_x_mm + dx) << " " << Y(s.plate_y_mm + dy + s.plate_mm) << " "
+    << s.plate_mm * k << " " << s.plate_mm * k << " re S\nQ\n";
+  c << "0 G 0.7 w\n";
+  for (const auto& m : p.marks)
+    c << X(m.x0_mm) << " " << Y(m.y0_mm) << " m " << X(m.x1_mm) << " " << Y(m.y1_mm) << " l S\n";
+  c << X(p.scale_bar_x_mm) << " " << Y(p.scale_bar_y_mm + 3) << " " << 100 * k << " " << 3 * k
+    << " re f\n";
+  for (const auto& t : p.labels) {
+    c << "BT /F1 " << t.size_mm * k << " Tf " << X(t.x_mm) << " " << Y(t.y_mm) << " Td ("
       << pdf_escape(t.text) << ") Tj ET\n";
   }
-  const std::string content = c.str();
+  return c.str();
+}
+
+void write_pdf(const MarkerSheet& s, std::ostream& out) {
+  const double k = 72.0 / 25.4;
+  // Objects 1-3: catalog, page tree, font; then each page and its content stream.
+  std::string kids;
+  for (size_t i = 0; i < s.pages.size(); ++i)
+    kids += (i ? " " : "") + std::to_string(4 + 2 * i) + " 0 R";
   std::vector<std::string> objects = {
       "<< /Type /Catalog /Pages 2 0 R >>",
-      "<< /Type /Pages /Kids [3 0 R] /Count 1 >>",
-      "<< /Type /Page /Parent 2 0 R /MediaBox [0 0 " + std::to_string(s.width_mm * k) + " " +
-          std::to_string(s.height_mm * k) + "] /Contents 4 0 R /Resources << /Font << /F1 5 0 R >> >> >>",
-      "<< /Length " + std::to_string(content.size()) + " >>\nstream\n" + content + "endstream",
+      "<< /Type /Pages /Kids [" + kids + "] /Count " + std::to_string(s.pages.size()) + " >>",
       "<< /Type /Font /Subtype /Type1 /BaseFont /Helvetica >>"};
+  for (size_t i = 0; i < s.pages.size(); ++i) {
+    const std::string content = pdf_page(s, s.pages[i]);
+    objects.push_back("<< /Type /Page /Parent 2 0 R /MediaBox [0 0 " +
+                      std::to_string(s.page_w_mm * k) + " " + std::to_string(s.page_h_mm * k) +
+                      "] /Contents " + std::to_string(5 + 2 * i) +
+                      " 0 R /Resources << /Font << /F1 3 0 R >> >> >>");
+    objects.push_back("<< /Length " + std::to_string(content.size()) + " >>\nstream\n" + content +
+                      "endstream");
+  }
   std::ostringstream pdf;
   pdf << "%PDF-1.4\n";
   std::vector<size_t> offsets;
@@ -194,24 +351,38 @@ void with_resolution(std::vector<uchar>& png, int dpi) {
   png.insert(png.begin() + kAfterIhdr, chunk.begin(), chunk.end());
 }
 
-void write_png(const MarkerSheet& s, const std::string& path, int dpi) {
+void write_png(const MarkerSheet& s, const SheetPage& p, const std::string& path, int dpi) {
   const double px_per_mm = dpi / 25.4;
-  cv::Mat page(static_cast<int>(std::lround(s.height_mm * px_per_mm)), static_cast<int>(std::lround(s.width_mm * px_per_mm)),
-               CV_8UC1, cv::Scalar(255));
-  auto P = [&](double x, double y) { return cv::Point2f(static_cast<float>(x * px_per_mm), static_cast<float>(y * px_per_mm)); };
-  cv::rectangle(page, P(s.plate_x_mm, s.plate_y_mm), P(s.plate_x_mm + s.plate_mm, s.plate_y_mm + s.plate_mm), cv::Scalar(190), 1);
+  const auto px = [&](double mm) { return static_cast<int>(std::lround(mm * px_per_mm)); };
+  cv::Mat page(px(s.page_h_mm), px(s.page_w_mm), CV_8UC1, cv::Scalar(255));
+  // The canvas is drawn into the window's pixels, which clip it.
+  const cv::Rect window =
+      cv::Rect(px(p.at_x_mm), px(p.at_y_mm), px(p.window_w_mm), px(p.window_h_mm)) &
+      cv::Rect(0, 0, page.cols, page.rows);
+  cv::Mat in_window = page(window);
+  auto W = [&](double x, double y) {
+    return cv::Point2f(static_cast<float>((x - p.window_x_mm) * px_per_mm),
+                       static_cast<float>((y - p.window_y_mm) * px_per_mm));
+  };
+  cv::rectangle(in_window, W(s.plate_x_mm, s.plate_y_mm),
+                W(s.plate_x_mm + s.plate_mm, s.plate_y_mm + s.plate_mm), cv::Scalar(190), 1);
   for (const auto& q : s.black) {
     const double a = q.rotation_deg * M_PI / 180;
     std::vector<cv::Point> poly;
     for (const auto& [dx, dy] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}}) {
       const double x = q.x_mm + dx * q.size_mm - q.cx_mm, y = q.y_mm + dy * q.size_mm - q.cy_mm;
-      const cv::Point2f p = P(q.cx_mm + std::cos(a) * x - std::sin(a) * y, q.cy_mm + std::sin(a) * x + std::cos(a) * y);
-      poly.emplace_back(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
+      const cv::Point2f c = W(q.cx_mm + std::cos(a) * x - std::sin(a) * y,
+                              q.cy_mm + std::sin(a) * x + std::cos(a) * y);
+      poly.emplace_back(static_cast<int>(std::lround(c.x)), static_cast<int>(std::lround(c.y)));
     }
-    cv::fillConvexPoly(page, poly, cv::Scalar(0));
+    cv::fillConvexPoly(in_window, poly, cv::Scalar(0));
   }
-  cv::rectangle(page, P(s.scale_bar_x_mm, s.scale_bar_y_mm), P(s.scale_bar_x_mm + 100, s.scale_bar_y_mm + 3), cv::Scalar(0), cv::FILLED);
-  for (const auto& t : s.labels) {
+  auto P = [&](double x, double y) { return cv::Point(px(x), px(y)); };
+  for (const auto& m : p.marks)
+    cv::line(page, P(m.x0_mm, m.y0_mm), P(m.x1_mm, m.y1_mm), cv::Scalar(0), std::max(1, px(0.25)));
+  cv::rectangle(page, P(p.scale_bar_x_mm, p.scale_bar_y_mm),
+                P(p.scale_bar_x_mm + 100, p.scale_bar_y_mm + 3), cv::Scalar(0), cv::FILLED);
+  for (const auto& t : p.labels) {
     cv::putText(page, t.text, P(t.x_mm, t.y_mm), cv::FONT_HERSHEY_SIMPLEX, t.size_mm * px_per_mm / 22, cv::Scalar(0),
                 std::max(1, static_cast<int>(t.size_mm * px_per_mm / 12)), cv::LINE_AA);
   }
@@ -226,18 +397,42 @@ void write_png(const MarkerSheet& s, const std::string& path, int dpi) {
 
 }  // namespace
 
+std::vector<std::string> sheet_files(const MarkerSheet& sheet, const std::string& path) {
+  if (sheet.pages.size() == 1 || extension(path) == "pdf") return {path};
+  const auto dot = path.rfind('.');
+  const auto slash = path.rfind('/');
+  const bool has_ext = dot != std::string::npos && (slash == std::string::npos || dot > slash);
+  const std::string stem = has_ext ? path.substr(0, dot) : path,
+                    ext = has_ext ? path.substr(dot) : "";
+  std::vector<std::string> files;
+  for (size_t i = 0; i < sheet.pages.size(); ++i)
+    files.push_back(stem + "-" + std::to_string(i + 1) + ext);
+  return files;
+}
+
 void write_marker_sheet(const MarkerSheet& sheet, const std::string& path, int dpi) {
   const std::string ext = extension(path);
-  if (ext == "png") {
-    write_png(sheet, path, dpi);
+  if (ext != "png" && ext != "svg" && ext != "pdf") {
+    throw std::runtime_error("unknown sheet format '." + ext + "': use .svg, .pdf or .png");
+  }
+  const auto files = sheet_files(sheet, path);
+  if (ext == "pdf") {
+    std::ofstream out(path, std::ios::binary);
+    if (!out) throw std::runtime_error("cannot write " + path);
+    write_pdf(sheet, out);
+    if (!out.flush()) throw std::runtime_error("error while writing " + path);
     return;
   }
-  if (ext != "svg" && ext != "pdf") throw std::runtime_error("unknown sheet format '." + ext + "': use .svg, .pdf or .png");
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw std::runtime_error("cannot write " + path);
-  if (ext == "svg") write_svg(sheet, out);
-  else write_pdf(sheet, out);
-  if (!out) throw std::runtime_error("error while writing " + path);
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (ext == "png") {
+      write_png(sheet, sheet.pages[i], files[i], dpi);
+      continue;
+    }
+    std::ofstream out(files[i], std::ios::binary);
+    if (!out) throw std::runtime_error("cannot write " + files[i]);
+    write_svg(sheet, sheet.pages[i], out);
+    if (!out.flush()) throw std::runtime_error("error while writing " + files[i]);
+  }
 }
 
 }  // namespace alight::ground_station::vision

@@ -3,12 +3,16 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
+#include <functional>
 #include <opencv2/aruco.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "../python_reads.hpp"
+#include "common/params.hpp"
 #include "ground_station/vision/marker_sheet.hpp"
 #include "vision_scenes.hpp"
 
@@ -28,6 +32,8 @@ TEST(MarkerSheet, PngPrintsTheLayoutAtTrueScale) {
   const cv::Mat page = cv::imread(kOut + "/sheet.png", cv::IMREAD_GRAYSCALE);
   ASSERT_FALSE(page.empty());
   EXPECT_NEAR(page.cols, 420.0 / 25.4 * dpi, 1);
+  EXPECT_EQ(vision::sheet_files(sheet, kOut + "/sheet.png"),
+            std::vector<std::string>{kOut + "/sheet.png"});
   std::vector<int> ids;
   std::vector<std::vector<cv::Point2f>> corners;
   cv::aruco::detectMarkers(page, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000), corners, ids);
@@ -66,6 +72,171 @@ TEST(MarkerSheet, SvgAndPdfAreWellFormed) {
   EXPECT_EQ(p.compare(first, 7, "1 0 obj"), 0);
   EXPECT_THROW(vision::write_marker_sheet(sheet, kOut + "/sheet.doc"), std::runtime_error);
   EXPECT_THROW(vision::write_marker_sheet(sheet, "/no/such/dir/sheet.svg"), std::runtime_error);
+}
+
+// What one reader (ours, poppler, librsvg) rasterises a sheet's pages to, at `dpi`.
+using Rasterise =
+    std::function<std::vector<cv::Mat>(const vision::MarkerSheet&, const std::string& name)>;
+
+int to_px(double mm, int dpi) { return static_cast<int>(std::lround(mm * dpi / 25.4)); }
+
+// A tiled sheet's pages, as a reader draws them, against the same reader's drawing of the
+// plate whole on one page: each page's window must be that part of the plate, to within the
+// readers' own rounding of an edge to a pixel (here a right tile differs on under 40 % of its
+// edge pixels, and one half a millimetre off on 100-140 %); and the pages, put together by their
+// windows, carry both markers at true scale, square.
+void expect_tiles_make_the_plate(const Rasterise& rasterise, const std::string& reader, int dpi) {
+  const auto layout = common::default_earuco_layout();
+  const auto whole = vision::make_marker_sheet(layout);
+  const auto tiled = vision::make_marker_sheet(layout, "A4");
+  const cv::Mat whole_page = rasterise(whole, "whole").at(0);
+  const auto pages = rasterise(tiled, "tiles");
+  ASSERT_EQ(pages.size(), tiled.pages.size()) << reader;
+  const cv::Rect plate_on_page(to_px(whole.plate_x_mm, dpi), to_px(whole.plate_y_mm, dpi),
+                               to_px(whole.plate_mm, dpi), to_px(whole.plate_mm, dpi));
+  cv::Mat reference = whole_page(plate_on_page) < 128;
+  cv::Mat plate(reference.size(), CV_8UC1, cv::Scalar(255));
+  for (size_t i = 0; i < pages.size(); ++i) {
+    const auto& p = tiled.pages[i];
+    EXPECT_NEAR(pages[i].cols, tiled.page_w_mm / 25.4 * dpi, 1) << reader << " page " << i + 1;
+    const cv::Rect on_plate = cv::Rect(to_px(p.window_x_mm, dpi), to_px(p.window_y_mm, dpi),
+                                       to_px(p.window_w_mm, dpi), to_px(p.window_h_mm, dpi)) &
+                              cv::Rect(0, 0, plate.cols, plate.rows);
+    // A pixel in from the window's edge, where each reader rounds the clip its own way.
+    const cv::Rect inner(on_plate.x + 1, on_plate.y + 1, on_plate.width - 2, on_plate.height - 2);
+    const cv::Mat window = pages[i](
+        cv::Rect(to_px(p.at_x_mm, dpi) + 1, to_px(p.at_y_mm, dpi) + 1, inner.width, inner.height));
+    const cv::Mat ref = reference(inner);
+    cv::Mat edges_x, edges_y;
+    cv::bitwise_xor(ref(cv::Rect(1, 0, ref.cols - 1, ref.rows)),
+                    ref(cv::Rect(0, 0, ref.cols - 1, ref.rows)), edges_x);
+    cv::bitwise_xor(ref(cv::Rect(0, 1, ref.cols, ref.rows - 1)),
+                    ref(cv::Rect(0, 0, ref.cols, ref.rows - 1)), edges_y);
+    const int edge_px = cv::countNonZero(edges_x) + cv::countNonZero(edges_y);
+    cv::Mat differ;
+    cv::bitwise_xor(window < 128, ref, differ);
+    EXPECT_LE(cv::countNonZero(differ), 20 + edge_px * 3 / 5)
+        << reader << " page " << i + 1 << ": " << edge_px << " edge pixels";
+    window.copyTo(plate(inner));
+  }
+  cv::Mat framed;
+  cv::copyMakeBorder(plate, framed, 40, 40, 40, 40, cv::BORDER_CONSTANT, cv::Scalar(255));
+  std::vector<int> ids;
+  std::vector<std::vector<cv::Point2f>> corners;
+  cv::aruco::detectMarkers(framed, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000),
+                           corners, ids);
+  std::map<int, std::vector<cv::Point2f>> found;
+  for (size_t i = 0; i < ids.size(); ++i) found[ids[i]] = corners[i];
+  ASSERT_TRUE(found.contains(190)) << reader;
+  ASSERT_TRUE(found.contains(979)) << reader;
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_NEAR(cv::norm(found[190][k] - found[190][(k + 1) % 4]), 285 / 25.4 * dpi, 3)
+        << reader << " side " << k;
+  }
+  EXPECT_NEAR(cv::norm(found[979][0] - found[979][1]), 50 / 25.4 * dpi, 3) << reader;
+}
+
+std::vector<cv::Mat> read_pngs(const std::vector<std::string>& files) {
+  std::vector<cv::Mat> pages;
+  for (const auto& f : files) pages.push_back(cv::imread(f, cv::IMREAD_GRAYSCALE));
+  return pages;
+}
+
+// A lab without a large printer prints the 380 mm plate on A4: six pages at true scale that,
+// cut and laid together, are the plate. Checked on our PNGs, and on our PDF and SVGs as two
+// independent renderers draw them (poppler's pdftoppm, librsvg's rsvg-convert).
+TEST(MarkerSheet, TilesOnA4PutBackTogetherIntoThePlate) {
+  const auto sheet = vision::make_marker_sheet(common::default_earuco_layout(), "A4");
+  ASSERT_EQ(sheet.pages.size(), 6u);
+  EXPECT_EQ(sheet.rows * sheet.columns, 6);
+  EXPECT_DOUBLE_EQ(std::min(sheet.page_w_mm, sheet.page_h_mm), 210);
+  EXPECT_DOUBLE_EQ(std::max(sheet.page_w_mm, sheet.page_h_mm), 297);
+  const auto pngs = vision::sheet_files(sheet, kOut + "/tiles.png");
+  ASSERT_EQ(pngs.size(), 6u);
+  EXPECT_EQ(pngs[5], kOut + "/tiles-6.png");
+  EXPECT_EQ(vision::sheet_files(sheet, kOut + "/tiles.pdf"),
+            std::vector<std::string>{kOut + "/tiles.pdf"});
+  const int dpi = 100;
+  expect_tiles_make_the_plate(
+      [&](const vision::MarkerSheet& s, const std::string& name) {
+        const std::string path = kOut + "/" + name + ".png";
+        vision::write_marker_sheet(s, path, dpi);
+        return read_pngs(vision::sheet_files(s, path));
+      },
+      "png", dpi);
+  expect_tiles_make_the_plate(
+      [&](const vision::MarkerSheet& s, const std::string& name) {
+        const std::string path = kOut + "/" + name + ".pdf";
+        vision::write_marker_sheet(s, path);
+        const std::string out = testing::output_of(
+            "/usr/bin/pdftoppm -r " + std::to_string(dpi) + " -gray -png '" + path + "'",
+            kOut + "/poppler-" + name);
+        EXPECT_EQ(out.rfind("exit", 0), std::string::npos) << out;
+        std::vector<std::string> files;
+        for (size_t i = 1; i <= s.pages.size(); ++i) {
+          files.push_back(kOut + "/poppler-" + name +
+                          (s.pages.size() == 1 ? "-1" : "-" + std::to_string(i)) + ".png");
+        }
+        return read_pngs(files);
+      },
+      "pdf through poppler", dpi);
+  expect_tiles_make_the_plate(
+      [&](const vision::MarkerSheet& s, const std::string& name) {
+        const std::string path = kOut + "/" + name + ".svg";
+        vision::write_marker_sheet(s, path);
+        std::vector<std::string> files;
+        for (const auto& svg : vision::sheet_files(s, path)) {
+          const std::string out = testing::output_of(
+              "/usr/bin/rsvg-convert --dpi-x " + std::to_string(dpi) + " --dpi-y " +
+                  std::to_string(dpi) + " --background-color white -o '" + svg + ".png'",
+              svg);
+          EXPECT_EQ(out.rfind("exit", 0), std::string::npos) << out;
+          files.push_back(svg + ".png");
+        }
+        return read_pngs(files);
+      },
+      "svg through librsvg", dpi);
+}
+
+// A paper the plate fits on prints it whole on that paper (turned where it fits only so);
+// an unknown paper is refused with the names it takes.
+TEST(MarkerSheet, APaperThatHoldsThePlatePrintsItWhole) {
+  const auto layout = common::default_earuco_layout();
+  const auto a1 = vision::make_marker_sheet(layout, "A1");
+  ASSERT_EQ(a1.pages.size(), 1u);
+  EXPECT_EQ(a1.page_name, "A1");
+  EXPECT_DOUBLE_EQ(a1.page_w_mm, 594);
+  EXPECT_EQ(vision::make_marker_sheet(layout, "fit").page_name, "A2");
+  try {
+    vision::make_marker_sheet(layout, "B5");
+    ADD_FAILURE() << "B5 was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("'B5'"));
+    EXPECT_THAT(e.what(), HasSubstr("letter"));
+  }
+}
+
+// The command writes every tile, and names the option it refuses.
+TEST(MarkerCommand, WritesEveryTileAndRefusesAnUnknownPaper) {
+  MarkerCommandOptions o;
+  o.layout_file = std::string(ALIGHT_CONFIG_DIR) + "/marker_earuco.yaml";
+  o.out = kOut + "/command-tiles.png";
+  o.dpi = 72;
+  o.paper = "letter";
+  for (int i = 1; i <= 6; ++i)
+    std::filesystem::remove(kOut + "/command-tiles-" + std::to_string(i) + ".png");
+  EXPECT_EQ(run_marker_command(o), 0);
+  for (int i = 1; i <= 6; ++i) {
+    EXPECT_FALSE(cv::imread(kOut + "/command-tiles-" + std::to_string(i) + ".png").empty()) << i;
+  }
+  o.paper = "a4";
+  try {
+    run_marker_command(o);
+    ADD_FAILURE() << "a4 was taken";
+  } catch (const common::ConfigError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("--paper"));
+    EXPECT_THAT(e.what(), HasSubstr("A4"));
+  }
 }
 
 TEST(DetectCommand, OneJsonLinePerImageWithErrorsPerImage) {
