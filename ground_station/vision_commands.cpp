@@ -149,10 +149,8 @@ int run_marker_command(const MarkerCommandOptions& o) {
   } else {
     spdlog::info(
         "wrote {} {} pages ({} rows of {}) in {}{}: the plate, {:.0f} mm square, in tiles; print "
-        "each at 100%, "
-        "check its 100 mm bar, cut at the marks on its left and top edges and lay the cut edges on "
-        "the "
-        "neighbours' marks",
+        "each at 100%, check its 100 mm bar, cut at the marks on its left and top edges and lay "
+        "the cut edges on the neighbours' marks",
         sheet.pages.size(), sheet.page_name, sheet.rows, sheet.columns, files.front(),
         files.size() > 1 ? " ... " + files.back() : "", sheet.plate_mm);
   }
