@@ -12,6 +12,8 @@ option(ALIGHT_BUILD_FUZZ "Build the libFuzzer targets with clang (ExternalProjec
 option(ALIGHT_BUILD_GROUND "Build ground_station (needs a host toolchain)" ON)
 set(ALIGHT_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs under ctest")
 
+include(GNUInstallDirs)
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
@@ -48,6 +50,34 @@ if(ALIGHT_BUILD_GROUND)
   add_subdirectory(sim)
   add_subdirectory(ground_station)
 endif()
+
+# `cmake --install` (or the .deb below): the binaries, and under share/alight the files they
+# find from their own path (config/; for `log plot`, tools/plot_log.py and the plotting it
+# shares with the demo); the README beside the licence in the doc directory.
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/alight/config)
+if(ALIGHT_BUILD_GROUND)
+  install(PROGRAMS tools/plot_log.py tools/plot_flight.py DESTINATION ${CMAKE_INSTALL_DATADIR}/alight/tools)
+endif()
+install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# `cpack -G DEB` in the build directory (./alight package): a Debian package whose
+# dependencies dpkg-shlibdeps reads off the binaries' libraries, plus Debian's python3 and
+# matplotlib for `log plot`.
+set(CPACK_PACKAGE_NAME alight)
+set(CPACK_PACKAGE_VENDOR "alight developers")
+set(CPACK_PACKAGE_CONTACT "alight developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Vision-based landing of a quadrotor on a moving platform: drone_app and ground_station")
+set(CPACK_PACKAGE_DESCRIPTION
+    "The ground station detects a nested ArUco marker in the drone's images, filters and predicts the
+platform's state and answers the drone over TCP; drone_app flies the landing. Motion capture (VRPN)
+feeds both; a simulator flies the closed loop through both binaries.")
+set(CPACK_STRIP_FILES ON)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-matplotlib")
+include(CPack)
 
 if(ALIGHT_BUILD_TESTS)
   enable_testing()

@@ -12,6 +12,7 @@ add_library(alight_common
   pose_track.cpp
   printable.cpp
   quaternion.cpp
+  shipped_files.cpp
   realtime.cpp
   service_loop.cpp
 )
@@ -22,3 +23,8 @@ target_link_libraries(alight_common
   PRIVATE alight_warnings)
 target_compile_definitions(alight_common PUBLIC ALIGHT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config"
                                                 ALIGHT_VERSION="${PROJECT_VERSION}")
+# An installed binary's shipped files, relative to the binary (see shipped_files.hpp).
+file(RELATIVE_PATH alight_installed_share "${CMAKE_INSTALL_FULL_BINDIR}"
+     "${CMAKE_INSTALL_FULL_DATADIR}/alight")
+set_source_files_properties(shipped_files.cpp PROPERTIES COMPILE_DEFINITIONS
+                            "ALIGHT_INSTALLED_SHARE_DIR=\"${alight_installed_share}\";ALIGHT_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include "common/shipped_files.hpp"
+
 namespace alight::common {
 
 const ParamTable<CameraConfig>& camera_param_table() {
@@ -40,7 +42,7 @@ std::string config_path(const std::string& file) {
   if (file.empty() || file.front() == '/') return file;
   std::error_code ec;
   if (std::filesystem::is_regular_file(file, ec)) return file;
-  return std::string(ALIGHT_CONFIG_DIR) + "/" + file;
+  return config_dir() + "/" + file;
 }
 
 }  // namespace alight::common

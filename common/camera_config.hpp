@@ -20,7 +20,7 @@ struct CameraConfig {
 const ParamTable<CameraConfig>& camera_param_table();
 CameraExtrinsics extrinsics(const CameraConfig& c);
 // A configuration file's path as given: absolute, or relative to the working directory when
-// such a file is there, else to ALIGHT_CONFIG_DIR (the repository's config/).
+// such a file is there, else to config_dir().
 std::string config_path(const std::string& file);
 
 }  // namespace alight::common

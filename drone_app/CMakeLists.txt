@@ -40,6 +40,7 @@ target_link_libraries(alight_ardrone2 PUBLIC alight_drone PRIVATE alight_warning
 add_executable(drone_app main.cpp)
 target_link_libraries(drone_app PRIVATE alight_drone alight_ardrone2 alight::link alight::vrpn alight_warnings)
 set_target_properties(drone_app PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS drone_app)
 
 # The sim platform needs the simulator (OpenCV), so it is built on the host only.
 if(ALIGHT_BUILD_GROUND)

@@ -19,6 +19,7 @@
 #include "common/config.hpp"
 #include "common/logging.hpp"
 #include "common/service_loop.hpp"
+#include "common/shipped_files.hpp"
 #include "drone_app/control/control_params.hpp"
 #include "drone_app/drone_params.hpp"
 #include "drone_app/flight_runner.hpp"
@@ -395,7 +396,7 @@ int main(int argc, char** argv) {
   CLI::App app{"alight drone_app: the flight application"};
   app.set_version_flag("--version", ALIGHT_VERSION);
   common::CommonOptions opts;
-  common::add_common_options(app, opts, std::string(ALIGHT_CONFIG_DIR) + "/drone_app.yaml");
+  common::add_common_options(app, opts, common::config_dir() + "/drone_app.yaml");
   std::string platform = "none";
   std::vector<std::string> platforms{"none", "ardrone2"};
 #ifdef ALIGHT_HAVE_SIM

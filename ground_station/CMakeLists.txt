@@ -57,4 +57,4 @@ target_link_libraries(alight_ground
 add_executable(ground_station main.cpp)
 target_link_libraries(ground_station PRIVATE alight_ground alight::link alight_warnings)
 set_target_properties(ground_station PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_compile_definitions(alight_ground PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+install(TARGETS ground_station)

@@ -16,6 +16,7 @@
 
 #include "common/clock.hpp"
 #include "common/csv_field.hpp"
+#include "common/shipped_files.hpp"
 #include "ground_station/filter_tuning.hpp"
 #include "ground_station/frame_handler.hpp"
 #include "ground_station/ground_setup.hpp"
@@ -291,9 +292,9 @@ int run_log_plot(const LogPlotOptions& o) {
   }
   const std::string csv = (std::filesystem::path(out) / "csv").string();
   if (const int rc = run_log_export({o.file, csv}); rc != 0) return rc;
-  // The figures are matplotlib's, drawn by the repository's tools/plot_log.py with Debian's
+  // The figures are matplotlib's, drawn by the shipped tools/plot_log.py with Debian's
   // interpreter (the python3 first on PATH may not see Debian's matplotlib).
-  const std::string script = std::string(ALIGHT_SOURCE_DIR) + "/tools/plot_log.py";
+  const std::string script = common::shipped_dir("tools") + "/plot_log.py";
   const std::string cmd = "/usr/bin/python3 '" + script + "' '" + csv + "' '" + out + "'";
   if (o.file.find('\'') != std::string::npos || out.find('\'') != std::string::npos) {
     spdlog::critical("log plot: a path with a quote in it is not supported");

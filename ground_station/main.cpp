@@ -26,6 +26,7 @@
 #include "common/logging.hpp"
 #include "common/printable.hpp"
 #include "common/service_loop.hpp"
+#include "common/shipped_files.hpp"
 #include "ground_station/command_client.hpp"
 #include "ground_station/drone_sessions.hpp"
 #include "ground_station/estimation/target_filter.hpp"
@@ -403,7 +404,7 @@ int main(int argc, char** argv) {
   CLI::App app{"alight ground station: answers drones' camera frames with target states over TCP"};
   app.set_version_flag("--version", ALIGHT_VERSION);
   common::CommonOptions opts;
-  common::add_common_options(app, opts, std::string(ALIGHT_CONFIG_DIR) + "/ground_station.yaml");
+  common::add_common_options(app, opts, common::config_dir() + "/ground_station.yaml");
   bool help_params = false;
   app.add_flag("--help-params", help_params,
                "list every configuration key with its default, unit and range");
@@ -457,8 +458,8 @@ int main(int argc, char** argv) {
   auto* detect_cmd =
       app.add_subcommand("detect", "detect the marker in images and print one JSON line per image");
   ground_station::DetectCommandOptions detect_opts;
-  detect_opts.camera_file = std::string(ALIGHT_CONFIG_DIR) + "/camera_ardrone2_bottom.yaml";
-  detect_opts.layout_file = std::string(ALIGHT_CONFIG_DIR) + "/marker_earuco.yaml";
+  detect_opts.camera_file = common::config_dir() + "/camera_ardrone2_bottom.yaml";
+  detect_opts.layout_file = common::config_dir() + "/marker_earuco.yaml";
   detect_cmd->add_option("--camera", detect_opts.camera_file, "camera calibration (OpenCV YAML)")
       ->capture_default_str();
   detect_cmd->add_option("--layout", detect_opts.layout_file, "marker layout (YAML)")

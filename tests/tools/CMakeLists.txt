@@ -12,3 +12,8 @@ add_test(NAME tools.campaign_stats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOUR
 add_test(NAME tools.campaign_table COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/campaign_table_test.py)
 add_test(NAME tools.alight_help COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/alight_script_test.py)
 add_test(NAME tools.plot_flight COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_flight_test.py)
+if(ALIGHT_BUILD_GROUND)
+  add_test(NAME tools.debian_package
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/package_test.py ${PROJECT_BINARY_DIR})
+  set_tests_properties(tools.debian_package PROPERTIES TIMEOUT 300)
+endif()

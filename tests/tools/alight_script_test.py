@@ -38,7 +38,7 @@ class Help(unittest.TestCase):
             return f.read().split()
 
     def test_each_command_prints_its_help_without_installing_or_building(self):
-        for command in ("test", "build", "cross", "deps", "bench", "fuzz"):
+        for command in ("test", "build", "cross", "deps", "bench", "fuzz", "package"):
             for flag in ("--help", "-h"):
                 with self.subTest(command=command, flag=flag):
                     r = self.run_alight(command, flag)
