@@ -49,6 +49,13 @@ bool within(const V& v, double limit) {
 }
 bool unit(const Eigen::Quaterniond& q) { return q.coeffs().allFinite() && q.norm() > 0.5 && q.norm() < 1.5; }
 
+// States whose setpoint is an aim held over a place or a tracked target, where a steady
+// offset from it is a push to integrate away.
+bool holds_an_aim(State s) {
+  return s == State::kHover || s == State::kTrackOnMocap || s == State::kAlign ||
+         s == State::kDescend || s == State::kTouchdown;
+}
+
 bool not_after(int64_t t, int64_t now) { return seconds(now, t) <= kMaxFutureS; }
 // A sample stamped at t is fresh at now: not older than max_age_s, nor from the future.
 bool fresh(int64_t t, int64_t now, double max_age_s) {
@@ -87,6 +94,13 @@ std::optional<Eigen::Vector4d> FlightCore::target_now(const FlightInputs& in) co
   }
   t[3] = common::wrap_angle(t[3]);
   return t;
+}
+
+double FlightCore::target_lead_s(const FlightInputs& in) const {
+  if (!in.target || !in.target->filter_valid) return 0;
+  const double lead =
+      in.target->prediction_horizon_s - seconds(in.target->capture_time_ns, in.now_ns);
+  return fp_.compensate_latency ? std::max(0.0, lead) : lead;
 }
 
 Eigen::Vector2d FlightCore::target_velocity(const FlightInputs& in) const {
@@ -325,6 +339,10 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
   // kv v / kx (13 cm at paper_moving's 0.15 m/s, a speed of ours).
   Eigen::Vector3d p_d = hold_;
   Eigen::Vector3d v_d = Eigen::Vector3d::Zero();
+  // How far the aim is ahead of the target as it is now: the N-step prediction's lead that
+  // the answer's age has not used up. The integral action aims at the target now, so that it
+  // does not take out the lead the prediction gives the paper's law.
+  Eigen::Vector2d aim_lead = Eigen::Vector2d::Zero();
   double psi_d = hold_psi_;
   bool fly = mission::motors_allowed(state_);
   bool level_descent = false;
@@ -352,18 +370,21 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
       } else if (last_target_) {
         p_d.head<2>() = last_target_->head<2>();
         v_d.head<2>() = target_velocity(in);
+        aim_lead = target_lead_s(in) * v_d.head<2>();
       }
       p_d.z() = std::min(hold_.z(), hover_z);  // at least the hover altitude (z is down)
       break;
     case State::kAlign:
       if (last_target_) p_d.head<2>() = last_target_->head<2>();
       v_d.head<2>() = target_velocity(in);
+      aim_lead = target_lead_s(in) * v_d.head<2>();
       p_d.z() = std::min(hold_.z(), hover_z);  // at least the hover altitude (z is down)
       break;
     case State::kDescend:
     case State::kTouchdown: {
       if (last_target_) p_d.head<2>() = last_target_->head<2>();
       v_d.head<2>() = target_velocity(in);
+      aim_lead = target_lead_s(in) * v_d.head<2>();
       const double touch_z = last_target_ ? last_target_->z() - mp_.touchdown_height_m : 0.0;
       // The descent aims a little below the touchdown height so that it crosses it rather than
       // creeping up to it for ever; Touchdown then holds at the height itself.
@@ -443,9 +464,10 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
     const Eigen::Vector3d v = in.pose->velocity_valid ? in.pose->v_world_body : Eigen::Vector3d::Zero();
     const Eigen::Vector3d a_i(position_integral_.x(), position_integral_.y(), 0);
     cmd = control::position_control(in.pose->p_world_body, v, p_d, v_d, psi_d, c_.position, a_i);
-    // Grown in the air only, and not while the command is limited (it would wind up).
-    if (fp_.position_ki > 0 && state_ != State::kTakingOff && !cmd.saturated) {
-      position_integral_ -= fp_.position_ki * dt * (in.pose->p_world_body - p_d).head<2>();
+    const Eigen::Vector2d error = (in.pose->p_world_body - p_d).head<2>() + aim_lead;
+    if (fp_.position_ki > 0 && holds_an_aim(state_) &&
+        error.norm() < fp_.position_integral_zone_m && !cmd.saturated) {
+      position_integral_ -= fp_.position_ki * dt * error;
       const double n = position_integral_.norm();
       if (n > fp_.position_integral_max_mps2)
         position_integral_ *= fp_.position_integral_max_mps2 / n;

@@ -35,9 +35,14 @@ struct FlightParams {
   // Integral action on the horizontal position error, (m/s^2) per (m s): a steady push (a
   // mocap body defined a degree off the airframe's, a draught) otherwise holds the drone
   // a / kx off its aim. 0, the paper's law, by default. Its share is limited to
-  // position_integral_max_mps2 and is not grown while the command is saturated.
+  // position_integral_max_mps2. It grows only while the drone holds an aim (hover, tracking,
+  // aligning, descending) within position_integral_zone_m of it and the command is not
+  // saturated: chasing a platform, climbing in a search or coming back from a mocap dropout,
+  // the error is the chase's, not a push's, and an integral grown on it overshoots. Over a
+  // target it aims at the target as it is now, not at the prediction's lead (target_lead_s).
   double position_ki = 0;
   double position_integral_max_mps2 = 1.0;
+  double position_integral_zone_m = 0.2;
   bool follow_target_heading = false;
   bool compensate_latency = true;    // move the prediction on by its age, with its velocity
   double ground_height_m = 0.05;     // sonar below this: on the ground
@@ -123,7 +128,9 @@ class FlightCore {
   // A landing in place or after mocap loss that has taken far longer than its height needs.
   double landing_budget_s() const;
   std::optional<Eigen::Vector4d> target_now(const FlightInputs& in) const;  // x y z psi, latency-compensated
-  Eigen::Vector2d target_velocity(const FlightInputs& in) const;            // predicted vx vy, or zero
+  Eigen::Vector2d target_velocity(const FlightInputs& in) const;
+  // Seconds the flown prediction is ahead of the target now (see target_now).
+  double target_lead_s(const FlightInputs& in) const;  // predicted vx vy, or zero
   const TargetMocap* platform_mocap(const FlightInputs& in) const;          // when fresh, else null
 
   control::ControlConfig c_;

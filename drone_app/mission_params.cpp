@@ -72,6 +72,8 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
         .add("position_integral_max_mps2", &F::position_integral_max_mps2,
              f.position_integral_max_mps2, "m/s^2", "the integral's largest share of the command",
              {0.0, 5.0})
+        .add("position_integral_zone_m", &F::position_integral_zone_m, f.position_integral_zone_m,
+             "m", "the integral grows only while the horizontal error is smaller", {0.01, 2.0})
         .add("follow_target_heading", &F::follow_target_heading, f.follow_target_heading, "",
              "turn with the target's heading while landing")
         .add("compensate_latency", &F::compensate_latency, f.compensate_latency, "",
@@ -132,6 +134,7 @@ MissionConfig to_config(const MissionParamsFlat& f) {
   c.flight.mocap_lost_descent_mps = f.mocap_lost_descent_mps;
   c.flight.position_ki = f.position_ki;
   c.flight.position_integral_max_mps2 = f.position_integral_max_mps2;
+  c.flight.position_integral_zone_m = f.position_integral_zone_m;
   return c;
 }
 

@@ -21,7 +21,8 @@ struct MissionParamsFlat {
   double filter_sigma_ok_m, filter_agree_m, trust_sigma_m, descent_pause_error_m,
       descent_pause_view_deg;
   double ground_height_m;
-  double sonar_timeout_s, mocap_lost_descent_mps, position_ki, position_integral_max_mps2;
+  double sonar_timeout_s, mocap_lost_descent_mps, position_ki, position_integral_max_mps2,
+      position_integral_zone_m;
   bool follow_target_heading, compensate_latency;
   bool calibration_flight;
   double calibration_low_m, calibration_high_m, calibration_leg_s, calibration_yaw_deg,

@@ -23,6 +23,7 @@ struct Flight {
   testing::Plant plant;
   FlightCore core{control, mission, flight};
   Eigen::Vector3d target{0.8, -0.4, -0.2};
+  Eigen::Vector2d target_v = Eigen::Vector2d::Zero();  // the platform drives at this, m/s
   int64_t now_ns = 0;
   std::vector<std::pair<State, std::string>> log;
   bool link_up = true;
@@ -54,6 +55,8 @@ struct Flight {
 
   // One 5 ms control cycle, the plant integrated at 1 kHz in between.
   void cycle(bool start = false, bool kill = false, bool abort = false) {
+    target.head<2>() += 0.005 * target_v;
+    plant.platform_xy = target.head<2>();
     FlightInputs in;
     in.now_ns = now_ns;
     in.imu = hal::ImuSample{now_ns, plant.w, mean_specific_force};
@@ -71,8 +74,8 @@ struct Flight {
     in.link_down_s = link_down_s;
     if (platform_mocap) {
       in.moving_platform = true;
-      in.target_mocap = TargetMocap{now_ns, Eigen::Vector4d(target.x(), target.y(), target.z(), 0),
-                                    Eigen::Vector2d::Zero()};
+      in.target_mocap =
+          TargetMocap{now_ns, Eigen::Vector4d(target.x(), target.y(), target.z(), 0), target_v};
     }
     in.start = start;
     in.kill = kill;
@@ -84,8 +87,11 @@ struct Flight {
       t.capture_time_ns = now_ns - 30'000'000;
       t.filter_valid = true;
       t.detected = miss_every == 0 || ++frames % miss_every != 0;
-      t.predicted.head<3>() = target;
+      // The N-step prediction: where the platform is 5 frames after the capture.
       t.prediction_horizon_s = 5.0 / 60;
+      t.predicted.head<3>() = target;
+      t.predicted.head<2>() += (t.prediction_horizon_s - 0.030) * target_v;
+      t.predicted.segment<2>(4) = target_v;
       t.covariance_diag.setConstant(sigma_m * sigma_m);
       in.target = t;
       in.target_received_ns = now_ns;
@@ -254,6 +260,30 @@ TEST(FlightCore, IntegralActionTakesOutASteadyPush) {
       EXPECT_GT(off, 0.10);
     } else {
       EXPECT_LT(off, 0.02);
+    }
+  }
+}
+
+// A platform driving at 0.4 m/s, answered 30 ms after each capture with the prediction 83 ms
+// after it: the aim the paper's law flies to leads the platform by 2 cm, and it lands there
+// (this plant has no drag to trail by). The integral action aims at the platform as it is
+// now, so it takes out that lead rather than holding the drone on it.
+TEST(FlightCore, TheIntegralAimsAtThePlatformNowNotAtThePredictionsLead) {
+  for (const double ki : {0.0, 2.0}) {
+    Flight f;
+    f.flight.position_ki = ki;
+    f.core = FlightCore(f.control, f.mission, f.flight);
+    f.target_v = Eigen::Vector2d(0.4, 0);
+    f.platform_mocap = true;  // tracked on its mocap pose until the filter agrees with it
+    f.cycle(true);
+    for (int k = 0; k < 12000 && f.core.state() != State::kLanded; ++k) f.cycle();
+    ASSERT_EQ(f.core.state(), State::kLanded) << "ki " << ki;
+    const double ahead = f.plant.p.x() - f.target.x();
+    std::printf("ki %.1f: landed %.1f cm ahead of the platform\n", ki, 100 * ahead);
+    if (ki == 0) {
+      EXPECT_NEAR(ahead, (5.0 / 60 - 0.030) * 0.4, 0.005);
+    } else {
+      EXPECT_NEAR(ahead, 0, 0.005);
     }
   }
 }
