@@ -53,12 +53,13 @@ endif()
 
 # `cmake --install` (or the .deb below): the binaries, and under share/alight the files they
 # find from their own path (config/; for `log plot`, tools/plot_log.py and the plotting it
-# shares with the demo); the README beside the licence in the doc directory.
+# shares with the demo); the README and docs/ beside the licence in the doc directory.
 install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/alight/config)
 if(ALIGHT_BUILD_GROUND)
   install(PROGRAMS tools/plot_log.py tools/plot_flight.py DESTINATION ${CMAKE_INSTALL_DATADIR}/alight/tools)
 endif()
 install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 # `cpack -G DEB` in the build directory (./alight package): a Debian package whose
 # dependencies dpkg-shlibdeps reads off the binaries' libraries, plus Debian's python3 and

@@ -39,7 +39,7 @@ runner:                   # how the flight loop drives real hardware (--platform
   # `ground_station calibrate-rig` prints; the simulator honours them too.
   pose_at_stamp: false
   stamp_offset_s: 0.0
-ardrone2:                 # the AR.Drone 2's devices (--platform ardrone2); see the README
+ardrone2:                 # the AR.Drone 2's devices (--platform ardrone2); see docs/lab-guide.md
   gpio_device: /dev/gpio
   navboard_device: /dev/ttyO1
   motor_device: /dev/ttyO0

@@ -2,7 +2,7 @@
 # --set section.key=value; `ground_station --help-params` lists them all with units and ranges.
 link:
   bind_address: 0.0.0.0   # numeric address to listen on
-  port: 6934              # not 5760, ArduPilot SITL's MAVLink port: see the README's Link section
+  port: 6934              # not 5760, ArduPilot SITL's MAVLink port: see docs/design.md, The link
   heartbeat_period_s: 0.1
   peer_timeout_s: 0.5     # a drone silent this long is dropped
 mocap:

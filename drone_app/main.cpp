@@ -422,9 +422,9 @@ int main(int argc, char** argv) {
   app.add_option("--answer-timeout", sim.answer_timeout_s, "sim, lockstep: seconds to wait for one answer")
       ->check(CLI::Range(0.05, 60.0))
       ->capture_default_str();
-  app.add_option("--render-threads", sim.render_threads, "sim: threads drawing the camera's images")
-      ->check(CLI::Range(1, 64))
-      ->capture_default_str();
+  app.add_option("--render-threads", sim.render_threads,
+                 "sim: threads drawing the camera's images (default: one a core)")
+      ->check(CLI::Range(1, 64));
   app.add_option("--record", sim.record_dir,
                  "record every message sent and received, and the mocap, to DIR/drone_app-<time>.alog");
   bool help_params = false;

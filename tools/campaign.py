@@ -1,6 +1,6 @@
 """./alight campaign: N seeds of one scenario in lockstep, several at a time, then the success
 rate and the distribution of the errors; with --all, of every scenario in config/scenarios/,
-and one table of them all (--readme writes it into the README). Each run keeps its own
+and one table of them all (--docs writes it into docs/accuracy.md). Each run keeps its own
 directory under the campaign's."""
 
 import argparse
@@ -159,21 +159,21 @@ def main():
     ap.add_argument("--video", action="store_true", help="keep each run's camera video (large)")
     ap.add_argument("--bin", default=os.path.join(alight_sim.ROOT, "build", "default", "bin"))
     ap.add_argument("--min-landed", type=int, help="exit 1 unless at least this many runs land (of each scenario)")
-    ap.add_argument("--readme", action="store_true", help="with --all: write the table into README.md")
+    ap.add_argument("--docs", action="store_true", help="with --all: write the table into docs/accuracy.md")
     alight_sim.add_set_options(ap)
     a = ap.parse_args()
     if a.runs < 1 or a.jobs < 1:
         ap.error("--runs and --jobs must be at least 1")
-    if a.readme and not a.all:
-        ap.error("--readme needs --all: the README's table has every scenario")
-    if a.readme and (a.drone_set or a.ground_set):
-        ap.error("--readme takes the scenarios as they are: no --set or --ground-set")
-    readme = os.path.join(alight_sim.ROOT, "README.md")
-    if a.readme:
-        with open(readme) as f:
-            readme_text = f.read()
+    if a.docs and not a.all:
+        ap.error("--docs needs --all: the table has every scenario")
+    if a.docs and (a.drone_set or a.ground_set):
+        ap.error("--docs takes the scenarios as they are: no --set or --ground-set")
+    doc = os.path.join(alight_sim.ROOT, campaign_table.DOC)
+    if a.docs:
+        with open(doc) as f:
+            doc_text = f.read()
         try:  # before flying for an hour, not after
-            campaign_table.replace_block(readme_text, "")
+            campaign_table.replace_block(doc_text, "")
         except ValueError as e:
             sys.exit(f"[alight] {e}")
     names = alight_sim.scenario_names() if a.all else [a.scenario]
@@ -208,12 +208,12 @@ def main():
         json.dump({"runs": a.runs, "scenarios": [r for r, _ in entries], "wall_time_s": time.time() - started}, f,
                   indent=2, allow_nan=False)
     print(block)
-    if a.readme:
-        with open(readme) as f:
+    if a.docs:
+        with open(doc) as f:
             text = campaign_table.replace_block(f.read(), block)
-        with open(readme, "w") as f:
+        with open(doc, "w") as f:
             f.write(text)
-        print(f"[alight] the table is in {readme}")
+        print(f"[alight] the table is in {doc}")
     return 1 if failed else 0
 
 

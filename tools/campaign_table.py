@@ -1,8 +1,9 @@
 """The table of `./alight campaign --all`: one row per scenario from each scenario's report
 (campaign.json), the failures under it with the command that replays each, and the block of
-the README that holds it. Pure functions, tested in tests/tools/."""
+the document that holds it (DOC). Pure functions, tested in tests/tools/."""
 
-BEGIN = "<!-- scenario table: written by ./alight campaign --all --readme; do not edit by hand -->"
+DOC = "docs/accuracy.md"
+BEGIN = "<!-- scenario table: written by ./alight campaign --all --docs; do not edit by hand -->"
 END = "<!-- end of scenario table -->"
 
 
@@ -33,7 +34,7 @@ def row(report, description):
 
 def table(entries, setup):
     """entries: (report, description) for each scenario, in order; setup: one sentence on how
-    the figures were made (runs, machine, command). Markdown, between the README's markers."""
+    the figures were made (runs, machine, command). Markdown, between DOC's markers."""
     lines = [BEGIN, "", setup, "",
              "| scenario | landed (95 % interval) | touchdown error median / p95 / p99 / max | touchdown speed (median) "
              "| prediction error, ours: mean x, y (median) | ours: RMS x, y (median) "
@@ -67,7 +68,7 @@ def replace_block(text, block):
     its own markers. Raises ValueError unless both markers appear once, in order."""
     first, last = text.find(BEGIN), text.find(END)
     if first < 0 or last < 0 or text.count(BEGIN) != 1 or text.count(END) != 1 or last < first:
-        raise ValueError("the README has no scenario table block (its two marker lines, once each, in order)")
+        raise ValueError("the document has no scenario table block (its two marker lines, once each, in order)")
     end = last + len(END)
     if text[end:end + 1] == "\n":
         end += 1
@@ -75,7 +76,7 @@ def replace_block(text, block):
 
 
 def scenarios_in_block(text):
-    """The scenario names of the rows in the README's block."""
+    """The scenario names of the rows in the block."""
     first, last = text.find(BEGIN), text.find(END)
     if first < 0 or last < first:
         return []

@@ -26,7 +26,7 @@ import alight_sim  # noqa: E402
 BIN = None
 WORK = None
 
-# The bounds the README states. The paper reports mean prediction errors of 0.18 m (x) and
+# The bounds docs/simulator.md and docs/accuracy.md state. The paper reports mean prediction errors of 0.18 m (x) and
 # -0.06 m (y) on its moving platform; we hold ours to half of that or better.
 STATIC_TOUCHDOWN_M = 0.05
 MOVING_TOUCHDOWN_M = 0.10

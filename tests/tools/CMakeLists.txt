@@ -17,3 +17,8 @@ if(ALIGHT_BUILD_GROUND)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/package_test.py ${PROJECT_BINARY_DIR})
   set_tests_properties(tools.debian_package PROPERTIES TIMEOUT 300)
 endif()
+if(ALIGHT_BUILD_GROUND)
+  add_test(NAME docs.reference
+           COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/gen_reference.py --bin ${PROJECT_BINARY_DIR}/bin --check)
+endif()
+add_test(NAME tools.docs_links COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/docs_links_test.py)

@@ -1,5 +1,5 @@
 """The scenario table of `./alight campaign --all`: its rows from reports (one where no run
-landed among them), the README block it replaces, and the README's own block, which must
+landed among them), the block it replaces, and the documented block, which must
 have a row for every scenario in config/scenarios/."""
 
 import os
@@ -76,12 +76,12 @@ class Block(unittest.TestCase):
             with self.assertRaises(ValueError):
                 campaign_table.replace_block(text, "x")
 
-    def test_the_readme_table_has_every_scenario(self):
-        with open(os.path.join(ROOT, "README.md")) as f:
+    def test_the_documented_table_has_every_scenario(self):
+        with open(os.path.join(ROOT, campaign_table.DOC)) as f:
             text = f.read()
         campaign_table.replace_block(text, "")  # the block is there, once
         self.assertEqual(sorted(campaign_table.scenarios_in_block(text)), alight_sim.scenario_names(),
-                         "the README's scenario table is out of date: ./alight campaign --all --runs 20 --readme")
+                         campaign_table.DOC + "'s scenario table is out of date: ./alight campaign --all --runs 20 --docs")
 
 
 if __name__ == "__main__":

@@ -44,7 +44,8 @@ def main():
                   "./usr/share/alight/config/ground_station.yaml",
                   "./usr/share/alight/config/scenarios/paper_moving.yaml",
                   "./usr/share/alight/tools/plot_log.py", "./usr/share/alight/tools/plot_flight.py",
-                  "./usr/share/doc/alight/README.md", "./usr/share/doc/alight/LICENSE"):
+                  "./usr/share/doc/alight/README.md", "./usr/share/doc/alight/LICENSE",
+                  "./usr/share/doc/alight/docs/lab-guide.md", "./usr/share/doc/alight/docs/reference.md"):
             check(" " + f + "\n" in files, "the package holds " + f)
 
         root = os.path.join(tmp, "root")

@@ -23,8 +23,8 @@ std::array<uint8_t, 5> encode_speed_frame(const std::array<uint16_t, 4>& pwm);
 std::optional<std::array<uint16_t, 4>> decode_speed_frame(const std::array<uint8_t, 5>& frame);
 
 // The motor's static thrust is taken as quadratic in PWM, thrust = max_thrust (pwm / 511)^2;
-// a first guess until a thrust stand measures the drone's own (README). Below min_spin_pwm the
-// motors stall, so a commanded non-zero thrust never goes below it while armed.
+// a first guess until a thrust stand measures the drone's own (docs/lab-guide.md). Below
+// min_spin_pwm the motors stall, so a commanded non-zero thrust never goes below it while armed.
 struct ThrustCurve {
   double max_thrust_n = 1.75;  // one motor at 511
   uint16_t min_spin_pwm = 20;

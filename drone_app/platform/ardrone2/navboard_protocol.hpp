@@ -10,7 +10,7 @@
 // The AR.Drone 2 navigation board's serial protocol (/dev/ttyO1, 460800 8N1): one-byte
 // commands in, a 60-byte little-endian frame out at 200 Hz. Layout from the public
 // reverse-engineering of the board (Perquin; Paparazzi's navdata driver), checked on hardware
-// only by those sources: see the README's AR.Drone 2 section.
+// only by those sources: see docs/lab-guide.md, The AR.Drone 2.
 namespace alight::drone_app::ardrone2 {
 
 inline constexpr uint8_t kNavCmdStart = 0x01;

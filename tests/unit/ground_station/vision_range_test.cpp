@@ -1,7 +1,7 @@
 // Detection range of the eArUco at 320x240 (f = 320 px), camera 0.1 to 4.0 m above the plate,
 // near-nadir views (random heading, tilt up to 5 degrees, offset up to 5 cm), clean and
 // realistic (1 px blur, noise 3). Rates count the frames where the marker is fully in view.
-// Prints the table the README shows.
+// Prints the table docs/accuracy.md shows.
 #include <gtest/gtest.h>
 
 #include <cstdio>
