@@ -146,7 +146,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   // The annotated view of each drone's frames, drawn on the pipelines' worker threads.
   std::unique_ptr<ground_station::VideoSinks> videos;
   if (!serve_opts.video.empty() || serve_opts.view) {
-    videos = std::make_unique<ground_station::VideoSinks>(serve_opts.video, serve_opts.view, 60.0);
+    videos = std::make_unique<ground_station::VideoSinks>(serve_opts.video, serve_opts.view);
   }
   const auto observer_for = [&](const std::string& drone_id) {
     ground_station::SessionPipeline::FrameObserver observer;
@@ -156,8 +156,10 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
                              const protocol::TargetState& a) {
       if (handler.last_gray().size() != static_cast<size_t>(camera.width) * camera.height) return;
       const cv::Mat gray(camera.height, camera.width, CV_8UC1, const_cast<uint8_t*>(handler.last_gray().data()));
-      videos->add(drone_id, ground_station::annotate_frame(gray, handler.last_detections(), a, f,
-                                                           camera, extrinsics));
+      videos->add(
+          drone_id,
+          ground_station::annotate_frame(gray, handler.last_detections(), a, f, camera, extrinsics),
+          f.capture_time_ns);
     };
     return observer;
   };

@@ -2,13 +2,27 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <opencv2/highgui.hpp>
 
 namespace alight::ground_station {
 
-VideoSink::VideoSink(std::string path, bool view, double fps) : path_(std::move(path)), view_(view), fps_(fps) {
+namespace {
+// Frames held to measure the rate before the file is opened: half a second at 60 Hz.
+constexpr size_t kRateFrames = 30;
+}  // namespace
+
+double frame_rate_of(const std::vector<int64_t>& capture_times_ns) {
+  if (capture_times_ns.size() < 2) return 60;
+  const double span_s =
+      static_cast<double>(capture_times_ns.back() - capture_times_ns.front()) * 1e-9;
+  if (!(span_s > 0)) return 60;
+  return std::clamp(static_cast<double>(capture_times_ns.size() - 1) / span_s, 1.0, 240.0);
+}
+
+VideoSink::VideoSink(std::string path, bool view) : path_(std::move(path)), view_(view) {
   if (view_ && !std::getenv("DISPLAY") && !std::getenv("WAYLAND_DISPLAY")) {
     spdlog::warn("video: --view asked for, but there is no display; the video file is still written");
     view_ = false;
@@ -16,6 +30,7 @@ VideoSink::VideoSink(std::string path, bool view, double fps) : path_(std::move(
 }
 
 VideoSink::~VideoSink() {
+  if (!waiting_.empty()) write_waiting();
   if (writer_.isOpened()) {
     writer_.release();
     spdlog::info("video: {} frames written to {}", frames_, path_);
@@ -23,14 +38,27 @@ VideoSink::~VideoSink() {
   if (view_) cv::destroyAllWindows();
 }
 
-void VideoSink::open(const cv::Size& size) {
+void VideoSink::write_waiting() {
+  std::vector<int64_t> stamps;
+  for (const auto& [frame, t] : waiting_) stamps.push_back(t);
+  const double fps = frame_rate_of(stamps);
+  open(waiting_.front().first.size(), fps);
+  if (writer_.isOpened()) {
+    spdlog::info("video: {} at {:.1f} frames a second, from the frames' capture stamps", path_,
+                 fps);
+    for (const auto& [frame, t] : waiting_) writer_.write(frame);
+  }
+  waiting_.clear();
+}
+
+void VideoSink::open(const cv::Size& size, double fps) {
   // An .mp4 is H.264 through OpenCV's FFmpeg backend (a tenth of the MJPEG's size), or MPEG-4
   // part 2 where that FFmpeg has no H.264 encoder; anything else, or an FFmpeg that writes
   // neither, is a Motion-JPEG AVI from OpenCV's own encoder.
   if (path_.ends_with(".mp4")) {
     for (const int fourcc : {cv::VideoWriter::fourcc('a', 'v', 'c', '1'),
                              cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
-      if (writer_.open(path_, cv::CAP_FFMPEG, fourcc, fps_, size)) return;
+      if (writer_.open(path_, cv::CAP_FFMPEG, fourcc, fps, size)) return;
     }
     const std::string avi = path_.substr(0, path_.size() - 4) + ".avi";
     spdlog::warn(
@@ -38,8 +66,7 @@ void VideoSink::open(const cv::Size& size) {
         avi);
     path_ = avi;
   }
-  writer_.open(path_, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps_,
-               size);
+  writer_.open(path_, cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps, size);
   // Quality 75 keeps a minute of 640x480 at about 25 MB rather than 140.
   if (writer_.isOpened()) writer_.set(cv::VIDEOWRITER_PROP_QUALITY, 75);
   if (!writer_.isOpened()) {
@@ -48,10 +75,14 @@ void VideoSink::open(const cv::Size& size) {
   }
 }
 
-void VideoSink::add(const cv::Mat& bgr) {
+void VideoSink::add(const cv::Mat& bgr, int64_t capture_time_ns) {
   if (!path_.empty() && !failed_) {
-    if (!writer_.isOpened()) open(bgr.size());
-    if (writer_.isOpened()) writer_.write(bgr);
+    if (writer_.isOpened()) {
+      writer_.write(bgr);
+    } else {
+      waiting_.emplace_back(bgr.clone(), capture_time_ns);
+      if (waiting_.size() == kRateFrames) write_waiting();
+    }
   }
   if (view_) {
     cv::imshow("alight ground station", bgr);
@@ -70,13 +101,13 @@ VideoSink& VideoSinks::sink(const std::string& drone_id) {
                .string();
   }
   auto& s = sinks_[drone_id];
-  s = std::make_unique<VideoSink>(path, view_ && sinks_.size() == 1, fps_);
+  s = std::make_unique<VideoSink>(path, view_ && sinks_.size() == 1);
   return *s;
 }
 
-void VideoSinks::add(const std::string& drone_id, const cv::Mat& bgr) {
+void VideoSinks::add(const std::string& drone_id, const cv::Mat& bgr, int64_t capture_time_ns) {
   std::lock_guard lock(mu_);
-  sink(drone_id).add(bgr);
+  sink(drone_id).add(bgr, capture_time_ns);
 }
 
 std::string VideoSinks::path_of(const std::string& drone_id) {
