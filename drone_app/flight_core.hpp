@@ -34,13 +34,14 @@ struct FlightParams {
   double descent_pause_view_deg = 0;
   // Integral action on the horizontal position error, (m/s^2) per (m s): a steady push (a
   // mocap body defined a degree off the airframe's, a draught) otherwise holds the drone
-  // a / kx off its aim. 0, the paper's law, by default. Its share is limited to
-  // position_integral_max_mps2. It grows only while the drone holds an aim (hover, tracking,
-  // aligning, descending) within position_integral_zone_m of it and the command is not
-  // saturated: chasing a platform, climbing in a search or coming back from a mocap dropout,
-  // the error is the chase's, not a push's, and an integral grown on it overshoots. Over a
-  // target it aims at the target as it is now, not at the prediction's lead (target_lead_s).
-  double position_ki = 0;
+  // a / kx off its aim. On by default, at 2 (0 is the paper's law), measured on every
+  // scenario in docs/design.md. Its share is limited to position_integral_max_mps2. It grows only
+  // while the drone holds an aim (hover, tracking, aligning, descending) within
+  // position_integral_zone_m of it and the command is not saturated: chasing a platform, climbing
+  // in a search or coming back from a mocap dropout, the error is the chase's, not a push's, and an
+  // integral grown on it overshoots. Over a target it aims at the target as it is now, not at the
+  // prediction's lead (target_lead_s).
+  double position_ki = 2;
   double position_integral_max_mps2 = 1.0;
   double position_integral_zone_m = 0.2;
   bool follow_target_heading = false;

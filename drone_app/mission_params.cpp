@@ -68,7 +68,8 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
              "vertical speed of the level descent after mocap loss (accelerometer and sonar)",
              {0.1, 1.0})
         .add("position_ki", &F::position_ki, f.position_ki, "(m/s^2)/(m s)",
-             "integral action on the horizontal position error (0: the paper's law)", {0.0, 10.0})
+             "integral action on the horizontal position error (0: off, the paper's law)",
+             {0.0, 10.0})
         .add("position_integral_max_mps2", &F::position_integral_max_mps2,
              f.position_integral_max_mps2, "m/s^2", "the integral's largest share of the command",
              {0.0, 5.0})

@@ -584,7 +584,8 @@ class Turning(unittest.TestCase):
     def test_a_platform_circling_at_0_2_rad_s_is_landed_on_with_the_turn_model_and_not_without(self):
         """sharp_turn (1.5 m radius at 0.3 m/s, 12 ms exposure): kf_turning.yaml's coordinated
         turn lands within 5 cm; the same route with kf_agile.yaml's constant velocity, whose
-        prediction trails the curve, does not land before the scenario's time is out."""
+        prediction trails the curve, flown by the paper's law (no integral action, which would
+        take up some of the trail), does not land before the scenario's time is out."""
         path = os.path.join(alight_sim.ROOT, "config", "scenarios", "sharp_turn.yaml")
         s, _ = fly("sharp_turn", path)
         self.assertIsNotNone(s, "no summary")
@@ -596,7 +597,8 @@ class Turning(unittest.TestCase):
         os.makedirs(os.path.dirname(other))
         with open(other, "w") as f:
             f.write(agile)
-        s, _ = fly("sharp_turn_agile", other)
+        s, _ = alight_sim.run_flight(BIN, other, work_dir("sharp_turn_agile"), lockstep=True, video=False,
+                                     drone_args=("--set", "mission.position_ki=0"))
         self.assertIsNotNone(s, "no summary")
         self.assertFalse(s["landed"], s["outcome"])
 
