@@ -12,9 +12,9 @@ add_library(alight_common
   pose_track.cpp
   printable.cpp
   quaternion.cpp
-  shipped_files.cpp
   realtime.cpp
   service_loop.cpp
+  shipped_files.cpp
 )
 add_library(alight::common ALIAS alight_common)
 target_include_directories(alight_common PUBLIC ${PROJECT_SOURCE_DIR})
