@@ -479,12 +479,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   marker_cmd->add_option("--out", marker_opts.out, "output file: .svg, .pdf or .png")->required();
   marker_cmd->add_option("--dpi", marker_opts.dpi, "resolution of a .png")->capture_default_str();
-  std::string papers;
-  for (const auto& name : ground_station::vision::paper_names())
-    papers += (papers.empty() ? "" : ", ") + name;
   marker_cmd
       ->add_option("--paper", marker_opts.paper,
-                   "paper to print on (" + papers +
+                   "paper to print on (" + ground_station::vision::paper_names() +
                        "); a plate larger than the paper is printed in tiles, one page each (.svg "
                        "and .png: one file a page)")
       ->capture_default_str();

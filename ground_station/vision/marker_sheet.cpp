@@ -162,9 +162,9 @@ MarkerSheet tiles(const common::MarkerLayout& layout, const Paper& paper) {
 
 }  // namespace
 
-std::vector<std::string> paper_names() {
-  std::vector<std::string> names{"fit"};
-  for (const auto& p : kPapers) names.emplace_back(p.name);
+std::string paper_names() {
+  std::string names = "fit";
+  for (const auto& p : kPapers) names += std::string(", ") + p.name;
   return names;
 }
 
@@ -186,9 +186,7 @@ MarkerSheet make_marker_sheet(const common::MarkerLayout& layout, const std::str
     if (holds(p.h_mm, p.w_mm)) return whole_page(layout, p.name, p.h_mm, p.w_mm);
     return tiles(layout, p);
   }
-  std::string known;
-  for (const auto& n : paper_names()) known += (known.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown paper '" + paper + "': expected one of " + known);
+  throw std::invalid_argument("unknown paper '" + paper + "': expected one of " + paper_names());
 }
 
 namespace {

@@ -42,9 +42,9 @@ struct MarkerSheet {
   std::vector<SheetPage> pages;
 };
 
-// The paper names --paper takes: ISO A0 to A4, letter, legal; "fit" is the smallest ISO A
-// page that holds the plate whole.
-std::vector<std::string> paper_names();
+// The paper names --paper takes, as a list for a person ("fit, A4, ..."): ISO A0 to A4,
+// letter, legal; "fit" is the smallest ISO A page that holds the plate whole.
+std::string paper_names();
 
 // The layout on one page of the paper when it fits there, else in tiles of it (the
 // orientation that needs fewer pages). Throws std::invalid_argument for an unknown paper.

@@ -264,6 +264,40 @@ TEST(FlightCore, IntegralActionTakesOutASteadyPush) {
   }
 }
 
+// The marker moved 0.5 m while the drone aligns over it (a platform set down elsewhere): the
+// drone flies over, and its integral grows only in the last 0.2 m, not on the whole crossing's
+// error, which is the chase's and not a push's. Grown all the way (the zone opened wide) it
+// carries the drone 16 cm past the new aim; within the zone, 5 cm (the paper's law, which has
+// no integral, stops on it).
+TEST(FlightCore, TheIntegralDoesNotGrowOnTheWayToANewAim) {
+  const auto overshoot = [](double ki, double zone_m) {
+    Flight f;
+    f.flight.position_ki = ki;
+    f.flight.position_integral_zone_m = zone_m;
+    f.core = FlightCore(f.control, f.mission, f.flight);
+    f.cycle(true);
+    for (int k = 0; k < 12000 && f.core.state() != State::kAlign; ++k) f.cycle();
+    EXPECT_EQ(f.core.state(), State::kAlign);
+    f.run_for(0.5);
+    f.target.x() += 0.5;
+    f.plant.platform_xy = f.target.head<2>();
+    double past = 0;
+    for (int k = 0; k < 800; ++k) {
+      f.cycle();
+      past = std::max(past, f.plant.p.x() - f.target.x());
+    }
+    return past;
+  };
+  const double paper = overshoot(0, 0.2), zoned = overshoot(2, 0.2), open = overshoot(2, 100);
+  std::printf(
+      "past the new aim: %.1f cm on the paper's law, %.1f cm with the integral, %.1f cm "
+      "with it grown all the way\n",
+      100 * paper, 100 * zoned, 100 * open);
+  EXPECT_LT(paper, 0.01);
+  EXPECT_LT(zoned, 0.06);
+  EXPECT_LT(zoned, open / 2);
+}
+
 // A platform driving at 0.4 m/s, answered 30 ms after each capture with the prediction 83 ms
 // after it: the aim the paper's law flies to leads the platform by 2 cm, and it lands there
 // (this plant has no drag to trail by). The integral action aims at the platform as it is
