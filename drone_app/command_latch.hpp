@@ -2,6 +2,8 @@
 
 #include <atomic>
 #include <mutex>
+#include <string>
+#include <string_view>
 #include <utility>
 
 #include "protocol/messages.hpp"
@@ -18,8 +20,10 @@ class CommandLatch {
     bool start = false, land = false, abort = false;
   };
 
-  // From the link's thread: records the command; the acknowledgement to send back.
-  protocol::CommandAck accept(const protocol::Command& c) {
+  // From the link's thread: records the command; the acknowledgement to send back. A start
+  // is refused, saying why, when start_refused is not empty (the drone cannot arm now): taken
+  // and dropped by the mission instead, it would be acknowledged and never flown.
+  protocol::CommandAck accept(const protocol::Command& c, std::string_view start_refused = {}) {
     protocol::CommandAck ack;
     ack.command_id = c.command_id;
     ack.kind = c.kind;
@@ -32,6 +36,11 @@ class CommandLatch {
     if (kill_) {
       ack.accepted = false;
       ack.reason = "the motors were killed: restart drone_app to fly again";
+      return ack;
+    }
+    if (c.kind == protocol::CommandKind::kStartMission && !start_refused.empty()) {
+      ack.accepted = false;
+      ack.reason = "cannot start: " + std::string(start_refused);
       return ack;
     }
     std::lock_guard lock(mu_);

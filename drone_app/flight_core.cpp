@@ -301,6 +301,11 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
   }
   track_vertical_speed(in, pose_fresh, sonar_fresh, dt);
   const auto m = mission_inputs(in, pose_fresh, sonar_fresh, dt);
+  out.not_ready = !m.mocap_fresh  ? "no fresh mocap pose of the drone"
+                  : !m.link_up    ? "the ground station link is down"
+                  : !in.imu       ? "no IMU sample"
+                  : m.motor_fault ? "the motors report a fault"
+                                  : "";
   if (const auto t = mission::next(state_, m, mp_)) {
     if (t->to == State::kSearch) ++search_tries_;
     if (t->to == State::kAlign || t->to == State::kDescend) search_tries_ = 0;

@@ -99,6 +99,8 @@ struct FlightOutputs {
   // can do) and was ignored, or the command came out non-finite and was replaced by the level
   // descent: why, for the runner's log.
   std::string_view fault;
+  // Empty when a start would arm this cycle; else what stops it, for the operator.
+  std::string_view not_ready;
 };
 
 // The flight application's pure step: estimator, mission, setpoints, laws and

@@ -55,17 +55,25 @@ void FlightRunner::on_command(const protocol::Command& c) {
   // A kill goes ahead of everything: the motors stop here, on the link's thread, this instant,
   // and cannot be armed again whatever the loop is in the middle of.
   if (c.kind == protocol::CommandKind::kKill) hw_.motors.kill();
-  link_.send(commands_.accept(c));
+  link_.send(commands_.accept(c, start_refused()));
 }
 
 void FlightRunner::on_link(bool up) {
   if (link_up_.exchange(up) && !up) link_down_since_ns_ = hw_.clock.now().count();
 }
 
-void FlightRunner::start_mission() {
+protocol::CommandAck FlightRunner::start_mission() {
   protocol::Command start;
   start.kind = protocol::CommandKind::kStartMission;
-  commands_.accept(start);
+  return commands_.accept(start, start_refused());
+}
+
+std::string FlightRunner::start_refused() const {
+  const auto state = state_.load();
+  if (state != mission::State::kIdle)
+    return fmt::format("the mission is under way ({})", mission::name(state));
+  std::lock_guard lock(mu_);
+  return std::string(not_ready_);
 }
 
 Eigen::Vector3d FlightRunner::setpoint() const {
@@ -153,6 +161,8 @@ void FlightRunner::control_loop() {
     loop_stats_ = stats;
     battery_ = in.battery;
     setpoint_ = out.p_d;
+    not_ready_ = out.not_ready;
+    if (in.start && out.state == mission::State::kIdle) start_dropped_ = out.not_ready;
     if (!out.fault.empty()) {
       ++faults_;
       last_fault_ = out.fault;
@@ -193,6 +203,11 @@ void FlightRunner::report_loop() {
                      faults_ - faults_reported, last_fault_);
         faults_reported = faults_;
         last_fault_report = hw_.clock.now();
+      }
+      // A start accepted a cycle before the drone stopped being ready to arm.
+      if (!start_dropped_.empty()) {
+        spdlog::warn("mission: the start command was not taken: {}", start_dropped_);
+        start_dropped_ = {};
       }
     }
     for (size_t i = 0; i < n; ++i) {

@@ -58,9 +58,12 @@ class FlightRunner {
   void on_transition(std::function<void(int64_t time_ns, const mission::Transition&)> sink) {
     transition_sink_ = std::move(sink);
   }
-  // The platform's own start (the simulator's operator), latched as a start command is,
-  // with no one to answer.
-  void start_mission();
+  // The platform's own start (the simulator's operator), taken or refused as a start command
+  // is: the acknowledgement, with no one to send it to.
+  protocol::CommandAck start_mission();
+  // Empty when a start would be taken now; else why not (the loop's last cycle: a pose, the
+  // link, the IMU or the motors missing, or the mission already under way).
+  std::string start_refused() const;
 
   // From the link's thread.
   void on_target(const protocol::TargetState& t);
@@ -115,6 +118,10 @@ class FlightRunner {
   // logs them at most once a second.
   uint64_t faults_ = 0;
   std::string_view last_fault_;
+  // What stopped the drone from arming at the loop's last cycle (FlightOutputs::not_ready),
+  // and at the last cycle that took a start and stayed idle; guarded by mu_.
+  std::string_view not_ready_ = "the control loop has not run yet";
+  std::string_view start_dropped_;
   std::string last_reason_ = "start-up";  // the reporter's
   std::function<void(int64_t, const mission::Transition&)> transition_sink_;
   // The loop's poses, for the camera thread to pair its images with (pose_at_stamp).

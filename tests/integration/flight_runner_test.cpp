@@ -14,6 +14,7 @@
 #include <map>
 #include <mutex>
 #include <new>
+#include <string>
 #include <thread>
 
 #include "../unit/drone_app/rigid_body_plant.hpp"
@@ -52,6 +53,7 @@ struct World {
   int64_t t_ns = 0;
   int disarms = 0;
   bool armed = false, killed = false;
+  bool pose_lost = false;  // the drone's body out of the mocap's sight
   // Holds the control loop inside its IMU read while set: a cycle that overruns for as long
   // as a test wants.
   std::mutex gate_mu;
@@ -135,6 +137,7 @@ struct FakePose final : hal::PoseSource {
   std::optional<hal::PoseSample> latest() override {
     std::lock_guard l(w.mu);
     w.advance();
+    if (w.pose_lost) return std::nullopt;
     w.poses_given.push_back({w.t_ns, w.plant.p, w.plant.q, w.plant.v, true});
     return w.poses_given.back();
   }
@@ -276,6 +279,9 @@ struct Rig {
     dthread = std::thread([this] { dio.run(); });
     runner->start();
     EXPECT_TRUE(eventually([&] { return drone_id != 0 && client->connected(); }));
+    // The link is up a moment before the runner hears so: a start before that is refused.
+    EXPECT_TRUE(eventually([&] { return runner->start_refused().empty(); }))
+        << runner->start_refused();
   }
   ~Rig() {
     release();
@@ -318,7 +324,7 @@ struct Rig {
 TEST(FlightRunner, TheLastTransitionsAreHandedOverWhenItStopsAtOnce) {
   Rig rig;
   auto& runner = *rig.runner;
-  runner.start_mission();
+  ASSERT_TRUE(runner.start_mission().accepted);
   ASSERT_TRUE(eventually([&] { return runner.state() == mission::State::kTakingOff; }));
   runner.on_command(protocol::Command{7, protocol::CommandKind::kKill, ""});
   ASSERT_TRUE(eventually([&] { return runner.state() == mission::State::kKill; }));
@@ -338,7 +344,7 @@ TEST(FlightRunner, WithPoseAtStampEachImageGoesWithThePoseOfItsInstant) {
   rp.pose_at_stamp = true;
   rp.stamp_offset_s = 0.03;
   Rig rig(rp);
-  rig.runner->start_mission();
+  ASSERT_TRUE(rig.runner->start_mission().accepted);
   // Until the images' poses have climbed a few centimetres.
   ASSERT_TRUE(eventually(
       [&] {
@@ -375,6 +381,47 @@ TEST(FlightRunner, WithPoseAtStampEachImageGoesWithThePoseOfItsInstant) {
   }
   EXPECT_GT(checked, 40);
   EXPECT_GT(climbed, 0.05) << "the drone did not move: the poses would agree whichever was sent";
+}
+
+// A start the drone cannot fly is refused over the link with the reason (before, it was
+// acknowledged as queued and the mission dropped it: the drone sat idle and no one said why).
+TEST(FlightRunner, AStartTheDroneCannotFlyIsRefusedOverTheLinkSayingWhy) {
+  Rig rig;
+  auto& runner = *rig.runner;
+  const auto refused_with = [&](uint32_t id, const std::string& reason_start) {
+    rig.command(id, protocol::CommandKind::kStartMission);
+    EXPECT_TRUE(eventually([&] { return rig.ack(id).has_value(); })) << id;
+    const auto ack = rig.ack(id);
+    ASSERT_TRUE(ack) << id;
+    EXPECT_FALSE(ack->accepted) << id;
+    EXPECT_EQ(ack->reason.rfind("cannot start: " + reason_start, 0), 0u) << ack->reason;
+  };
+  {
+    std::lock_guard l(rig.world.mu);
+    rig.world.pose_lost = true;
+  }
+  ASSERT_TRUE(eventually([&] {
+    return runner.start_refused() == "no fresh mocap pose of the drone";
+  })) << runner.start_refused();
+  refused_with(1, "no fresh mocap pose of the drone");
+  {
+    std::lock_guard l(rig.world.mu);
+    rig.world.pose_lost = false;
+  }
+  runner.on_link(false);
+  ASSERT_TRUE(eventually([&] {
+    return runner.start_refused() == "the ground station link is down";
+  })) << runner.start_refused();
+  refused_with(2, "the ground station link is down");
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(runner.state(), mission::State::kIdle);
+  runner.on_link(true);
+  ASSERT_TRUE(eventually([&] { return runner.start_refused().empty(); })) << runner.start_refused();
+  rig.command(3, protocol::CommandKind::kStartMission);
+  ASSERT_TRUE(eventually([&] { return rig.ack(3).has_value(); }));
+  EXPECT_TRUE(rig.ack(3)->accepted) << rig.ack(3)->reason;
+  ASSERT_TRUE(eventually([&] { return runner.state() == mission::State::kTakingOff; }));
+  refused_with(4, "the mission is under way (");
 }
 
 TEST(FlightRunner, FliesAWholeLandingOverTheRealLinkAndObeysAKill) {

@@ -399,9 +399,9 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
         if (last_echo) altimeter_.put(*last_echo);
         battery_.put(battery);
         take_runner_events();
+        // The operator presses start until the drone takes it, as one would at a refusal.
         if (!started && t >= sc_.start_after_s && runner_->state() == State::kIdle &&
-            drone_pose_->latest() && link_up) {
-          runner_->start_mission();
+            drone_pose_->latest() && link_up && runner_->start_mission().accepted) {
           started = true;
           report_.set_start(t);
         }

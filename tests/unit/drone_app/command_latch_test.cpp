@@ -42,5 +42,22 @@ TEST(CommandLatch, AfterAKillNothingElseIsAcceptedAndTheOperatorIsToldWhy) {
   EXPECT_TRUE(latch.killed());
 }
 
+// A start the drone cannot fly now is refused with the reason, not acknowledged and then
+// dropped by the mission; the other commands do not depend on it.
+TEST(CommandLatch, AStartTheDroneCannotFlyIsRefusedSayingWhy) {
+  CommandLatch latch;
+  const auto ack =
+      latch.accept({5, CommandKind::kStartMission, ""}, "no fresh mocap pose of the drone");
+  EXPECT_FALSE(ack.accepted);
+  EXPECT_EQ(ack.reason, "cannot start: no fresh mocap pose of the drone");
+  EXPECT_TRUE(
+      latch.accept({6, CommandKind::kAbort, ""}, "no fresh mocap pose of the drone").accepted);
+  const auto taken = latch.take();
+  EXPECT_FALSE(taken.start);
+  EXPECT_TRUE(taken.abort);
+  EXPECT_TRUE(latch.accept({7, CommandKind::kStartMission, ""}, "").accepted);
+  EXPECT_TRUE(latch.take().start);
+}
+
 }  // namespace
 }  // namespace alight::drone_app
