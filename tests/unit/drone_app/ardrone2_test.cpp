@@ -439,10 +439,11 @@ struct BoardOnPty {
   alight::common::SteadyClock clock;
   std::unique_ptr<MotorBoard> motors;
   std::string init_error = "no pseudo-terminal";
-  BoardOnPty() {
+  explicit BoardOnPty(double command_timeout_s = MotorSafetyParams{}.command_timeout_s) {
     if (pty.slave.empty()) return;
     MotorBoardParams p;
     p.device = pty.slave;
+    p.safety.command_timeout_s = command_timeout_s;
     motors = std::make_unique<MotorBoard>(p, clock, gpio, imu);
     std::atomic<int> answered{0};
     std::thread controllers([&] { run_controllers(pty, gpio, answered); });
@@ -457,9 +458,11 @@ struct BoardOnPty {
 // Between each disarm and the re-arm the test writes a marker into the same line, so the
 // stream shows what the board wrote in that interval. 3000 stops under a loop that commands
 // without pause: a command that skips the armed check fails every time; the narrow window of
-// a check made outside the write lock (the bug this guards) shows only now and then.
+// a check made outside the write lock (the bug this guards) shows only now and then. The
+// watchdog's deadline is 5 s here, not 50 ms: this is not its test, and under QEMU on a loaded
+// machine the commanding thread can be off the CPU for longer than 50 ms.
 TEST(MotorBoard, NoSpeedFrameIsWrittenBetweenADisarmFromAnotherThreadAndTheNextArm) {
-  BoardOnPty board;
+  BoardOnPty board(5.0);
   ASSERT_EQ(board.init_error, "");
   auto& pty = board.pty;
   auto& motors = *board.motors;
@@ -479,11 +482,13 @@ TEST(MotorBoard, NoSpeedFrameIsWrittenBetweenADisarmFromAnotherThreadAndTheNextA
     while (commanding) motors.command({1.0, 1.0, 1.0, 1.0});
   });
   constexpr int kRounds = 3000;
-  for (int round = 0; round < kRounds; ++round) {
+  int rounds = 0;  // the threads are joined before any assertion ends the test
+  bool written = true, armed = true;
+  for (; rounds < kRounds && written && armed; ++rounds) {
     std::this_thread::sleep_for(std::chrono::microseconds(20));
     motors.disarm();
-    ASSERT_EQ(::write(marker_fd, marker.data(), marker.size()), 5);
-    ASSERT_TRUE(motors.arm());
+    written = ::write(marker_fd, marker.data(), marker.size()) == 5;
+    armed = motors.arm();
   }
   commanding = false;
   loop.join();
@@ -492,6 +497,8 @@ TEST(MotorBoard, NoSpeedFrameIsWrittenBetweenADisarmFromAnotherThreadAndTheNextA
   reading = false;
   reader.join();
   ::close(marker_fd);
+  ASSERT_TRUE(written) << "round " << rounds;
+  ASSERT_TRUE(armed) << "round " << rounds << ": " << motors.fault_reason();
   ASSERT_EQ(bytes.size() % 5, 0u);
   const std::vector<uint8_t> stop{0x20, 0, 0, 0, 0};
   int markers = 0, speed_after_stop = 0;
