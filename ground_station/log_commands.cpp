@@ -480,7 +480,9 @@ int run_tune(const TuneOptions& o) {
                      "drone's telemetry (a ground_station --record log of a flight with mocap)");
     return 1;
   }
-  const std::string out = o.out.empty() ? common::config_path("kf_tuned.yaml") : o.out;
+  // The working directory's, not config/'s: an installed copy's config/ is the system's, and
+  // --kf reads a preset from the working directory first.
+  const std::string out = o.out.empty() ? "kf_tuned.yaml" : o.out;
   if (std::filesystem::exists(out) && !o.force) {
     spdlog::critical("{} exists: give --force to replace it, or --out another file", out);
     return 2;

@@ -35,7 +35,7 @@ struct TuneOptions {
   double holdout = 0.3;
   int max_evals = 400;
   int jobs = 0;
-  std::string out;      // empty: config/kf_tuned.yaml
+  std::string out;      // empty: kf_tuned.yaml in the working directory
   bool force = false;   // overwrite out
   std::string json;
 };

@@ -569,7 +569,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   tune_cmd->add_option("--jobs", tune.jobs, "threads (default: every core)")->check(CLI::Range(0, 256));
-  tune_cmd->add_option("--out", tune.out, "the preset to write (default: config/kf_tuned.yaml)");
+  tune_cmd->add_option("--out", tune.out,
+                       "the preset to write (default: kf_tuned.yaml in the working directory)");
   tune_cmd->add_flag("--force", tune.force, "replace --out if it exists");
   tune_cmd->add_option("--json", tune.json, "also write the figures to this JSON file");
   auto* rig_cmd =

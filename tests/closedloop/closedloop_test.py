@@ -153,6 +153,14 @@ class Recorder(unittest.TestCase):
                            capture_output=True, text=True, timeout=120)
         self.assertEqual(r.returncode, 2, "an existing preset is not replaced without --force")
         self.assertIn("--force", r.stderr + r.stdout)
+        # Without --out, into the working directory: an installed copy's config/ is the system's.
+        here = os.path.join(d, "here")
+        os.makedirs(here)
+        r = subprocess.run([os.path.join(BIN, "ground_station"), "tune", ground[0], "--kf", bad, "--max-evals", "20"],
+                           capture_output=True, text=True, timeout=120, cwd=here)
+        self.assertEqual(r.returncode, 0, r.stderr)
+        self.assertTrue(os.path.isfile(os.path.join(here, "kf_tuned.yaml")), os.listdir(here))
+        self.assertFalse(os.path.exists(os.path.join(ROOT, "config", "kf_tuned.yaml")))
 
         # Cut the log mid-record, as a crash would: what is whole still reads and replays.
         with open(ground[0], "rb") as f:
