@@ -15,6 +15,9 @@ mission:
   align_error_m: 0.10       # aligned when this close to the predicted target, horizontally
   descent_rate_mps: 0.2     # ours: slow, to keep the images sharp (the paper gives no rate)
   touchdown_height_m: 0.15  # ours: the paper stops at "a constant height small enough" (section V)
+  # true: from the touchdown height, descend onto the plate and stop the motors on contact
+  # rather than dropping from that height (docs/design.md has what it changes).
+  land_on_contact: false
   link_lost_land_after_s: 5.0
   # true: before landing, fly the calibration pattern over the static marker and record it for
   # ground_station calibrate-rig (the mission.calibration_* keys shape the pattern).

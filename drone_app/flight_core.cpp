@@ -33,6 +33,16 @@ constexpr double kDescentIntegralGain = 2.0;
 constexpr double kDescentMaxAccel = 4.0;
 // Without any vertical speed (none from mocap before the loss, no sonar): a little under hover.
 constexpr double kBlindDescentThrust = 0.97;
+// Landing on contact: the descent goes on to this far below the plate the estimate gives, so
+// that it reaches a plate a little lower than estimated but does not chase the floor past a
+// plate it has missed.
+constexpr double kContactBelowPlateM = 0.10;
+// Contact, as PX4's land detector has it: pushing down on nothing less than its weight, the
+// accelerometer reading gravity (a drone in the air at that thrust reads less), not moving up
+// or down, for a moment. Descending at 0.2 m/s with the setpoint going on below, a drone held
+// up by the plate commands under 0.9 of its hover thrust at once; one in the air reads 1 m/s^2
+// or more under g at that thrust.
+constexpr control::LandDetector::Params kContact{0.92, 0.15, 0.6, 0.5, 0.15};
 
 // Seconds from a to b; in doubles, so that no pair of stamps can overflow.
 double seconds(int64_t a, int64_t b) { return (static_cast<double>(b) - static_cast<double>(a)) * 1e-9; }
@@ -76,8 +86,14 @@ bool usable(const protocol::TargetState& t) {
 bool usable(const TargetMocap& m) { return within(m.pose, kMaxPositionM) && within(m.v, kMaxSpeedMps); }
 }  // namespace
 
-FlightCore::FlightCore(const control::ControlConfig& control, const mission::Params& mission, const FlightParams& flight)
-    : c_(control), mp_(mission), fp_(flight), estimator_(control.estimator), mixer_(control.mixer) {}
+FlightCore::FlightCore(const control::ControlConfig& control, const mission::Params& mission,
+                       const FlightParams& flight)
+    : c_(control),
+      mp_(mission),
+      fp_(flight),
+      estimator_(control.estimator),
+      mixer_(control.mixer),
+      contact_(kContact) {}
 
 std::optional<Eigen::Vector4d> FlightCore::target_now(const FlightInputs& in) const {
   if (!in.target || !in.target->filter_valid) return std::nullopt;
@@ -179,6 +195,15 @@ const FlightInputs& FlightCore::usable(const FlightInputs& raw, std::string_view
 
 void FlightCore::track_vertical_speed(const FlightInputs& in, bool pose_fresh, bool sonar_fresh, double dt) {
   if (pose_fresh && in.pose->velocity_valid) vz_.reset(in.pose->v_world_body.z());
+  if (state_ == State::kTouchdown && mp_.land_on_contact && in.imu) {
+    control::LandDetector::Sample s;
+    s.thrust_fraction = thrust_fraction_;
+    s.vz_known = pose_fresh && in.pose->velocity_valid;
+    s.vz_mps = s.vz_known ? in.pose->v_world_body.z() : 0;
+    s.specific_force = in.imu->accel.norm();
+    s.rate_rad_s = in.imu->gyro.norm();
+    contact_.update(s, dt);
+  }
   // The rest is needed only where a landing in place looks for the ground, and costs time the
   // emulated AR.Drone 2 loop does not have to spare.
   if (state_ != State::kLandInPlace && state_ != State::kMocapLost) return;
@@ -273,6 +298,7 @@ mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fre
   const bool near = sonar_fresh ? in.altitude->height_m < fp_.ground_height_m : pose_fresh && m.altitude_m < fp_.ground_height_m;
   const bool still = !vz_.valid() || std::abs(vz_.vz()) < land_.params().max_vz_mps;
   m.on_ground = (near && still) || land_.landed();
+  m.contact = contact_.landed();
   m.search_tries = search_tries_;
   m.numeric_fault = numeric_fault_;
   m.landing_overdue = (state_ == State::kLandInPlace || state_ == State::kMocapLost) && time_in_state_s_ > landing_budget_s_;
@@ -313,6 +339,7 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
     time_in_state_s_ = 0;
     out.transition = t;
     land_.reset();
+    contact_.reset();
     descent_integral_ = 0;
     if (state_ == State::kLandInPlace || state_ == State::kMocapLost) landing_budget_s_ = landing_budget_s();
     // Each state starts from where the drone is.
@@ -403,9 +430,19 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
       const double rate = horizontal_error_m_ <= fp_.descent_pause_error_m
                               ? view_share * fp_.descent_rate_mps
                               : 0.0;
-      setpoint_.z() = state_ == State::kTouchdown ? floor_z : std::min(floor_z, setpoint_.z() + rate * dt);
+      if (state_ == State::kTouchdown && mp_.land_on_contact) {
+        // On down at the descent's rate, whatever the error: the marker may leave the view
+        // this close, and the last few centimetres fly on the prediction.
+        const double plate_z =
+            last_target_ ? last_target_->z() + kContactBelowPlateM : setpoint_.z();
+        setpoint_.z() = std::min(plate_z, setpoint_.z() + fp_.descent_rate_mps * dt);
+        if (setpoint_.z() < plate_z) v_d.z() = fp_.descent_rate_mps;
+      } else {
+        setpoint_.z() =
+            state_ == State::kTouchdown ? floor_z : std::min(floor_z, setpoint_.z() + rate * dt);
+        if (state_ == State::kDescend && setpoint_.z() < floor_z) v_d.z() = rate;
+      }
       p_d.z() = setpoint_.z();
-      if (state_ == State::kDescend && setpoint_.z() < floor_z) v_d.z() = rate;
       break;
     }
     case State::kCalibrate: {

@@ -161,6 +161,7 @@ class FlightCore {
   FlightInputs scratch_;
   control::VerticalSpeedEstimator vz_;
   control::LandDetector land_;
+  control::LandDetector contact_;  // Touchdown's, landing on contact
   double thrust_fraction_ = 0;  // last cycle's thrust over the hover thrust
   bool numeric_fault_ = false;  // last cycle's command was not finite
   double descent_integral_ = 0;  // MocapLost's descent: m/s^2

@@ -92,7 +92,13 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
              m.calibration.yaw_rad / common::kRadPerDeg, "deg", "its yaw sweep's amplitude",
              {0.0, 90.0})
         .add("calibration_side_m", &F::calibration_side_m, m.calibration.side_m, "m",
-             "its sideways moves' amplitude on each axis", {0.0, 1.0});
+             "its sideways moves' amplitude on each axis", {0.0, 1.0})
+        .add("land_on_contact", &F::land_on_contact, m.land_on_contact, "",
+             "from the touchdown height, descend onto the plate and stop the motors on contact "
+             "(thrust, accelerometer and vertical speed), instead of at that height")
+        .add("contact_timeout_s", &F::contact_timeout_s, m.contact_timeout_s, "s",
+             "landing on contact: stop the motors after this long in Touchdown all the same",
+             {0.5, 30.0});
     t.require("touchdown_height_m", [](const F& f) { return f.touchdown_height_m < f.hover_altitude_m; },
               "less than hover_altitude_m");
     return t;
@@ -116,7 +122,9 @@ MissionConfig to_config(const MissionParamsFlat& f) {
                f.track_min_s,
                f.calibration_flight,
                {f.calibration_low_m, f.calibration_high_m, f.calibration_leg_s,
-                f.calibration_yaw_deg * common::kRadPerDeg, f.calibration_side_m}};
+                f.calibration_yaw_deg * common::kRadPerDeg, f.calibration_side_m},
+               f.land_on_contact,
+               f.contact_timeout_s};
   c.flight.climb_rate_mps = f.climb_rate_mps;
   c.flight.descent_rate_mps = f.descent_rate_mps;
   c.flight.land_in_place_rate_mps = f.land_in_place_rate_mps;

@@ -27,6 +27,8 @@ struct MissionParamsFlat {
   bool calibration_flight;
   double calibration_low_m, calibration_high_m, calibration_leg_s, calibration_yaw_deg,
       calibration_side_m;
+  bool land_on_contact;
+  double contact_timeout_s;
 };
 
 const common::ParamTable<MissionParamsFlat>& mission_param_table();

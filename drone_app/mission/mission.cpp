@@ -152,8 +152,18 @@ constexpr Row kRows[] = {
      },
      S::kTouchdown, "at touchdown height"},
     {in<S::kTouchdown>,
-     [](S, const Inputs& i, const Params& p) { return i.time_in_state_s >= p.touchdown_hold_s; },
+     [](S, const Inputs& i, const Params& p) {
+       return !p.land_on_contact && i.time_in_state_s >= p.touchdown_hold_s;
+     },
      S::kLanded, "touchdown: motors stopped"},
+    {in<S::kTouchdown>,
+     [](S, const Inputs& i, const Params& p) { return p.land_on_contact && i.contact; }, S::kLanded,
+     "contact with the plate: motors stopped"},
+    {in<S::kTouchdown>,
+     [](S, const Inputs& i, const Params& p) {
+       return p.land_on_contact && i.time_in_state_s >= p.contact_timeout_s;
+     },
+     S::kLanded, "no contact felt in time: motors stopped"},
 };
 
 }  // namespace

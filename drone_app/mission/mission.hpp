@@ -20,7 +20,8 @@ enum class State : uint8_t {
   kTrackOnMocap,  // moving platform: following its mocap pose while the filter converges
   kAlign,         // over the predicted target at hover altitude, until aligned long enough
   kDescend,       // z_d falls at the configured rate, x and y on the prediction
-  kTouchdown,     // a small constant height over the platform, then motors stop
+  kTouchdown,     // a small constant height over the platform, then motors stop; or, landing
+                  // on contact, on down until the plate holds the drone
   kLanded,        // motors stopped on the platform
   kTargetLost,    // failsafe: holding on the last prediction
   kSearch,        // failsafe: climbing to widen the view
@@ -55,6 +56,7 @@ struct Inputs {
   double horizontal_error_m = 1e9;  // to the predicted target
   double aligned_for_s = 0;         // time the error has stayed under align_error_m
   bool on_ground = true;            // contact: a fresh sonar echo at its minimum, or at rest at low thrust
+  bool contact = false;  // in Touchdown, landing on contact: the plate holds the drone up
   int search_tries = 0;             // climbs done since the target was lost
   bool numeric_fault = false;       // the last command was not finite and was replaced
   bool landing_overdue = false;     // a landing in place has lasted far longer than its height needs
@@ -76,6 +78,11 @@ struct Params {
   // Before the landing, the calibration pattern over a static marker, once it is in view.
   bool calibration_flight = false;
   CalibrationPattern calibration;
+  // Touchdown goes on down onto the plate and stops the motors on contact, instead of at
+  // touchdown_height_m over it: the drop is gone. Without a contact felt in contact_timeout_s
+  // the motors stop all the same.
+  bool land_on_contact = false;
+  double contact_timeout_s = 3.0;
 };
 
 struct Transition {

@@ -573,6 +573,71 @@ TEST(FlightCore, ANonFiniteCommandIsFlownAsTheLevelDescent) {
   EXPECT_EQ(out.transition->reason, "non-finite flight command: descending level");
 }
 
+// Landing on contact: from the touchdown height the drone goes on down onto the plate at the
+// descent's rate and stops its motors once the plate holds it up, instead of stopping them
+// 15 cm over the plate and dropping (1.7 m/s).
+TEST(FlightCore, LandingOnContactTouchesDownAtTheDescentsRate) {
+  for (const bool on_contact : {false, true}) {
+    Flight f;
+    f.mission.land_on_contact = on_contact;
+    f.core = FlightCore(f.control, f.mission, f.flight);
+    f.cycle(true);
+    double stopped_in_contact_for = -1, in_contact_s = 0;
+    for (int k = 0; k < 12000 && f.core.state() != State::kLanded; ++k) {
+      f.cycle();
+      in_contact_s = f.plant.contact ? in_contact_s + 0.005 : 0;
+      if (f.core.state() == State::kLanded)
+        stopped_in_contact_for = f.plant.contact ? in_contact_s : -1;
+    }
+    ASSERT_EQ(f.core.state(), State::kLanded) << (on_contact ? "on contact" : "at the height");
+    EXPECT_EQ(f.log.back().second,
+              on_contact ? "contact with the plate: motors stopped" : "touchdown: motors stopped");
+    f.run_for(1);
+    EXPECT_TRUE(f.plant.contact);
+    EXPECT_NEAR(f.plant.p.z(), f.target.z(), 1e-9);
+    const double err = (f.plant.p.head<2>() - f.target.head<2>()).norm();
+    std::printf("%s: touchdown at %.2f m/s, %.1f cm off; motors stopped %.2f s into the contact\n",
+                on_contact ? "on contact" : "at the height", f.touchdown_speed, 100 * err,
+                stopped_in_contact_for);
+    EXPECT_LT(err, 0.05);
+    if (on_contact) {
+      EXPECT_LT(f.touchdown_speed, 0.3);
+      EXPECT_GT(stopped_in_contact_for, 0.1) << "stopped before the plate held it";
+      EXPECT_LT(stopped_in_contact_for, 0.5);
+    } else {
+      EXPECT_GT(f.touchdown_speed, 1.2);
+    }
+  }
+}
+
+// What is not contact, landing on contact: a plate 20 cm lower than the station's estimate
+// (the descent stops 10 cm under the estimate, 10 cm over the plate, and holds at hover
+// thrust), and a drone held up in Touchdown by a push its accelerometer does not feel (at 0.85
+// of hover thrust, not moving: the accelerometer reads 1.5 m/s^2 under g, which a drone resting
+// on a plate does not). Either way the motors stop at the timeout and not before; the second
+// stops at once without the accelerometer's part of the rule (checked).
+TEST(FlightCore, LandingOnContactFeelsNoContactInTheAir) {
+  for (const bool pushed : {false, true}) {
+    Flight f;
+    f.mission.land_on_contact = true;
+    f.core = FlightCore(f.control, f.mission, f.flight);
+    if (!pushed) f.plant.platform_z = f.target.z() + 0.2;
+    f.cycle(true);
+    double touchdown_s = -1, t = 0;
+    for (int k = 0; k < 12000 && f.core.state() != State::kLanded; ++k, t += 0.005) {
+      f.cycle();
+      if (touchdown_s < 0 && f.core.state() == State::kTouchdown) {
+        touchdown_s = t;
+        if (pushed) f.plant.push = Eigen::Vector3d(0, 0, -1.5);
+      }
+    }
+    ASSERT_EQ(f.core.state(), State::kLanded) << (pushed ? "pushed" : "plate lower");
+    EXPECT_EQ(f.log.back().second, "no contact felt in time: motors stopped")
+        << (pushed ? "pushed" : "plate lower");
+    EXPECT_NEAR(t - touchdown_s, f.mission.contact_timeout_s, 0.02);
+  }
+}
+
 // Mocap gone at the hover height: the level descent follows its vertical speed on the
 // accelerometer and the sonar, and touches down slowly, not at the 1.7 m/s of a fixed
 // fraction of hover thrust.

@@ -126,6 +126,33 @@ TEST(Mission, EveryRowOfTheTable) {
   expect(State::kTouchdown, i, State::kLanded, "motors stopped");
 }
 
+// Landing on contact: Touchdown ends when the plate holds the drone up, not after a fixed
+// time at the touchdown height; without a contact, after contact_timeout_s all the same.
+TEST(Mission, LandingOnContactEndsTouchdownOnContactOrItsTimeout) {
+  Params p;
+  p.land_on_contact = true;
+  Inputs i = healthy();
+  i.height_over_target_m = 0.05;
+  i.time_in_state_s = p.touchdown_hold_s;
+  EXPECT_FALSE(next(State::kTouchdown, i, p)) << "the fixed time at the height is not the end";
+  i.contact = true;
+  auto t = next(State::kTouchdown, i, p);
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->to, State::kLanded);
+  EXPECT_EQ(t->reason, "contact with the plate: motors stopped");
+  i.contact = false;
+  i.time_in_state_s = p.contact_timeout_s;
+  t = next(State::kTouchdown, i, p);
+  ASSERT_TRUE(t);
+  EXPECT_EQ(t->to, State::kLanded);
+  EXPECT_EQ(t->reason, "no contact felt in time: motors stopped");
+  i.time_in_state_s = 0.1;
+  i.contact = true;
+  p.land_on_contact = false;
+  EXPECT_FALSE(next(State::kTouchdown, i, p))
+      << "a contact means nothing to the fixed-height landing";
+}
+
 TEST(Mission, UrgentTriggersWin) {
   Inputs i = healthy();
   i.kill = true;
