@@ -6,7 +6,6 @@ directory under the campaign's."""
 import argparse
 import json
 import os
-import platform
 import sys
 import time
 from concurrent.futures import ThreadPoolExecutor, as_completed
@@ -14,6 +13,7 @@ from concurrent.futures import ThreadPoolExecutor, as_completed
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import alight_sim  # noqa: E402
 import campaign_table  # noqa: E402
+import doc_block  # noqa: E402
 from campaign_stats import percentile, wilson_interval  # noqa: E402
 
 
@@ -136,16 +136,6 @@ def print_report(report, out):
     print(f"  {report['wall_time_s']:.0f} s; report in {out}/campaign.json\n")
 
 
-def machine():
-    model = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as f:
-            model = next((ln.split(":", 1)[1].strip() for ln in f if ln.startswith("model name")), model)
-    except OSError:
-        pass
-    return f"{os.cpu_count()} cores ({model})"
-
-
 def main():
     ap = argparse.ArgumentParser(prog="./alight campaign", description=__doc__)
     which = ap.add_mutually_exclusive_group()
@@ -199,7 +189,7 @@ def main():
     if not a.all:
         return 1 if failed else 0
     minutes = (time.time() - started) / 60
-    setup = (f"{a.runs} seeds of each scenario in lockstep, {a.jobs} at a time, on {machine()}, "
+    setup = (f"{a.runs} seeds of each scenario in lockstep, {a.jobs} at a time, on {doc_block.machine()}, "
              f"{time.strftime('%Y-%m-%d')} (`./alight campaign --all --runs {a.runs}`, {minutes:.0f} min).")
     block = campaign_table.table(entries, setup)
     with open(os.path.join(out, "scenarios.md"), "w") as f:

@@ -2,6 +2,8 @@
 (campaign.json), the failures under it with the command that replays each, and the block of
 the document that holds it (DOC). Pure functions, tested in tests/tools/."""
 
+import doc_block
+
 DOC = "docs/accuracy.md"
 BEGIN = "<!-- scenario table: written by ./alight campaign --all --docs; do not edit by hand -->"
 END = "<!-- end of scenario table -->"
@@ -64,15 +66,8 @@ def table(entries, setup):
 
 
 def replace_block(text, block):
-    """text with the lines from BEGIN to END (both included) replaced by block, which carries
-    its own markers. Raises ValueError unless both markers appear once, in order."""
-    first, last = text.find(BEGIN), text.find(END)
-    if first < 0 or last < 0 or text.count(BEGIN) != 1 or text.count(END) != 1 or last < first:
-        raise ValueError("the document has no scenario table block (its two marker lines, once each, in order)")
-    end = last + len(END)
-    if text[end:end + 1] == "\n":
-        end += 1
-    return text[:first] + block + text[end:]
+    """text with the scenario table block replaced by block (doc_block.replace)."""
+    return doc_block.replace(text, BEGIN, END, block, "scenario table")
 
 
 def scenarios_in_block(text):

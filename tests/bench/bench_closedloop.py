@@ -1,12 +1,13 @@
 """Real-time factor of lockstep closed-loop runs on this machine, both processes included:
 simulated seconds per wall second, median of several seeds, for each scenario asked for.
-    bench_closedloop.py --bin BUILD/bin [--runs 3] [--against TREE] [--distorted] [SCENARIO ...]
+    bench_closedloop.py --bin BUILD/bin [--runs 3] [--against TREE] [--distorted] [--json FILE] [SCENARIO ...]
 With --against, another checkout (built, with its binaries in TREE/build/default/bin) flies the
 same seeds in turn with this one, each through its own tools/alight_sim.py, so that both
 trees' figures come from the same minutes of a noisy machine, with their ratio. With
 --distorted, each scenario is flown in turn as it is and with a distorted lens (a barrel lens of
 k1 = -0.25, k2 = 0.08, the calibration known to both the camera and the station), with their
-ratio. Not a test: it prints figures."""
+ratio. With --json, the figures are also written to FILE (bench_docs.py reads them). Not a test:
+it prints figures."""
 
 import argparse
 import json
@@ -67,12 +68,14 @@ def main():
     ap.add_argument("--against", help="another built checkout, flown in turn with this one")
     ap.add_argument("--video", action="store_true", help="with the ground station writing its video, as the demo does")
     ap.add_argument("--distorted", action="store_true", help="each scenario also flown with a distorted lens, in turn")
+    ap.add_argument("--json", help="also write the figures to this file")
     ap.add_argument("scenarios", nargs="*", default=["paper_static", "paper_moving", "blur_dropouts"])
     a = ap.parse_args()
     trees = [("this", os.path.join(ROOT, "tools"), a.bin, {})]
     if a.against:
         trees.append(("against", os.path.join(a.against, "tools"), os.path.join(a.against, "build", "default", "bin"), {}))
     print(f"{'scenario':<18}{'tree':<10}{'runs':>5}{'RTF median':>12}{'RTF min':>9}{'RTF max':>9}{'reply p50 ms':>14}")
+    report = {"runs": a.runs, "scenarios": []}
     with tempfile.TemporaryDirectory() as tmp:
         if a.distorted:
             lens = os.path.join(tmp, "camera_distorted.yaml")
@@ -89,18 +92,25 @@ def main():
                     f = fly(tools, bin_dir, sc, os.path.join(tmp, f"{sc}-{name}-{seed}"), seed, a.video, extra)
                     if f:
                         got[name].append(f)
+            figures = {"scenario": sc, "trees": {}}
             for name, _, _, _ in trees:
                 rtf = [f[0] for f in got[name]]
                 if rtf:
                     p50 = statistics.median(f[1] for f in got[name])
                     print(f"{sc:<18}{name:<10}{len(rtf):>5}{statistics.median(rtf):>12.2f}{min(rtf):>9.2f}"
                           f"{max(rtf):>9.2f}{p50:>14.2f}")
+                    figures["trees"][name] = {"runs": len(rtf), "rtf_median": statistics.median(rtf),
+                                              "rtf_min": min(rtf), "rtf_max": max(rtf), "reply_p50_ms": p50}
                 else:
                     print(f"{sc:<18}{name:<10} no run finished")
+            report["scenarios"].append(figures)
             for other in ("against", "distorted"):
                 if got.get(other) and got["this"]:
                     ratio = statistics.median(f[0] for f in got["this"]) / statistics.median(f[0] for f in got[other])
                     print(f"{sc:<18}this / {other}: {ratio:.2f}x")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump(report, f, indent=2, allow_nan=False)
 
 
 if __name__ == "__main__":

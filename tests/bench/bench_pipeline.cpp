@@ -67,9 +67,22 @@ void BM_Pipeline(benchmark::State& state) {
   for (auto _ : state) {
     const auto& bytes = frames[i++ % frames.size()];
     const auto t0 = clock.now();
-    d.feed(bytes);
     protocol::Message m;
-    protocol::decode_message(d.frame(), m);
+    // As the server reads a socket: the decoder takes what it has room for, a piece at a time.
+    std::span<const uint8_t> input(bytes);
+    protocol::DecodeResult r;
+    do {
+      r = d.feed(input);
+      input = input.subspan(r.consumed);
+    } while (r.status == protocol::DecodeStatus::kNeedMore && !input.empty());
+    if (r.status != protocol::DecodeStatus::kComplete) {
+      state.SkipWithError(("the frame did not decode: " + r.error.message()).c_str());
+      break;
+    }
+    if (const auto e = protocol::decode_message(d.frame(), m)) {
+      state.SkipWithError(("the message did not decode: " + e.message()).c_str());
+      break;
+    }
     auto& f = std::get<protocol::ImageFrame>(m);
     f.capture_time_ns = (capture += 16'666'667);  // keep time moving across repetitions
     const auto a = handler.handle(f);

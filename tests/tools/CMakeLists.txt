@@ -10,6 +10,7 @@ endif()
 
 add_test(NAME tools.campaign_stats COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/campaign_stats_test.py)
 add_test(NAME tools.campaign_table COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/campaign_table_test.py)
+add_test(NAME tools.bench_tables COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench_tables_test.py)
 add_test(NAME tools.alight_help COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/alight_script_test.py)
 add_test(NAME tools.plot_flight COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/plot_flight_test.py)
 if(ALIGHT_BUILD_GROUND)
