@@ -33,16 +33,27 @@ constexpr double kDescentIntegralGain = 2.0;
 constexpr double kDescentMaxAccel = 4.0;
 // Without any vertical speed (none from mocap before the loss, no sonar): a little under hover.
 constexpr double kBlindDescentThrust = 0.97;
-// Landing on contact: the descent goes on to this far below the plate the estimate gives, so
-// that it reaches a plate a little lower than estimated but does not chase the floor past a
-// plate it has missed.
-constexpr double kContactBelowPlateM = 0.10;
-// Contact, as PX4's land detector has it: pushing down on nothing less than its weight, the
-// accelerometer reading gravity (a drone in the air at that thrust reads less), not moving up
-// or down, for a moment. Descending at 0.2 m/s with the setpoint going on below, a drone held
-// up by the plate commands under 0.9 of its hover thrust at once; one in the air reads 1 m/s^2
-// or more under g at that thrust.
-constexpr control::LandDetector::Params kContact{0.92, 0.15, 0.6, 0.5, 0.15};
+// Landing on contact: the descent goes on to this far below the plate as estimated when
+// Touchdown began (touchdown_height_m under the drone then), so that it reaches a plate lower
+// than estimated (the station's height of the plate was 12 cm high at the end of two
+// turning_platform seeds in 50: with 10 cm here the drone held over the plate until the
+// timeout, then dropped) and, past a plate it has missed, comes down slowly towards the floor
+// rather than dropping. The timeout bounds it.
+constexpr double kContactBelowPlateM = 0.30;
+// Contact in two steps, as PX4's land detector takes it. First a contact that may be one:
+// pushing down with less than its weight, the accelerometer reading gravity (a drone in the
+// air at that thrust reads less), for a moment. Descending at 0.2 m/s with the setpoint going
+// on below, a drone held up by the plate commands under 0.9 of its hover thrust at once. But
+// the ground effect a few centimetres over the plate holds a drone up in the air at the same
+// thrust and accelerometer, still (in it, a rule on the vertical speed stopped the motors 4 to
+// 7 cm over the plate: a 1 m/s drop). So then the thrust is brought down to kPressThrust of
+// hover at kPressRate a second, which no cushion holds up, and the contact is one once the
+// drone stays still (its mocap height within kContactStillM) for kContactHoldS at that thrust.
+constexpr control::LandDetector::Params kMaybeContact{0.92, 1e9, 0.6, 0.5, 0.15};
+constexpr double kPressThrust = 0.7;
+constexpr double kPressRate = 1.0;
+constexpr double kContactHoldS = 0.25;
+constexpr double kContactStillM = 0.005;
 
 // Seconds from a to b; in doubles, so that no pair of stamps can overflow.
 double seconds(int64_t a, int64_t b) { return (static_cast<double>(b) - static_cast<double>(a)) * 1e-9; }
@@ -93,7 +104,7 @@ FlightCore::FlightCore(const control::ControlConfig& control, const mission::Par
       fp_(flight),
       estimator_(control.estimator),
       mixer_(control.mixer),
-      contact_(kContact) {}
+      contact_(kMaybeContact) {}
 
 std::optional<Eigen::Vector4d> FlightCore::target_now(const FlightInputs& in) const {
   if (!in.target || !in.target->filter_valid) return std::nullopt;
@@ -198,11 +209,18 @@ void FlightCore::track_vertical_speed(const FlightInputs& in, bool pose_fresh, b
   if (state_ == State::kTouchdown && mp_.land_on_contact && in.imu) {
     control::LandDetector::Sample s;
     s.thrust_fraction = thrust_fraction_;
-    s.vz_known = pose_fresh && in.pose->velocity_valid;
-    s.vz_mps = s.vz_known ? in.pose->v_world_body.z() : 0;
     s.specific_force = in.imu->accel.norm();
     s.rate_rad_s = in.imu->gyro.norm();
-    contact_.update(s, dt);
+    if (contact_.update(s, dt) && press_ < 0) press_ = thrust_fraction_;
+    // Still: within kContactStillM of where it was when it last moved that far.
+    if (!pose_fresh || press_ < 0) {
+      still_s_ = 0;
+    } else if (std::abs(in.pose->p_world_body.z() - still_z_) > kContactStillM || still_s_ == 0) {
+      still_z_ = in.pose->p_world_body.z();
+      still_s_ = dt;
+    } else {
+      still_s_ += dt;
+    }
   }
   // The rest is needed only where a landing in place looks for the ground, and costs time the
   // emulated AR.Drone 2 loop does not have to spare.
@@ -298,7 +316,7 @@ mission::Inputs FlightCore::mission_inputs(const FlightInputs& in, bool pose_fre
   const bool near = sonar_fresh ? in.altitude->height_m < fp_.ground_height_m : pose_fresh && m.altitude_m < fp_.ground_height_m;
   const bool still = !vz_.valid() || std::abs(vz_.vz()) < land_.params().max_vz_mps;
   m.on_ground = (near && still) || land_.landed();
-  m.contact = contact_.landed();
+  m.contact = press_ >= 0 && press_ <= kPressThrust && still_s_ >= kContactHoldS;
   m.search_tries = search_tries_;
   m.numeric_fault = numeric_fault_;
   m.landing_overdue = (state_ == State::kLandInPlace || state_ == State::kMocapLost) && time_in_state_s_ > landing_budget_s_;
@@ -340,6 +358,8 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
     out.transition = t;
     land_.reset();
     contact_.reset();
+    still_s_ = 0;
+    press_ = -1;
     descent_integral_ = 0;
     if (state_ == State::kLandInPlace || state_ == State::kMocapLost) landing_budget_s_ = landing_budget_s();
     // Each state starts from where the drone is.
@@ -433,10 +453,9 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
       if (state_ == State::kTouchdown && mp_.land_on_contact) {
         // On down at the descent's rate, whatever the error: the marker may leave the view
         // this close, and the last few centimetres fly on the prediction.
-        const double plate_z =
-            last_target_ ? last_target_->z() + kContactBelowPlateM : setpoint_.z();
-        setpoint_.z() = std::min(plate_z, setpoint_.z() + fp_.descent_rate_mps * dt);
-        if (setpoint_.z() < plate_z) v_d.z() = fp_.descent_rate_mps;
+        const double floor = hold_.z() + mp_.touchdown_height_m + kContactBelowPlateM;
+        setpoint_.z() = std::min(floor, setpoint_.z() + fp_.descent_rate_mps * dt);
+        if (setpoint_.z() < floor) v_d.z() = fp_.descent_rate_mps;
       } else {
         setpoint_.z() =
             state_ == State::kTouchdown ? floor_z : std::min(floor_z, setpoint_.z() + rate * dt);
@@ -506,6 +525,10 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
     const Eigen::Vector3d v = in.pose->velocity_valid ? in.pose->v_world_body : Eigen::Vector3d::Zero();
     const Eigen::Vector3d a_i(position_integral_.x(), position_integral_.y(), 0);
     cmd = control::position_control(in.pose->p_world_body, v, p_d, v_d, psi_d, c_.position, a_i);
+    if (press_ >= 0) {
+      press_ = std::max(kPressThrust, press_ - kPressRate * dt);
+      cmd.thrust_n = std::min(cmd.thrust_n, press_ * c_.position.mass_kg * c_.position.gravity);
+    }
     const Eigen::Vector2d error = (in.pose->p_world_body - p_d).head<2>() + aim_lead;
     if (fp_.position_ki > 0 && holds_an_aim(state_) &&
         error.norm() < fp_.position_integral_zone_m && !cmd.saturated) {

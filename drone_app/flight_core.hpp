@@ -162,6 +162,10 @@ class FlightCore {
   control::VerticalSpeedEstimator vz_;
   control::LandDetector land_;
   control::LandDetector contact_;  // Touchdown's, landing on contact
+  // Once it may be in contact: the thrust it presses down with (of hover; < 0 before), and how
+  // long since the mocap height last moved from still_z_.
+  double press_ = -1;
+  double still_z_ = 0, still_s_ = 0;
   double thrust_fraction_ = 0;  // last cycle's thrust over the hover thrust
   bool numeric_fault_ = false;  // last cycle's command was not finite
   double descent_integral_ = 0;  // MocapLost's descent: m/s^2

@@ -43,6 +43,9 @@ struct Flight {
   bool mocap = true;  // false: the last pose stays as it was, stamped when it came
   std::optional<hal::PoseSample> pose;
   double touchdown_speed = 0;  // the fastest vertical speed at a contact
+  // > 0: the ground effect over the plate, as the simulator has it (Cheeseman and Bennett's
+  // 1 / (1 - (R / 4z)^2) for rotors of this radius), which the accelerometer feels.
+  double rotor_radius_m = 0;
   std::function<void(FlightInputs&, double& dt)> corrupt;  // applied to each cycle's inputs
   Eigen::Vector3d mean_specific_force = Eigen::Vector3d(0, 0, -9.81);
 
@@ -109,7 +112,13 @@ struct Flight {
       const double vz = plant.v.z();
       const Eigen::Vector3d v_before = plant.v;
       if (last.motors_on) {
-        plant.step_motors(last.motor_n, control.mixer.arm_m, control.mixer.yaw_per_thrust_m, 0.001);
+        std::array<double, 4> lift = last.motor_n;
+        if (rotor_radius_m > 0) {
+          const double z = std::max(plant.platform_z - plant.p.z(), rotor_radius_m / 2);
+          const double r = rotor_radius_m / (4 * z);
+          for (auto& n : lift) n /= 1 - r * r;
+        }
+        plant.step_motors(lift, control.mixer.arm_m, control.mixer.yaw_per_thrust_m, 0.001);
       } else {
         plant.step(0, Eigen::Vector3d::Zero(), 0.001);
       }
@@ -575,11 +584,15 @@ TEST(FlightCore, ANonFiniteCommandIsFlownAsTheLevelDescent) {
 
 // Landing on contact: from the touchdown height the drone goes on down onto the plate at the
 // descent's rate and stops its motors once the plate holds it up, instead of stopping them
-// 15 cm over the plate and dropping (1.7 m/s).
+// 15 cm over the plate and dropping (1.5 m/s). Also in the ground effect over the plate, whose
+// cushion holds the drone a few centimetres over it at the thrust and accelerometer of a drone
+// at rest: there a rule that stops the motors on those and a still mocap height, without first
+// pressing down, dropped it from the cushion at 1.1 m/s (checked).
 TEST(FlightCore, LandingOnContactTouchesDownAtTheDescentsRate) {
-  for (const bool on_contact : {false, true}) {
+  for (const auto& [on_contact, cushion] : {std::pair{false, false}, {true, false}, {true, true}}) {
     Flight f;
     f.mission.land_on_contact = on_contact;
+    if (cushion) f.rotor_radius_m = 0.1;
     f.core = FlightCore(f.control, f.mission, f.flight);
     f.cycle(true);
     double stopped_in_contact_for = -1, in_contact_s = 0;
@@ -596,12 +609,13 @@ TEST(FlightCore, LandingOnContactTouchesDownAtTheDescentsRate) {
     EXPECT_TRUE(f.plant.contact);
     EXPECT_NEAR(f.plant.p.z(), f.target.z(), 1e-9);
     const double err = (f.plant.p.head<2>() - f.target.head<2>()).norm();
-    std::printf("%s: touchdown at %.2f m/s, %.1f cm off; motors stopped %.2f s into the contact\n",
-                on_contact ? "on contact" : "at the height", f.touchdown_speed, 100 * err,
-                stopped_in_contact_for);
+    std::printf(
+        "%s%s: touchdown at %.2f m/s, %.1f cm off; motors stopped %.2f s into the contact\n",
+        on_contact ? "on contact" : "at the height", cushion ? ", in ground effect" : "",
+        f.touchdown_speed, 100 * err, stopped_in_contact_for);
     EXPECT_LT(err, 0.05);
     if (on_contact) {
-      EXPECT_LT(f.touchdown_speed, 0.3);
+      EXPECT_LT(f.touchdown_speed, cushion ? 0.5 : 0.3);
       EXPECT_GT(stopped_in_contact_for, 0.1) << "stopped before the plate held it";
       EXPECT_LT(stopped_in_contact_for, 0.5);
     } else {
@@ -610,25 +624,30 @@ TEST(FlightCore, LandingOnContactTouchesDownAtTheDescentsRate) {
   }
 }
 
-// What is not contact, landing on contact: a plate 20 cm lower than the station's estimate
-// (the descent stops 10 cm under the estimate, 10 cm over the plate, and holds at hover
-// thrust), and a drone held up in Touchdown by a push its accelerometer does not feel (at 0.85
-// of hover thrust, not moving: the accelerometer reads 1.5 m/s^2 under g, which a drone resting
-// on a plate does not). Either way the motors stop at the timeout and not before; the second
-// stops at once without the accelerometer's part of the rule (checked).
+// What is not contact, landing on contact: a plate 40 cm lower than the station's estimate
+// (the descent stops 30 cm under the estimate, 10 cm over the plate, and holds at hover
+// thrust), and a drone held up in Touchdown, 12 cm over the plate, by a push its accelerometer
+// does not feel (at 0.75 of hover thrust, not moving: the accelerometer reads 2.5 m/s^2 under
+// g, which a drone resting on a plate does not). Either way the motors stop at the timeout and
+// not before; without the accelerometer's part of the rule the second presses down at once
+// (checked).
 TEST(FlightCore, LandingOnContactFeelsNoContactInTheAir) {
   for (const bool pushed : {false, true}) {
     Flight f;
     f.mission.land_on_contact = true;
     f.core = FlightCore(f.control, f.mission, f.flight);
-    if (!pushed) f.plant.platform_z = f.target.z() + 0.2;
+    if (!pushed) {  // the floor and the take-off point lowered to make room under the plate
+      f.plant.floor_z = 1.0;
+      f.plant.p.z() = 1.0;
+      f.plant.platform_z = f.target.z() + 0.4;
+    }
     f.cycle(true);
     double touchdown_s = -1, t = 0;
     for (int k = 0; k < 12000 && f.core.state() != State::kLanded; ++k, t += 0.005) {
       f.cycle();
       if (touchdown_s < 0 && f.core.state() == State::kTouchdown) {
         touchdown_s = t;
-        if (pushed) f.plant.push = Eigen::Vector3d(0, 0, -1.5);
+        if (pushed) f.plant.push = Eigen::Vector3d(0, 0, -2.5);
       }
     }
     ASSERT_EQ(f.core.state(), State::kLanded) << (pushed ? "pushed" : "plate lower");
