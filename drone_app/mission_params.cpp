@@ -95,7 +95,8 @@ const common::ParamTable<MissionParamsFlat>& mission_param_table() {
              "its sideways moves' amplitude on each axis", {0.0, 1.0})
         .add("land_on_contact", &F::land_on_contact, m.land_on_contact, "",
              "from the touchdown height, descend onto the plate and stop the motors on contact "
-             "(thrust, accelerometer and vertical speed), instead of at that height")
+             "(low thrust with the accelerometer at g, then pressing down at 0.7 of hover "
+             "thrust without moving), instead of at that height")
         .add("contact_timeout_s", &F::contact_timeout_s, m.contact_timeout_s, "s",
              "landing on contact: stop the motors after this long in Touchdown all the same",
              {0.5, 30.0});

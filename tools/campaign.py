@@ -160,12 +160,7 @@ def main():
         ap.error("--docs takes the scenarios as they are: no --set or --ground-set")
     doc = os.path.join(alight_sim.ROOT, campaign_table.DOC)
     if a.docs:
-        with open(doc) as f:
-            doc_text = f.read()
-        try:  # before flying for an hour, not after
-            campaign_table.replace_block(doc_text, "")
-        except ValueError as e:
-            sys.exit(f"[alight] {e}")
+        doc_block.read(doc, campaign_table.BEGIN, campaign_table.END, "scenario table")
     names = alight_sim.scenario_names() if a.all else [a.scenario]
     try:
         infos = [alight_sim.scenario_info(n) for n in names]

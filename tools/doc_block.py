@@ -17,6 +17,18 @@ def replace(text, begin, end, block, what):
     return text[:first] + block + text[stop:]
 
 
+def read(path, begin, end, what):
+    """The document at path, checked to hold the block (before an hour's run, not after):
+    exits naming the document when it does not."""
+    with open(path) as f:
+        text = f.read()
+    try:
+        replace(text, begin, end, "", what)
+    except ValueError as e:
+        raise SystemExit(f"[alight] {path}: {e}")
+    return text
+
+
 def machine():
     """The machine's cores and CPU model, as a table's setup line gives them."""
     model = platform.processor() or platform.machine()

@@ -1,12 +1,14 @@
 """Real-time factor of lockstep closed-loop runs on this machine, both processes included:
 simulated seconds per wall second, median of several seeds, for each scenario asked for.
-    bench_closedloop.py --bin BUILD/bin [--runs 3] [--against TREE] [--distorted] [--json FILE] [SCENARIO ...]
+    bench_closedloop.py --bin BUILD/bin [--runs 3] [--against TREE] [--distorted] [--one-core] [--json FILE]
+                        [SCENARIO ...]
 With --against, another checkout (built, with its binaries in TREE/build/default/bin) flies the
 same seeds in turn with this one, each through its own tools/alight_sim.py, so that both
 trees' figures come from the same minutes of a noisy machine, with their ratio. With
 --distorted, each scenario is flown in turn as it is and with a distorted lens (a barrel lens of
 k1 = -0.25, k2 = 0.08, the calibration known to both the camera and the station), with their
-ratio. With --json, the figures are also written to FILE (bench_docs.py reads them). Not a test:
+ratio. With --one-core, each is also flown with both processes pinned to the first CPU (their
+threads sharing it), in turn with the others. With --json, the figures are also written to FILE (bench_docs.py reads them). Not a test:
 it prints figures."""
 
 import argparse
@@ -50,9 +52,11 @@ distortion_coefficients: !!opencv-matrix
 """
 
 
-def fly(tools, bin_dir, scenario, out, seed, video, extra):
+def fly(tools, bin_dir, scenario, out, seed, video, extra, cpus=None):
+    # The harness and both binaries it starts inherit the affinity.
+    pin = (lambda: os.sched_setaffinity(0, cpus)) if cpus else None
     r = subprocess.run([sys.executable, "-c", FLY, tools, bin_dir, scenario, out, str(seed), "1" if video else "0",
-                        json.dumps(extra)], capture_output=True, text=True)
+                        json.dumps(extra)], capture_output=True, text=True, preexec_fn=pin)
     lines = r.stdout.strip().splitlines()
     figures = json.loads(lines[-2]) if len(lines) >= 2 else None
     if not figures:
@@ -68,12 +72,16 @@ def main():
     ap.add_argument("--against", help="another built checkout, flown in turn with this one")
     ap.add_argument("--video", action="store_true", help="with the ground station writing its video, as the demo does")
     ap.add_argument("--distorted", action="store_true", help="each scenario also flown with a distorted lens, in turn")
+    ap.add_argument("--one-core", action="store_true", help="each scenario also flown on one CPU, in turn")
     ap.add_argument("--json", help="also write the figures to this file")
     ap.add_argument("scenarios", nargs="*", default=["paper_static", "paper_moving", "blur_dropouts"])
     a = ap.parse_args()
-    trees = [("this", os.path.join(ROOT, "tools"), a.bin, {})]
+    trees = [("this", os.path.join(ROOT, "tools"), a.bin, {}, None)]
     if a.against:
-        trees.append(("against", os.path.join(a.against, "tools"), os.path.join(a.against, "build", "default", "bin"), {}))
+        trees.append(("against", os.path.join(a.against, "tools"), os.path.join(a.against, "build", "default", "bin"), {},
+                      None))
+    if a.one_core:
+        trees.append(("one core", os.path.join(ROOT, "tools"), a.bin, {}, {min(os.sched_getaffinity(0))}))
     print(f"{'scenario':<18}{'tree':<10}{'runs':>5}{'RTF median':>12}{'RTF min':>9}{'RTF max':>9}{'reply p50 ms':>14}")
     report = {"runs": a.runs, "scenarios": []}
     with tempfile.TemporaryDirectory() as tmp:
@@ -84,16 +92,16 @@ def main():
             # The camera draws through it (a scenario key) and the station undistorts with it.
             trees.append(("distorted", os.path.join(ROOT, "tools"), a.bin,
                           {"drone_args": ["--set", f"camera.calibration={lens}"],
-                           "ground_args": ["--set", f"camera.calibration={lens}"]}))
+                           "ground_args": ["--set", f"camera.calibration={lens}"]}, None))
         for sc in a.scenarios:
-            got = {name: [] for name, _, _, _ in trees}
+            got = {name: [] for name, _, _, _, _ in trees}
             for seed in range(1, a.runs + 1):
-                for name, tools, bin_dir, extra in trees:
-                    f = fly(tools, bin_dir, sc, os.path.join(tmp, f"{sc}-{name}-{seed}"), seed, a.video, extra)
+                for name, tools, bin_dir, extra, cpus in trees:
+                    f = fly(tools, bin_dir, sc, os.path.join(tmp, f"{sc}-{name}-{seed}"), seed, a.video, extra, cpus)
                     if f:
                         got[name].append(f)
             figures = {"scenario": sc, "trees": {}}
-            for name, _, _, _ in trees:
+            for name, _, _, _, _ in trees:
                 rtf = [f[0] for f in got[name]]
                 if rtf:
                     p50 = statistics.median(f[1] for f in got[name])
@@ -104,7 +112,7 @@ def main():
                 else:
                     print(f"{sc:<18}{name:<10} no run finished")
             report["scenarios"].append(figures)
-            for other in ("against", "distorted"):
+            for other in ("against", "distorted", "one core"):
                 if got.get(other) and got["this"]:
                     ratio = statistics.median(f[0] for f in got["this"]) / statistics.median(f[0] for f in got[other])
                     print(f"{sc:<18}this / {other}: {ratio:.2f}x")

@@ -2,7 +2,8 @@
 its markers, with the machine, the date, the commit and how long it took.
     bench_docs.py --bin BUILD/bin [--out DIR] [--no-docs]
 Each C++ bench runs 3 repetitions and reports their medians; the lockstep flights are
-bench_closedloop.py's, 3 seeds a scenario, each plain and through a distorted lens in turn.
+bench_closedloop.py's, 3 seeds a scenario, each plain, on one core and through a distorted
+lens in turn.
 The reports stay in DIR (default: a temporary directory) as JSON. Not a test: the figures are
 this machine's at this hour; the ratios in each table come from the same minutes."""
 
@@ -56,21 +57,16 @@ def main():
     ap.add_argument("--no-docs", action="store_true", help="print the block, leave the document as it is")
     a = ap.parse_args()
     doc = os.path.join(ROOT, bench_tables.DOC)
-    with open(doc) as f:
-        text = f.read()
-    try:  # before benching for ten minutes, not after
-        bench_tables.replace_block(text, "")
-    except ValueError as e:
-        sys.exit(f"[alight] {doc}: {e}")
+    doc_block.read(doc, bench_tables.BEGIN, bench_tables.END, "bench tables")
     started = time.time()
     with tempfile.TemporaryDirectory() as tmp:
         out = a.out or tmp
         os.makedirs(out, exist_ok=True)
         reports = {key: run_bench(a.bin, name, filt, out) for key, name, filt in BENCHES}
         closedloop = os.path.join(out, "bench_closedloop.json")
-        print("[alight] bench_closedloop.py --distorted --runs 3", flush=True)
+        print("[alight] bench_closedloop.py --one-core --distorted --runs 3", flush=True)
         r = subprocess.run([sys.executable, os.path.join(HERE, "bench_closedloop.py"), "--bin", a.bin, "--runs", "3",
-                            "--distorted", "--json", closedloop])
+                            "--one-core", "--distorted", "--json", closedloop])
         if r.returncode != 0:
             sys.exit(f"[alight] bench_closedloop.py failed (exit code {r.returncode})")
         with open(closedloop) as f:
@@ -85,8 +81,10 @@ def main():
             sys.exit(f"[alight] {e}")
     print(new_block)
     if not a.no_docs:
+        with open(doc) as f:  # again: it may have been edited while the benches ran
+            text = bench_tables.replace_block(f.read(), new_block)
         with open(doc, "w") as f:
-            f.write(bench_tables.replace_block(text, new_block))
+            f.write(text)
         print(f"[alight] the tables are in {doc}")
     return 0
 

@@ -181,14 +181,16 @@ def closedloop_table(closedloop):
     rows = []
     for sc in closedloop["scenarios"]:
         plain = sc["trees"].get("this")
-        lens = sc["trees"].get("distorted")
         if not plain:
             raise MissingRun(f"bench_closedloop.py flew no run of {sc['scenario']!r}")
         cells = [f"`{sc['scenario']}`", f"{plain['runs']}", f"{plain['rtf_median']:.1f}× "
                  f"({plain['rtf_min']:.1f}–{plain['rtf_max']:.1f})", _ms(plain["reply_p50_ms"])]
-        cells.append(f"{lens['rtf_median']:.1f}× ({plain['rtf_median'] / lens['rtf_median']:.2f})" if lens else "–")
+        for other in ("one core", "distorted"):
+            o = sc["trees"].get(other)
+            cells.append(f"{o['rtf_median']:.1f}× ({plain['rtf_median'] / o['rtf_median']:.2f})" if o else "–")
         rows.append(tuple(cells))
     return _table(("scenario", "seeds", "real-time factor, median (min–max)", "station's reply p50",
+                   "both processes on one core: median (all cores / one)",
                    "distorted lens: median (plain / distorted)"), rows)
 
 
@@ -213,8 +215,9 @@ def block(reports, setup):
          protocol_table(protocol)),
         ("### The drone's control loop", "`bench_drone`: the flight core's step, and the loop on this machine's "
          "clock (not the drone's).", control_table(drone)),
-        ("### Lockstep flights", "`tests/bench/bench_closedloop.py --distorted`: both real binaries, seeds from 1; "
-         "the plain and the distorted flight of each seed in turn.", closedloop_table(reports["closedloop"])),
+        ("### Lockstep flights", "`tests/bench/bench_closedloop.py --one-core --distorted`: both real binaries, seeds "
+         "from 1; the plain flight of each seed on every core, then pinned to one, then through a distorted lens.",
+         closedloop_table(reports["closedloop"])),
     ]
     for title, how, table in sections:
         lines += [title, "", how, ""] + table + [""]

@@ -85,7 +85,8 @@ def closedloop_report():
     return {"runs": 3, "scenarios": [
         {"scenario": "paper_moving", "trees": {
             "this": {"runs": 3, "rtf_median": 12.0, "rtf_min": 11.0, "rtf_max": 13.5, "reply_p50_ms": 0.7},
-            "distorted": {"runs": 3, "rtf_median": 10.0, "rtf_min": 9.0, "rtf_max": 11.0, "reply_p50_ms": 0.8}}},
+            "distorted": {"runs": 3, "rtf_median": 10.0, "rtf_min": 9.0, "rtf_max": 11.0, "reply_p50_ms": 0.8},
+            "one core": {"runs": 3, "rtf_median": 8.0, "rtf_min": 7.0, "rtf_max": 9.0, "reply_p50_ms": 0.9}}},
         {"scenario": "blur_dropouts", "trees": {
             "this": {"runs": 2, "rtf_median": 7.0, "rtf_min": 6.5, "rtf_max": 7.5, "reply_p50_ms": 0.9}}}]}
 
@@ -118,8 +119,8 @@ class Tables(unittest.TestCase):
                       lines)
         self.assertIn("| one control cycle (estimator, mission, laws, mixer) | 0.79 µs |  |  |  |", lines)
         self.assertIn("| the fixed-rate loop at 200 Hz | 199.9 Hz | 60.0 µs | 140 µs | 0 |", lines)
-        self.assertIn("| `paper_moving` | 3 | 12.0× (11.0–13.5) | 0.70 ms | 10.0× (1.20) |", lines)
-        self.assertIn("| `blur_dropouts` | 2 | 7.0× (6.5–7.5) | 0.90 ms | – |", lines)
+        self.assertIn("| `paper_moving` | 3 | 12.0× (11.0–13.5) | 0.70 ms | 8.0× (1.50) | 10.0× (1.20) |", lines)
+        self.assertIn("| `blur_dropouts` | 2 | 7.0× (6.5–7.5) | 0.90 ms | – | – |", lines)
 
     def test_a_run_missing_from_a_report_is_named(self):
         r = reports()

@@ -41,7 +41,7 @@ void put16(std::vector<uint8_t>& b, size_t at, uint16_t v) {
   b[at + 1] = v >> 8;
 }
 
-// A frame laid out by offsets, as the issue gives them, with its checksum summed here.
+// A navdata frame laid out by hand, field by field at its byte offsets, its checksum summed here.
 std::vector<uint8_t> hand_frame(uint16_t seq, uint16_t us_echo = 0) {
   std::vector<uint8_t> b(60, 0);
   put16(b, 0x00, 0x3a);

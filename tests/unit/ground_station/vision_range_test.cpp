@@ -51,7 +51,7 @@ TEST(VisionRange, DetectionRatesOverAltitude) {
     }
     table += "| " + std::to_string(h).substr(0, 3) + " | " + cell(rates[0][0]) + " | " + cell(rates[0][1]) + " | " +
              cell(rates[1][0]) + " | " + cell(rates[1][1]) + " |\n";
-    // The targets of the issue (and the measured notes), realistic images:
+    // The detection range the project holds itself to, on realistic images:
     auto expect_at_least = [&](const Rate& r, double min, const char* what) {
       if (r.in_view > 0) {
         EXPECT_GE(r.value(), min) << what << " at " << h << " m";

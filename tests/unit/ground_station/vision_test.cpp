@@ -120,7 +120,7 @@ TEST_F(Vision, NoFlipsInASlowSweepThroughNadir) {
       const auto& est = p->T_cam_target;
       // Per frame (the 1% bound of the accuracy test is on the median): a flip would be far more.
       EXPECT_LT((est.translation() - T.translation()).norm(), 0.02 * h) << "step " << i << " at " << h << " m";
-      // The heading bounds: 1 degree for the outer, 2 for the inner.
+      // Heading bounds: 1 degree for the outer, 2 for the inner.
       EXPECT_LT(heading_error(est, T), (m.layout_index == 0 ? 1.0 : 2.0) * M_PI / 180) << "step " << i << " at " << h << " m";
       const double tilt = std::acos(std::clamp(est.linear().col(2).dot(T.linear().col(2)), -1.0, 1.0));
       EXPECT_LT(tilt, 15 * M_PI / 180) << "step " << i << " at " << h << " m, id " << m.id << ", reprojection "
