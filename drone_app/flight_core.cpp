@@ -49,7 +49,8 @@ constexpr double kContactBelowPlateM = 0.30;
 // 7 cm over the plate: a 1 m/s drop). So then the thrust is brought down to kPressThrust of
 // hover at kPressRate a second, which no cushion holds up, and the contact is one once the
 // drone stays still (its mocap height within kContactStillM) for kContactHoldS at that thrust.
-constexpr control::LandDetector::Params kMaybeContact{0.92, 1e9, 0.6, 0.5, 0.15};
+constexpr control::LandDetector::Params kMaybeContact{
+    .max_thrust_fraction = 0.92, .max_accel_error = 0.6, .max_rate_rad_s = 0.5, .hold_s = 0.15};
 constexpr double kPressThrust = 0.7;
 constexpr double kPressRate = 1.0;
 constexpr double kContactHoldS = 0.25;
@@ -204,24 +205,26 @@ const FlightInputs& FlightCore::usable(const FlightInputs& raw, std::string_view
   return in;
 }
 
+void FlightCore::track_contact(const FlightInputs& in, bool pose_fresh, double dt) {
+  if (state_ != State::kTouchdown || !mp_.land_on_contact || !in.imu) return;
+  control::LandDetector::Sample s;
+  s.thrust_fraction = thrust_fraction_;
+  s.specific_force = in.imu->accel.norm();
+  s.rate_rad_s = in.imu->gyro.norm();
+  if (contact_.update(s, dt) && press_ < 0) press_ = thrust_fraction_;
+  // Still: within kContactStillM of where it was when it last moved that far.
+  if (!pose_fresh || press_ < 0) {
+    still_s_ = 0;
+  } else if (std::abs(in.pose->p_world_body.z() - still_z_) > kContactStillM || still_s_ == 0) {
+    still_z_ = in.pose->p_world_body.z();
+    still_s_ = dt;
+  } else {
+    still_s_ += dt;
+  }
+}
+
 void FlightCore::track_vertical_speed(const FlightInputs& in, bool pose_fresh, bool sonar_fresh, double dt) {
   if (pose_fresh && in.pose->velocity_valid) vz_.reset(in.pose->v_world_body.z());
-  if (state_ == State::kTouchdown && mp_.land_on_contact && in.imu) {
-    control::LandDetector::Sample s;
-    s.thrust_fraction = thrust_fraction_;
-    s.specific_force = in.imu->accel.norm();
-    s.rate_rad_s = in.imu->gyro.norm();
-    if (contact_.update(s, dt) && press_ < 0) press_ = thrust_fraction_;
-    // Still: within kContactStillM of where it was when it last moved that far.
-    if (!pose_fresh || press_ < 0) {
-      still_s_ = 0;
-    } else if (std::abs(in.pose->p_world_body.z() - still_z_) > kContactStillM || still_s_ == 0) {
-      still_z_ = in.pose->p_world_body.z();
-      still_s_ = dt;
-    } else {
-      still_s_ += dt;
-    }
-  }
   // The rest is needed only where a landing in place looks for the ground, and costs time the
   // emulated AR.Drone 2 loop does not have to spare.
   if (state_ != State::kLandInPlace && state_ != State::kMocapLost) return;
@@ -344,6 +347,7 @@ FlightOutputs FlightCore::step(const FlightInputs& raw, double dt) {
     }
   }
   track_vertical_speed(in, pose_fresh, sonar_fresh, dt);
+  track_contact(in, pose_fresh, dt);
   const auto m = mission_inputs(in, pose_fresh, sonar_fresh, dt);
   out.not_ready = !m.mocap_fresh  ? "no fresh mocap pose of the drone"
                   : !m.link_up    ? "the ground station link is down"

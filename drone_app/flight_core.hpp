@@ -126,6 +126,8 @@ class FlightCore {
   // in itself when all is well, else a corrected copy in scratch_.
   const FlightInputs& usable(const FlightInputs& in, std::string_view& fault);
   void track_vertical_speed(const FlightInputs& in, bool pose_fresh, bool sonar_fresh, double dt);
+  // Touchdown's two steps to a contact, landing on contact (press_, still_s_).
+  void track_contact(const FlightInputs& in, bool pose_fresh, double dt);
   // MocapLost's command: level, descending at mocap_lost_descent_mps on the vertical speed.
   control::ThrustCommand mocap_lost_descent(const Eigen::Quaterniond& q, double dt);
   // A landing in place or after mocap loss that has taken far longer than its height needs.
