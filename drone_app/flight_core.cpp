@@ -35,20 +35,21 @@ constexpr double kDescentMaxAccel = 4.0;
 constexpr double kBlindDescentThrust = 0.97;
 // Landing on contact: the descent goes on to this far below the plate as estimated when
 // Touchdown began (touchdown_height_m under the drone then), so that it reaches a plate lower
-// than estimated (the station's height of the plate was 12 cm high at the end of two
-// turning_platform seeds in 50: with 10 cm here the drone held over the plate until the
-// timeout, then dropped) and, past a plate it has missed, comes down slowly towards the floor
-// rather than dropping. The timeout bounds it.
+// than estimated (when Touchdown began, the station's height of the plate was 12 and 23 cm
+// high in two turning_platform seeds of 50: with 10 cm here the drone held over the plate
+// until the timeout, then dropped) and, past a plate it has missed, comes down slowly towards
+// the floor rather than dropping. The timeout bounds it.
 constexpr double kContactBelowPlateM = 0.30;
 // Contact in two steps, as PX4's land detector takes it. First a contact that may be one:
 // pushing down with less than its weight, the accelerometer reading gravity (a drone in the
 // air at that thrust reads less), for a moment. Descending at 0.2 m/s with the setpoint going
 // on below, a drone held up by the plate commands under 0.9 of its hover thrust at once. But
 // the ground effect a few centimetres over the plate holds a drone up in the air at the same
-// thrust and accelerometer, still (in it, a rule on the vertical speed stopped the motors 4 to
-// 7 cm over the plate: a 1 m/s drop). So then the thrust is brought down to kPressThrust of
-// hover at kPressRate a second, which no cushion holds up, and the contact is one once the
-// drone stays still (its mocap height within kContactStillM) for kContactHoldS at that thrust.
+// thrust and accelerometer, still (in it, a rule on the vertical speed stopped the motors some
+// 7 cm over the plate in the lab scenarios: a 1.1 m/s drop). So then the thrust is brought down to
+// kPressThrust of hover at kPressRate a second, which no cushion holds up, and the contact is one
+// once the drone stays still (its mocap height within kContactStillM) for kContactHoldS at that
+// thrust.
 constexpr control::LandDetector::Params kMaybeContact{
     .max_thrust_fraction = 0.92, .max_accel_error = 0.6, .max_rate_rad_s = 0.5, .hold_s = 0.15};
 constexpr double kPressThrust = 0.7;

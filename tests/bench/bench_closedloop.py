@@ -8,8 +8,8 @@ trees' figures come from the same minutes of a noisy machine, with their ratio. 
 --distorted, each scenario is flown in turn as it is and with a distorted lens (a barrel lens of
 k1 = -0.25, k2 = 0.08, the calibration known to both the camera and the station), with their
 ratio. With --one-core, each is also flown with both processes pinned to the first CPU (their
-threads sharing it), in turn with the others. With --json, the figures are also written to FILE (bench_docs.py reads them). Not a test:
-it prints figures."""
+threads sharing it), in turn with the others. With --json, the figures are also written to FILE
+(bench_docs.py reads them). Not a test: it prints figures."""
 
 import argparse
 import json

@@ -62,6 +62,7 @@ struct World {
   control::MixerParams mixer;
   std::vector<hal::PoseSample> poses_given;  // every pose FakePose handed out
   std::map<uint32_t, int64_t> stamps;        // every image's stamp, by its sequence number
+  std::map<uint32_t, int64_t> newest_pose;   // and the newest pose the loop had read by then
   World() {
     plant.floor_z = 0;
     plant.platform_xy = Eigen::Vector2d(0.3, -0.2);
@@ -176,6 +177,7 @@ struct FakeCamera final : hal::Camera {
     {
       std::lock_guard l(w.mu);
       w.stamps[img.frame_seq] = img.capture_time_ns;
+      w.newest_pose[img.frame_seq] = w.poses_given.empty() ? 0 : w.poses_given.back().time_ns;
     }
     img.width = 320;
     img.height = 240;
@@ -338,7 +340,10 @@ TEST(FlightRunner, TheLastTransitionsAreHandedOverWhenItStopsAtOnce) {
 
 // With pose_at_stamp, each image leaves stamped stamp_offset_s before its camera's stamp, with
 // the pose of that instant: between the two poses the control loop read either side of it,
-// in proportion, while the drone climbs.
+// in proportion, while the drone climbs. Where the loop had not yet read a pose past the
+// instant when the image was taken (a loop running late, as under QEMU's tracer), the image
+// goes with the newest pose instead, and across a gap of over 100 ms with none: both by design,
+// and left out of the comparison.
 TEST(FlightRunner, WithPoseAtStampEachImageGoesWithThePoseOfItsInstant) {
   RunnerParams rp = Rig::quick();
   rp.pose_at_stamp = true;
@@ -368,8 +373,10 @@ TEST(FlightRunner, WithPoseAtStampEachImageGoesWithThePoseOfItsInstant) {
     auto after = std::find_if(given.begin(), given.end(),
                               [&](const auto& p) { return p.time_ns > f.capture_time_ns; });
     if (after == given.begin() || after == given.end()) continue;
+    if (rig.world.newest_pose.at(f.frame_seq) <= f.capture_time_ns) continue;
     auto before = std::prev(after);
     while (before != given.begin() && std::prev(before)->time_ns == before->time_ns) --before;
+    if (after->time_ns - before->time_ns > kMaxPoseGapNs) continue;
     ASSERT_TRUE(f.pose_valid) << f.frame_seq;
     const double k = static_cast<double>(f.capture_time_ns - before->time_ns) /
                      static_cast<double>(after->time_ns - before->time_ns);

@@ -327,7 +327,7 @@ struct Pty {
     while (out.size() < n && std::chrono::steady_clock::now() < deadline) {
       pollfd p{master, POLLIN, 0};
       if (::poll(&p, 1, 10) <= 0) continue;
-      uint8_t buf[64];
+      uint8_t buf[4096];  // a reader that keeps up: a full terminal makes the board's writes fail
       const ssize_t r = ::read(master, buf, std::min(sizeof buf, n - out.size()));
       if (r > 0) out.insert(out.end(), buf, buf + r);
     }
@@ -493,9 +493,11 @@ TEST(MotorBoard, NoSpeedFrameIsWrittenBetweenADisarmFromAnotherThreadAndTheNextA
   commanding = false;
   loop.join();
   motors.disarm();
-  std::this_thread::sleep_for(50ms);
   reading = false;
   reader.join();
+  // Every write is done: what the reader had not read yet is still in the terminal.
+  for (auto b = pty.read(4096, 100); !b.empty(); b = pty.read(4096, 100))
+    bytes.insert(bytes.end(), b.begin(), b.end());
   ::close(marker_fd);
   ASSERT_TRUE(written) << "round " << rounds;
   ASSERT_TRUE(armed) << "round " << rounds << ": " << motors.fault_reason();
