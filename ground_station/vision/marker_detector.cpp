@@ -70,38 +70,47 @@ MarkerDetector::MarkerDetector(const common::MarkerLayout& layout, DetectorParam
   codes_ = std::make_shared<const MarkerCodes>(dictionary_, aruco_->errorCorrectionRate);
 }
 
-void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked, Detections& out) const {
-  cv::Mat searched = gray(area);
-  if (params_.search_blur_sigma_px > 0 && noise_sigma(searched) >= params_.search_blur_min_noise) {
-    cv::GaussianBlur(searched, smoothed_, cv::Size(3, 3), params_.search_blur_sigma_px);
-    searched = smoothed_;
-  }
-  const std::vector<int> roi_window{params_.roi_threshold_window};
+void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked,
+                               Detections& out) const {
   std::vector<DetectedMarker> found;
   std::vector<std::array<cv::Point2f, 4>> seen;
   // The part of the searched region a pass looks at: all of it, then only where the markers
   // still to be found are placed.
-  cv::Rect pass_area(0, 0, area.width, area.height);
-  for (const int window : tracked ? roi_window : params_.threshold_windows) {
-    aruco_->adaptiveThreshWinSizeMin = aruco_->adaptiveThreshWinSizeMax = window;
-    // OpenCV's minimum perimeter is a rate of the searched image's largest side, so a small
-    // region would let through tiny noise contours, each warped and decoded in vain. It is set
-    // here from the smallest side we accept, in pixels, whatever the region's size, less the
-    // pixel the contour loses on each side (its corners sit inside the edge).
-    aruco_->minMarkerPerimeterRate =
-        4 * (params_.min_side_px - 2) / std::max(pass_area.width, pass_area.height);
-    // OpenCV finds the outlines (and reads them, in the searched image); every outline, read
-    // or not, is read again in the image itself.
-    std::vector<int> ids;
-    std::vector<std::vector<cv::Point2f>> corners, unread;
-    cv::aruco::detectMarkers(searched(pass_area), dictionary_, corners, ids, aruco_, unread);
-    corners.insert(corners.end(), unread.begin(), unread.end());
-    ++out.threshold_passes;
-    read_outlines(gray, corners, area.tl() + pass_area.tl(), seen, found, out);
-    if (!params_.stop_when_all_found) continue;
-    pass_area =
-        (still_to_find(found, gray.size()) - area.tl()) & cv::Rect(0, 0, area.width, area.height);
-    if (pass_area.empty()) break;
+  auto passes = [&](const cv::Mat& searched, const std::vector<int>& windows) {
+    cv::Rect pass_area(0, 0, area.width, area.height);
+    for (const int window : windows) {
+      aruco_->adaptiveThreshWinSizeMin = aruco_->adaptiveThreshWinSizeMax = window;
+      // OpenCV's minimum perimeter is a rate of the searched image's largest side, so a small
+      // region would let through tiny noise contours, each warped and decoded in vain. It is set
+      // here from the smallest side we accept, in pixels, whatever the region's size, less the
+      // pixel the contour loses on each side (its corners sit inside the edge).
+      aruco_->minMarkerPerimeterRate =
+          4 * (params_.min_side_px - 2) / std::max(pass_area.width, pass_area.height);
+      // OpenCV finds the outlines (and reads them, in the searched image); every outline, read
+      // or not, is read again in the image itself.
+      std::vector<int> ids;
+      std::vector<std::vector<cv::Point2f>> corners, unread;
+      cv::aruco::detectMarkers(searched(pass_area), dictionary_, corners, ids, aruco_, unread);
+      corners.insert(corners.end(), unread.begin(), unread.end());
+      ++out.threshold_passes;
+      read_outlines(gray, corners, area.tl() + pass_area.tl(), seen, found, out);
+      if (!params_.stop_when_all_found) continue;
+      pass_area =
+          (still_to_find(found, gray.size()) - area.tl()) & cv::Rect(0, 0, area.width, area.height);
+      if (pass_area.empty()) break;
+    }
+  };
+  const cv::Mat raw = gray(area);
+  const bool smooth =
+      params_.search_blur_sigma_px > 0 && noise_sigma(raw) >= params_.search_blur_min_noise;
+  if (smooth) cv::GaussianBlur(raw, smoothed_, cv::Size(3, 3), params_.search_blur_sigma_px);
+  passes(smooth ? smoothed_ : raw,
+         tracked ? std::vector<int>{params_.roi_threshold_window} : params_.threshold_windows);
+  // Smoothing costs a small smeared marker (a cell of 3 px or less) the outline that the noisy
+  // image still has: where a whole-frame search of the smoothed image found nothing, the image
+  // itself is searched too.
+  if (smooth && !tracked && found.empty()) {
+    passes(raw, params_.unsmoothed_windows);
   }
   // One copy per id: two copies of one id are a misread (a tiny 979 read as 190, 3 bits away)
   // or a second print in view. Keep the copy that fits the layout best: the larger one, which

@@ -53,6 +53,9 @@ struct DetectorParams {
   // smallest markers their outline.
   double search_blur_min_noise = 5.0;
   double search_blur_sigma_px = 1.0;
+  // The threshold windows of the search of the image itself where the smoothed image's found
+  // nothing (OpenCV's default 13 and 23; 3 and 7 find only specks in such noise).
+  std::vector<int> unsmoothed_windows = {13, 23};
   double roi_margin = 0.6;  // added on each side, as a fraction of the region's size
   int roi_min_px = 48;
   // Tracking: given the previous frame's detections, each of its markers is first looked for

@@ -24,7 +24,7 @@ import doc_block  # noqa: E402
 # Each bench and its filter: only the runs the tables show.
 BENCHES = [
     ("sim", "bench_sim", "^render|PhysicsStep"),
-    ("vision", "bench_vision", "^BM_Versus"),
+    ("vision", "bench_vision", "^BM_Versus|^BM_NoMarker"),
     ("pipeline", "bench_pipeline", "^BM_Pipeline"),
     ("protocol", "bench_protocol", "Frame|RoundTrip"),
     ("drone", "bench_drone", "."),

@@ -124,7 +124,13 @@ def detection_table(vision):
                     + tuple(f"{_ms(a / 1e3)} / {_ms(b / 1e3)}" for a, b in zip(c("track_p50_us"), c("track_p99_us"))))
         rows.append((f"ours, tracked, noise {noise}: p50 ratio (frames tracked)",)
                     + tuple(f"{r:.3f} ({p:.0f} %)" for r, p in zip(c("track_vs_opencv"), c("tracked_pct"))))
-    return _table(header, rows)
+    lines = _table(header, rows)
+    bare = [(noise, f"BM_NoMarker/noise:{noise}") for noise in (3, 8)]
+    lines += ["", "No marker in view (the bare floor; the drone searching), the whole frame, p50 (ours / OpenCV's): "
+              + "; ".join(f"noise {noise}: ours {_ms(vision.counter(r, 'full_p50_us') / 1e3)}, OpenCV "
+                          f"{_ms(vision.counter(r, 'opencv_p50_us') / 1e3)} ({vision.counter(r, 'full_vs_opencv'):.2f})"
+                          for noise, r in bare) + "."]
+    return lines
 
 
 PIPELINE_DM = (5, 10, 20, 40)
@@ -206,7 +212,7 @@ def block(reports, setup):
     sections = [
         ("### The camera", "`bench_sim`: one 320×240 frame, medians of 3 repetitions, both paths in the same run.",
          camera_table(sim)),
-        ("### Detection", "`bench_vision --benchmark_filter=Versus`: ours and OpenCV's default detector in turn on "
+        ("### Detection", "`bench_vision --benchmark_filter='Versus|NoMarker'`: ours and OpenCV's default detector in turn on "
          "the same frames, one core; the ratio is ours over OpenCV's p50, from the same moments.",
          detection_table(vision)),
         ("### The ground station's pipeline", "`bench_pipeline`: one frame from the bytes off the wire to the "

@@ -1,7 +1,8 @@
 // Detection + pose per frame (one core): OpenCV's default detector alone, ours on the whole
 // frame, ours on a region of interest around the last detection (the tracking case), at
 // 320x240 and 640x480, for the eArUco seen from several heights with 1 px blur and noise 3;
-// and (BM_Versus) the three on the same frames in turn, with ours as a ratio of OpenCV's.
+// and (BM_Versus) the three on the same frames in turn, with ours as a ratio of OpenCV's;
+// (BM_NoMarker) the whole-frame search where no marker is in view, as while the drone searches.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/aruco.hpp>
@@ -162,6 +163,58 @@ void BM_Versus(benchmark::State& state) {
 BENCHMARK(BM_Versus)
     ->ArgNames({"h_dm", "noise"})
     ->ArgsProduct({{3, 5, 10, 20, 40}, {3, 8}})
+    ->Unit(benchmark::kMicrosecond)
+    ->MinTime(0.3);
+
+// Frames of the floor alone (the camera 1.2 m up, 3 m off the plate), ours on the whole frame
+// and OpenCV's default in turn. Ours costs more here than on a frame with a marker: where the
+// noise has it search a smoothed copy and that finds nothing, it searches the image itself too.
+void BM_NoMarker(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const auto cam = camera(320);
+  const auto layout = common::default_earuco_layout();
+  const sim::MarkerRenderer r(cam, layout);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(-1, 1);
+  sim::RenderOptions o;
+  o.noise_sigma = static_cast<double>(state.range(0));
+  std::vector<cv::Mat> imgs;
+  for (int k = 0; k < 32; ++k) {
+    const double a = M_PI * u(rng);
+    imgs.push_back(r.render(
+        sim::camera_above_target(1.2, 3 * std::cos(a), 3 * std::sin(a), M_PI * u(rng), 0, 0), o,
+        rng));
+  }
+  const MarkerDetector detector(layout);
+  const auto dict = cv::aruco::getPredefinedDictionary(layout.dictionary_id());
+  const auto defaults = cv::aruco::DetectorParameters::create();
+  common::DurationHistogram opencv, full;
+  common::SteadyClock clock;
+  size_t i = 0;
+  int false_markers = 0;
+  for (auto _ : state) {
+    const cv::Mat& img = imgs[i++ % imgs.size()];
+    auto t0 = clock.now();
+    std::vector<int> ids;
+    std::vector<std::vector<cv::Point2f>> corners;
+    cv::aruco::detectMarkers(img, dict, corners, ids, defaults);
+    opencv.add((clock.now() - t0).count());
+    t0 = clock.now();
+    false_markers += static_cast<int>(detector.detect(img).markers.size());
+    full.add((clock.now() - t0).count());
+  }
+  if (false_markers > 0) state.SkipWithError("a marker was found on the bare floor");
+  const double ours = static_cast<double>(full.quantile(0.5)) / 1e3,
+               theirs = static_cast<double>(opencv.quantile(0.5)) / 1e3;
+  state.counters["opencv_p50_us"] = theirs;
+  state.counters["full_p50_us"] = ours;
+  state.counters["full_p99_us"] = static_cast<double>(full.quantile(0.99)) / 1e3;
+  state.counters["full_vs_opencv"] = ours / theirs;
+}
+BENCHMARK(BM_NoMarker)
+    ->ArgName("noise")
+    ->Arg(3)
+    ->Arg(8)
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(0.3);
 

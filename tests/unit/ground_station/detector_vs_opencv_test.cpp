@@ -1,5 +1,5 @@
 // Our rejection rules (border run, nesting, perimeter, fallback) against OpenCV's default
-// detector on hard frames: 8 px of motion blur, half exposure, noise 5, at 0.5 m and at 4 m.
+// detector on hard frames: 8 px of motion blur, half exposure, noise 5 (and 8), at 0.5 m and 4 m.
 // A frame where OpenCV finds the outer marker (190) with its corners where they are and we do
 // not is a marker our rules threw away; only markers under our 10 px rule may be. And on the
 // same frames, none that the image border cuts may get through.
@@ -34,7 +34,7 @@ Smear random_smear(double h, double blur_px, double fx, std::mt19937& rng) {
   return {h, M_PI * u(rng), M_PI * u(rng), 0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng), 0.05 * u(rng), blur_px * h / fx};
 }
 
-cv::Mat expose(const sim::MarkerRenderer& r, const Smear& m, std::mt19937& rng) {
+cv::Mat expose(const sim::MarkerRenderer& r, const Smear& m, double noise, std::mt19937& rng) {
   sim::RenderOptions o;
   o.exposure = 0.5;
   constexpr int kInstants = 11;
@@ -44,13 +44,13 @@ cv::Mat expose(const sim::MarkerRenderer& r, const Smear& m, std::mt19937& rng) 
     r.render(m.at(static_cast<double>(k) / (kInstants - 1) - 0.5), o, rng).convertTo(f, CV_32FC1);
     acc += f / kInstants;
   }
-  sim::add_gaussian_noise(acc, 5.0, rng);
+  sim::add_gaussian_noise(acc, noise, rng);
   cv::Mat out;
   acc.convertTo(out, CV_8UC1);
   return out;
 }
 
-Counts count(double h) {
+Counts count(double h, double noise) {
   common::CameraModel cam;
   const auto layout = common::default_earuco_layout();
   const sim::MarkerRenderer renderer(cam, layout);
@@ -70,7 +70,7 @@ Counts count(double h) {
     const Smear m = random_smear(h, 8.0, cam.fx, rng);
     if (!renderer.fully_in_view(m.at(-0.5), outer, 2.0) || !renderer.fully_in_view(m.at(0.5), outer, 2.0)) continue;
     const Eigen::Isometry3d T = m.at(0);
-    const cv::Mat img = expose(renderer, m, rng);
+    const cv::Mat img = expose(renderer, m, noise, rng);
     ++c.frames;
     const auto truth = renderer.project_corners(T, outer);
     std::vector<int> ids;
@@ -98,23 +98,27 @@ Counts count(double h) {
       if (side < ours.params().min_side_px) ++c.opencv_only_small;
     }
   }
-  std::printf("%.1f m: %d frames with the outer marker in view; OpenCV %d, ours %d; OpenCV's alone %d (%d under %.0f px)\n",
-              h, c.frames, c.opencv, c.ours, c.opencv_only, c.opencv_only_small, ours.params().min_side_px);
+  std::printf(
+      "%.1f m, noise %.0f: %d frames with the outer marker in view; OpenCV %d, ours %d; OpenCV's "
+      "alone %d (%d under %.0f px)\n",
+      h, noise, c.frames, c.opencv, c.ours, c.opencv_only, c.opencv_only_small,
+      ours.params().min_side_px);
   return c;
 }
 
 TEST(DetectorVsOpenCv, NoMarkerThatOpenCvFindsIsThrownAwayOnSmearedDimNoisyFrames) {
-  for (const double h : {0.5, 4.0}) {
-    const auto c = count(h);
-    ASSERT_EQ(c.frames, 60) << h;
-    // At 4 m OpenCV finds the smeared 23 px marker in about one frame in ten: enough to count.
-    ASSERT_GE(c.opencv, 3) << "frames too hard for the comparison to mean anything, at " << h << " m";
-    // The aim is none at either height. At 4 m two frames in 60 remain where our detectMarkers
-    // call (its threshold windows and bit sampling, not a rejection rule) finds no candidate
-    // that OpenCV's defaults do: held there until that search is ours, so that no rule of ours
-    // adds to them. Before the refinement's border rule knew a failed refinement from a cut
-    // marker, there were 2 of 60 at 0.5 m and 4 of 60 at 4 m.
-    EXPECT_LE(c.opencv_only - c.opencv_only_small, h < 1 ? 0 : 2) << h << " m";
+  // Noise 8 as well as 5: there the search's smoothing is on in every frame.
+  for (const double noise : {5.0, 8.0}) {
+    for (const double h : {0.5, 4.0}) {
+      const auto c = count(h, noise);
+      ASSERT_EQ(c.frames, 60) << h;
+      // At 4 m OpenCV finds the smeared 23 px marker in about one frame in ten: enough to count.
+      ASSERT_GE(c.opencv, 3) << "frames too hard for the comparison to mean anything, at " << h
+                             << " m";
+      // Before the search looked at the noisy image itself where the smoothed one had nothing,
+      // there were 2 such frames of 60 at 4 m and noise 5, and 5 at noise 8.
+      EXPECT_EQ(c.opencv_only - c.opencv_only_small, 0) << h << " m, noise " << noise;
+    }
   }
 }
 
@@ -136,7 +140,7 @@ TEST(DetectorVsOpenCv, NoMarkerCutByTheBorderIsReportedOnSmearedDimNoisyFrames) 
       m.ox = off(rng) * std::cos(a);
       m.oy = off(rng) * std::sin(a);
       const Eigen::Isometry3d T = m.at(0);
-      const cv::Mat img = expose(renderer, m, rng);
+      const cv::Mat img = expose(renderer, m, 5.0, rng);
       for (size_t i = 0; i < layout.markers.size(); ++i) cut += !renderer.fully_in_view(T, i, 0.0);
       for (const auto& d : ours.detect(img).markers) {
         const bool in_view = renderer.fully_in_view(T, d.layout_index, 0.0);
