@@ -9,6 +9,8 @@ namespace alight::ground_station {
 namespace {
 // After this many frames without the target, the region and the previous pose are forgotten.
 constexpr int kForgetAfterMisses = 5;
+// An altitude under this (a sonar under its range, a drone on the floor) is taken as this.
+constexpr double kLowestAltitudeM = 0.1;
 }  // namespace
 
 FrameHandler::FrameHandler(const common::Clock& clock, const common::CameraModel& camera, const common::MarkerLayout& layout,
@@ -70,7 +72,16 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   const auto t1 = clock_.now();
   answer.decode_ns = (t1 - t0).count();
   const cv::Mat img(frame.height, frame.width, CV_8UC1, gray_.data());
-  detections_ = detector_.detect(img, roi_, &tracked_);
+  double altitude =
+      frame.altitude_valid ? frame.altitude_m : (frame.pose_valid ? -frame.p_world_body.z() : -1);
+  // The drone's altitude bounds how small the marker can look, which spares the search a
+  // costly step where it cannot be that small. On the floor a sonar reads 0 (under its range).
+  const bool altitude_known = frame.altitude_valid || frame.pose_valid;
+  detections_ = detector_.detect(
+      img, roi_, &tracked_,
+      altitude_known
+          ? vision::smallest_side_px(camera_, largest_side_m_, std::max(altitude, kLowestAltitudeM))
+          : 0);
   tracked_ = detections_;
   const auto& found = detections_;
   const auto t2 = clock_.now();
@@ -87,7 +98,6 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   if (selector_.params().policy == vision::SelectionPolicy::kJoint) {
     chosen = poses_.solve_joint(found.markers, hints);
   }
-  double altitude = frame.altitude_valid ? frame.altitude_m : (frame.pose_valid ? -frame.p_world_body.z() : -1);
   if (altitude < 0 && !solved.empty()) altitude = solved.front().T_cam_target.translation().norm();
   if (!chosen) {
     if (const auto pick = selector_.select(solved, altitude)) chosen = solved[*pick];

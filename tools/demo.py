@@ -50,7 +50,8 @@ def print_table(s, run_dir):
         c = s["control_loop"]
         line("control loop", f"{c['rate_hz']:.1f} Hz, jitter p50 {c['jitter_p50_us']:.0f} us, p99 {c['jitter_p99_us']:.0f} us,"
                              f" {c['overruns']} overruns (drone_app's own loop, in simulated time)")
-    line("simulated", f"{s['sim_time_s']:.1f} s in {s['wall_time_s']:.1f} s ({s['real_time_factor']:.1f}x real time)")
+    line("simulated", f"{s['sim_time_s']:.1f} s in {s['wall_time_s']:.1f} s ({s['real_time_factor']:.1f}x real time),"
+                      f" after {s['start_wait_s']:.1f} s waiting for the ground station")
     line("written to", run_dir)
     if not s["scenario"].startswith("lab_"):
         print("\n  This world is ideal: the camera is its calibration, every stamp is exact, the mocap\n"

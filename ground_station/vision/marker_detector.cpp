@@ -70,8 +70,12 @@ MarkerDetector::MarkerDetector(const common::MarkerLayout& layout, DetectorParam
   codes_ = std::make_shared<const MarkerCodes>(dictionary_, aruco_->errorCorrectionRate);
 }
 
+double smallest_side_px(const common::CameraModel& camera, double side_m, double altitude_m) {
+  return 0.7 * std::min(camera.fx, camera.fy) * side_m / altitude_m;
+}
+
 void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked,
-                               Detections& out) const {
+                               Detections& out, double largest_side_px) const {
   std::vector<DetectedMarker> found;
   std::vector<std::array<cv::Point2f, 4>> seen;
   // The part of the searched region a pass looks at: all of it, then only where the markers
@@ -106,10 +110,12 @@ void MarkerDetector::detect_in(const cv::Mat& gray, const cv::Rect& area, bool t
   if (smooth) cv::GaussianBlur(raw, smoothed_, cv::Size(3, 3), params_.search_blur_sigma_px);
   passes(smooth ? smoothed_ : raw,
          tracked ? std::vector<int>{params_.roi_threshold_window} : params_.threshold_windows);
-  // Smoothing costs a small smeared marker (a cell of 3 px or less) the outline that the noisy
-  // image still has: where a whole-frame search of the smoothed image found nothing, the image
-  // itself is searched too.
-  if (smooth && !tracked && found.empty()) {
+  // Smoothing costs a small smeared marker (a cell of 4 px or less) the outline that the noisy
+  // image still has: where a whole-frame search of the smoothed image found nothing, and the
+  // marker may be that small, the image itself is searched too.
+  const bool may_be_small =
+      largest_side_px <= 0 || largest_side_px < params_.unsmoothed_below_side_px;
+  if (smooth && !tracked && found.empty() && may_be_small) {
     passes(raw, params_.unsmoothed_windows);
   }
   // One copy per id: two copies of one id are a misread (a tiny 979 read as 190, 3 bits away)
@@ -623,14 +629,16 @@ void MarkerDetector::note_motion(const Detections* previous, Detections& out) {
 }
 
 Detections MarkerDetector::detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint,
-                                  const Detections* previous) const {
-  Detections out = search_or_track(gray, roi_hint, previous);
+                                  const Detections* previous, double largest_side_px) const {
+  Detections out = search_or_track(gray, roi_hint, previous, largest_side_px);
   note_motion(previous, out);
   return out;
 }
 
-Detections MarkerDetector::search_or_track(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint,
-                                           const Detections* previous) const {
+Detections MarkerDetector::search_or_track(const cv::Mat& gray,
+                                           const std::optional<cv::Rect>& roi_hint,
+                                           const Detections* previous,
+                                           double largest_side_px) const {
   if (params_.track && params_.refinement == CornerRefinement::kEdgeLines && previous && !previous->markers.empty() &&
       previous->frames_since_search + 1 < params_.search_every) {
     if (auto tracked = track(gray, *previous)) return *std::move(tracked);
@@ -653,7 +661,7 @@ Detections MarkerDetector::search_or_track(const cv::Mat& gray, const std::optio
       }
     }
   }
-  if (!out.used_roi || out.fell_back) detect_in(gray, full, false, out);
+  if (!out.used_roi || out.fell_back) detect_in(gray, full, false, out, largest_side_px);
   finish(gray, out);
   return out;
 }

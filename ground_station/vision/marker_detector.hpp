@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/camera_model.hpp"
 #include "common/marker_layout.hpp"
 #include "ground_station/vision/marker_reader.hpp"
 
@@ -54,8 +55,12 @@ struct DetectorParams {
   double search_blur_min_noise = 5.0;
   double search_blur_sigma_px = 1.0;
   // The threshold windows of the search of the image itself where the smoothed image's found
-  // nothing (OpenCV's default 13 and 23; 3 and 7 find only specks in such noise).
+  // nothing (OpenCV's default 13 and 23; 3 and 7 find only specks in such noise), and the
+  // side under which the largest marker may need it. Smoothing cost markers of 22-31 px their
+  // outline (outer marker 3-4 m away), none of 37 px or more (2.5 m and nearer); the search
+  // costs some 3 ms a frame at noise 8, paid only where the marker may be that small.
   std::vector<int> unsmoothed_windows = {13, 23};
+  double unsmoothed_below_side_px = 36;
   double roi_margin = 0.6;  // added on each side, as a fraction of the region's size
   int roi_min_px = 48;
   // Tracking: given the previous frame's detections, each of its markers is first looked for
@@ -103,19 +108,28 @@ struct Detections {
 // Finds the layout's markers in a GRAY8 image: OpenCV's ArUco detector, then only the
 // configured ids, geometric consistency, and scaled sub-pixel refinement. No I/O, no state
 // but the ArUco objects (so detect() is not thread-safe; use one detector per thread).
+// The least side (px) a marker of side_m can have in an image of `camera` taken from
+// altitude_m above the floor: at most that far away straight below; toward the image's corner
+// the distance grows and the square foreshortens, by up to some 0.7 within a 64 degree field.
+double smallest_side_px(const common::CameraModel& camera, double side_m, double altitude_m);
+
 class MarkerDetector {
  public:
   MarkerDetector(const common::MarkerLayout& layout, DetectorParams params = {});
 
   // roi_hint: where to look first (image pixels), e.g. the last detection's region. previous:
-  // the last frame's detections, to track (see DetectorParams::track).
+  // the last frame's detections, to track (see DetectorParams::track). largest_side_px: the
+  // least side the layout's largest marker can have in this image (smallest_side_px), 0 when
+  // not known.
   Detections detect(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint = std::nullopt,
-                    const Detections* previous = nullptr) const;
+                    const Detections* previous = nullptr, double largest_side_px = 0) const;
 
   const DetectorParams& params() const { return params_; }
 
  private:
-  void detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked, Detections& out) const;
+  // tracked: one pass of the tracked region's window, never the unsmoothed search.
+  void detect_in(const cv::Mat& gray, const cv::Rect& area, bool tracked, Detections& out,
+                 double largest_side_px = 0) const;
   // One threshold pass's outlines (in the searched region, whose corner is `offset`) read in
   // `gray`: the layout's markers refined and added to `found`, the rest counted in `out`;
   // outlines already `seen` (read and rejected, or refined) skipped.
@@ -138,7 +152,8 @@ class MarkerDetector {
   // True when the refined corners were taken. reach_px: how far either side of each side to
   // look for its edge; 0 for the default, half a cell within [1.5, 4] px.
   bool refine_edges(const cv::Mat& gray, DetectedMarker& m, float reach_px = 0) const;
-  Detections search_or_track(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint, const Detections* previous) const;
+  Detections search_or_track(const cv::Mat& gray, const std::optional<cv::Rect>& roi_hint,
+                             const Detections* previous, double largest_side_px) const;
   // Each marker's motion since `previous`, where that had its id.
   static void note_motion(const Detections* previous, Detections& out);
   // Tracking: one marker found again from where it was (true), or not.

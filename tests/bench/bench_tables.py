@@ -125,11 +125,16 @@ def detection_table(vision):
         rows.append((f"ours, tracked, noise {noise}: p50 ratio (frames tracked)",)
                     + tuple(f"{r:.3f} ({p:.0f} %)" for r, p in zip(c("track_vs_opencv"), c("tracked_pct"))))
     lines = _table(header, rows)
-    bare = [(noise, f"BM_NoMarker/noise:{noise}") for noise in (3, 8)]
-    lines += ["", "No marker in view (the bare floor; the drone searching), the whole frame, p50 (ours / OpenCV's): "
-              + "; ".join(f"noise {noise}: ours {_ms(vision.counter(r, 'full_p50_us') / 1e3)}, OpenCV "
-                          f"{_ms(vision.counter(r, 'opencv_p50_us') / 1e3)} ({vision.counter(r, 'full_vs_opencv'):.2f})"
-                          for noise, r in bare) + "."]
+    rows = []
+    for noise in (3, 8):
+        runs = [f"BM_NoMarker/noise:{noise}/altitude:{known}" for known in (0, 1)]
+        rows.append((f"noise {noise}", _ms(vision.counter(runs[0], "opencv_p50_us") / 1e3))
+                    + tuple(f"{_ms(vision.counter(r, 'full_p50_us') / 1e3)} ({vision.counter(r, 'full_vs_opencv'):.2f})"
+                            for r in runs))
+    lines += ["", "No marker in view (the bare floor from 1.2 m; the drone searching), the whole frame, p50 "
+              "(ours / OpenCV's):", ""]
+    lines += _table(("", "OpenCV default", "ours, the altitude not known", "ours, the altitude known (the station)"),
+                    rows)
     return lines
 
 

@@ -168,7 +168,8 @@ BENCHMARK(BM_Versus)
 
 // Frames of the floor alone (the camera 1.2 m up, 3 m off the plate), ours on the whole frame
 // and OpenCV's default in turn. Ours costs more here than on a frame with a marker: where the
-// noise has it search a smoothed copy and that finds nothing, it searches the image itself too.
+// noise has it search a smoothed copy and that finds nothing, it searches the image itself too,
+// unless the altitude (altitude:1, as the station has it) says the marker cannot be small.
 void BM_NoMarker(benchmark::State& state) {
   cv::setNumThreads(1);
   const auto cam = camera(320);
@@ -186,6 +187,9 @@ void BM_NoMarker(benchmark::State& state) {
         rng));
   }
   const MarkerDetector detector(layout);
+  double outer_m = 0;
+  for (const auto& m : layout.markers) outer_m = std::max(outer_m, m.side_m);
+  const double least_side = state.range(1) ? smallest_side_px(cam, outer_m, 1.2) : 0;
   const auto dict = cv::aruco::getPredefinedDictionary(layout.dictionary_id());
   const auto defaults = cv::aruco::DetectorParameters::create();
   common::DurationHistogram opencv, full;
@@ -200,7 +204,8 @@ void BM_NoMarker(benchmark::State& state) {
     cv::aruco::detectMarkers(img, dict, corners, ids, defaults);
     opencv.add((clock.now() - t0).count());
     t0 = clock.now();
-    false_markers += static_cast<int>(detector.detect(img).markers.size());
+    false_markers +=
+        static_cast<int>(detector.detect(img, std::nullopt, nullptr, least_side).markers.size());
     full.add((clock.now() - t0).count());
   }
   if (false_markers > 0) state.SkipWithError("a marker was found on the bare floor");
@@ -212,9 +217,8 @@ void BM_NoMarker(benchmark::State& state) {
   state.counters["full_vs_opencv"] = ours / theirs;
 }
 BENCHMARK(BM_NoMarker)
-    ->ArgName("noise")
-    ->Arg(3)
-    ->Arg(8)
+    ->ArgNames({"noise", "altitude"})
+    ->ArgsProduct({{3, 8}, {0, 1}})
     ->Unit(benchmark::kMicrosecond)
     ->MinTime(0.3);
 

@@ -48,8 +48,10 @@ def vision_report():
             runs += each(f"BM_Versus/h_dm:{h}/noise:{noise}/min_time:0.300", 3000.0, "us", opencv_p50_us=2000.0,
                          full_p50_us=500.0, full_vs_opencv=0.25, track_p50_us=90.0, track_p99_us=190.0,
                          track_vs_opencv=0.045, tracked_pct=100.0)
-        runs += each(f"BM_NoMarker/noise:{noise}/min_time:0.300", 5000.0, "us", opencv_p50_us=1400.0 * noise,
-                     full_p50_us=1100.0, full_vs_opencv=1100.0 / (1400.0 * noise))
+        for known in (0, 1):
+            ours = 700.0 if known else 1100.0
+            runs += each(f"BM_NoMarker/noise:{noise}/altitude:{known}/min_time:0.300", 5000.0, "us",
+                         opencv_p50_us=1400.0 * noise, full_p50_us=ours, full_vs_opencv=ours / (1400.0 * noise))
     return report(*runs)
 
 
@@ -115,8 +117,7 @@ class Tables(unittest.TestCase):
         self.assertIn("| ours, tracked, noise 3: p50 / p99 | " + " | ".join(["0.090 ms / 0.19 ms"] * 5) + " |", lines)
         self.assertIn("| ours, tracked, noise 8: p50 ratio (frames tracked) | " + " | ".join(["0.045 (100 %)"] * 5)
                       + " |", lines)
-        self.assertIn("No marker in view (the bare floor; the drone searching), the whole frame, p50 (ours / OpenCV's): "
-                      "noise 3: ours 1.10 ms, OpenCV 4.20 ms (0.26); noise 8: ours 1.10 ms, OpenCV 11.20 ms (0.10).", lines)
+        self.assertIn("| noise 8 | 11.20 ms | 1.10 ms (0.10) | 0.70 ms (0.06) |", lines)
         self.assertIn("| JPEG: p50 / p99 | " + " | ".join(["0.38 ms / 0.56 ms"] * 4) + " |", lines)
         self.assertIn("| the filter (p50) | " + " | ".join(["2.5 µs"] * 4) + " |", lines)
         self.assertIn("| GRAY8 (77 kB) | 8.3 µs | 26.8 µs | 8.0 µs | 26.3 µs | 111 µs / 147 µs | 111 µs / 147 µs |",

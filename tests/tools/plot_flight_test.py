@@ -43,7 +43,7 @@ class NoAnswers(unittest.TestCase):
                    "paper_error_mean_m": [None, None], "paper_error_rms_m": [None, None], "detection_rate": None,
                    "vision_mean_m": [None, None], "vision_rms_m": [None, None],
                    "latency_p50_ms": None, "latency_p99_ms": None, "frames_sent": 600, "answers": 0,
-                   "sim_time_s": 60.0, "wall_time_s": 12.0, "real_time_factor": 5.0,
+                   "sim_time_s": 60.0, "wall_time_s": 12.0, "start_wait_s": 0.2, "real_time_factor": 5.0,
                    "control_loop": {"cycles": 11000, "rate_hz": 199.8, "jitter_p50_us": 90, "jitter_p99_us": 1400,
                                     "jitter_max_us": 4700, "overruns": 0, "skipped": 0}}
         out = io.StringIO()

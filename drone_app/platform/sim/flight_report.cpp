@@ -87,12 +87,14 @@ void FlightReport::finish() {
   }
 }
 
-Summary FlightReport::summarise(const std::string& outcome, bool landed, double sim_time_s, double wall_time_s) const {
+Summary FlightReport::summarise(const std::string& outcome, bool landed, double sim_time_s,
+                                double wall_time_s, double start_wait_s) const {
   Summary s;
   s.outcome = outcome;
   s.landed = landed && touched_ && touchdown_on_platform_;
   s.sim_time_s = sim_time_s;
   s.wall_time_s = wall_time_s;
+  s.start_wait_s = start_wait_s;
   for (const auto& e : events_) {
     if (e.to == mission::State::kLanded && start_t_ >= 0) {
       s.time_to_land_s = e.t - start_t_;
@@ -175,6 +177,7 @@ std::string FlightReport::to_json(const Summary& s, const std::string& scenario,
   j["latency_p99_ms"] = num(s.latency_p99_ms);
   j["sim_time_s"] = num(s.sim_time_s);
   j["wall_time_s"] = num(s.wall_time_s);
+  j["start_wait_s"] = num(s.start_wait_s);
   j["real_time_factor"] = num(s.wall_time_s > 0 ? s.sim_time_s / s.wall_time_s : 0);
   j["control_loop"] = nullptr;
   if (const auto& l = s.control_loop) {

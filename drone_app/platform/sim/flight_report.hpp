@@ -70,7 +70,10 @@ struct Summary {
   Eigen::Vector2d vision_rms_m = Eigen::Vector2d::Zero();
   double latency_p50_ms = 0, latency_p99_ms = 0;  // wall round trip of a frame
   double sim_time_s = 0;
+  // Wall time from the moment simulated time starts (the real-time factor's), and before it the
+  // wait for the ground station and its mocap client (their processes' start-up, mostly).
   double wall_time_s = 0;
+  double start_wait_s = 0;
   // The drone's control loop, where it ran on its own thread (paced runs), in simulated time.
   std::optional<common::LoopStats> control_loop;
   // The rig as the simulator made it, to judge a calibration from this flight's log by
@@ -97,7 +100,8 @@ class FlightReport {
     lost_ = lost;
   }
 
-  Summary summarise(const std::string& outcome, bool landed, double sim_time_s, double wall_time_s) const;
+  Summary summarise(const std::string& outcome, bool landed, double sim_time_s, double wall_time_s,
+                    double start_wait_s) const;
   // The truth of the target and of the drone at t, interpolated from the rows.
   std::optional<Eigen::Vector4d> target_truth_at(double t) const;
   std::optional<Eigen::Vector3d> drone_truth_at(double t) const;

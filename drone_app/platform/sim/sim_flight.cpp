@@ -299,8 +299,8 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     while (!links_.link.connected() && !stop && wall_.now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(5));
     if (!links_.link.connected()) {
       report_.set_frames(0, 0);
-      return report_.summarise(stop ? "stopped by a signal" : "no ground station to fly with", false, 0,
-                               common::to_seconds(wall_.now() - wall_start));
+      return report_.summarise(stop ? "stopped by a signal" : "no ground station to fly with",
+                               false, 0, 0, common::to_seconds(wall_.now() - wall_start));
     }
     // And with its mocap client there: the world runs many times faster than the client's
     // reconnect delay, so a flight that started without it would give the station (and its
@@ -315,6 +315,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     }
   }
   bool link_up = links_.link.connected();
+  const auto flight_start = wall_.now();
   clock_.anchor(SimClock::at(0), opt_.lockstep ? 1.0 : opt_.speed);
   if (runner_) {
     clock_.world_at(SimClock::at(0));
@@ -562,7 +563,9 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
   report_.finish();
   // Landed on the floor (a landing in place, or a miss) is a landing, but not the one asked for.
   if (landed && !world_.drone().resting()) landed = false;
-  auto s = report_.summarise(outcome, landed, world_.time(), common::to_seconds(wall_.now() - wall_start));
+  auto s = report_.summarise(outcome, landed, world_.time(),
+                             common::to_seconds(wall_.now() - flight_start),
+                             common::to_seconds(flight_start - wall_start));
   if (runner_) s.control_loop = runner_->loop_stats();
   s.rig = Summary::Rig{world_.T_mocap_body_cam(), world_.T_platform_body_target(),
                        sc_.stamp_offset_s, sc_.mocap_latency_s, world_.camera_model()};

@@ -203,7 +203,7 @@ FlightReport made_up_flight() {
 
 TEST(FlightReport, SummaryFiguresOfAKnownFlight) {
   const auto r = made_up_flight();
-  const auto s = r.summarise("landed", true, 10, 4);
+  const auto s = r.summarise("landed", true, 10, 4, 0.2);
   EXPECT_TRUE(s.landed);
   EXPECT_NEAR(s.time_to_land_s, 7.0, 1e-9);
   EXPECT_NEAR(s.touchdown_error_m, 0.02, 1e-12);
@@ -221,7 +221,7 @@ TEST(FlightReport, SummaryFiguresOfAKnownFlight) {
   FlightReport off;
   off.set_start(0);
   off.on_touchdown(5, false, Eigen::Vector2d(1, 1), 1);
-  EXPECT_FALSE(off.summarise("landed", true, 6, 1).landed);
+  EXPECT_FALSE(off.summarise("landed", true, 6, 1, 0.2).landed);
 }
 
 // events.csv read back by Python's csv module (what tools/alight_sim.py and a lab's scripts
@@ -245,7 +245,7 @@ TEST(FlightReport, EventsCsvReadsBackInPythonsCsvModule) {
       std::filesystem::temp_directory_path() / ("alight_events_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::string error;
-  ASSERT_TRUE(r.write(dir.string(), r.summarise("landed", true, 1, 0), error)) << error;
+  ASSERT_TRUE(r.write(dir.string(), r.summarise("landed", true, 1, 0, 0), error)) << error;
   const std::string out = testing::python_reads(
       "import csv, sys\n"
       "for row in csv.DictReader(open(sys.argv[1], newline='')):\n"
@@ -263,7 +263,7 @@ TEST(FlightReport, EventsCsvReadsBackInPythonsCsvModule) {
 
 TEST(FlightReport, WritesItsFilesAndSaysWhenItCannot) {
   const auto r = made_up_flight();
-  const auto s = r.summarise("landed", true, 10, 4);
+  const auto s = r.summarise("landed", true, 10, 4, 0.2);
   const auto dir = std::filesystem::temp_directory_path() / ("alight_report_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::string error;
@@ -297,6 +297,10 @@ TEST(FlightReport, SummaryJsonReadsBackInPythonsJsonModule) {
   s.touchdown_error_m = std::nan("");
   s.time_to_land_s = std::numeric_limits<double>::infinity();
   s.control_loop = common::LoopStats{400, 2, 3, 199.5, 120'000, 900'000, 2'000'000};
+  // The real-time factor is of the flight, not of the wait for the station before it.
+  s.sim_time_s = 12;
+  s.wall_time_s = 0.8;
+  s.start_wait_s = 0.25;
   const auto dir =
       std::filesystem::temp_directory_path() / ("alight_summary_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
@@ -308,13 +312,14 @@ TEST(FlightReport, SummaryJsonReadsBackInPythonsJsonModule) {
       "d = json.load(open(sys.argv[1]), parse_constant=bad)\n"
       "print(d['scenario'].encode().hex(), d['outcome'].encode().hex())\n"
       "print(d['touchdown_error_m'], d['time_to_land_s'], d['rig_truth'])\n"
-      "print(json.dumps(d['control_loop'], sort_keys=True))\n",
+      "print(json.dumps(d['control_loop'], sort_keys=True))\n"
+      "print(d['real_time_factor'], d['start_wait_s'])\n",
       file);
   const std::string want =
       testing::hex("a\\b \"c\" \xef\xbf\xbd") + " " + testing::hex(s.outcome) +
       "\nNone None None\n" +
       "{\"cycles\": 400, \"jitter_max_us\": 2000.0, \"jitter_p50_us\": 120.0, "
-      "\"jitter_p99_us\": 900.0, \"overruns\": 2, \"rate_hz\": 199.5, \"skipped\": 3}\n";
+      "\"jitter_p99_us\": 900.0, \"overruns\": 2, \"rate_hz\": 199.5, \"skipped\": 3}\n15.0 0.25\n";
   EXPECT_EQ(out, want);
   std::filesystem::remove_all(dir);
 }

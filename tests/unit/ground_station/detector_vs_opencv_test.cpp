@@ -89,8 +89,15 @@ Counts count(double h, double noise) {
       }
       theirs = worst <= 3.0;
     }
-    bool found = false;
+    // Found with no altitude known (the detect command), and with the one the station has
+    // (the drone's height above the floor, here the camera's above the plate).
+    bool found = false, found_at_altitude = false;
     for (const auto& m : ours.detect(img).markers) found = found || m.id == id;
+    const double least_side = smallest_side_px(cam, layout.markers[outer].side_m, h);
+    for (const auto& m : ours.detect(img, std::nullopt, nullptr, least_side).markers) {
+      found_at_altitude = found_at_altitude || m.id == id;
+    }
+    found = found && found_at_altitude;
     c.opencv += theirs;
     c.ours += found;
     if (theirs && !found) {

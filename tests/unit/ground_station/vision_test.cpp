@@ -459,6 +459,36 @@ TEST_F(Vision, SmoothedSearchOnlyWhereTheNoiseCallsForIt) {
   EXPECT_LE(median(difference), 0.02);
 }
 
+// Where the smoothed copy of a noisy frame has no marker, the frame itself is searched too (its
+// own threshold passes), unless the altitude says the largest marker is too large for the
+// smoothing to have lost it; a quiet frame is never smoothed, so never searched twice.
+TEST_F(Vision, TheNoisyFrameItselfIsSearchedWhereTheSmoothedOneHasNoMarkerThatMayBeSmall) {
+  std::mt19937 rng(43);
+  const auto& p = detector_.params();
+  const int smoothed = static_cast<int>(p.threshold_windows.size());
+  const int both = smoothed + static_cast<int>(p.unsmoothed_windows.size());
+  double outer_m = 0;
+  for (const auto& m : layout_.markers) outer_m = std::max(outer_m, m.side_m);
+  for (const double noise : {3.0, 8.0}) {
+    sim::RenderOptions o;
+    o.noise_sigma = noise;
+    // The bare floor, 3 m beside the plate.
+    const cv::Mat img = renderer_.render(sim::camera_above_target(1.2, 3.0, 0.5), o, rng);
+    const auto unknown = detector_.detect(img);
+    const auto low =
+        detector_.detect(img, std::nullopt, nullptr, smallest_side_px(cam_, outer_m, 1.2));
+    const auto high =
+        detector_.detect(img, std::nullopt, nullptr, smallest_side_px(cam_, outer_m, 4.0));
+    EXPECT_TRUE(unknown.markers.empty() && low.markers.empty() && high.markers.empty());
+    EXPECT_EQ(unknown.threshold_passes, noise > 5 ? both : smoothed) << "noise " << noise;
+    EXPECT_EQ(low.threshold_passes, smoothed) << "noise " << noise;
+    EXPECT_EQ(high.threshold_passes, noise > 5 ? both : smoothed) << "noise " << noise;
+  }
+  // From 1.2 m the outer marker is over 36 px wherever it is in view; from 4 m it may be 20.
+  EXPECT_GT(smallest_side_px(cam_, outer_m, 1.2), p.unsmoothed_below_side_px);
+  EXPECT_LT(smallest_side_px(cam_, outer_m, 4.0), p.unsmoothed_below_side_px);
+}
+
 // Tracking: over a slow pass (a few pixels a frame, turning), every marker is found where the
 // last frame had it, its corners as close to the truth as a search's, and a search runs every
 // search_every-th frame all the same.
