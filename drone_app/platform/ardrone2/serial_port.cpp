@@ -60,6 +60,7 @@ std::string SerialPort::open(const std::string& path, int baud) {
 void SerialPort::close() {
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
+  unsent_.clear();
 }
 
 long SerialPort::read_some(std::span<uint8_t> buf, int timeout_ms) {
@@ -89,7 +90,7 @@ bool SerialPort::read_exact(std::span<uint8_t> buf, int timeout_ms) {
   return true;
 }
 
-bool SerialPort::write_all(std::span<const uint8_t> bytes) {
+size_t SerialPort::write_some(std::span<const uint8_t> bytes) {
   size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
@@ -97,14 +98,27 @@ bool SerialPort::write_all(std::span<const uint8_t> bytes) {
       if (errno == EINTR) continue;
       if (errno == EAGAIN) {
         pollfd p{fd_, POLLOUT, 0};
-        if (::poll(&p, 1, 20) <= 0) return false;
+        if (::poll(&p, 1, 20) <= 0) break;
         continue;
       }
-      return false;
+      break;
     }
     done += static_cast<size_t>(n);
   }
-  return true;
+  return done;
+}
+
+bool SerialPort::write_all(std::span<const uint8_t> bytes) {
+  if (fd_ < 0) return false;
+  if (!unsent_.empty()) {
+    const size_t n = write_some(unsent_);
+    unsent_.erase(unsent_.begin(), unsent_.begin() + static_cast<std::ptrdiff_t>(n));
+    if (!unsent_.empty()) return false;
+  }
+  const size_t n = write_some(bytes);
+  if (n > 0 && n < bytes.size())
+    unsent_.assign(bytes.begin() + static_cast<std::ptrdiff_t>(n), bytes.end());
+  return n == bytes.size();
 }
 
 void SerialPort::drain_input() {
