@@ -128,7 +128,13 @@ void FlightRunner::control_loop() {
       poses_.add(*in.pose);
     }
     if (hw_.target) {
-      if (const auto t = hw_.target->latest()) in.target_mocap = to_target_mocap(*t, marker_);
+      if (const auto t = hw_.target->latest()) {
+        in.target_mocap = to_target_mocap(*t, marker_);
+        if (p_.pose_at_stamp) {
+          std::lock_guard lock(poses_mu_);
+          target_poses_.add(*t);
+        }
+      }
     }
     in.altitude = hw_.altimeter.latest();
     in.battery = hw_.battery.latest();
@@ -234,16 +240,18 @@ void FlightRunner::camera_loop() {
     const auto img = hw_.camera.next_frame();
     if (!img) break;
     int64_t shown_ns = img->capture_time_ns;
-    std::optional<hal::PoseSample> pose;
+    std::optional<hal::PoseSample> pose, target;
     if (p_.pose_at_stamp) {
       shown_ns -= common::from_seconds(p_.stamp_offset_s).count();
       std::lock_guard lock(poses_mu_);
       pose = poses_.at(shown_ns, kMaxPoseGapNs);
+      target = target_poses_.at(shown_ns, kMaxPoseGapNs);
     } else {
       pose = hw_.pose.latest();
+      if (hw_.target) target = hw_.target->latest();
     }
     link_.post(make_image_frame(shown_ns, img->frame_seq, img->width, img->height, img->gray, pose,
-                                hw_.altimeter.latest(), p_.jpeg ? &encoder : nullptr));
+                                target, hw_.altimeter.latest(), p_.jpeg ? &encoder : nullptr));
     ++frames_sent_;
   }
 }

@@ -124,9 +124,10 @@ class FlightRunner {
   std::string_view start_dropped_;
   std::string last_reason_ = "start-up";  // the reporter's
   std::function<void(int64_t, const mission::Transition&)> transition_sink_;
-  // The loop's poses, for the camera thread to pair its images with (pose_at_stamp).
+  // The loop's poses of the drone and of the platform, for the camera thread to pair its
+  // images with (pose_at_stamp).
   std::mutex poses_mu_;
-  PoseHistory poses_;
+  PoseHistory poses_, target_poses_;
   TargetMarkerOffset marker_;
 };
 

@@ -2,9 +2,12 @@
 
 namespace alight::drone_app {
 
-protocol::ImageFrame make_image_frame(int64_t capture_time_ns, uint32_t frame_seq, int width, int height,
-                                      std::span<const uint8_t> gray, const std::optional<hal::PoseSample>& pose,
-                                      const std::optional<hal::AltitudeSample>& altitude, protocol::JpegEncoder* jpeg) {
+protocol::ImageFrame make_image_frame(int64_t capture_time_ns, uint32_t frame_seq, int width,
+                                      int height, std::span<const uint8_t> gray,
+                                      const std::optional<hal::PoseSample>& pose,
+                                      const std::optional<hal::PoseSample>& target,
+                                      const std::optional<hal::AltitudeSample>& altitude,
+                                      protocol::JpegEncoder* jpeg) {
   protocol::ImageFrame f;
   f.capture_time_ns = capture_time_ns;
   f.frame_seq = frame_seq;
@@ -15,6 +18,11 @@ protocol::ImageFrame make_image_frame(int64_t capture_time_ns, uint32_t frame_se
     f.p_world_body = pose->p_world_body;
     f.q_world_body = pose->q_world_body;
     f.v_world_body = pose->v_world_body;
+  }
+  if (target) {
+    f.target_pose_valid = capture_time_ns - target->time_ns < 100'000'000;
+    f.p_world_target = target->p_world_body;
+    f.q_world_target = target->q_world_body;
   }
   if (altitude) {
     f.altitude_valid = true;

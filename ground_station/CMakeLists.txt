@@ -24,7 +24,7 @@ add_library(alight_rig rig/rig_calibration.cpp)
 add_library(alight::rig ALIAS alight_rig)
 target_link_libraries(alight_rig PUBLIC alight::common PRIVATE alight_warnings)
 
-add_library(alight_estimation estimation/target_filter.cpp)
+add_library(alight_estimation estimation/target_filter.cpp estimation/stamp_offset.cpp)
 add_library(alight::estimation ALIAS alight_estimation)
 target_link_libraries(alight_estimation PUBLIC alight::common PRIVATE alight_warnings)
 

@@ -124,6 +124,7 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
   T_world_body.translation() = frame.p_world_body;
   const auto m = vision::target_in_world(T_world_body, extrinsics_, chosen->T_cam_target);
   ++stats_.detected;
+  if (frame.target_pose_valid) check_stamps(frame, m.p_world);
   answer.detected = true;
   answer.measured << m.p_world, m.heading_rad;
   measurement = answer.measured;
@@ -134,6 +135,36 @@ protocol::TargetState FrameHandler::handle(const protocol::ImageFrame& frame) {
                                                                                               : protocol::MarkerUsed::kInner);
   answer.marker_id = chosen->layout_indices.size() > 1 ? 0 : static_cast<uint16_t>(layout_.markers[index].id);
   return finish();
+}
+
+void FrameHandler::check_stamps(const protocol::ImageFrame& frame, const Eigen::Vector3d& marker) {
+  estimation::PairedImage image;
+  image.stamp_ns = frame.capture_time_ns;
+  image.p_drone = frame.p_world_body;
+  image.q_drone = frame.q_world_body.normalized();
+  image.v_drone = frame.v_world_body;
+  image.p_platform = frame.p_world_target;
+  image.p_marker = marker;
+  const auto said = stamp_offset_.update(image);
+  stats_.stamp_offset = stamp_offset_.settled();
+  const auto& s = stats_.stamp_offset;
+  if (said == estimation::StampOffsetEstimator::Warning::kOff) {
+    spdlog::warn(
+        "the poses sent with the images are {:.1f} ms (+- {:.1f}) {} the instants the images show, "
+        "which "
+        "misplaces the marker as the drone moves: the stamps' calibration is off "
+        "(runner.stamp_offset_s); fly the "
+        "calibration mission and run calibrate-rig",
+        std::abs(s->offset_s) * 1e3, s->sigma_s * 1e3,
+        s->offset_s < 0 ? "older than" : "newer than");
+  } else if (said == estimation::StampOffsetEstimator::Warning::kDrifting) {
+    spdlog::warn(
+        "the poses sent with the images have moved from {:+.1f} ms to {:+.1f} ms (+- {:.1f}) from "
+        "the "
+        "instants the images show since the estimate settled: the camera's or the mocap's latency "
+        "changed",
+        *stamp_offset_.first_settled_s() * 1e3, s->offset_s * 1e3, s->sigma_s * 1e3);
+  }
 }
 
 }  // namespace alight::ground_station

@@ -8,6 +8,7 @@
 #include "common/clock.hpp"
 #include "common/log_limiter.hpp"
 #include "common/marker_layout.hpp"
+#include "ground_station/estimation/stamp_offset.hpp"
 #include "ground_station/estimation/target_filter.hpp"
 #include "ground_station/vision/marker_detector.hpp"
 #include "ground_station/vision/marker_pose.hpp"
@@ -24,6 +25,8 @@ struct FrameHandlerStats {
   uint64_t detected = 0;        // a marker measured in the world frame
   uint64_t no_drone_pose = 0;   // a marker seen, but the frame carried no mocap pose: not used
   uint64_t no_marker = 0;
+  // How far the images are from the poses paired with them, once the online fit settles.
+  std::optional<estimation::StampOffset> stamp_offset;
 };
 
 // Turns one drone's ImageFrames into TargetState answers, with no sockets or threads inside:
@@ -45,6 +48,10 @@ class FrameHandler {
   const vision::Detections& last_detections() const { return detections_; }
 
  private:
+  // The online fit of the images' offset from their poses, from a frame whose marker was
+  // placed at `marker` (world) and that carries the platform's pose; warns as it says to.
+  void check_stamps(const protocol::ImageFrame& frame, const Eigen::Vector3d& marker);
+
   const common::Clock& clock_;
   common::CameraModel camera_;
   common::MarkerLayout layout_;
@@ -55,6 +62,7 @@ class FrameHandler {
   vision::PoseEstimator poses_;
   vision::MarkerSelector selector_;
   estimation::TargetFilter filter_;
+  estimation::StampOffsetEstimator stamp_offset_;
   std::vector<uint8_t> gray_;
   vision::Detections detections_;
   vision::Detections tracked_;  // the last decoded frame's, to track into the next

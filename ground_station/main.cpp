@@ -272,8 +272,16 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     images_this_second.erase(id);
     if (recorder.is_open()) recorder.event("session " + std::to_string(id) + " lost: " + reason);
     spdlog::warn("drone session {} lost: {}", id, reason);
-    if (const auto it = pipelines.find(id); it != pipelines.end())
+    if (const auto it = pipelines.find(id); it != pipelines.end()) {
       dropped_total += it->second->dropped();
+      if (const auto s = it->second->stats().stamp_offset) {
+        spdlog::info(
+            "drone session {}: the poses sent with its images were {:+.1f} ms (+- {:.1f}) from the "
+            "instants "
+            "the images show (the online estimate, over {} images)",
+            id, s->offset_s * 1e3, s->sigma_s * 1e3, s->samples);
+      }
+    }
     pipelines.erase(id);
   };
 
@@ -362,7 +370,18 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
           images_this_second[id] = 0;
         }
         uint64_t dropped = 0;
-        for (const auto& [id, p] : pipelines) dropped += p->dropped();
+        // Each drone's images against their poses, where the online fit has settled.
+        std::string stamps;
+        for (const auto& [id, p] : pipelines) {
+          dropped += p->dropped();
+          if (const auto s = p->stats().stamp_offset) {
+            const auto name = drones.find(id);
+            stamps += fmt::format(
+                ", poses {:+.1f} +- {:.1f} ms from their images{}", s->offset_s * 1e3,
+                s->sigma_s * 1e3,
+                drones.size() > 1 && name != drones.end() ? " (" + name->second + ")" : "");
+          }
+        }
         const auto& a = second;
         const char* marker = a.detected == 0
                                  ? "none"
@@ -371,11 +390,11 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
             "status: {} drone(s), {} frames/s, detected {:.0f}%, marker {}, latency p50 {:.2f} ms "
             "p99 {:.2f} ms "
             "(decode {:.2f}, detect {:.2f}, pose {:.2f}, filter {:.3f} ms p50), {} dropped, filter "
-            "sigma_xy {:.3f} m, {}",
+            "sigma_xy {:.3f} m, {}{}",
             drones.size(), a.answers, a.answers ? 100.0 * a.detected / a.answers : 0.0, marker,
             a.total.quantile(0.5) / 1e6, a.total.quantile(0.99) / 1e6, a.decode.quantile(0.5) / 1e6,
             a.detect.quantile(0.5) / 1e6, a.pose.quantile(0.5) / 1e6, a.filter.quantile(0.5) / 1e6,
-            dropped, a.last_sigma_xy, mocap_status());
+            dropped, a.last_sigma_xy, mocap_status(), stamps);
         // Logged in any case: a terminal's status area leaves these lines to the log file.
         spdlog::info("{}", station_line);
         for (const auto& line : console.drone_lines(clock.now().count())) spdlog::info("status: drone {}", line);

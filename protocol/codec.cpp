@@ -86,9 +86,15 @@ void write(ByteWriter& w, const ImageFrame& m) {
   w.f64(m.altitude_m);
   w.u32(static_cast<uint32_t>(m.pixels.size()));
   w.bytes(m.pixels);
+  w.boolean(m.target_pose_valid);
+  put<3>(w, m.p_world_target);
+  w.f64(m.q_world_target.w());
+  w.f64(m.q_world_target.x());
+  w.f64(m.q_world_target.y());
+  w.f64(m.q_world_target.z());
 }
 
-Errc read(ByteReader& r, ImageFrame& m) {
+Errc read(ByteReader& r, ImageFrame& m, uint8_t version) {
   m.capture_time_ns = r.i64();
   m.frame_seq = r.u32();
   m.width = r.u16();
@@ -105,6 +111,17 @@ Errc read(ByteReader& r, ImageFrame& m) {
   if (!r.ok() || n > r.remaining()) return Errc::kTruncated;
   const auto px = r.bytes(n);
   if (!r.ok()) return r.error();
+  if (version >= 2) {
+    m.target_pose_valid = r.boolean();
+    get<3>(r, m.p_world_target);
+    const double tw = r.f64(), tx = r.f64(), ty = r.f64(), tz = r.f64();
+    if (!r.ok()) return r.error();
+    m.q_world_target = Eigen::Quaterniond(tw, tx, ty, tz);
+    if (!finite<3>(m.p_world_target) || !m.q_world_target.coeffs().allFinite())
+      return Errc::kNonFinite;
+    if (m.target_pose_valid && std::abs(m.q_world_target.norm() - 1.0) > 1e-4)
+      return Errc::kBadQuaternion;
+  }
   m.q_world_body = Eigen::Quaterniond(qw, qx, qy, qz);
   if (!finite<3>(m.p_world_body) || !finite<3>(m.v_world_body) ||
       !m.q_world_body.coeffs().allFinite() || !std::isfinite(m.altitude_m)) {
@@ -269,11 +286,19 @@ void encode_payload(const Message& m, std::vector<uint8_t>& out) {
   std::visit([&w](const auto& v) { write(w, v); }, m);
 }
 
-std::error_code decode_payload(MessageType type, std::span<const uint8_t> payload, Message& out) {
+std::error_code decode_payload(MessageType type, std::span<const uint8_t> payload, Message& out,
+                               uint8_t version) {
   switch (type) {
     case MessageType::kHello: return decode_as<Hello>(payload, out);
     case MessageType::kHeartbeat: return decode_as<Heartbeat>(payload, out);
-    case MessageType::kImageFrame: return decode_as<ImageFrame>(payload, out);
+    case MessageType::kImageFrame: {
+      ByteReader r(payload);
+      ImageFrame m;
+      if (const Errc e = read(r, m, version); e != Errc{}) return e;
+      if (r.remaining() != 0) return Errc::kTrailingBytes;
+      out = std::move(m);
+      return {};
+    }
     case MessageType::kTargetState: return decode_as<TargetState>(payload, out);
     case MessageType::kTelemetry: return decode_as<Telemetry>(payload, out);
     case MessageType::kCommand: return decode_as<Command>(payload, out);
@@ -299,7 +324,8 @@ std::vector<uint8_t> encode_frame(const Message& m, uint32_t sequence) {
 }
 
 std::error_code decode_message(const FrameView& frame, Message& out) {
-  return decode_payload(static_cast<MessageType>(frame.header.type), frame.payload, out);
+  return decode_payload(static_cast<MessageType>(frame.header.type), frame.payload, out,
+                        frame.header.version);
 }
 
 }  // namespace alight::protocol

@@ -53,7 +53,8 @@ constexpr size_t kInitialBuffer = 16 * 1024;
 constexpr size_t kCheckpointStride = 64;
 }  // namespace
 
-FrameDecoder::FrameDecoder(uint32_t max_payload) : max_payload_(std::min(max_payload, kMaxPayload)) {
+FrameDecoder::FrameDecoder(uint32_t max_payload, uint8_t oldest_version)
+    : max_payload_(std::min(max_payload, kMaxPayload)), oldest_version_(oldest_version) {
   capacity_ = std::min(kInitialBuffer, max_capacity());
   buf_ = std::make_unique_for_overwrite<uint8_t[]>(capacity_);
 }
@@ -156,7 +157,7 @@ DecodeResult FrameDecoder::parse() {
   header.flags = h[4];
   header.payload_length = load_u32(h + 6);
   header.sequence = load_u32(h + 10);
-  if (header.version != kProtocolVersion) {
+  if (header.version < oldest_version_ || header.version > kProtocolVersion) {
     ++stats_.bad_version;
     return invalid(Errc::kUnsupportedVersion, 1);
   }

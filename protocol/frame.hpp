@@ -116,7 +116,10 @@ struct DecoderStats {
 //   // and at the end of a file: for (r = decoder.finish(); r.status != kNeedMore; ...)
 class FrameDecoder {
  public:
-  explicit FrameDecoder(uint32_t max_payload = kMaxPayload);
+  // Frames of protocol versions from oldest_version to kProtocolVersion are taken (a log's
+  // reader reads older logs); the link takes its own version only.
+  explicit FrameDecoder(uint32_t max_payload = kMaxPayload,
+                        uint8_t oldest_version = kProtocolVersion);
 
   // A frame already buffered is answered without taking input (consumed 0); input is taken
   // only when more is needed.
@@ -144,6 +147,7 @@ class FrameDecoder {
   uint32_t prefix_crc(size_t pos);
 
   uint32_t max_payload_;
+  uint8_t oldest_version_;
   std::unique_ptr<uint8_t[]> buf_;
   size_t capacity_ = 0;
   size_t begin_ = 0;

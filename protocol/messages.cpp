@@ -7,7 +7,9 @@ bool ImageFrame::operator==(const ImageFrame& o) const {
          height == o.height && format == o.format && pose_valid == o.pose_valid &&
          altitude_valid == o.altitude_valid && p_world_body == o.p_world_body &&
          q_world_body.coeffs() == o.q_world_body.coeffs() && v_world_body == o.v_world_body &&
-         altitude_m == o.altitude_m && pixels == o.pixels;
+         altitude_m == o.altitude_m && pixels == o.pixels &&
+         target_pose_valid == o.target_pose_valid && p_world_target == o.p_world_target &&
+         q_world_target.coeffs() == o.q_world_target.coeffs();
 }
 
 MessageType type_of(const Message& m) {

@@ -13,7 +13,10 @@
 // in the world frame (x forward, y right, z down, metres); quaternions rotate body to world.
 namespace alight::protocol {
 
-inline constexpr uint8_t kProtocolVersion = 1;
+inline constexpr uint8_t kProtocolVersion = 2;
+// The oldest version whose messages the logs' reader still decodes: the link speaks only
+// kProtocolVersion. Version 1's ImageFrame ends at its pixels (no platform pose).
+inline constexpr uint8_t kOldestReadableVersion = 1;
 
 enum class MessageType : uint8_t {
   kHello = 1,
@@ -65,6 +68,12 @@ struct ImageFrame {
   Eigen::Vector3d v_world_body = Eigen::Vector3d::Zero();  // m/s, world
   double altitude_m = 0;        // sonar: height of the camera above what it sees, m, up positive
   std::vector<uint8_t> pixels;  // GRAY8: w*h; UYVY: 2*w*h; JPEG: the compressed stream
+  // The platform's mocap body at the instant of the drone's pose above, from the same mocap:
+  // the station checks the images' stamps against it. Since protocol version 2; a version 1
+  // frame (in an older log) has none, and reads with target_pose_valid false.
+  bool target_pose_valid = false;
+  Eigen::Vector3d p_world_target = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_world_target = Eigen::Quaterniond::Identity();
   bool operator==(const ImageFrame& o) const;
 };
 

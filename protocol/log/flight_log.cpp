@@ -103,7 +103,9 @@ bool decode_record(const FrameView& f, Record& out) {
       const uint8_t type = r.u8();
       if (!r.ok() || (dir != 1 && dir != 2)) return false;
       m.direction = static_cast<Direction>(dir);
-      if (decode_payload(static_cast<MessageType>(type), r.bytes(r.remaining()), m.message)) return false;
+      if (decode_payload(static_cast<MessageType>(type), r.bytes(r.remaining()), m.message,
+                         f.header.version))
+        return false;
       out = std::move(m);
       return true;
     }

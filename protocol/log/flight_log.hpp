@@ -142,7 +142,8 @@ class Reader {
   uint64_t consumed_ = 0;  // bytes of the input given to the decoder
   bool finishing_ = false, ended_ = false, first_is_header_ = false;
   uint64_t unlisted_ = 0;
-  FrameDecoder decoder_;
+  FrameDecoder decoder_{kMaxPayload,
+                        kOldestReadableVersion};  // a log of an older version reads too
   ReadStats stats_;
 };
 

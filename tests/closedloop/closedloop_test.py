@@ -611,6 +611,35 @@ class Turning(unittest.TestCase):
         self.assertFalse(s["landed"], s["outcome"])
 
 
+class StampCheck(unittest.TestCase):
+    """The station's online estimate of how far the poses sent with the images are from the
+    instants the images show. In paper_moving the mocap reaches the drone 5 ms after each
+    sample; with pose_at_stamp the drone sends each image with the pose that arrived at its
+    stamp, less runner.stamp_offset_s: 5 ms old at 0, 25 ms old at 0.020 s."""
+
+    def estimate(self, name, stamp_offset_s):
+        d = work_dir(name)
+        s, _ = alight_sim.run_flight(BIN, "paper_moving", d, lockstep=True, seed=1, video=False,
+                                     drone_args=["--set", "runner.pose_at_stamp=true",
+                                                 "--set", f"runner.stamp_offset_s={stamp_offset_s}"])
+        self.assertIsNotNone(s, "no summary")
+        with open(os.path.join(d, "ground_station.log")) as f:
+            log = f.read()
+        m = re.search(r"the poses sent with its images were ([-+][0-9.]+) ms \(\+- ([0-9.]+)\) from the instants", log)
+        self.assertIsNotNone(m, log[-2000:])
+        return float(m.group(1)), float(m.group(2)), log
+
+    def test_the_poses_age_against_their_images_is_estimated_and_an_old_one_warned_of(self):
+        near, near_sigma, near_log = self.estimate("stamps_at_0", 0.0)
+        old, old_sigma, old_log = self.estimate("stamps_at_20ms", 0.020)
+        self.assertLess(abs(near - -5.0), 2.0, near)
+        self.assertLess(abs(old - -25.0), 2.0, old)
+        self.assertLess(max(near_sigma, old_sigma), 1.5)
+        self.assertNotIn("the stamps' calibration is off", near_log)
+        self.assertIn("the poses sent with the images are ", old_log)
+        self.assertIn("older than the instants the images show", old_log)
+
+
 class LabLink(unittest.TestCase):
     def test_answers_come_after_the_scenarios_delays_and_some_are_lost(self):
         """A link of 25 ms median, 80 ms p99, losing 5 % of the answers: the answers applied

@@ -255,8 +255,10 @@ struct Rig {
     protocol::ServerParams sp;
     sp.bind_address = "127.0.0.1";
     sp.port = 0;
-    server = std::make_unique<protocol::LinkServer>(gio, sp, world.clock,
-                                                    protocol::Hello{protocol::Role::kGroundStation, 1, "", "", "test"}, sh);
+    server = std::make_unique<protocol::LinkServer>(
+        gio, sp, world.clock,
+        protocol::Hello{protocol::Role::kGroundStation, protocol::kProtocolVersion, "", "", "test"},
+        sh);
     EXPECT_FALSE(server->start());
     gthread = std::thread([this] { gio.run(); });
 
@@ -383,6 +385,9 @@ TEST(FlightRunner, WithPoseAtStampEachImageGoesWithThePoseOfItsInstant) {
     const Eigen::Vector3d expected =
         before->p_world_body + k * (after->p_world_body - before->p_world_body);
     EXPECT_LT((f.p_world_body - expected).norm(), 1e-9) << f.frame_seq;
+    // The platform's pose of that instant with it (it stands still here).
+    EXPECT_TRUE(f.target_pose_valid) << f.frame_seq;
+    EXPECT_EQ(f.p_world_target, Eigen::Vector3d(0.3, -0.2, -0.2)) << f.frame_seq;
     climbed = std::max(climbed, -f.p_world_body.z());
     ++checked;
   }

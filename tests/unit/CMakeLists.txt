@@ -30,7 +30,7 @@ target_compile_definitions(vrpn_test PRIVATE ALIGHT_TEST_DATA_DIR="${PROJECT_SOU
 
 if(ALIGHT_BUILD_GROUND)
   alight_test(target_filter_test
-    SOURCES ground_station/target_filter_test.cpp
+    SOURCES ground_station/target_filter_test.cpp ground_station/stamp_offset_test.cpp
     LIBS alight::estimation)
   alight_test(vision_test
     SOURCES ground_station/vision_test.cpp

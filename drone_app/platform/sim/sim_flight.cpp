@@ -180,12 +180,13 @@ std::optional<TargetMocap> SimFlight::target_mocap() const {
 
 protocol::ImageFrame SimFlight::frame_of(const sim::CameraShot& shot, int64_t stamp_ns,
                                          const std::optional<hal::PoseSample>& pose,
+                                         const std::optional<hal::PoseSample>& target,
                                          std::optional<double> sonar) {
   std::optional<hal::AltitudeSample> altitude;
   if (sonar) altitude = hal::AltitudeSample{stamp_ns, *sonar};
   return make_image_frame(stamp_ns, shot.seq, shot.image.cols, shot.image.rows,
                           std::span<const uint8_t>(shot.image.data, shot.image.total()), pose,
-                          altitude, opt_.jpeg ? &encoder_ : nullptr);
+                          target, altitude, opt_.jpeg ? &encoder_ : nullptr);
 }
 
 void SimFlight::remember_sent(uint32_t seq, Fate fate) {
@@ -360,6 +361,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     publish("ugv", 1, ws.ugv_mocap);
     if (opt_.lockstep && opt_.pose_at_stamp) {
       if (const auto pose = pose_now(t)) poses_.add(*pose);
+      if (const auto& target = in_process_.latest(1)) target_poses_.add(to_pose_sample(*target));
     }
     while (!held_mocap_.empty() && held_mocap_.front().due_s <= t + 1e-9) {
       serve(held_mocap_.front().body, held_mocap_.front().sample);
@@ -532,14 +534,16 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
         // the newest frame does on a real link), so the last one's answer comes before this
         // one leaves; it was drawn and encoded while the station worked.
         int64_t stamp_ns = SimClock::at(shot.capture_time_s).count();
-        std::optional<hal::PoseSample> pose;
+        std::optional<hal::PoseSample> pose, target;
         if (opt_.pose_at_stamp) {
           stamp_ns -= common::from_seconds(opt_.stamp_offset_s).count();
           pose = poses_.at(stamp_ns, kMaxPoseGapNs);
+          target = target_poses_.at(stamp_ns, kMaxPoseGapNs);
         } else {
           pose = pose_now(t);
+          if (const auto& latest = in_process_.latest(1)) target = to_pose_sample(*latest);
         }
-        auto frame = frame_of(shot, stamp_ns, pose, world_.sonar());
+        auto frame = frame_of(shot, stamp_ns, pose, target, world_.sonar());
         const Fate fate = fate_of();
         await_answers(std::numeric_limits<double>::infinity(), link_up);
         awaited_.push_back({shot.seq, fate.due_s});

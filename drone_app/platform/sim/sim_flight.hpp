@@ -144,6 +144,7 @@ class SimFlight {
   // Stamped stamp_ns, which is the shot's own but where pose_at_stamp moves it.
   protocol::ImageFrame frame_of(const sim::CameraShot& shot, int64_t stamp_ns,
                                 const std::optional<hal::PoseSample>& pose,
+                                const std::optional<hal::PoseSample>& target,
                                 std::optional<double> sonar);
   void send_frame(protocol::ImageFrame f, Fate fate);
   void remember_sent(uint32_t seq, Fate fate);  // for its answer's round trip, state and fate
@@ -170,7 +171,8 @@ class SimFlight {
   SimOptions opt_;
   FlightReport report_;
   InProcessMocap in_process_;
-  PoseHistory poses_;  // lockstep, pose_at_stamp: the drone's poses as they arrive
+  PoseHistory poses_,
+      target_poses_;  // lockstep, pose_at_stamp: the drone's and the platform's, as they arrive
   // Paced: the drone's own runtime, on the world's devices and its own VRPN client.
   std::optional<MocapPoseSource> drone_pose_, target_pose_;
   SimImu imu_;

@@ -56,6 +56,9 @@ TEST(Codec, OverlongStringsAreCutToTheirBoundOnEncode) {
   EXPECT_EQ(out.drone_id, std::string(64, 'd'));
 }
 
+// The platform's pose at the end of a frame: its flag, position and quaternion.
+constexpr size_t kTargetPoseBytes = 1 + 3 * 8 + 4 * 8;
+
 std::error_code decode_bytes(MessageType t, const std::vector<uint8_t>& payload) {
   Message out = Heartbeat{1, 2, 3};
   const auto ec = decode_payload(t, payload, out);
@@ -168,9 +171,52 @@ TEST(Codec, PixelLengthBeyondPayloadIsRejectedBeforeAllocating) {
   f.height = 1;
   f.pixels = {1, 2};
   auto p = payload_of(f);
-  // Overwrite the pixel count (4 bytes before the pixels) with 4 GiB - 1.
-  store_u32(p.data() + p.size() - 6, 0xFFFFFFFF);
+  // Overwrite the pixel count (4 bytes before the pixels, which the platform's pose follows)
+  // with 4 GiB - 1.
+  store_u32(p.data() + p.size() - kTargetPoseBytes - 6, 0xFFFFFFFF);
   EXPECT_EQ(decode_bytes(MessageType::kImageFrame, p), Errc::kTruncated);
+}
+
+// A version 1 frame, as an older log holds it, ends after its pixels: it reads as version 1,
+// without the platform's pose. A version 2 frame without it, cut inside it, or carrying a bad
+// one does not read.
+TEST(Codec, AFrameWithoutThePlatformsPoseReadsAndABadOneIsRefused) {
+  ImageFrame f;
+  f.width = 2;
+  f.height = 1;
+  f.pixels = {1, 2};
+  f.pose_valid = true;
+  f.target_pose_valid = true;
+  f.p_world_target = {1.5, -0.25, -0.15};
+  f.q_world_target = Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()));
+  auto p = payload_of(f);
+  ASSERT_GT(p.size(), kTargetPoseBytes);
+  EXPECT_EQ(round_trip(f), Message(f));
+  Message out;
+  auto v1 = p;
+  v1.resize(p.size() - kTargetPoseBytes);
+  EXPECT_EQ(decode_bytes(MessageType::kImageFrame, v1), Errc::kTruncated);
+  EXPECT_EQ(decode_payload(MessageType::kImageFrame, p, out, 1),
+            make_error_code(Errc::kTrailingBytes));
+  ASSERT_FALSE(decode_payload(MessageType::kImageFrame, v1, out, 1));
+  const auto& read = std::get<ImageFrame>(out);
+  EXPECT_FALSE(read.target_pose_valid);
+  EXPECT_EQ(read.pixels, f.pixels);
+  EXPECT_TRUE(read.pose_valid);
+  for (size_t cut = 1; cut < kTargetPoseBytes; ++cut) {
+    auto part = p;
+    part.resize(p.size() - cut);
+    EXPECT_EQ(decode_bytes(MessageType::kImageFrame, part), Errc::kTruncated) << cut;
+  }
+  auto longer = p;
+  longer.push_back(0);
+  EXPECT_EQ(decode_bytes(MessageType::kImageFrame, longer), Errc::kTrailingBytes);
+  f.q_world_target = Eigen::Quaterniond(1, 1, 0, 0);
+  EXPECT_EQ(decode_bytes(MessageType::kImageFrame, payload_of(f)), Errc::kBadQuaternion);
+  f.target_pose_valid = false;  // no pose: the field is not looked at beyond finiteness
+  EXPECT_FALSE(decode_bytes(MessageType::kImageFrame, payload_of(f)));
+  f.p_world_target.x() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(decode_bytes(MessageType::kImageFrame, payload_of(f)), Errc::kNonFinite);
 }
 
 TEST(Codec, PoseQuaternionMustBeUnit) {

@@ -7,6 +7,10 @@
 #include <filesystem>
 #include <fstream>
 
+#include "protocol/crc32c.hpp"
+#include "protocol/frame.hpp"
+#include "protocol/wire.hpp"
+
 namespace alight::protocol::log {
 namespace {
 
@@ -120,6 +124,41 @@ TEST(FlightLog, ACorruptRecordIsSkippedAndTheRestRead) {
   ReadStats st;
   read_log_bytes(spliced, back, st);
   EXPECT_EQ(back.size(), rs.size() - 1);
+}
+
+// A log recorded in protocol version 1: its records' frames say version 1, and its images end
+// at their pixels (no platform pose). It reads whole, each image without the platform's pose.
+TEST(FlightLog, ALogOfProtocolVersion1ReadsItsImagesWithoutThePlatformsPose) {
+  const auto rs = sample_records();
+  std::vector<uint8_t> bytes;
+  uint32_t seq = 0;
+  for (const auto& r : rs) {
+    std::vector<uint8_t> f;
+    encode_record(r, seq++, f);
+    // As version 1 wrote it: the platform's pose (flag, position, quaternion) cut from an
+    // image's end, then the header's version, length and checks made again.
+    std::vector<uint8_t> payload(f.begin() + kHeaderSize, f.end() - kCrcSize);
+    const auto* m = std::get_if<MessageRecord>(&r);
+    if (m && std::holds_alternative<ImageFrame>(m->message))
+      payload.resize(payload.size() - (1 + 7 * 8));
+    const size_t start = bytes.size();
+    append_frame(f[3], load_u32(f.data() + 10), payload, bytes);
+    bytes[start + 2] = 1;
+    store_u16(bytes.data() + start + 14, header_check({bytes.data() + start, 14}));
+    store_u32(bytes.data() + bytes.size() - kCrcSize,
+              crc32c({bytes.data() + start, bytes.size() - start - kCrcSize}));
+  }
+  std::vector<Record> back;
+  ReadStats st;
+  read_log_bytes(bytes, back, st);
+  EXPECT_EQ(st.corrupt, 0u);
+  ASSERT_EQ(back.size(), rs.size());
+  const auto& image = std::get<ImageFrame>(std::get<MessageRecord>(back[1]).message);
+  EXPECT_EQ(image, std::get<ImageFrame>(std::get<MessageRecord>(rs[1]).message));
+  EXPECT_FALSE(image.target_pose_valid);
+  // The link's decoder refuses such frames: no peer of version 1 is spoken to.
+  FrameDecoder link;
+  EXPECT_EQ(link.feed(bytes).status, DecodeStatus::kInvalid);
 }
 
 TEST(FlightLog, UnknownRecordTypesAreCountedNotFatal) {

@@ -157,6 +157,18 @@ TEST(FrameDecoder, WrongVersionIsRejected) {
   const auto out = bad_then_good(frame_with_header(kProtocolVersion + 1, 0, 0, 24), d);
   EXPECT_EQ(out.errors.front(), Errc::kUnsupportedVersion);
   EXPECT_EQ(d.stats().bad_version, 1u);
+  // The link's decoder takes its own version only; a log's reader, the older ones too.
+  FrameDecoder link;
+  EXPECT_EQ(bad_then_good(frame_with_header(kProtocolVersion - 1, 0, 0, 24), link).errors.front(),
+            Errc::kUnsupportedVersion);
+  auto old = frame_with_header(kProtocolVersion - 1, 0, 0, 24);
+  old.resize(kHeaderSize + 24, 0);
+  old.resize(old.size() + kCrcSize);
+  store_u32(old.data() + old.size() - kCrcSize, crc32c({old.data(), old.size() - kCrcSize}));
+  FrameDecoder logs(kMaxPayload, kOldestReadableVersion);
+  const auto r = logs.feed(old);
+  ASSERT_EQ(r.status, DecodeStatus::kComplete);
+  EXPECT_EQ(logs.frame().header.version, kProtocolVersion - 1);
 }
 
 TEST(FrameDecoder, UnknownFlagsAndReservedBitsAreRejected) {

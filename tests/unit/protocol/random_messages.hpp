@@ -59,6 +59,9 @@ class RandomMessages {
     if (m.format == PixelFormat::kJpeg) n = integer<size_t>(4, 5000);
     m.pixels.resize(n);
     for (auto& p : m.pixels) p = integer<uint8_t>(0, 255);
+    m.target_pose_valid = coin();
+    m.p_world_target = vec<3>();
+    m.q_world_target = Eigen::Quaterniond(real(), real(), real(), real()).normalized();
     return m;
   }
   TargetState target() {
