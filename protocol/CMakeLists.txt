@@ -10,6 +10,8 @@ add_library(alight_protocol
   auth.cpp
   log/flight_log.cpp
   log/recorder.cpp
+  mavlink/frame.cpp
+  mavlink/messages.cpp
   vrpn/client_session.cpp
   vrpn/mocap_types.cpp
   vrpn/wire.cpp

@@ -56,6 +56,20 @@ std::vector<cv::Mat> frames(const common::CameraModel& cam, double h, double noi
   return out;
 }
 
+// OpenCV's detector with its default parameters, as a lab without ours would run it.
+struct OpenCvDefault {
+  cv::Ptr<cv::aruco::Dictionary> dict =
+      cv::aruco::getPredefinedDictionary(common::default_earuco_layout().dictionary_id());
+  cv::Ptr<cv::aruco::DetectorParameters> defaults = cv::aruco::DetectorParameters::create();
+  // The markers it finds.
+  size_t detect(const cv::Mat& img) const {
+    std::vector<int> ids;
+    std::vector<std::vector<cv::Point2f>> corners;
+    cv::aruco::detectMarkers(img, dict, corners, ids, defaults);
+    return ids.size();
+  }
+};
+
 void report(benchmark::State& state, const common::DurationHistogram& t, int found, int n) {
   state.counters["p50_us"] = static_cast<double>(t.quantile(0.5)) / 1e3;
   state.counters["p99_us"] = static_cast<double>(t.quantile(0.99)) / 1e3;
@@ -73,8 +87,7 @@ void BM_Detect(benchmark::State& state, Mode mode) {
   const auto layout = common::default_earuco_layout();
   const MarkerDetector detector(layout);
   const PoseEstimator poses(cam, layout);
-  const auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000);
-  const auto defaults = cv::aruco::DetectorParameters::create();
+  const OpenCvDefault opencv_default;
   // The tracking case: the region found in each frame's own previous detection.
   std::vector<cv::Rect> hints;
   for (const auto& img : imgs) hints.push_back(detector.detect(img).region);
@@ -86,10 +99,7 @@ void BM_Detect(benchmark::State& state, Mode mode) {
     const cv::Mat& img = imgs[i % imgs.size()];
     const auto t0 = clock.now();
     if (mode == Mode::kOpenCvDefault) {
-      std::vector<int> ids;
-      std::vector<std::vector<cv::Point2f>> corners;
-      cv::aruco::detectMarkers(img, dict, corners, ids, defaults);
-      found += !ids.empty();
+      found += opencv_default.detect(img) > 0;
     } else {
       const auto d = detector.detect(img, mode == Mode::kRoi ? std::optional<cv::Rect>(hints[i % hints.size()]) : std::nullopt);
       if (!d.markers.empty()) {
@@ -117,8 +127,7 @@ void BM_Versus(benchmark::State& state) {
   const auto imgs = frames(cam, static_cast<double>(state.range(0)) / 10.0, static_cast<double>(state.range(1)), &befores, &nexts);
   const auto layout = common::default_earuco_layout();
   const MarkerDetector detector(layout);
-  const auto dict = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_1000);
-  const auto defaults = cv::aruco::DetectorParameters::create();
+  const OpenCvDefault opencv_default;
   // Each frame's detections as a flight has them: found in the frame before, tracked into it.
   std::vector<Detections> previous;
   for (size_t k = 0; k < imgs.size(); ++k) {
@@ -133,9 +142,7 @@ void BM_Versus(benchmark::State& state) {
     const size_t k = i % imgs.size();
     const cv::Mat& img = imgs[k];
     auto t0 = clock.now();
-    std::vector<int> ids;
-    std::vector<std::vector<cv::Point2f>> corners;
-    cv::aruco::detectMarkers(img, dict, corners, ids, defaults);
+    benchmark::DoNotOptimize(opencv_default.detect(img));
     opencv.add((clock.now() - t0).count());
     t0 = clock.now();
     benchmark::DoNotOptimize(detector.detect(img));
@@ -190,8 +197,7 @@ void BM_NoMarker(benchmark::State& state) {
   double outer_m = 0;
   for (const auto& m : layout.markers) outer_m = std::max(outer_m, m.side_m);
   const double least_side = state.range(1) ? smallest_side_px(cam, outer_m, 1.2) : 0;
-  const auto dict = cv::aruco::getPredefinedDictionary(layout.dictionary_id());
-  const auto defaults = cv::aruco::DetectorParameters::create();
+  const OpenCvDefault opencv_default;
   common::DurationHistogram opencv, full;
   common::SteadyClock clock;
   size_t i = 0;
@@ -199,9 +205,7 @@ void BM_NoMarker(benchmark::State& state) {
   for (auto _ : state) {
     const cv::Mat& img = imgs[i++ % imgs.size()];
     auto t0 = clock.now();
-    std::vector<int> ids;
-    std::vector<std::vector<cv::Point2f>> corners;
-    cv::aruco::detectMarkers(img, dict, corners, ids, defaults);
+    benchmark::DoNotOptimize(opencv_default.detect(img));
     opencv.add((clock.now() - t0).count());
     t0 = clock.now();
     false_markers +=

@@ -12,6 +12,7 @@ alight_test(common_test
 alight_test(protocol_test
   SOURCES
     protocol/codec_test.cpp
+    protocol/mavlink_test.cpp
     protocol/frame_decoder_test.cpp
     protocol/image_codec_test.cpp
     protocol/clock_sync_test.cpp
@@ -67,6 +68,11 @@ if(ALIGHT_BUILD_GROUND)
     SOURCES ground_station/log_mcap_test.cpp ground_station/log_images_test.cpp
     LIBS alight::ground alight::link nlohmann_json::nlohmann_json)
   target_compile_definitions(log_export_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # node-mavlink (tests/tools) on the host: no Node.js under QEMU.
+  alight_test(mavlink_interop_test
+    SOURCES protocol/mavlink_interop_test.cpp
+    LIBS alight::protocol nlohmann_json::nlohmann_json)
+  target_compile_definitions(mavlink_interop_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   alight_test(operator_console_test
     SOURCES ground_station/operator_console_test.cpp ground_station/drone_sessions_test.cpp
     LIBS alight::ground util)

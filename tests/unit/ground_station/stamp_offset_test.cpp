@@ -69,7 +69,9 @@ TEST(StampOffset, TheOffsetOfImagesFromTheirPosesIsFoundAndAnOffOneWarned) {
     EXPECT_LT(s->sigma_s, 0.001);
     const bool off = std::abs(delta) > e.params().warn_offset_s;
     ASSERT_EQ(said.size(), off ? 1u : 0u) << delta;
-    if (off) EXPECT_EQ(said.front(), StampOffsetEstimator::Warning::kOff);
+    if (off) {
+      EXPECT_EQ(said.front(), StampOffsetEstimator::Warning::kOff);
+    }
   }
 }
 
