@@ -178,10 +178,10 @@ std::optional<Message> message_of(const Frame& f) {
 }
 
 void append_message(const Message& m, uint8_t sequence, uint8_t system_id, uint8_t component_id,
-                    std::vector<uint8_t>& out) {
+                    std::vector<uint8_t>& out, const SigningKey* key, uint64_t timestamp) {
   const uint32_t id = id_of(m);
-  append_frame(id, definition(id)->crc_extra, payload_of(m), sequence, system_id, component_id,
-               out);
+  append_frame(id, definition(id)->crc_extra, payload_of(m), sequence, system_id, component_id, out,
+               key, timestamp);
 }
 
 }  // namespace alight::protocol::mavlink

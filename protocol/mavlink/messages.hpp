@@ -97,8 +97,10 @@ uint32_t id_of(const Message& m);
 // The message a parsed frame carries (its payload at full length); none for an id not above.
 std::optional<Message> message_of(const Frame& f);
 
-// A whole frame of m from (system_id, component_id), appended to out.
+// A whole frame of m from (system_id, component_id), appended to out; signed with `key` at
+// `timestamp` when a key is given.
 void append_message(const Message& m, uint8_t sequence, uint8_t system_id, uint8_t component_id,
-                    std::vector<uint8_t>& out);
+                    std::vector<uint8_t>& out, const SigningKey* key = nullptr,
+                    uint64_t timestamp = 0);
 
 }  // namespace alight::protocol::mavlink

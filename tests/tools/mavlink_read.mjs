@@ -3,13 +3,16 @@
 // frames and checks each one's CRC with the message's CRC_EXTRA from those definitions, its
 // parser reads the header, and the message's class reads the fields. Printed as one JSON
 // object: each frame's header and fields (64-bit integers as strings), and the splitter's
-// counts. A frame whose CRC the splitter rejects makes it exit 1.
+// counts; with a signing key (64 hex digits) before the file, each signed frame's link id,
+// timestamp and whether its signature matches the key. A frame whose CRC the splitter rejects
+// makes it exit 1.
 import { readFileSync } from "node:fs";
 import { Readable } from "node:stream";
 import { MavLinkPacketSplitter, MavLinkPacketParser, minimal, common } from "node-mavlink";
 
 const REGISTRY = { ...minimal.REGISTRY, ...common.REGISTRY };
-const bytes = readFileSync(process.argv[2]);
+const bytes = readFileSync(process.argv[process.argv.length - 1]);
+const key = process.argv.length > 3 ? Buffer.from(process.argv[2], "hex") : null;
 let crcErrors = 0;
 const splitter = new MavLinkPacketSplitter({}, { onCrcError: () => ++crcErrors });
 const frames = [];
@@ -27,8 +30,13 @@ await new Promise((resolve, reject) => {
         compid: packet.header.compid,
         payloadLength: packet.header.payloadLength,
         incompatibilityFlags: packet.header.incompatibilityFlags,
-        fields: null,
+                fields: null,
       };
+      if (packet.signature) {
+        frame.linkId = packet.signature.linkId;
+        frame.timestamp = packet.signature.timestamp;
+        frame.signatureMatches = key ? packet.signature.matches(key) : null;
+      }
       if (clazz) {
         const data = packet.protocol.data(packet.payload, clazz);
         frame.name = clazz.MSG_NAME;

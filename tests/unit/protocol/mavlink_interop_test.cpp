@@ -20,20 +20,21 @@ namespace {
 using nlohmann::json;
 
 // node-mavlink's output on the bytes ("exit N: " first where it failed).
-std::string node_output(const std::vector<uint8_t>& bytes) {
+std::string node_output(const std::vector<uint8_t>& bytes, const std::string& key_hex = "") {
   const auto file = std::filesystem::temp_directory_path() /
                     ("alight_mavlink_" + std::to_string(::getpid()) + ".bin");
   std::ofstream(file, std::ios::binary)
       .write(reinterpret_cast<const char*>(bytes.data()),
              static_cast<std::streamsize>(bytes.size()));
   const std::string out = testing::output_of(
-      "node '" + std::string(ALIGHT_SOURCE_DIR) + "/tests/tools/mavlink_read.mjs'", file.string());
+      "node '" + std::string(ALIGHT_SOURCE_DIR) + "/tests/tools/mavlink_read.mjs' " + key_hex,
+      file.string());
   std::filesystem::remove(file);
   return out;
 }
 
-json node_reads(const std::vector<uint8_t>& bytes) {
-  const std::string out = node_output(bytes);
+json node_reads(const std::vector<uint8_t>& bytes, const std::string& key_hex = "") {
+  const std::string out = node_output(bytes, key_hex);
   try {
     return json::parse(out);
   } catch (const json::exception&) {
@@ -155,6 +156,43 @@ TEST(MavlinkInterop, NodeMavlinkReadsEveryFieldOfEveryMessageWeWrite) {
   EXPECT_EQ(F(5)["reset_counter"], 3);
   EXPECT_EQ(F(5)["estimator_type"], 4);
   EXPECT_EQ(F(5)["quality"], -1);
+}
+
+// Signed frames: node-mavlink finds each signature right for the key (and wrong for another),
+// with the link id and timestamp written.
+TEST(MavlinkInterop, NodeMavlinkFindsOurSignaturesRightForTheKey) {
+  SigningKey key;
+  for (size_t i = 0; i < key.secret.size(); ++i) key.secret[i] = static_cast<uint8_t>(17 * i + 3);
+  key.link_id = 5;
+  static const char* digits = "0123456789abcdef";
+  std::string hex, other;
+  for (const uint8_t b : key.secret) {
+    hex += digits[b >> 4];
+    hex += digits[b & 15];
+    other += digits[(b >> 4) ^ 1];
+    other += digits[b & 15];
+  }
+  LandingTarget t;
+  t.time_usec = 42;
+  t.distance = 1.5f;
+  std::vector<uint8_t> bytes;
+  const uint64_t stamp = signing_timestamp(1'797'182'180'123'456'789);
+  append_message(Heartbeat{}, 0, 7, 191, bytes, &key, stamp);
+  append_message(t, 1, 7, 191, bytes, &key, stamp + 1);
+  const json r = node_reads(bytes, hex);
+  ASSERT_TRUE(r.is_object()) << r.dump();
+  ASSERT_EQ(r["frames"].size(), 2u) << r.dump();
+  for (size_t k = 0; k < 2; ++k) {
+    const json& f = r["frames"][k];
+    EXPECT_EQ(f["incompatibilityFlags"], 1);
+    EXPECT_EQ(f["linkId"], 5);
+    EXPECT_EQ(f["timestamp"].get<uint64_t>(), stamp + k);
+    EXPECT_EQ(f["signatureMatches"], true) << f.dump();
+  }
+  EXPECT_EQ(r["frames"][1]["fields"]["distance"].get<float>(), 1.5f);
+  const json wrong = node_reads(bytes, other);
+  ASSERT_TRUE(wrong.is_object()) << wrong.dump();
+  EXPECT_EQ(wrong["frames"][0]["signatureMatches"], false);
 }
 
 // A frame whose CRC is off by one bit is what node-mavlink's splitter rejects too.

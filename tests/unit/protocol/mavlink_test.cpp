@@ -178,6 +178,60 @@ TEST(Mavlink, AStreamOfFramesReadsInPiecesOfAnySizePastGarbageAndForeignFrames) 
   }
 }
 
+TEST(Mavlink, TheSigningTimestampCountsTenMicrosecondsFrom2015) {
+  EXPECT_EQ(signing_timestamp(1'420'070'400'000'000'000), 0u);
+  EXPECT_EQ(signing_timestamp(1'420'070'401'000'010'000), 100'001u);
+  EXPECT_EQ(signing_timestamp(0), 0u);  // before 2015: not below 0
+}
+
+// With a key, a parser takes only frames signed with it, each link's timestamps increasing: an
+// unsigned frame, one signed with another key, one altered after signing (its CRC made right
+// again, so only the signature tells) and a replay are counted and dropped, and the next good
+// frame is read. Without a key, signed frames are read.
+TEST(Mavlink, WithAKeyOnlyFramesSignedWithItAreTakenAndReplaysAreNot) {
+  SigningKey key, other;
+  key.secret.fill(0x5a);
+  key.link_id = 2;
+  other.secret.fill(0x5b);
+  const LocalPositionNed l{10, 1, 2, 3, 0, 0, 0};
+  std::vector<uint8_t> good, unsigned_frame, foreign_key, later;
+  append_message(l, 0, 1, 1, good, &key, 1000);
+  append_message(l, 1, 1, 1, unsigned_frame);
+  append_message(l, 2, 1, 1, foreign_key, &other, 1001);
+  std::vector<uint8_t> altered = good;
+  const size_t length = altered[1];
+  altered[kHeaderBytes + 4] ^= 0x01;
+  const uint8_t extra = definition(LocalPositionNed::kId)->crc_extra;
+  const uint16_t crc =
+      crc_x25(std::span<const uint8_t>(&extra, 1),
+              crc_x25(std::span<const uint8_t>(altered).subspan(1, kHeaderBytes - 1 + length)));
+  altered[kHeaderBytes + length] = static_cast<uint8_t>(crc);
+  altered[kHeaderBytes + length + 1] = static_cast<uint8_t>(crc >> 8);
+  append_message(l, 3, 1, 1, later, &key, 1002);
+  std::vector<uint8_t> stream;
+  for (const auto* b : {&good, &unsigned_frame, &foreign_key, &altered, &good, &later}) {
+    stream.insert(stream.end(), b->begin(), b->end());
+  }
+  Parser checking(definition, key);
+  std::vector<Frame> got;
+  checking.feed(stream, [&](const Frame& f) { got.push_back(f); });
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].sequence, 0);
+  EXPECT_EQ(got[1].sequence, 3);
+  EXPECT_TRUE(got[0].signature_checked && got[1].signature_checked);
+  EXPECT_EQ(checking.stats().not_signed, 1u);
+  EXPECT_EQ(checking.stats().bad_signature, 2u);
+  EXPECT_EQ(checking.stats().replayed, 1u);
+  Parser trusting(definition);
+  int n = 0;
+  trusting.feed(good, [&](const Frame& f) {
+    ++n;
+    EXPECT_FALSE(f.signature_checked);
+    EXPECT_EQ(message_of(f), Message(l));
+  });
+  EXPECT_EQ(n, 1);
+}
+
 TEST(Mavlink, AFalseStartLongerThanItsMessageIsSkipped) {
   std::vector<uint8_t> stream = {0xFD, 200, 0, 0, 0, 1, 1, 0, 0, 0};  // a HEARTBEAT of 200 bytes
   append_message(Heartbeat{}, 1, 1, 1, stream);
