@@ -7,8 +7,8 @@ if(NOT ALIGHT_CLANGXX)
 endif()
 
 # Everything a peer, a file or a sensor can hand us: the link's frames, a VRPN server's stream
-# and datagrams, a flight log, and the flight core's inputs.
-set(fuzz_targets frame_decoder vrpn flight_log flight_core)
+# and datagrams, a flight log, the flight core's inputs, and an autopilot's MAVLink stream.
+set(fuzz_targets frame_decoder vrpn flight_log flight_core mavlink)
 set(fuzz_bin ${CMAKE_CURRENT_BINARY_DIR}/targets-build)
 set(fuzz_byproducts)
 foreach(t ${fuzz_targets})

@@ -29,6 +29,12 @@ fuzz_target(frame_decoder ${protocol_sources})
 fuzz_target(vrpn ${root}/protocol/vrpn/client_session.cpp ${root}/protocol/vrpn/mocap_types.cpp
   ${root}/protocol/vrpn/wire.cpp)
 fuzz_target(flight_log ${protocol_sources} ${root}/protocol/log/flight_log.cpp)
+fuzz_target(mavlink ${root}/protocol/mavlink/frame.cpp ${root}/protocol/mavlink/messages.cpp ${root}/protocol/wire.cpp
+  ${root}/protocol/errors.cpp)
+# Signing's SHA-256 (Debian's libsodium-dev, as the protocol library links it).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+target_link_libraries(fuzz_mavlink PRIVATE PkgConfig::SODIUM)
 fuzz_target(flight_core ${root}/drone_app/flight_core.cpp ${root}/drone_app/mission/mission.cpp
   ${root}/drone_app/mission/calibration_pattern.cpp
   ${root}/drone_app/control/attitude_estimator.cpp ${root}/drone_app/control/quadrotor_control.cpp
