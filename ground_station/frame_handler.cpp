@@ -151,18 +151,15 @@ void FrameHandler::check_stamps(const protocol::ImageFrame& frame, const Eigen::
   if (said == estimation::StampOffsetEstimator::Warning::kOff) {
     spdlog::warn(
         "the poses sent with the images are {:.1f} ms (+- {:.1f}) {} the instants the images show, "
-        "which "
-        "misplaces the marker as the drone moves: the stamps' calibration is off "
-        "(runner.stamp_offset_s); fly the "
-        "calibration mission and run calibrate-rig",
+        "which misplaces the marker as the drone moves: the stamps' calibration is off "
+        "(runner.stamp_offset_s); fly the calibration mission and run calibrate-rig",
         std::abs(s->offset_s) * 1e3, s->sigma_s * 1e3,
         s->offset_s < 0 ? "older than" : "newer than");
   } else if (said == estimation::StampOffsetEstimator::Warning::kDrifting) {
     spdlog::warn(
         "the poses sent with the images have moved from {:+.1f} ms to {:+.1f} ms (+- {:.1f}) from "
-        "the "
-        "instants the images show since the estimate settled: the camera's or the mocap's latency "
-        "changed",
+        "the instants the images show since the estimate settled: the camera's or the mocap's "
+        "latency changed",
         *stamp_offset_.first_settled_s() * 1e3, s->offset_s * 1e3, s->sigma_s * 1e3);
   }
 }

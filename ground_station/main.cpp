@@ -277,8 +277,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
       if (const auto s = it->second->stats().stamp_offset) {
         spdlog::info(
             "drone session {}: the poses sent with its images were {:+.1f} ms (+- {:.1f}) from the "
-            "instants "
-            "the images show (the online estimate, over {} images)",
+            "instants the images show (the online estimate, over {} images)",
             id, s->offset_s * 1e3, s->sigma_s * 1e3, s->samples);
       }
     }
