@@ -12,6 +12,7 @@ add_library(alight_protocol
   log/recorder.cpp
   mavlink/frame.cpp
   mavlink/messages.cpp
+  mavlink/timesync.cpp
   vrpn/client_session.cpp
   vrpn/mocap_types.cpp
   vrpn/wire.cpp

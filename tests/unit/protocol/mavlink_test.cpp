@@ -9,6 +9,7 @@
 
 #include "protocol/mavlink/frame.hpp"
 #include "protocol/mavlink/messages.hpp"
+#include "protocol/mavlink/timesync.hpp"
 
 namespace alight::protocol::mavlink {
 namespace {
@@ -230,6 +231,51 @@ TEST(Mavlink, WithAKeyOnlyFramesSignedWithItAreTakenAndReplaysAreNot) {
     EXPECT_EQ(message_of(f), Message(l));
   });
   EXPECT_EQ(n, 1);
+}
+
+// TIMESYNC against an autopilot whose clock runs 5 s ahead: answers to our requests over a link
+// whose delays vary (the fastest round trip symmetric) give the offset to within a microsecond;
+// the autopilot's own requests are answered with our time; answers that are another
+// component's, addressed elsewhere, unasked for or repeated give no sample.
+TEST(Mavlink, TimesyncFindsTheAutopilotsClockAndAnswersItsRequests) {
+  constexpr int64_t kAhead = 5'000'000'000, kMs = 1'000'000;
+  TimesyncExchange ts(7, 191);
+  int64_t now = 1'000 * kMs;
+  const std::array<std::pair<int64_t, int64_t>, 5> delays = {{{3 * kMs, 1 * kMs},
+                                                              {2 * kMs, 6 * kMs},
+                                                              {1 * kMs, 1 * kMs},
+                                                              {4 * kMs, 2 * kMs},
+                                                              {1 * kMs, 5 * kMs}}};
+  for (const auto& [out, back] : delays) {
+    const Timesync req = ts.request(now, 1, 1);
+    EXPECT_EQ(req.tc1, 0);
+    EXPECT_EQ(req.ts1, now);
+    const Timesync answer{now + out + kAhead, req.ts1, 7, 191};
+    EXPECT_FALSE(ts.receive(answer, 1, 1, now + out + back));
+    EXPECT_FALSE(
+        ts.receive(answer, 1, 1, now + out + back + kMs));  // the same again: no second sample
+    now += 100 * kMs;
+  }
+  EXPECT_EQ(ts.samples(), delays.size());
+  EXPECT_EQ(ts.clock().offset_ns(), kAhead);
+  EXPECT_EQ(ts.clock().best_rtt_ns(), 2 * kMs);
+
+  const Timesync theirs{0, 123'456, 0, 0};
+  const auto reply = ts.receive(theirs, 1, 1, now);
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(*reply, (Timesync{now, 123'456, 1, 1}));
+
+  const Timesync req = ts.request(now, 1, 1);
+  EXPECT_FALSE(
+      ts.receive(Timesync{now + kAhead, req.ts1 + 1, 7, 191}, 1, 1, now + kMs));  // not our request
+  EXPECT_FALSE(
+      ts.receive(Timesync{now + kAhead, req.ts1, 8, 0}, 1, 1, now + kMs));  // for another system
+  EXPECT_FALSE(
+      ts.receive(Timesync{now + kAhead, req.ts1, 7, 190}, 1, 1, now + kMs));  // another component
+  EXPECT_EQ(ts.samples(), delays.size());
+  EXPECT_FALSE(
+      ts.receive(Timesync{now + kAhead, req.ts1, 0, 0}, 1, 1, now + 2 * kMs));  // an older sender's
+  EXPECT_EQ(ts.samples(), delays.size() + 1);
 }
 
 TEST(Mavlink, AFalseStartLongerThanItsMessageIsSkipped) {
