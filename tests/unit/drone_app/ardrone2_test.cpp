@@ -340,39 +340,48 @@ struct Pty {
 // more: the line must still carry whole messages in order once it drains, the cut message's
 // tail first. Before, the tail was dropped and the next message's bytes followed the cut one's.
 TEST(SerialPort, AMessageCutByAFullPortIsFinishedBeforeTheNext) {
-  Pty pty;
-  ASSERT_FALSE(pty.slave.empty());
-  SerialPort port;
-  ASSERT_EQ(port.open(pty.slave, 115200), "");
   auto message = [](uint32_t k) {
     return std::array<uint8_t, 5>{0x20, static_cast<uint8_t>(k), static_cast<uint8_t>(k >> 8),
                                   static_cast<uint8_t>(k >> 16), 0x5a};
   };
-  uint32_t sent = 0;
-  // Until the terminal is full: some 20 kB.
-  while (sent < 200'000 && port.write_all(message(sent))) ++sent;
-  ASSERT_LT(sent, 200'000u) << "the terminal never filled";
-  // Still full: the next message is not started.
-  EXPECT_FALSE(port.write_all(message(sent + 1)));
-  std::vector<uint8_t> line;
-  for (auto b = pty.read(1 << 20, 200); !b.empty(); b = pty.read(1 << 20, 100))
-    line.insert(line.end(), b.begin(), b.end());
-  // A full port takes whole messages only by chance; the test needs one cut.
-  if (line.size() % 5 == 0) GTEST_SKIP() << "the port filled on a message boundary";
-  EXPECT_GT(port.unsent(), 0u);
-  EXPECT_TRUE(port.write_all(message(sent + 2)));
-  EXPECT_EQ(port.unsent(), 0u);
-  for (auto b = pty.read(1 << 20, 200); !b.empty(); b = pty.read(1 << 20, 100))
-    line.insert(line.end(), b.begin(), b.end());
-  ASSERT_EQ(line.size() % 5, 0u) << "a message cut short on the line";
-  std::vector<uint8_t> want;
-  for (uint32_t k = 0; k <= sent; ++k) {
-    const auto m = message(k);
-    want.insert(want.end(), m.begin(), m.end());
+  // A full port cuts a message only where its room is not a whole number of them: of five
+  // terminals, each given 0 to 4 bytes first, one cuts the last message it takes.
+  for (size_t lead = 0; lead < 5; ++lead) {
+    Pty pty;
+    ASSERT_FALSE(pty.slave.empty());
+    SerialPort port;
+    ASSERT_EQ(port.open(pty.slave, 115200), "");
+    const std::vector<uint8_t> first(lead, 0x11);
+    if (lead > 0) ASSERT_TRUE(port.write_all(first));
+    uint32_t sent = 0;
+    // Until the terminal is full: some 20 kB.
+    while (sent < 200'000 && port.write_all(message(sent))) ++sent;
+    ASSERT_LT(sent, 200'000u) << "the terminal never filled";
+    if (port.unsent() == 0) continue;  // it filled on a message's end: the next lead
+    // Still full: the next message is not started.
+    EXPECT_FALSE(port.write_all(message(sent + 1)));
+    std::vector<uint8_t> line;
+    for (auto b = pty.read(1 << 20, 200); !b.empty(); b = pty.read(1 << 20, 100))
+      line.insert(line.end(), b.begin(), b.end());
+    ASSERT_NE((line.size() - lead) % 5, 0u)
+        << "the line ends on a message's end, yet a tail is kept";
+    EXPECT_TRUE(port.write_all(message(sent + 2)));
+    EXPECT_EQ(port.unsent(), 0u);
+    for (auto b = pty.read(1 << 20, 200); !b.empty(); b = pty.read(1 << 20, 100))
+      line.insert(line.end(), b.begin(), b.end());
+    ASSERT_EQ((line.size() - lead) % 5, 0u) << "a message cut short on the line";
+    std::vector<uint8_t> want = first;
+    for (uint32_t k = 0; k <= sent; ++k) {
+      const auto m = message(k);
+      want.insert(want.end(), m.begin(), m.end());
+    }
+    const auto last = message(sent + 2);
+    want.insert(want.end(), last.begin(), last.end());
+    EXPECT_TRUE(line == want) << line.size() << " bytes on the line, " << want.size()
+                              << " expected";
+    return;
   }
-  const auto last = message(sent + 2);
-  want.insert(want.end(), last.begin(), last.end());
-  EXPECT_TRUE(line == want) << line.size() << " bytes on the line, " << want.size() << " expected";
+  FAIL() << "no full terminal left the tail of a message cut short to be finished";
 }
 
 struct FakeGpio final : GpioLines {
