@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <atomic>
+#include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <chrono>
@@ -354,15 +355,19 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   opt.stamp_offset_s = runner.stamp_offset_s;
   opt.target_marker_offset_m = runner.target_marker_offset_m;
   opt.target_marker_yaw_deg = runner.target_marker_yaw_deg;
-  sp::SimFlight flight(
-      scenario, world, core, control,
-      sp::SimLinks{link, mocap_server, mocap_client.get(),
-                   *protocol::vrpn::axis_preset(mocap.frame, mocap.scale), recorder.pose_handler()},
-      sim_clock, opt);
+  sp::SimFlight flight(scenario, world, core, control,
+                       sp::SimLinks{link, mocap_server, mocap_client.get(),
+                                    *protocol::vrpn::axis_preset(mocap.frame, mocap.scale),
+                                    recorder.pose_handler(), args.lockstep ? &io : nullptr},
+                       sim_clock, opt);
   flight_ptr = &flight;
   link.start();
   if (mocap_client) mocap_client->start();
-  std::thread io_thread([&] { io.run(); });
+  // Lockstep, the world's thread runs io itself (SimLinks::io), kept from running out of work
+  // between its turns; paced, the network has a thread of its own.
+  auto io_work = asio::make_work_guard(io);
+  std::thread io_thread;
+  if (!args.lockstep) io_thread = std::thread([&] { io.run(); });
   spdlog::info("sim: scenario '{}' (seed {}), {} mode{}, mocap served on {}, ground station at {}:{}", scenario.name,
                scenario.seed, args.lockstep ? "lockstep" : "paced",
                args.lockstep ? "" : fmt::format(" at {}x", args.speed), mocap.server, link_params.host, link_params.port);
@@ -373,7 +378,12 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
     if (mocap_client) mocap_client->stop();
     mocap_server.stop();
   });
-  io_thread.join();
+  io_work.reset();
+  if (io_thread.joinable()) {
+    io_thread.join();
+  } else {
+    io.run();
+  }
 
   print_summary(summary, scenario.name);
   if (!args.out_dir.empty()) {

@@ -9,6 +9,15 @@ PlaneTexture::PlaneTexture(const cv::Mat& image, double half)
     : half_width_m(static_cast<float>(half)), metres_per_texel(2 * half / image.cols) {
   CV_Assert(image.type() == CV_8UC1 && image.rows == image.cols && image.cols >= 2);
   cv::copyMakeBorder(image, padded, 1, 1, 1, 1, cv::BORDER_REPLICATE);
+  quads.create(padded.rows - 1, padded.cols - 1, CV_32SC1);
+  for (int v = 0; v < quads.rows; ++v) {
+    const uint8_t* top = padded.ptr<uint8_t>(v);
+    const uint8_t* bottom = padded.ptr<uint8_t>(v + 1);
+    auto* out = quads.ptr<uint32_t>(v);
+    for (int u = 0; u < quads.cols; ++u) {
+      out[u] = top[u] | top[u + 1] << 8 | uint32_t{bottom[u]} << 16 | uint32_t{bottom[u + 1]} << 24;
+    }
+  }
 }
 
 RayGrid::RayGrid(const common::CameraModel& camera, int stride)
@@ -60,8 +69,8 @@ __attribute__((target_clones("avx2", "default"))) void sample_plane(
   // border.
   const float offset = half * scale + 0.5f;
   const float lowest = 0.5f, highest = static_cast<float>(tex.padded.cols) - 1.5f;
-  const int32_t stride = static_cast<int32_t>(tex.padded.step[0]);
-  const uint8_t* data = tex.padded.data;
+  const int32_t stride = tex.quads.cols;
+  const auto* data = tex.quads.ptr<uint32_t>(0);
   // In blocks, so that the intermediate values stay on the stack and in the cache.
   constexpr int kBlock = 64;
   alignas(64) int32_t index[kBlock], wu[kBlock], wv[kBlock];
@@ -91,9 +100,10 @@ __attribute__((target_clones("avx2", "default"))) void sample_plane(
       index[i] = (jv >> 8) * stride + (ju >> 8);
     }
     for (int i = 0; i < m; ++i) {
-      const uint8_t* p = data + index[i];
-      const int32_t top = (p[0] << 8) + (p[1] - p[0]) * wu[i];
-      const int32_t bottom = (p[stride] << 8) + (p[stride + 1] - p[stride]) * wu[i];
+      const uint32_t q = data[index[i]];
+      const int32_t p00 = q & 255, p01 = q >> 8 & 255, p10 = q >> 16 & 255, p11 = q >> 24;
+      const int32_t top = (p00 << 8) + (p01 - p00) * wu[i];
+      const int32_t bottom = (p10 << 8) + (p11 - p10) * wu[i];
       value[i0 + i] = static_cast<float>((top << 8) + (bottom - top) * wv[i]) * (1.f / 65536);
     }
   }

@@ -17,6 +17,11 @@ namespace alight::sim {
 struct PlaneTexture {
   PlaneTexture(const cv::Mat& image, double half_width_m);
   cv::Mat padded;
+  // For each texel of `padded` but the last row and column, its own value and those of its
+  // right, lower and lower-right neighbours, in the bytes of one word from the lowest: a
+  // bilinear sample is one load instead of four scattered ones (the renderer's inner loop
+  // waits on its loads).
+  cv::Mat quads;  // CV_32SC1
   float half_width_m;
   double metres_per_texel;
 };

@@ -203,10 +203,35 @@ void SimFlight::send_frame(protocol::ImageFrame f, Fate fate) {
 }
 
 bool SimFlight::wait_answer(uint32_t seq) {
-  std::unique_lock l(mu_);
-  return cv_.wait_for(l, std::chrono::duration<double>(opt_.answer_timeout_s),
-                      [&] { return arrived_.count(seq) > 0 || !links_.link.connected(); }) &&
-         arrived_.count(seq) > 0;
+  const auto timeout = std::chrono::duration<double>(opt_.answer_timeout_s);
+  if (!links_.io) {
+    std::unique_lock l(mu_);
+    return cv_.wait_for(l, timeout, [&] {
+      return arrived_.count(seq) > 0 || !links_.link.connected();
+    }) && arrived_.count(seq) > 0;
+  }
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(timeout);
+  while (true) {
+    {
+      std::lock_guard l(mu_);
+      if (arrived_.count(seq) > 0) return true;
+    }
+    if (!links_.link.connected() || std::chrono::steady_clock::now() >= deadline) return false;
+    links_.io->run_one_until(deadline);
+  }
+}
+
+void SimFlight::poll_io() {
+  if (links_.io) links_.io->poll();
+}
+
+void SimFlight::run_io_for(common::Nanos wall) {
+  if (links_.io) {
+    links_.io->run_for(wall);
+  } else {
+    std::this_thread::sleep_for(wall);
+  }
 }
 
 void SimFlight::await_answers(double due_by_s, bool link_up) {
@@ -273,6 +298,15 @@ void SimFlight::pace(double t_s, bool link_up) {
           t_s);
     }
   }
+  if (links_.io) {
+    // Lockstep without a link: the io_context runs while the wall catches up, so that the
+    // link can come back.
+    for (auto ahead = world_now - clock_.paced(); ahead > common::Nanos(0);
+         ahead = world_now - clock_.paced()) {
+      links_.io->run_one_for(ahead);
+    }
+    return;
+  }
   clock_.sleep_until(world_now);
 }
 
@@ -297,7 +331,8 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     // Time starts with the ground station there, so that a run does not depend on how long
     // it took to connect.
     const auto give_up = wall_.now() + common::from_seconds(opt_.connect_timeout_s);
-    while (!links_.link.connected() && !stop && wall_.now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    while (!links_.link.connected() && !stop && wall_.now() < give_up)
+      run_io_for(std::chrono::milliseconds(5));
     if (!links_.link.connected()) {
       report_.set_frames(0, 0);
       return report_.summarise(stop ? "stopped by a signal" : "no ground station to fly with",
@@ -308,7 +343,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     // recording) no mocap for the first simulated seconds, more of them the faster the machine.
     const auto mocap_give_up = wall_.now() + common::from_seconds(opt_.mocap_connect_timeout_s);
     while (links_.mocap_server.ready_clients() == 0 && !stop && wall_.now() < mocap_give_up) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      run_io_for(std::chrono::milliseconds(2));
     }
     if (links_.mocap_server.ready_clients() == 0) {
       spdlog::warn("sim: no mocap client within {:.0f} s; flying without one (the ground station sees no mocap)",
@@ -359,6 +394,8 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
     };
     publish("drone", 0, ws.drone_mocap);
     publish("ugv", 1, ws.ugv_mocap);
+    // Sent now, as a thread of its own would send them.
+    if (ws.drone_mocap || ws.ugv_mocap) poll_io();
     if (opt_.lockstep && opt_.pose_at_stamp) {
       if (const auto pose = pose_now(t)) poses_.add(*pose);
       if (const auto& target = in_process_.latest(1)) target_poses_.add(to_pose_sample(*target));
@@ -370,6 +407,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
 
     if (step % control_every == 0) {
       ++control_ticks;
+      poll_io();
       const bool now_up = links_.link.connected();
       if (now_up != link_up && opt_.lockstep) {
         // Lockstep waits for answers only while there is someone to answer; without, wall pace.
@@ -548,6 +586,8 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
         await_answers(std::numeric_limits<double>::infinity(), link_up);
         awaited_.push_back({shot.seq, fate.due_s});
         send_frame(std::move(frame), fate);
+        // Onto the socket before the world goes on, so that the station works while it does.
+        poll_io();
       }
     }
     pace(t, link_up);

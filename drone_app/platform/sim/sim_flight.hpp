@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <boost/asio/io_context.hpp>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -107,6 +108,11 @@ struct SimLinks {
   // Lockstep: each pose the in-process mocap delivers (to the drone's recorder, as the paced
   // mode's client hands it its poses).
   std::function<void(const protocol::vrpn::BodyPose&)> on_pose = {};
+  // Lockstep: the link's and the mocap server's io_context, which the world's thread runs
+  // itself between its steps and while it waits for an answer. A thread of its own would be
+  // woken for every mocap sample and every frame and answer, and each hand-over between it and
+  // the world's thread costs a context switch: on one core, a tenth of the run.
+  boost::asio::io_context* io = nullptr;
 };
 
 class SimFlight {
@@ -118,7 +124,7 @@ class SimFlight {
   Summary run(const std::atomic<bool>& stop);
   const FlightReport& report() const { return report_; }
 
-  // From the link's thread.
+  // From the link's thread (lockstep: the world's, while it runs the io_context).
   void on_target(const protocol::TargetState& t);
   void on_command(const protocol::Command& c);
 
@@ -159,6 +165,10 @@ class SimFlight {
   std::optional<hal::PoseSample> pose_now(double now_s);
   std::optional<TargetMocap> target_mocap() const;
   void pace(double t_s, bool link_up);
+  // Lockstep: the io_context's handlers that are ready, run now (its sockets' and timers').
+  void poll_io();
+  // Lockstep: the io_context run for `wall` (or slept through, without one).
+  void run_io_for(common::Nanos wall);
   // Paced: the mission's transitions that the runner's reporter handed over, into the report.
   void take_runner_events();
 
