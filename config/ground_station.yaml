@@ -19,3 +19,8 @@ camera:
   layout: marker_earuco.yaml
   q_body_cam: [0.7071067811865476, 0.0, 0.0, 0.7071067811865476]  # looking down, image top to the nose
   t_body_cam: [0.0, 0.0, 0.02]                                     # m, forward right down
+mavlink:
+  output: ""              # udp://HOST:PORT: each answer as a LANDING_TARGET to a PX4 or ArduPilot autopilot
+  flavour: px4            # px4 or ardupilot: see docs/px4-ardupilot.md
+  target: predicted       # predicted (N steps ahead), filtered or measured
+  system_id: 1            # the drone's autopilot's MAVLink system id

@@ -37,6 +37,7 @@
 #include "ground_station/log_commands.hpp"
 #include "ground_station/log_images.hpp"
 #include "ground_station/log_mcap.hpp"
+#include "ground_station/mavlink/mavlink_udp.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/operator_console.hpp"
 #include "ground_station/process_memory.hpp"
@@ -86,6 +87,7 @@ struct ServeOptions {
   std::string record;  // flight recorder directory
   bool no_console = false;  // no keys or status area even in a terminal
   std::string port_file;    // where to write the link's port once it listens
+  std::string mavlink;      // mavlink.output's value, from --mavlink
 };
 
 // The port, written whole or not at all (a reader polling for the file never sees half of it).
@@ -103,7 +105,9 @@ bool write_port_file(const std::string& path, uint16_t port) {
 
 int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   const std::string& kf_file = serve_opts.kf_file;
-  const auto setup = ground_station::load_ground_setup(opts.config_file, kf_file, opts.overrides);
+  auto overrides = opts.overrides;
+  if (!serve_opts.mavlink.empty()) overrides.push_back("mavlink.output=" + serve_opts.mavlink);
+  const auto setup = ground_station::load_ground_setup(opts.config_file, kf_file, overrides);
   const auto& link_params = setup.link;
   const auto& mocap = setup.mocap;
   const auto& camera = setup.camera;
@@ -135,6 +139,34 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
         clock, recorder.pose_handler());
     truth->start();
   }
+  // Each answer as a LANDING_TARGET to an autopilot, where asked.
+  namespace mav_out = ground_station::mavlink_out;
+  std::unique_ptr<mav_out::MavlinkUdp> mavlink;
+  if (!setup.mavlink.output.empty()) {
+    std::string host;
+    uint16_t port = 0;
+    mav_out::parse_udp_url(setup.mavlink.output, host, port);
+    mavlink = std::make_unique<mav_out::MavlinkUdp>(io, mav_out::link_config(setup.mavlink), clock);
+    if (const auto ec = mavlink->start(host, port)) {
+      spdlog::critical("cannot send MAVLink to {}: {}", setup.mavlink.output, ec.message());
+      return 1;
+    }
+    spdlog::info("LANDING_TARGET of every answer to {} ({} form, {} state, system {}){}",
+                 setup.mavlink.output,
+                 setup.mavlink.flavour == mav_out::Flavour::kPx4 ? "PX4's" : "ArduPilot's",
+                 setup.mavlink.target == mav_out::TargetSource::kPredicted  ? "predicted"
+                 : setup.mavlink.target == mav_out::TargetSource::kFiltered ? "filtered"
+                                                                            : "measured",
+                 setup.mavlink.system_id,
+                 setup.mavlink.signing_key_file.empty() ? ", unsigned" : ", signed");
+  }
+  const auto mavlink_status = [&]() -> std::string {
+    if (!mavlink) return "";
+    const auto& s = mavlink->link().stats();
+    return fmt::format(", MAVLink {} targets sent, autopilot {}, {} TIMESYNC answered",
+                       s.landing_targets, s.heartbeats_heard ? "heard" : "not heard",
+                       s.timesync_answered);
+  };
   auto mocap_status = [&]() -> std::string {
     if (!truth) return "mocap off";
     if (!truth->connected()) return "mocap " + mocap.server + " not connected";
@@ -214,11 +246,21 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
                                                                   filter_params);
     pipelines[id] = std::make_unique<ground_station::SessionPipeline>(
         std::move(handler), clock,
-        [&, id](protocol::TargetState&& a) {
-          asio::post(io, [&, id, a = std::move(a)] {
+        [&, id](protocol::TargetState&& a, const protocol::ImageFrame& f) {
+          std::optional<mav_out::DronePose> pose;
+          if (f.pose_valid) pose = mav_out::DronePose{f.p_world_body, f.q_world_body};
+          asio::post(io, [&, id, a = std::move(a), pose] {
             second.add(a);
             ++answered_total;
             server_ptr->send(id, a);
+            if (!mavlink) return;
+            // The image's capture on the station's clock, through the link's clock offset;
+            // before it has one, now (never later than the image).
+            const auto conn = server_ptr->session(id);
+            const int64_t capture_ns = conn && conn->clock_sync().valid()
+                                           ? conn->clock_sync().to_local_time(a.capture_time_ns)
+                                           : clock.now().count();
+            mavlink->send_answer(a, pose, extrinsics.t_body_cam, capture_ns);
           });
         },
         observer_for(peer.drone_id));
@@ -385,15 +427,20 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
         const char* marker = a.detected == 0
                                  ? "none"
                                  : (a.joint ? "joint" : (a.inner >= a.outer ? "inner" : "outer"));
-        station_line = fmt::format(
-            "status: {} drone(s), {} frames/s, detected {:.0f}%, marker {}, latency p50 {:.2f} ms "
-            "p99 {:.2f} ms "
-            "(decode {:.2f}, detect {:.2f}, pose {:.2f}, filter {:.3f} ms p50), {} dropped, filter "
-            "sigma_xy {:.3f} m, {}{}",
-            drones.size(), a.answers, a.answers ? 100.0 * a.detected / a.answers : 0.0, marker,
-            a.total.quantile(0.5) / 1e6, a.total.quantile(0.99) / 1e6, a.decode.quantile(0.5) / 1e6,
-            a.detect.quantile(0.5) / 1e6, a.pose.quantile(0.5) / 1e6, a.filter.quantile(0.5) / 1e6,
-            dropped, a.last_sigma_xy, mocap_status(), stamps);
+        station_line =
+            fmt::format(
+                "status: {} drone(s), {} frames/s, detected {:.0f}%, marker {}, latency p50 {:.2f} "
+                "ms "
+                "p99 {:.2f} ms "
+                "(decode {:.2f}, detect {:.2f}, pose {:.2f}, filter {:.3f} ms p50), {} dropped, "
+                "filter "
+                "sigma_xy {:.3f} m, {}{}",
+                drones.size(), a.answers, a.answers ? 100.0 * a.detected / a.answers : 0.0, marker,
+                a.total.quantile(0.5) / 1e6, a.total.quantile(0.99) / 1e6,
+                a.decode.quantile(0.5) / 1e6, a.detect.quantile(0.5) / 1e6,
+                a.pose.quantile(0.5) / 1e6, a.filter.quantile(0.5) / 1e6, dropped, a.last_sigma_xy,
+                mocap_status(), stamps) +
+            mavlink_status();
         // Logged in any case: a terminal's status area leaves these lines to the log file.
         spdlog::info("{}", station_line);
         for (const auto& line : console.drone_lines(clock.now().count())) spdlog::info("status: drone {}", line);
@@ -405,6 +452,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
         key_input.close();
         server.stop();
         if (truth) truth->stop();
+        if (mavlink) mavlink->stop();
       });
   if (area) area->clear();
   for (const auto& [id, p] : pipelines) dropped_total += p->dropped();
@@ -456,6 +504,11 @@ int main(int argc, char** argv) {
                   "once listening, write the link's TCP port to this file (with link.port=0, any "
                   "free port: for "
                   "scripts that start several stations at once)")
+        ->group(group);
+    on.add_option(
+          "--mavlink", serve_opts.mavlink,
+          "send each answer as a MAVLink LANDING_TARGET to udp://HOST:PORT (sets mavlink.output; "
+          "the mavlink section says in which autopilot's form)")
         ->group(group);
     on.add_option("--record", serve_opts.record,
                   "record every message, mocap sample and event to DIR/ground_station-<time>.alog")
@@ -612,10 +665,11 @@ int main(int argc, char** argv) {
   try {
     common::setup_logging("ground", opts.log_level, opts.log_file);
     if (help_params) {
-      std::printf("%s%s%s%s", protocol::server_param_table().describe().c_str(),
+      std::printf("%s%s%s%s%s", protocol::server_param_table().describe().c_str(),
                   protocol::vrpn::mocap_param_table().describe().c_str(),
                   common::camera_param_table().describe().c_str(),
-                  ground_station::estimation::filter_param_table().describe().c_str());
+                  ground_station::estimation::filter_param_table().describe().c_str(),
+                  ground_station::mavlink_out::mavlink_param_table().describe().c_str());
       return 0;
     }
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);

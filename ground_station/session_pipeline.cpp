@@ -50,11 +50,11 @@ void SessionPipeline::run() {
     answer.total_ns = clock_.now().count() - received_ns;
     ++handled_;
     if (!observer_) {
-      on_answer_(std::move(answer));
+      on_answer_(std::move(answer), frame);
       continue;
     }
     const protocol::TargetState copy = answer;
-    on_answer_(std::move(answer));
+    on_answer_(std::move(answer), frame);
     std::lock_guard lock(handler_mu_);
     observer_(frame, *handler_, copy);
   }

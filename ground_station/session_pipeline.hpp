@@ -16,10 +16,11 @@ namespace alight::ground_station {
 // One drone's frames, handled on a worker thread of their own so that OpenCV and the filter
 // never block the network thread. Newest frame wins: a frame that arrives while
 // another waits replaces it, and each replaced frame is counted. The answer callback runs on
-// the worker thread; it is expected to post the answer to the network thread.
+// the worker thread, with the frame it answers (its pose at capture); it is expected to post
+// the answer to the network thread.
 class SessionPipeline {
  public:
-  using AnswerHandler = std::function<void(protocol::TargetState&&)>;
+  using AnswerHandler = std::function<void(protocol::TargetState&&, const protocol::ImageFrame&)>;
   // Sees each frame after its answer has gone, with the handler that made it (for the video).
   using FrameObserver =
       std::function<void(const protocol::ImageFrame&, const FrameHandler&, const protocol::TargetState&)>;

@@ -640,6 +640,98 @@ class StampCheck(unittest.TestCase):
         self.assertIn("older than the instants the images show", old_log)
 
 
+class MavlinkOutput(unittest.TestCase):
+    """The station's answers as MAVLink LANDING_TARGETs over UDP, to a stand-in autopilot
+    written with node-mavlink (tests/tools/mavlink_autopilot.mjs), which also sends it
+    heartbeats and TIMESYNC requests; what it received is read back by node-mavlink
+    (tests/tools/mavlink_read.mjs): every frame's CRC and every field by an implementation that
+    is not ours."""
+
+    NODE_DIR = os.path.join(ROOT, "tests", "tools")
+
+    def fly_with_autopilot(self, name, scenario, ground_args=()):
+        d = work_dir(name)
+        os.makedirs(d, exist_ok=True)
+        port_file, bytes_file = os.path.join(d, "autopilot.port"), os.path.join(d, "autopilot.bin")
+        autopilot = subprocess.Popen(["node", os.path.join(self.NODE_DIR, "mavlink_autopilot.mjs"), port_file,
+                                      bytes_file, "1"], stdout=subprocess.PIPE, text=True)
+        try:
+            deadline = time.time() + 30
+            while not os.path.isfile(port_file) and time.time() < deadline:
+                time.sleep(0.01)
+            with open(port_file) as f:
+                port = int(f.read())
+            s, code = alight_sim.run_flight(BIN, scenario, d, lockstep=True, seed=1, video=False,
+                                            ground_args=["--mavlink", f"udp://127.0.0.1:{port}", *ground_args])
+        finally:
+            autopilot.terminate()
+            out, _ = autopilot.communicate(timeout=30)
+        self.assertEqual(code, 0, s)
+        sent = json.loads(out)
+        r = subprocess.run(["node", os.path.join(self.NODE_DIR, "mavlink_read.mjs"), bytes_file], capture_output=True,
+                           text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        read = json.loads(r.stdout)
+        with open(os.path.join(d, "answers.csv")) as f:
+            answers = list(csv.DictReader(f))
+        with open(os.path.join(d, "ground_station.log")) as f:
+            log = f.read()
+        return sent, read, answers, log
+
+    def check_link(self, sent, read, log):
+        self.assertEqual(read["crcErrors"], 0)
+        self.assertEqual(read["invalid"], 0)
+        names = [fr.get("name") for fr in read["frames"]]
+        for fr in read["frames"]:
+            self.assertEqual((fr["magic"], fr["sysid"], fr["compid"]), (0xFD, 1, 191), fr)
+        heartbeats = [fr["fields"] for fr in read["frames"] if fr.get("name") == "HEARTBEAT"]
+        self.assertGreaterEqual(len(heartbeats), 1)
+        self.assertTrue(all(h["type"] == 18 and h["autopilot"] == 8 for h in heartbeats), heartbeats)
+        # Nearly every request answered (the last ones may cross the station's stop).
+        self.assertGreater(sent["requests"], 5, sent)
+        self.assertGreaterEqual(sent["answered"], sent["requests"] - 3, sent)
+        self.assertIn("TIMESYNC", names)
+        self.assertIn("autopilot heard", log)
+        return [fr["fields"] for fr in read["frames"] if fr.get("name") == "LANDING_TARGET"]
+
+    def test_px4_form_each_answer_with_the_marker_is_the_predicted_position_in_local_ned(self):
+        sent, read, answers, log = self.fly_with_autopilot("mavlink_px4", "paper_moving")
+        targets = self.check_link(sent, read, log)
+        seen = [a for a in answers if a["detected"] == "1" and a["filter_valid"] == "1"]
+        self.assertGreater(len(seen), 100)
+        self.assertEqual(len(targets), len(seen))
+        stamps = [int(t["time_usec"]) for t in targets]
+        self.assertEqual(stamps, sorted(stamps))
+        for t, a in zip(targets, seen):
+            self.assertEqual((t["frame"], t["position_valid"], t["type"]), (1, 1, 2), t)
+            self.assertEqual(t["target_num"], 0)
+            for axis in "xyz":
+                self.assertAlmostEqual(t[axis], float(a["pred_" + axis]), delta=2e-5, msg=(axis, t, a))
+
+    def test_ardupilot_form_is_the_vector_from_the_camera_in_the_body_frame(self):
+        sent, read, answers, log = self.fly_with_autopilot("mavlink_ardupilot", "paper_static",
+                                                           ["--set", "mavlink.flavour=ardupilot"])
+        targets = self.check_link(sent, read, log)
+        seen = [a for a in answers if a["detected"] == "1" and a["filter_valid"] == "1"]
+        self.assertGreater(len(seen), 100)
+        self.assertEqual(len(targets), len(seen))
+        for t, a in zip(targets, seen):
+            self.assertEqual((t["frame"], t["position_valid"]), (12, 1), t)
+            v = (t["x"], t["y"], t["z"])
+            # ArduPilot's two readings (angles, and position over distance) give one vector.
+            from_angles = (-math.tan(t["angle_y"]), math.tan(t["angle_x"]), 1.0)
+            n = math.sqrt(sum(c * c for c in from_angles))
+            for got, want in zip(from_angles, v):
+                self.assertAlmostEqual(got / n, want / t["distance"], delta=1e-5)
+            # Its length is the camera's distance to the predicted target (the camera 2 cm below
+            # the body's centre; the image's pose a few ms older than the simulator's truth).
+            drone = [float(a["drone_" + k]) for k in "xyz"]
+            pred = [float(a["pred_" + k]) for k in "xyz"]
+            self.assertGreater(t["z"], 0)
+            self.assertAlmostEqual(t["distance"], math.dist(pred, (drone[0], drone[1], drone[2] + 0.02)), delta=0.01,
+                                   msg=(t, a))
+
+
 class LabLink(unittest.TestCase):
     def test_answers_come_after_the_scenarios_delays_and_some_are_lost(self):
         """A link of 25 ms median, 80 ms p99, losing 5 % of the answers: the answers applied

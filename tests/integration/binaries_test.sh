@@ -149,6 +149,14 @@ expect_config_error "/no/such.yaml: cannot open" "$bin/drone_app" --config /no/s
 expect_config_error "key 'mocap.frame': expected one of: ned, z_up, y_up" \
   "$bin/ground_station" mocap --body drone --frame x_up
 expect_config_error "--body @3: expected NAME or NAME@SENSOR" "$bin/ground_station" mocap --body @3
+# The MAVLink output: a host name, an autopilot it cannot write for, a signing key not there.
+expect_config_error "key 'mavlink.output': expected empty, or udp://HOST:PORT with a numeric host" \
+  "$bin/ground_station" --set link.bind_address=127.0.0.1 --mavlink udp://localhost:14540
+expect_config_error "key 'mavlink.flavour': expected one of: px4, ardupilot, got 'inav'" \
+  "$bin/ground_station" --set link.bind_address=127.0.0.1 --set mavlink.flavour=inav
+expect_config_error "key 'mavlink.signing_key_file': /no/mavlink.key: No such file or directory" \
+  "$bin/ground_station" --set link.bind_address=127.0.0.1 --mavlink udp://127.0.0.1:14540 \
+  --set mavlink.signing_key_file=/no/mavlink.key
 # The sim platform's scenario, its overrides and its control file are checked before anything flies.
 if "$bin/drone_app" --help | grep -q "sim (the simulated world)"; then
   expect_config_error "scenarios/nope.yaml: cannot open" "$bin/drone_app" --platform sim --scenario nope

@@ -73,6 +73,9 @@ if(ALIGHT_BUILD_GROUND)
     SOURCES protocol/mavlink_interop_test.cpp
     LIBS alight::protocol nlohmann_json::nlohmann_json)
   target_compile_definitions(mavlink_interop_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  alight_test(landing_target_test
+    SOURCES ground_station/landing_target_test.cpp
+    LIBS alight::ground)
   alight_test(operator_console_test
     SOURCES ground_station/operator_console_test.cpp ground_station/drone_sessions_test.cpp
     LIBS alight::ground util)

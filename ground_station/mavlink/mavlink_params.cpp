@@ -1,0 +1,70 @@
+#include "ground_station/mavlink/mavlink_params.hpp"
+
+#include "protocol/auth.hpp"
+
+namespace alight::ground_station::mavlink_out {
+
+const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
+  static const auto table = [] {
+    common::ParamTable<MavlinkConfig> t("mavlink");
+    t.add("output", &MavlinkConfig::output, std::string(""), "",
+          "where each answer goes as a LANDING_TARGET: udp://HOST:PORT (numeric host), or empty "
+          "for nowhere")
+        .add_choice("flavour", &MavlinkConfig::flavour, Flavour::kPx4,
+                    {{"px4", Flavour::kPx4}, {"ardupilot", Flavour::kArduPilot}},
+                    "px4: the target's position in the local NED frame; ardupilot: the vector to "
+                    "it from the "
+                    "camera in the body frame at capture")
+        .add_choice("target", &MavlinkConfig::target, TargetSource::kPredicted,
+                    {{"predicted", TargetSource::kPredicted},
+                     {"filtered", TargetSource::kFiltered},
+                     {"measured", TargetSource::kMeasured}},
+                    "the state sent: the filter's N-step prediction, its state at the image, or "
+                    "the image's "
+                    "own measurement")
+        .add("system_id", &MavlinkConfig::system_id, 1, "",
+             "the drone's MAVLink system id (its autopilot's)", {1, 255})
+        .add("component_id", &MavlinkConfig::component_id, 191, "",
+             "the station's component id (191: MAV_COMP_ID_ONBOARD_COMPUTER)", {1, 255})
+        .add("autopilot_component_id", &MavlinkConfig::autopilot_component_id, 1, "",
+             "the autopilot's component id, where TIMESYNC requests go", {1, 255})
+        .add("world_yaw_deg", &MavlinkConfig::world_yaw_deg, 0.0, "deg",
+             "px4: the heading of the world's x axis in the autopilot's local frame, clockwise "
+             "from above",
+             {-180.0, 180.0})
+        .add("signing_key_file", &MavlinkConfig::signing_key_file, std::string(""), "",
+             "MAVLink 2 signing: a file of the 32-byte secret (ground_station keygen makes one), "
+             "or empty for "
+             "unsigned")
+        .add("link_id", &MavlinkConfig::link_id, 0, "", "the link id signed frames carry",
+             {0, 255});
+    t.require(
+        "output",
+        [](const MavlinkConfig& c) {
+          std::string host;
+          uint16_t port;
+          return c.output.empty() || parse_udp_url(c.output, host, port);
+        },
+        "empty, or udp://HOST:PORT with a numeric host, e.g. udp://127.0.0.1:14540");
+    return t;
+  }();
+  return table;
+}
+
+LinkConfig link_config(const MavlinkConfig& c) {
+  LinkConfig l;
+  l.system_id = static_cast<uint8_t>(c.system_id);
+  l.component_id = static_cast<uint8_t>(c.component_id);
+  l.autopilot_component_id = static_cast<uint8_t>(c.autopilot_component_id);
+  l.target = LandingTargetConfig{c.flavour, c.target, c.world_yaw_deg};
+  if (!c.signing_key_file.empty()) {
+    protocol::auth::Key secret;
+    if (const auto why = protocol::auth::load_key_file(c.signing_key_file, secret); !why.empty()) {
+      throw common::ConfigError("the mavlink section", "mavlink.signing_key_file", why);
+    }
+    l.key = protocol::mavlink::SigningKey{secret, static_cast<uint8_t>(c.link_id)};
+  }
+  return l;
+}
+
+}  // namespace alight::ground_station::mavlink_out

@@ -1,0 +1,30 @@
+#pragma once
+
+#include <string>
+
+#include "common/params.hpp"
+#include "ground_station/mavlink/landing_target_link.hpp"
+
+namespace alight::ground_station::mavlink_out {
+
+// The "mavlink" section of ground_station's configuration: where its LANDING_TARGETs go, and
+// in which autopilot's form.
+struct MavlinkConfig {
+  std::string output;  // "" (none) or udp://HOST:PORT
+  Flavour flavour = Flavour::kPx4;
+  TargetSource target = TargetSource::kPredicted;
+  int system_id = 1;
+  int component_id = 191;
+  int autopilot_component_id = 1;
+  double world_yaw_deg = 0;
+  std::string signing_key_file;  // "" (no signing) or a file of the 32-byte secret, as --key's
+  int link_id = 0;
+};
+
+const common::ParamTable<MavlinkConfig>& mavlink_param_table();
+
+// The link's configuration, the signing key read from its file. Throws common::ConfigError
+// where the file cannot be read or holds no key.
+LinkConfig link_config(const MavlinkConfig& c);
+
+}  // namespace alight::ground_station::mavlink_out
