@@ -23,4 +23,5 @@ mavlink:
   output: ""              # udp://HOST:PORT: each answer as a LANDING_TARGET to a PX4 or ArduPilot autopilot
   flavour: px4            # px4 or ardupilot: see docs/px4-ardupilot.md
   target: predicted       # predicted (N steps ahead), filtered or measured
+  lead_s: 0               # predicted: this much further ahead; about 1 / MPC_XY_P for a moving platform
   system_id: 1            # the drone's autopilot's MAVLink system id

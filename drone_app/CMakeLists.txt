@@ -49,6 +49,8 @@ if(ALIGHT_BUILD_GROUND)
     platform/sim/flight_report.cpp
     platform/sim/sim_devices.cpp
     platform/sim/sim_flight.cpp
+    platform/sim/precland_autopilot.cpp
+    platform/sim/autopilot_link.cpp
   )
   target_link_libraries(alight_drone_sim PUBLIC alight_drone alight::sim alight::vrpn
                         PRIVATE nlohmann_json::nlohmann_json alight_warnings)

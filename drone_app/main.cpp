@@ -53,6 +53,7 @@ struct SimArgs {
   int seed = -1;
   double answer_timeout_s = 2.0;
   std::string record_dir;
+  int autopilot_port = 0;  // 0: drone_app's own flight core flies
   int render_threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 };
 
@@ -345,8 +346,18 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   if (recorder.is_open()) h.on_traffic = [&](bool sent, const protocol::Message& m) { recorder.message(0, sent, m); };
   protocol::LinkClient link(io, link_params, wall, our_hello(drone), h);
   if (const auto key = protocol::auth::key_from_options(opts.key_file, opts.insecure, link_params.host)) link.set_key(*key);
+  std::unique_ptr<sp::AutopilotUdp> autopilot;
+  if (args.autopilot_port) {
+    autopilot = std::make_unique<sp::AutopilotUdp>(io, wall);
+    if (const auto ec = autopilot->start(static_cast<uint16_t>(args.autopilot_port))) {
+      spdlog::critical("sim: cannot serve the autopilot's MAVLink on 127.0.0.1:{}: {}",
+                       args.autopilot_port, ec.message());
+      return 1;
+    }
+  }
   sp::SimOptions opt;
   opt.lockstep = args.lockstep;
+  opt.autopilot = autopilot != nullptr;
   opt.jpeg_quality = scenario.camera.jpeg_quality;
   opt.speed = args.speed;
   opt.answer_timeout_s = args.answer_timeout_s;
@@ -355,11 +366,12 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
   opt.stamp_offset_s = runner.stamp_offset_s;
   opt.target_marker_offset_m = runner.target_marker_offset_m;
   opt.target_marker_yaw_deg = runner.target_marker_yaw_deg;
-  sp::SimFlight flight(scenario, world, core, control,
-                       sp::SimLinks{link, mocap_server, mocap_client.get(),
-                                    *protocol::vrpn::axis_preset(mocap.frame, mocap.scale),
-                                    recorder.pose_handler(), args.lockstep ? &io : nullptr},
-                       sim_clock, opt);
+  sp::SimFlight flight(
+      scenario, world, core, control,
+      sp::SimLinks{link, mocap_server, mocap_client.get(),
+                   *protocol::vrpn::axis_preset(mocap.frame, mocap.scale), recorder.pose_handler(),
+                   args.lockstep ? &io : nullptr, autopilot.get()},
+      sim_clock, opt);
   flight_ptr = &flight;
   link.start();
   if (mocap_client) mocap_client->start();
@@ -372,11 +384,20 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
                scenario.seed, args.lockstep ? "lockstep" : "paced",
                args.lockstep ? "" : fmt::format(" at {}x", args.speed), mocap.server, link_params.host, link_params.port);
   const auto summary = flight.run(stop);
+  if (autopilot) {
+    const auto& m = autopilot->mavlink();
+    spdlog::info(
+        "sim: the autopilot took {} LANDING_TARGETs and refused {} (not a position in "
+        "MAV_FRAME_LOCAL_NED); "
+        "{} bytes were not MAVLink",
+        m.taken(), m.refused(), m.parser_stats().garbage_bytes + m.parser_stats().bad_crc);
+  }
   asio::post(io, [&] {
     signals.cancel();
     link.stop();
     if (mocap_client) mocap_client->stop();
     mocap_server.stop();
+    if (autopilot) autopilot->stop();
   });
   io_work.reset();
   if (io_thread.joinable()) {
@@ -423,7 +444,8 @@ int main(int argc, char** argv) {
   SimArgs sim;
   app.add_option("--scenario", sim.scenario, "sim: a scenario name (config/scenarios/NAME.yaml) or file")
       ->capture_default_str();
-  app.add_flag("--lockstep", sim.lockstep, "sim: wait for each frame's answer (deterministic for a seed)");
+  auto* lockstep = app.add_flag("--lockstep", sim.lockstep,
+                                "sim: wait for each frame's answer (deterministic for a seed)");
   app.add_option("--speed", sim.speed, "sim, paced: simulated seconds per wall second")
       ->check(CLI::Range(0.05, 20.0))
       ->capture_default_str();
@@ -432,6 +454,12 @@ int main(int argc, char** argv) {
   app.add_option("--answer-timeout", sim.answer_timeout_s, "sim, lockstep: seconds to wait for one answer")
       ->check(CLI::Range(0.05, 60.0))
       ->capture_default_str();
+  app.add_option("--autopilot-port", sim.autopilot_port,
+                 "sim, lockstep: fly as a PX4 vehicle's precision landing does, on the "
+                 "LANDING_TARGETs that the "
+                 "station's --mavlink sends to 127.0.0.1:PORT, not on drone_app's own flight core")
+      ->check(CLI::Range(1, 65535))
+      ->needs(lockstep);
   app.add_option("--render-threads", sim.render_threads,
                  "sim: threads drawing the camera's images (default: one a core)")
       ->check(CLI::Range(1, 64));

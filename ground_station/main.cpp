@@ -460,8 +460,8 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   // Answers still queued for the network thread when it stopped are answered but not sent.
   io.restart();
   io.poll();
-  spdlog::info("stopped after {} frames: {} answered, {} dropped (newest frame wins)", frames_total,
-               answered_total, dropped_total);
+  spdlog::info("stopped after {} frames: {} answered, {} dropped (newest frame wins){}",
+               frames_total, answered_total, dropped_total, mavlink_status());
   return 0;
 }
 

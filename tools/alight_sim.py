@@ -56,7 +56,7 @@ _ports_lock = threading.Lock()
 def free_port():
     """A port free for both TCP and UDP now (VRPN uses both on one number), and never one this
     process has handed out before. Another process can still take it before the binary binds
-    it: run_flight then flies again on another (see MOCAP_PORT_TAKEN)."""
+    it: run_flight then flies again on another (see PORT_TAKEN)."""
     with _ports_lock:
         for _ in range(200):
             with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as t:
@@ -94,8 +94,9 @@ def link_key(bin_dir, path):
         _key_made[bin_dir] = path
 
 
-# What drone_app logs when its simulated mocap server cannot have its port.
-MOCAP_PORT_TAKEN = "sim: cannot serve mocap on"
+# What drone_app logs when its simulated mocap server, or its stand-in autopilot, cannot have
+# its port.
+PORT_TAKEN = ("sim: cannot serve mocap on", "sim: cannot serve the autopilot's MAVLink on")
 
 
 class GroundStationFailed(RuntimeError):
@@ -108,10 +109,12 @@ class Flight:
     made from, so no two flights can be given one link port. The mocap port is the drone's
     (it plays the motion-capture system) and is chosen before either starts. The ground
     station can be killed and restarted on its port while the drone flies (the failsafe tests
-    do)."""
+    do). With autopilot, the drone flies as a PX4 vehicle's precision landing does, on the
+    LANDING_TARGETs the station sends it over MAVLink (drone_app --autopilot-port; lockstep
+    only)."""
 
     def __init__(self, bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, video=True, view=False,
-                 drone_args=(), ground_args=()):
+                 drone_args=(), ground_args=(), autopilot=False):
         self.info = scenario_info(scenario)
         self.out_dir = out_dir
         os.makedirs(out_dir, exist_ok=True)
@@ -129,7 +132,11 @@ class Flight:
                         "link.bind_address=127.0.0.1", "--log-file", os.path.join(out_dir, "ground_station.log")]
         self.gs_base += [a for k in ("reconnect_min_s", "reconnect_max_s", "lob_retry_s")
                          for a in ("--set", f"mocap.{k}=0.02")]
-        self.gs_base += common + list(ground_args)
+        self.gs_base += common
+        if autopilot:
+            self.autopilot_port = free_port()
+            self.gs_base += ["--mavlink", f"udp://127.0.0.1:{self.autopilot_port}"]
+        self.gs_base += list(ground_args)
         if video:
             self.gs_base += ["--video", os.path.join(out_dir, "camera.mp4")]
         if view:
@@ -139,6 +146,8 @@ class Flight:
         self.drone_base += ["--lockstep"] if lockstep else ["--speed", str(speed)]
         if seed is not None:
             self.drone_base += ["--seed", str(seed)]
+        if autopilot:
+            self.drone_base += ["--autopilot-port", str(self.autopilot_port)]
         self.drone_base += list(drone_args)
         self.gs = None
         self.terminal = None
@@ -258,10 +267,11 @@ class Flight:
         with open(path) as f:
             return json.load(f)
 
-    def mocap_port_was_taken(self):
+    def port_was_taken(self):
         try:
             with open(os.path.join(self.out_dir, "drone_app.log"), errors="replace") as f:
-                return MOCAP_PORT_TAKEN in f.read()
+                log = f.read()
+                return any(m in log for m in PORT_TAKEN)
         except OSError:
             return False
 
@@ -277,12 +287,13 @@ class Flight:
 
 
 def run_flight(bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, video=True, view=False,
-               timeout_s=900, quiet=True, drone_args=(), ground_args=(), attempts=3):
+               timeout_s=900, quiet=True, drone_args=(), ground_args=(), attempts=3, autopilot=False):
     """Flies one run into out_dir; returns (summary dict or None, drone exit code). A run whose
-    mocap port another process took in the meantime is flown again on another, up to
-    `attempts` times in all."""
+    mocap or autopilot port another process took in the meantime is flown again on another,
+    up to `attempts` times in all."""
     for attempt in range(attempts):
-        flight = Flight(bin_dir, scenario, out_dir, lockstep, speed, seed, video, view, drone_args, ground_args)
+        flight = Flight(bin_dir, scenario, out_dir, lockstep, speed, seed, video, view, drone_args, ground_args,
+                        autopilot)
         flight.start_ground()
         try:
             flight.start_drone(capture=not quiet)
@@ -290,12 +301,12 @@ def run_flight(bin_dir, scenario, out_dir, lockstep=True, speed=1.0, seed=None, 
                 # The mission's transitions and any trouble, as they happen; the rest is in the log.
                 for line in flight.lines():
                     trouble = any(f"] {level} " in line for level in ("warning", "error", "critical"))
-                    if (" mission: " in line or trouble) and "client stopping" not in line:
+                    if (" mission: " in line or " autopilot: " in line or trouble) and "client stopping" not in line:
                         print("  " + line.split(" ", 2)[-1])
             code = flight.wait_drone(timeout_s)
         finally:
             flight.stop_ground()
-        if code == 0 or attempt + 1 == attempts or not flight.mocap_port_was_taken():
+        if code == 0 or attempt + 1 == attempts or not flight.port_was_taken():
             return flight.summary(), code
 
 
@@ -305,6 +316,9 @@ def add_set_options(ap):
                     help="a drone_app setting, a scenario's keys included (drone_app --help-params); repeatable")
     ap.add_argument("--ground-set", action="append", default=[], metavar="KEY=VALUE",
                     help="a ground_station setting (ground_station --help-params); repeatable")
+    ap.add_argument("--autopilot", action="store_true",
+                    help="lockstep: the drone flies as a PX4 vehicle's precision landing does, on the station's "
+                         "MAVLink LANDING_TARGETs (docs/px4-ardupilot.md)")
 
 
 def set_args(a):
@@ -317,7 +331,7 @@ def set_options_text(a):
     import shlex
 
     return "".join(f" --set {shlex.quote(o)}" for o in a.drone_set) + \
-        "".join(f" --ground-set {shlex.quote(o)}" for o in a.ground_set)
+        "".join(f" --ground-set {shlex.quote(o)}" for o in a.ground_set) + (" --autopilot" if a.autopilot else "")
 
 
 def timestamp():

@@ -59,7 +59,8 @@ def fly(a, scenario, out, label=""):
     drone_sets, ground_sets = alight_sim.set_args(a)
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
         futures = {pool.submit(alight_sim.run_flight, a.bin, scenario, os.path.join(out, f"seed-{s}"), True, 1.0, s,
-                               a.video, drone_args=render + drone_sets, ground_args=ground_sets): s for s in seeds}
+                               a.video, drone_args=render + drone_sets, ground_args=ground_sets, autopilot=a.autopilot): s
+                   for s in seeds}
         landed = 0
         progress(label, 0, len(seeds), 0, started)
         for f in as_completed(futures):

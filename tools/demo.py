@@ -73,6 +73,8 @@ def main():
     a = ap.parse_args()
     if not 0.05 <= a.speed <= 20:
         ap.error("--speed must be within [0.05, 20]")
+    if a.autopilot and not a.lockstep:
+        ap.error("--autopilot flies in lockstep only: add --lockstep")
     try:
         info = alight_sim.scenario_info(a.scenario)
     except (FileNotFoundError, ValueError) as e:
@@ -85,7 +87,7 @@ def main():
     drone_sets, ground_sets = alight_sim.set_args(a)
     summary, code = alight_sim.run_flight(a.bin, a.scenario, run_dir, lockstep=a.lockstep, speed=a.speed, seed=a.seed,
                                           view=a.view, quiet=False, drone_args=record + drone_sets,
-                                          ground_args=record + ground_sets)
+                                          ground_args=record + ground_sets, autopilot=a.autopilot)
     if summary is None:
         sys.exit(f"[alight] the flight wrote no summary (drone_app exit code {code}); see {run_dir}/drone_app.log")
     print_table(summary, run_dir)

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "ground_station/estimation/target_filter.hpp"
+
 namespace alight::ground_station::mavlink_out {
 
 namespace {
@@ -14,17 +16,20 @@ constexpr uint8_t kTypeVisionFiducial = 2;
 
 }  // namespace
 
-std::optional<Eigen::Vector4d> target_pose(const protocol::TargetState& a, TargetSource source) {
+std::optional<Eigen::Vector4d> target_pose(const protocol::TargetState& a, TargetSource source,
+                                           double lead_s) {
   if (!a.detected) return std::nullopt;
   if (source == TargetSource::kMeasured) return a.measured;
   if (!a.filter_valid) return std::nullopt;
-  return (source == TargetSource::kPredicted ? a.predicted : a.filtered).head<4>();
+  if (source == TargetSource::kFiltered) return a.filtered.head<4>();
+  if (lead_s <= 0) return a.predicted.head<4>();
+  return Eigen::Vector4d(estimation::coordinated_turn(a.predicted, lead_s).head<4>());
 }
 
 std::optional<protocol::mavlink::LandingTarget> landing_target(
     const protocol::TargetState& a, const std::optional<DronePose>& drone,
     const Eigen::Vector3d& t_body_cam, uint64_t time_usec, const LandingTargetConfig& config) {
-  const auto pose = target_pose(a, config.target);
+  const auto pose = target_pose(a, config.target, config.lead_s);
   if (!pose) return std::nullopt;
   const Eigen::Vector3d target = pose->head<3>();
   protocol::mavlink::LandingTarget m;

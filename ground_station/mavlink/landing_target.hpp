@@ -38,13 +38,18 @@ struct LandingTargetConfig {
   // clockwise seen from above. 0 where the mocap feeds the autopilot's estimator in the
   // world's own axes.
   double world_yaw_deg = 0;
+  // predicted: the prediction moved on this much further, on the filter's own motion model (a
+  // straight line, or the turn at the filter's turn rate). An autopilot that flies to a
+  // position lags a moving one by its speed over the position loop's gain (PX4's MPC_XY_P,
+  // 0.95 /s by default: about a second); a lead of that much cancels the lag.
+  double lead_s = 0;
 };
 
 // The target's [x y z psi] in alight's world that the answer gives, by `source`; none where
 // the answer has none to give: no marker in this image (a sensor that sees nothing sends
 // nothing, so that the autopilot's own timeouts and search run), or no filter yet.
-std::optional<Eigen::Vector4d> target_pose(const protocol::TargetState& answer,
-                                           TargetSource source);
+std::optional<Eigen::Vector4d> target_pose(const protocol::TargetState& answer, TargetSource source,
+                                           double lead_s = 0);
 
 // The drone's pose in the world at the image's capture (the image's own mocap pose).
 struct DronePose {

@@ -32,6 +32,11 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
              "px4: the heading of the world's x axis in the autopilot's local frame, clockwise "
              "from above",
              {-180.0, 180.0})
+        .add("lead_s", &MavlinkConfig::lead_s, 0.0, "s",
+             "predicted: this much further ahead, on the filter's motion model (an autopilot's "
+             "tracking lag; "
+             "see docs/px4-ardupilot.md)",
+             {0.0, 5.0})
         .add("signing_key_file", &MavlinkConfig::signing_key_file, std::string(""), "",
              "MAVLink 2 signing: a file of the 32-byte secret (ground_station keygen makes one), "
              "or empty for "
@@ -56,7 +61,7 @@ LinkConfig link_config(const MavlinkConfig& c) {
   l.system_id = static_cast<uint8_t>(c.system_id);
   l.component_id = static_cast<uint8_t>(c.component_id);
   l.autopilot_component_id = static_cast<uint8_t>(c.autopilot_component_id);
-  l.target = LandingTargetConfig{c.flavour, c.target, c.world_yaw_deg};
+  l.target = LandingTargetConfig{c.flavour, c.target, c.world_yaw_deg, c.lead_s};
   if (!c.signing_key_file.empty()) {
     protocol::auth::Key secret;
     if (const auto why = protocol::auth::load_key_file(c.signing_key_file, secret); !why.empty()) {

@@ -17,6 +17,7 @@ struct MavlinkConfig {
   int component_id = 191;
   int autopilot_component_id = 1;
   double world_yaw_deg = 0;
+  double lead_s = 0;
   std::string signing_key_file;  // "" (no signing) or a file of the 32-byte secret, as --key's
   int link_id = 0;
 };

@@ -732,6 +732,62 @@ class MavlinkOutput(unittest.TestCase):
                                    msg=(t, a))
 
 
+class Autopilot(unittest.TestCase):
+    """The whole MAVLink path flown: the station sends its LANDING_TARGETs to the simulator's
+    stand-in PX4 vehicle (drone_app --autopilot-port), which flies on them alone, as PX4's
+    precision landing does, with the station's images streamed from its camera as before."""
+
+    def fly(self, name, scenario, ground_args=()):
+        d = work_dir(name)
+        s, code = alight_sim.run_flight(BIN, scenario, d, lockstep=True, seed=1, video=False, autopilot=True,
+                                        ground_args=ground_args)
+        with open(os.path.join(d, "answers.csv")) as f:
+            seen = sum(1 for a in csv.DictReader(f) if a["detected"] == "1" and a["filter_valid"] == "1")
+        with open(os.path.join(d, "events.csv")) as f:
+            steps = [r["reason"].split(":")[0] for r in csv.DictReader(f)]
+        with open(os.path.join(d, "ground_station.log")) as f:
+            self.assertIn("autopilot heard", f.read())
+        with open(os.path.join(d, "drone_app.log")) as f:
+            taken = re.search(r"the autopilot took (\d+) LANDING_TARGETs and refused (\d+)", f.read())
+        self.assertIsNotNone(taken, "no count of the autopilot's LANDING_TARGETs in the drone's log")
+        return s, code, seen, steps, (int(taken[1]), int(taken[2]))
+
+    def check_landing(self, s, code, seen, steps, counts):
+        self.assertEqual(code, 0, s)
+        self.assertEqual(s["outcome"], "landed")
+        self.assertGreater(seen, 100)
+        # One LANDING_TARGET for each answer that saw the marker, those lost on the way too.
+        self.assertEqual(counts[1], 0)
+        self.assertGreaterEqual(counts[0], seen)
+        self.assertLessEqual(counts[0], seen + s["answers_lost"])
+        self.assertEqual(steps[:4], ["Takeoff", "Start", "HorizontalApproach", "DescendAboveTarget"])
+        self.assertEqual(steps[-1], "Landed")
+        self.assertNotIn("Fallback", steps)
+
+    def test_on_the_moving_platform_it_lands_on_the_plate_and_a_lead_cancels_its_lag(self):
+        plain = self.fly("autopilot_paper_moving", "paper_moving")
+        self.check_landing(*plain)
+        # A vehicle that flies to the target trails a moving one by speed / MPC_XY_P (0.95 /s):
+        # at 0.15 m/s, about 0.16 m. The prediction led by that second lands on the mark.
+        led = self.fly("autopilot_paper_moving_led", "paper_moving", ["--set", "mavlink.lead_s=1.05"])
+        self.check_landing(*led)
+        self.assertLess(led[0]["touchdown_error_m"], MOVING_TOUCHDOWN_M)
+        self.assertLess(led[0]["touchdown_error_m"], plain[0]["touchdown_error_m"] / 2)
+
+    def test_the_lab_scenario_with_a_lead_lands_on_the_plate(self):
+        s = self.fly("autopilot_lab_moving", "lab_moving", ["--set", "mavlink.lead_s=1.05"])
+        self.check_landing(*s)
+        self.assertLess(s[0]["touchdown_error_m"], MOVING_TOUCHDOWN_M)
+
+    def test_landing_targets_in_ardupilots_form_are_refused_and_it_lands_without_them(self):
+        s, code, seen, steps, counts = self.fly("autopilot_refused", "paper_moving",
+                                                ["--set", "mavlink.flavour=ardupilot"])
+        self.assertGreater(seen, 10)
+        self.assertEqual(counts, (0, seen))
+        self.assertNotIn("HorizontalApproach", steps)
+        self.assertEqual(steps[-2:], ["Fallback", "Landed"])
+
+
 class LabLink(unittest.TestCase):
     def test_answers_come_after_the_scenarios_delays_and_some_are_lost(self):
         """A link of 25 ms median, 80 ms p99, losing 5 % of the answers: the answers applied

@@ -62,7 +62,8 @@ grep -q "chmod 600" "$work/badkey.log" || fail "a readable key file: no advice t
 # One rule for usage errors, whichever part of the command line is wrong: exit 2, the message,
 # and a pointer to --help (CLI11 alone exits 105, 106 or 109).
 for args in "ground_station --no-such-option" "ground_station serve --no-such-option" "ground_station mocap" \
-            "ground_station log export" "ground_station --set" "drone_app --no-such-option" "drone_app --platform"; do
+            "ground_station log export" "ground_station --set" "drone_app --no-such-option" "drone_app --platform" \
+            "drone_app --platform sim --autopilot-port 14540"; do
   # shellcheck disable=SC2086
   "$bin/"$args > "$work/usage.log" 2>&1; rc=$?
   [ $rc -eq 2 ] || fail "'$args' exited $rc, expected 2"

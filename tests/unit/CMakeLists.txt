@@ -99,4 +99,5 @@ alight_test(ardrone2_test SOURCES drone_app/ardrone2_test.cpp LIBS alight_ardron
 if(ALIGHT_BUILD_GROUND)
   alight_test(sim_test SOURCES sim/sim_test.cpp sim/lab_errors_test.cpp LIBS alight::sim)
   alight_test(sim_platform_test SOURCES drone_app/sim_platform_test.cpp LIBS alight_drone_sim)
+  alight_test(precland_autopilot_test SOURCES drone_app/precland_autopilot_test.cpp LIBS alight_drone_sim)
 endif()

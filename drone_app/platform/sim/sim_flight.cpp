@@ -101,6 +101,12 @@ SimFlight::SimFlight(const sim::Scenario& scenario, sim::World& world, FlightCor
                    scenario.seed * 7919u + 12),
       marker_(target_marker_offset(opt_.target_marker_offset_m, opt_.target_marker_yaw_deg)) {
   report_.set_scenario(sc_.name, sc_.seed);
+  if (opt_.autopilot) {
+    if (!opt_.lockstep || !links_.autopilot || !links_.io)
+      throw std::invalid_argument(
+          "SimFlight: the autopilot mode is lockstep's, with the autopilot's port");
+    autopilot_.emplace(control_, opt_.precland);
+  }
   if (opt_.lockstep) {
     if (links_.on_pose) in_process_.on_pose(links_.on_pose);
     return;
@@ -247,14 +253,12 @@ void SimFlight::await_answers(double due_by_s, bool link_up) {
 }
 
 void SimFlight::take_answers(double now_s) {
+  // The answers that came, in order, and which of them were lost on the way (lockstep).
+  std::vector<std::pair<Due, bool>> came;
   {
     std::lock_guard l(mu_);
     for (auto& [seq, a] : arrived_) {
       answered_.insert(seq);
-      if ((opt_.lockstep || paced_delays()) && a.fate.lost) {
-        ++answers_lost_;
-        continue;
-      }
       Due d;
       d.row.seq = seq;
       d.row.t_capture = SimClock::seconds(common::Nanos(a.t.capture_time_ns));
@@ -264,9 +268,20 @@ void SimFlight::take_answers(double now_s) {
       d.due_s = opt_.lockstep    ? a.fate.due_s
                 : paced_delays() ? std::max(a.arrived_s, a.fate.due_s)
                                  : a.arrived_s;
-      pending_.push_back(std::move(d));
+      came.emplace_back(std::move(d), (opt_.lockstep || paced_delays()) && a.fate.lost);
     }
     arrived_.clear();
+  }
+  for (auto& [d, lost] : came) {
+    // The station sends the LANDING_TARGET right after the answer, so they come in the same
+    // order; one lost on the way takes its LANDING_TARGET with it.
+    if (autopilot_ && d.row.answer.detected && d.row.answer.filter_valid)
+      d.landing_target = landing_target_of_answer();
+    if (lost) {
+      ++answers_lost_;
+      continue;
+    }
+    pending_.push_back(std::move(d));
   }
   while (answered_.size() > 256) answered_.erase(answered_.begin());
   while (!pending_.empty() && pending_.front().due_s <= now_s + 1e-9) {
@@ -274,10 +289,38 @@ void SimFlight::take_answers(double now_s) {
     d.row.t_applied = now_s;
     target_ = d.row.answer;
     target_received_ns_ = SimClock::at(now_s).count();
+    if (d.landing_target) landing_target_ = d.landing_target;
     if (runner_) runner_->on_target(d.row.answer);
     report_.add_answer(d.row);
     pending_.pop_front();
   }
+}
+
+std::optional<Eigen::Vector3d> SimFlight::landing_target_of_answer() {
+  auto& queue = links_.autopilot->mavlink().targets();
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(opt_.answer_timeout_s));
+  // Once one has not come, none is waited for again: a station that sends none would
+  // otherwise hold every answer for the whole timeout.
+  if (landing_targets_missing_ == 0) {
+    while (queue.empty() && std::chrono::steady_clock::now() < deadline)
+      links_.io->run_one_until(deadline);
+  } else {
+    links_.io->poll();
+  }
+  if (queue.empty()) {
+    if (landing_targets_missing_++ == 0) {
+      spdlog::warn(
+          "sim: an answer that saw the marker came without its LANDING_TARGET (is the station's "
+          "--mavlink "
+          "pointed at the autopilot's port?)");
+    }
+    return std::nullopt;
+  }
+  const auto p = queue.front();
+  queue.pop_front();
+  return p;
 }
 
 void SimFlight::pace(double t_s, bool link_up) {
@@ -449,6 +492,35 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
         state = runner_->state();
         p_d = runner_->setpoint();
         motors_on = motors_.armed();
+        std::lock_guard l(mu_);
+        state_ = state;
+      } else if (autopilot_) {
+        PreclandInputs pin;
+        pin.t_s = t;
+        if (const auto pose = pose_now(t)) {
+          pin.p = pose->p_world_body;
+          if (pose->velocity_valid) pin.v = pose->v_world_body;
+          pin.q = pose->q_world_body;
+        }
+        pin.omega = imu.gyro;
+        pin.target = std::exchange(landing_target_, std::nullopt);
+        // The lab's script keeps the land waypoint on the platform, on its mocap.
+        if (const auto platform = target_mocap()) pin.land_xy = platform->pose.head<2>();
+        if (!started && t >= sc_.start_after_s && pin.p && link_up) {
+          pin.start = true;
+          started = true;
+          report_.set_start(t);
+        }
+        const auto out = autopilot_->step(pin, control_dt);
+        state = report_state(out.state);
+        p_d = out.p_sp;
+        motors_on = out.motors_on;
+        cmd = out.motors_on ? out.motor_n : std::array<double, 4>{};
+        if (out.transition) {
+          spdlog::info("autopilot: {} ({}) at t = {:.2f} s", name(out.state), *out.transition, t);
+          report_.add_event(
+              {t, state, std::string(name(out.state)) + ": " + std::string(*out.transition)});
+        }
         std::lock_guard l(mu_);
         state_ = state;
       } else {

@@ -18,8 +18,10 @@
 #include "drone_app/flight_core.hpp"
 #include "drone_app/flight_runner.hpp"
 #include "drone_app/mocap_pose_source.hpp"
+#include "drone_app/platform/sim/autopilot_link.hpp"
 #include "drone_app/platform/sim/flight_report.hpp"
 #include "drone_app/platform/sim/in_process_mocap.hpp"
+#include "drone_app/platform/sim/precland_autopilot.hpp"
 #include "drone_app/platform/sim/sim_devices.hpp"
 #include "drone_app/pose_history.hpp"
 #include "protocol/image_codec.hpp"
@@ -98,6 +100,10 @@ struct SimOptions {
   double stamp_offset_s = 0;
   std::vector<double> target_marker_offset_m = {0, 0};
   double target_marker_yaw_deg = 0;
+  // Lockstep: fly as a PX4 vehicle's precision landing does, on the LANDING_TARGETs the
+  // station sends to SimLinks::autopilot, instead of on drone_app's own flight core.
+  bool autopilot = false;
+  PreclandParams precland;
 };
 
 struct SimLinks {
@@ -113,6 +119,8 @@ struct SimLinks {
   // woken for every mocap sample and every frame and answer, and each hand-over between it and
   // the world's thread costs a context switch: on one core, a tenth of the run.
   boost::asio::io_context* io = nullptr;
+  // SimOptions::autopilot: where the station's LANDING_TARGETs come in.
+  AutopilotUdp* autopilot = nullptr;
 };
 
 class SimFlight {
@@ -161,6 +169,9 @@ class SimFlight {
   // simulated time as if the world had stopped for it.
   void await_answers(double due_by_s, bool link_up);
   void take_answers(double now_s);
+  // Autopilot mode: the LANDING_TARGET the station sent with an answer that saw the marker,
+  // waited for (the io_context run) while it has not come; none after answer_timeout_s.
+  std::optional<Eigen::Vector3d> landing_target_of_answer();
   // Lockstep: the drone's and the platform's mocap as the in-process client has them.
   std::optional<hal::PoseSample> pose_now(double now_s);
   std::optional<TargetMocap> target_mocap() const;
@@ -208,6 +219,9 @@ class SimFlight {
   };
   sim::OrderedDelay mocap_delay_;
   TargetMarkerOffset marker_;  // lockstep: opt_'s marker keys
+  std::optional<PreclandAutopilot> autopilot_;
+  std::optional<Eigen::Vector3d> landing_target_;  // applied this control cycle (autopilot mode)
+  uint64_t landing_targets_missing_ = 0;
   std::deque<HeldSample> held_mocap_;
 
   std::mutex mu_;
@@ -219,6 +233,7 @@ class SimFlight {
   struct Due {
     double due_s;
     AnswerRow row;
+    std::optional<Eigen::Vector3d> landing_target;  // autopilot mode: the one sent with it
   };
   std::deque<Due> pending_;  // answers waiting for their simulated latency
   struct Awaited {

@@ -67,6 +67,29 @@ TEST(LandingTarget, Px4LocalFrameTurnedFromTheWorldsAxes) {
   EXPECT_NEAR(2 * std::atan2(m->q[3], m->q[0]), 0.3 + M_PI / 2, 1e-6);
 }
 
+TEST(LandingTarget, ALeadMovesThePredictionOnAtTheFiltersVelocityAndTurn) {
+  auto a = answer_with({1.0, 2.0, -0.2}, kNowhere, kNowhere);
+  a.predicted(3) = 0;
+  a.predicted.segment<3>(4) = Eigen::Vector3d(0.2, -0.1, 0);
+  LandingTargetConfig c;
+  c.lead_s = 1.0;
+  auto m = landing_target(a, std::nullopt, kNoCamera, 0, c);
+  ASSERT_TRUE(m);
+  EXPECT_NEAR(m->x, 1.2f, 1e-6);
+  EXPECT_NEAR(m->y, 1.9f, 1e-6);
+  EXPECT_NEAR(m->z, -0.2f, 1e-6);
+  // Turning at 0.5 rad/s heading along x at 0.2 m/s: a second on, it has turned by 0.5 rad on a
+  // circle of radius 0.4 m.
+  a.predicted.segment<4>(4) = Eigen::Vector4d(0.2, 0, 0, 0.5);
+  m = landing_target(a, std::nullopt, kNoCamera, 0, c);
+  EXPECT_NEAR(m->x, 1.0 + 0.4 * std::sin(0.5), 1e-5);
+  EXPECT_NEAR(m->y, 2.0 + 0.4 * (1 - std::cos(0.5)), 1e-5);
+  // The filtered state and the measurement take no lead.
+  c.target = TargetSource::kFiltered;
+  a.filtered = a.predicted;
+  EXPECT_FLOAT_EQ(landing_target(a, std::nullopt, kNoCamera, 0, c)->x, 1.0f);
+}
+
 TEST(LandingTarget, NothingIsSentWithoutAMarkerInTheImageOrAFilter) {
   auto a = answer_with({1, 2, 0}, {1, 2, 0}, {1, 2, 0});
   LandingTargetConfig c;
