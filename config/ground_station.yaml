@@ -20,7 +20,7 @@ camera:
   q_body_cam: [0.7071067811865476, 0.0, 0.0, 0.7071067811865476]  # looking down, image top to the nose
   t_body_cam: [0.0, 0.0, 0.02]                                     # m, forward right down
 mavlink:
-  output: ""              # udp://HOST:PORT: each answer as a LANDING_TARGET to a PX4 or ArduPilot autopilot
+  output: ""              # udp://HOST:PORT or serial:///dev/DEVICE:BAUD: each answer as a LANDING_TARGET to an autopilot
   flavour: px4            # px4 or ardupilot: see docs/px4-ardupilot.md
   target: predicted       # predicted (N steps ahead), filtered or measured
   lead_s: 0               # predicted: this much further ahead; about 1 / MPC_XY_P for a moving platform

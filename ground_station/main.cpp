@@ -37,7 +37,7 @@
 #include "ground_station/log_commands.hpp"
 #include "ground_station/log_images.hpp"
 #include "ground_station/log_mcap.hpp"
-#include "ground_station/mavlink/mavlink_udp.hpp"
+#include "ground_station/mavlink/mavlink_port.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/operator_console.hpp"
 #include "ground_station/process_memory.hpp"
@@ -141,13 +141,11 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   }
   // Each answer as a LANDING_TARGET to an autopilot, where asked.
   namespace mav_out = ground_station::mavlink_out;
-  std::unique_ptr<mav_out::MavlinkUdp> mavlink;
+  std::unique_ptr<mav_out::MavlinkPort> mavlink;
   if (!setup.mavlink.output.empty()) {
-    std::string host;
-    uint16_t port = 0;
-    mav_out::parse_udp_url(setup.mavlink.output, host, port);
-    mavlink = std::make_unique<mav_out::MavlinkUdp>(io, mav_out::link_config(setup.mavlink), clock);
-    if (const auto ec = mavlink->start(host, port)) {
+    mavlink =
+        std::make_unique<mav_out::MavlinkPort>(io, mav_out::link_config(setup.mavlink), clock);
+    if (const auto ec = mavlink->start(*mav_out::parse_output(setup.mavlink.output))) {
       spdlog::critical("cannot send MAVLink to {}: {}", setup.mavlink.output, ec.message());
       return 1;
     }
@@ -163,9 +161,11 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   const auto mavlink_status = [&]() -> std::string {
     if (!mavlink) return "";
     const auto& s = mavlink->link().stats();
-    return fmt::format(", MAVLink {} targets sent, autopilot {}, {} TIMESYNC answered",
-                       s.landing_targets, s.heartbeats_heard ? "heard" : "not heard",
-                       s.timesync_answered);
+    const uint64_t failed = mavlink->send_failures();
+    return fmt::format(", MAVLink {} targets sent{}, autopilot {}, {} TIMESYNC answered",
+                       s.landing_targets,
+                       failed ? fmt::format(" ({} messages could not go out)", failed) : "",
+                       s.heartbeats_heard ? "heard" : "not heard", s.timesync_answered);
   };
   auto mocap_status = [&]() -> std::string {
     if (!truth) return "mocap off";
@@ -505,10 +505,10 @@ int main(int argc, char** argv) {
                   "free port: for "
                   "scripts that start several stations at once)")
         ->group(group);
-    on.add_option(
-          "--mavlink", serve_opts.mavlink,
-          "send each answer as a MAVLink LANDING_TARGET to udp://HOST:PORT (sets mavlink.output; "
-          "the mavlink section says in which autopilot's form)")
+    on.add_option("--mavlink", serve_opts.mavlink,
+                  "send each answer as a MAVLink LANDING_TARGET to udp://HOST:PORT or "
+                  "serial:///dev/DEVICE:BAUD "
+                  "(sets mavlink.output; the mavlink section says in which autopilot's form)")
         ->group(group);
     on.add_option("--record", serve_opts.record,
                   "record every message, mocap sample and event to DIR/ground_station-<time>.alog")

@@ -1,8 +1,5 @@
 #include "ground_station/mavlink/landing_target_link.hpp"
 
-#include <boost/asio/ip/address.hpp>
-#include <charconv>
-
 namespace alight::ground_station::mavlink_out {
 
 namespace mav = protocol::mavlink;
@@ -88,24 +85,6 @@ std::vector<uint8_t> LandingTargetLink::receive(std::span<const uint8_t> bytes, 
     }
   });
   return out;
-}
-
-bool parse_udp_url(const std::string& url, std::string& host, uint16_t& port) {
-  constexpr std::string_view kScheme = "udp://";
-  if (url.rfind(kScheme, 0) != 0) return false;
-  const std::string rest = url.substr(kScheme.size());
-  const auto colon = rest.rfind(':');
-  if (colon == std::string::npos || colon == 0) return false;
-  boost::system::error_code ec;
-  boost::asio::ip::make_address(rest.substr(0, colon), ec);
-  if (ec) return false;
-  const std::string p = rest.substr(colon + 1);
-  unsigned value = 0;
-  const auto [end, err] = std::from_chars(p.data(), p.data() + p.size(), value);
-  if (err != std::errc() || end != p.data() + p.size() || value == 0 || value > 65535) return false;
-  host = rest.substr(0, colon);
-  port = static_cast<uint16_t>(value);
-  return true;
 }
 
 }  // namespace alight::ground_station::mavlink_out

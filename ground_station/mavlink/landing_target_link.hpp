@@ -74,7 +74,4 @@ class LandingTargetLink {
   LinkStats stats_;
 };
 
-// "udp://HOST:PORT" with a numeric host: where the LANDING_TARGETs go. False when it is not that.
-bool parse_udp_url(const std::string& url, std::string& host, uint16_t& port);
-
 }  // namespace alight::ground_station::mavlink_out

@@ -1,5 +1,6 @@
 #include "ground_station/mavlink/mavlink_params.hpp"
 
+#include "ground_station/mavlink/output_address.hpp"
 #include "protocol/auth.hpp"
 
 namespace alight::ground_station::mavlink_out {
@@ -8,8 +9,8 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
   static const auto table = [] {
     common::ParamTable<MavlinkConfig> t("mavlink");
     t.add("output", &MavlinkConfig::output, std::string(""), "",
-          "where each answer goes as a LANDING_TARGET: udp://HOST:PORT (numeric host), or empty "
-          "for nowhere")
+          "where each answer goes as a LANDING_TARGET: udp://HOST:PORT (numeric host), "
+          "serial:///dev/DEVICE:BAUD, or empty for nowhere")
         .add_choice("flavour", &MavlinkConfig::flavour, Flavour::kPx4,
                     {{"px4", Flavour::kPx4}, {"ardupilot", Flavour::kArduPilot}},
                     "px4: the target's position in the local NED frame; ardupilot: the vector to "
@@ -46,11 +47,12 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
     t.require(
         "output",
         [](const MavlinkConfig& c) {
-          std::string host;
-          uint16_t port;
-          return c.output.empty() || parse_udp_url(c.output, host, port);
+          return c.output.empty() || parse_output(c.output).has_value();
         },
-        "empty, or udp://HOST:PORT with a numeric host, e.g. udp://127.0.0.1:14540");
+        "empty, udp://HOST:PORT with a numeric host (udp://127.0.0.1:14540), or "
+        "serial:///dev/DEVICE:BAUD "
+        "with a baud of 9600, 19200, 38400, 57600, 115200, 230400, 460800 or 921600 "
+        "(serial:///dev/ttyUSB0:57600)");
     return t;
   }();
   return table;

@@ -10,7 +10,7 @@ namespace alight::ground_station::mavlink_out {
 // The "mavlink" section of ground_station's configuration: where its LANDING_TARGETs go, and
 // in which autopilot's form.
 struct MavlinkConfig {
-  std::string output;  // "" (none) or udp://HOST:PORT
+  std::string output;  // "" (none), or an OutputAddress as text
   Flavour flavour = Flavour::kPx4;
   TargetSource target = TargetSource::kPredicted;
   int system_id = 1;

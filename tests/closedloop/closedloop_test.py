@@ -11,10 +11,12 @@ import math
 import shutil
 import os
 import re
+import select
 import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
 import unittest
 
@@ -730,6 +732,55 @@ class MavlinkOutput(unittest.TestCase):
             self.assertGreater(t["z"], 0)
             self.assertAlmostEqual(t["distance"], math.dist(pred, (drone[0], drone[1], drone[2] + 0.02)), delta=0.01,
                                    msg=(t, a))
+
+
+    def test_over_a_serial_device_each_target_reaches_the_radio(self):
+        # A pseudo-terminal stands in for the telemetry radio: what the station writes to it is
+        # read off its other end and handed to node-mavlink.
+        d = work_dir("mavlink_serial")
+        os.makedirs(d, exist_ok=True)
+        master, slave = os.openpty()
+        chunks, done = [], threading.Event()
+
+        def read_radio():
+            while not done.is_set():
+                ready, _, _ = select.select([master], [], [], 0.05)
+                if ready:
+                    try:
+                        chunks.append(os.read(master, 65536))
+                    except OSError:
+                        return
+
+        reader = threading.Thread(target=read_radio)
+        reader.start()
+        try:
+            s, code = alight_sim.run_flight(BIN, "paper_static", d, lockstep=True, seed=1, video=False,
+                                            ground_args=["--mavlink", f"serial://{os.ttyname(slave)}:115200"])
+        finally:
+            done.set()
+            reader.join()
+            os.close(master)
+            os.close(slave)
+        self.assertEqual(code, 0, s)
+        bytes_file = os.path.join(d, "radio.bin")
+        with open(bytes_file, "wb") as f:
+            f.write(b"".join(chunks))
+        r = subprocess.run(["node", os.path.join(self.NODE_DIR, "mavlink_read.mjs"), bytes_file], capture_output=True,
+                           text=True)
+        self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
+        read = json.loads(r.stdout)
+        self.assertEqual((read["crcErrors"], read["invalid"]), (0, 0))
+        targets = [fr["fields"] for fr in read["frames"] if fr.get("name") == "LANDING_TARGET"]
+        with open(os.path.join(d, "answers.csv")) as f:
+            seen = [a for a in csv.DictReader(f) if a["detected"] == "1" and a["filter_valid"] == "1"]
+        self.assertGreater(len(seen), 100)
+        self.assertEqual(len(targets), len(seen))
+        for t, a in zip(targets, seen):
+            for axis in "xyz":
+                self.assertAlmostEqual(t[axis], float(a["pred_" + axis]), delta=2e-5, msg=(axis, t, a))
+        self.assertIn("HEARTBEAT", [fr.get("name") for fr in read["frames"]])
+        with open(os.path.join(d, "ground_station.log")) as f:
+            self.assertNotIn("could not go out", f.read())
 
 
 class Autopilot(unittest.TestCase):

@@ -26,6 +26,10 @@ endif()
 target_compile_options(flight_runner_test PRIVATE -Wno-mismatched-new-delete)
 
 if(ALIGHT_BUILD_GROUND)
+  alight_test(mavlink_port_test SOURCES mavlink_port_test.cpp LIBS alight::ground util)
+endif()
+
+if(ALIGHT_BUILD_GROUND)
   alight_test(station_hardening_test SOURCES station_hardening_test.cpp LIBS alight::link SERIAL "*Flood*")
   target_compile_definitions(station_hardening_test PRIVATE ALIGHT_BIN_DIR="${PROJECT_BINARY_DIR}/bin"
                                                             ALIGHT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/tests")

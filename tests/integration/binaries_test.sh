@@ -151,8 +151,10 @@ expect_config_error "key 'mocap.frame': expected one of: ned, z_up, y_up" \
   "$bin/ground_station" mocap --body drone --frame x_up
 expect_config_error "--body @3: expected NAME or NAME@SENSOR" "$bin/ground_station" mocap --body @3
 # The MAVLink output: a host name, an autopilot it cannot write for, a signing key not there.
-expect_config_error "key 'mavlink.output': expected empty, or udp://HOST:PORT with a numeric host" \
+expect_config_error "key 'mavlink.output': expected empty, udp://HOST:PORT with a numeric host" \
   "$bin/ground_station" --set link.bind_address=127.0.0.1 --mavlink udp://localhost:14540
+expect_config_error "or serial:///dev/DEVICE:BAUD with a baud of 9600" \
+  "$bin/ground_station" --set link.bind_address=127.0.0.1 --mavlink serial:///dev/ttyUSB0:56000
 expect_config_error "key 'mavlink.flavour': expected one of: px4, ardupilot, got 'inav'" \
   "$bin/ground_station" --set link.bind_address=127.0.0.1 --set mavlink.flavour=inav
 expect_config_error "key 'mavlink.signing_key_file': /no/mavlink.key: No such file or directory" \

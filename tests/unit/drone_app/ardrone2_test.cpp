@@ -352,7 +352,9 @@ TEST(SerialPort, AMessageCutByAFullPortIsFinishedBeforeTheNext) {
     SerialPort port;
     ASSERT_EQ(port.open(pty.slave, 115200), "");
     const std::vector<uint8_t> first(lead, 0x11);
-    if (lead > 0) ASSERT_TRUE(port.write_all(first));
+    if (lead > 0) {
+      ASSERT_TRUE(port.write_all(first));
+    }
     uint32_t sent = 0;
     // Until the terminal is full: some 20 kB.
     while (sent < 200'000 && port.write_all(message(sent))) ++sent;

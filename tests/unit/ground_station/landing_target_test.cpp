@@ -268,22 +268,13 @@ TEST(LandingTargetLink, SignedLinkSignsEveryFrameAndHearsOnlySignedOnes) {
       1u);
 }
 
-TEST(MavlinkParams, TheOutputIsAUdpAddressOrNothing) {
-  std::string host;
-  uint16_t port = 0;
-  EXPECT_TRUE(parse_udp_url("udp://127.0.0.1:14540", host, port));
-  EXPECT_EQ(host, "127.0.0.1");
-  EXPECT_EQ(port, 14540);
-  EXPECT_TRUE(parse_udp_url("udp://::1:14550", host, port));
-  EXPECT_EQ(host, "::1");
-  for (const char* bad : {"", "127.0.0.1:14540", "udp://", "udp://:14540", "udp://localhost:14540",
-                          "udp://127.0.0.1", "udp://127.0.0.1:0", "udp://127.0.0.1:70000",
-                          "udp://127.0.0.1:14x", "tcp://127.0.0.1:5760"}) {
-    EXPECT_FALSE(parse_udp_url(bad, host, port)) << bad;
-  }
+TEST(MavlinkParams, ABadOutputOrKeyFileIsAConfigError) {
   common::Config cfg =
       common::Config::from_string("mavlink:\n  output: udp://localhost:1\n", "test");
   EXPECT_THROW(cfg.get(mavlink_param_table()), common::ConfigError);
+  common::Config odd_baud =
+      common::Config::from_string("mavlink:\n  output: serial:///dev/ttyUSB0:56000\n", "test");
+  EXPECT_THROW(odd_baud.get(mavlink_param_table()), common::ConfigError);
   MavlinkConfig m;
   m.signing_key_file = "/nonexistent/alight.key";
   EXPECT_THROW(link_config(m), common::ConfigError);

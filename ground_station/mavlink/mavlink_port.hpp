@@ -1,0 +1,42 @@
+#pragma once
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <memory>
+#include <system_error>
+
+#include "common/clock.hpp"
+#include "ground_station/mavlink/landing_target_link.hpp"
+#include "ground_station/mavlink/mavlink_transport.hpp"
+
+namespace alight::ground_station::mavlink_out {
+
+// LandingTargetLink on a transport (UDP or a serial device), on the io_context's thread: a
+// LANDING_TARGET for each answer, what comes back read as the autopilot's side, and a
+// HEARTBEAT and a TIMESYNC request once a second.
+class MavlinkPort {
+ public:
+  MavlinkPort(boost::asio::io_context& io, LinkConfig config, const common::Clock& steady);
+  // An error where the address cannot be opened.
+  std::error_code start(const OutputAddress& to);
+  void stop();
+  void send_answer(const protocol::TargetState& answer, const std::optional<DronePose>& drone,
+                   const Eigen::Vector3d& t_body_cam, int64_t capture_steady_ns);
+
+  const LandingTargetLink& link() const { return link_; }
+  uint64_t send_failures() const { return transport_ ? transport_->failures() : 0; }
+
+ private:
+  Instant now() const;
+  void send(std::vector<uint8_t> bytes);
+  void tick();
+
+  boost::asio::io_context& io_;
+  LandingTargetLink link_;
+  const common::Clock& steady_;
+  std::unique_ptr<MavlinkTransport> transport_;
+  boost::asio::steady_timer timer_;
+  bool running_ = false;
+};
+
+}  // namespace alight::ground_station::mavlink_out
