@@ -1,4 +1,5 @@
 add_library(alight_drone
+  autopilot_pose.cpp
   drone_params.cpp
   mission_params.cpp
   control/attitude_estimator.cpp

@@ -73,6 +73,10 @@ if(ALIGHT_BUILD_GROUND)
     SOURCES protocol/mavlink_interop_test.cpp
     LIBS alight::protocol nlohmann_json::nlohmann_json)
   target_compile_definitions(mavlink_interop_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  alight_test(autopilot_pose_test
+    SOURCES drone_app/autopilot_pose_test.cpp
+    LIBS alight_drone nlohmann_json::nlohmann_json)
+  target_compile_definitions(autopilot_pose_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   alight_test(landing_target_test
     SOURCES ground_station/landing_target_test.cpp
     LIBS alight::ground)

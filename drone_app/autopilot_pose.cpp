@@ -1,0 +1,154 @@
+#include "drone_app/autopilot_pose.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+#include <utility>
+
+namespace alight::drone_app {
+
+namespace mav = protocol::mavlink;
+
+namespace {
+
+constexpr uint8_t kFrameLocalNed = 1;  // MAV_FRAME_LOCAL_NED
+constexpr uint8_t kFrameBodyFrd = 12;  // MAV_FRAME_BODY_FRD
+constexpr int64_t kAttitudesKeptNs = 1'000'000'000;
+
+bool finite(std::initializer_list<float> v) {
+  return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
+}
+
+// A unit quaternion from w, x, y, z as sent; none where it is not finite or not near a rotation.
+std::optional<Eigen::Quaterniond> rotation(float w, float x, float y, float z) {
+  if (!finite({w, x, y, z})) return std::nullopt;
+  const Eigen::Quaterniond q(w, x, y, z);
+  if (std::abs(q.norm() - 1) > 0.01) return std::nullopt;
+  return q.normalized();
+}
+
+}  // namespace
+
+AutopilotPose::AutopilotPose(const AutopilotPoseConfig& config)
+    : config_(config),
+      world_from_local_(
+          Eigen::AngleAxisd(-config.world_yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ())),
+      parser_(mav::definition),
+      timesync_(config.system_id, config.component_id) {}
+
+std::vector<uint8_t> AutopilotPose::receive(std::span<const uint8_t> bytes, int64_t now_ns) {
+  std::vector<uint8_t> out;
+  parser_.feed(bytes, [&](const mav::Frame& f) {
+    if (f.system_id != config_.autopilot_system_id ||
+        f.component_id != config_.autopilot_component_id) {
+      ++stats_.other_senders;
+      return;
+    }
+    const auto m = mav::message_of(f);
+    if (!m) return;
+    if (const auto* a = std::get_if<mav::AttitudeQuaternion>(&*m)) {
+      on_attitude(*a);
+    } else if (const auto* p = std::get_if<mav::LocalPositionNed>(&*m)) {
+      on_position(*p, now_ns);
+    } else if (const auto* o = std::get_if<mav::Odometry>(&*m)) {
+      on_odometry(*o, now_ns);
+    } else if (const auto* ts = std::get_if<mav::Timesync>(&*m)) {
+      if (const auto reply = timesync_.receive(*ts, f.system_id, f.component_id, now_ns))
+        mav::append_message(*reply, sequence_++, config_.system_id, config_.component_id, out);
+    }
+  });
+  return out;
+}
+
+std::vector<uint8_t> AutopilotPose::timesync_request(int64_t now_ns) {
+  std::vector<uint8_t> out;
+  mav::append_message(
+      timesync_.request(now_ns, config_.autopilot_system_id, config_.autopilot_component_id),
+      sequence_++, config_.system_id, config_.component_id, out);
+  return out;
+}
+
+std::vector<hal::PoseSample> AutopilotPose::take() { return std::exchange(taken_, {}); }
+
+int64_t AutopilotPose::local_time(int64_t autopilot_ns, int64_t now_ns) const {
+  if (!timesync_.clock().valid()) return now_ns;
+  // Never later than its arrival: a clock estimate a little off must not put a pose ahead of
+  // the moment it came.
+  return std::min(now_ns, timesync_.clock().to_local_time(autopilot_ns));
+}
+
+void AutopilotPose::on_attitude(const mav::AttitudeQuaternion& a) {
+  const auto q = rotation(a.q1, a.q2, a.q3, a.q4);
+  if (!q) {
+    ++stats_.refused;
+    return;
+  }
+  const int64_t t = static_cast<int64_t>(a.time_boot_ms) * 1'000'000;
+  // A restarted autopilot's clock starts again: what came before is of another boot.
+  if (!attitudes_.empty() && t < attitudes_.back().t_ns) attitudes_.clear();
+  attitudes_.push_back({t, *q});
+  while (attitudes_.front().t_ns < t - kAttitudesKeptNs) attitudes_.pop_front();
+}
+
+void AutopilotPose::on_position(const mav::LocalPositionNed& p, int64_t now_ns) {
+  if (!finite({p.x, p.y, p.z, p.vx, p.vy, p.vz})) {
+    ++stats_.refused;
+    return;
+  }
+  const int64_t t = static_cast<int64_t>(p.time_boot_ms) * 1'000'000;
+  const int64_t gap = static_cast<int64_t>(config_.max_attitude_gap_s * 1e9);
+  // The attitude at the position's instant: between the two that bracket it, or the nearest.
+  const auto after = std::lower_bound(attitudes_.begin(), attitudes_.end(), t,
+                                      [](const Attitude& a, int64_t at) { return a.t_ns < at; });
+  std::optional<Eigen::Quaterniond> q;
+  if (after != attitudes_.end() && after != attitudes_.begin() &&
+      after->t_ns - std::prev(after)->t_ns <= 2 * gap) {
+    const auto& before = *std::prev(after);
+    const double s =
+        after->t_ns == before.t_ns
+            ? 0.0
+            : static_cast<double>(t - before.t_ns) / static_cast<double>(after->t_ns - before.t_ns);
+    q = before.q.slerp(s, after->q);
+  } else if (after != attitudes_.end() && after->t_ns - t <= gap) {
+    q = after->q;
+  } else if (after != attitudes_.begin() && t - std::prev(after)->t_ns <= gap) {
+    q = std::prev(after)->q;
+  }
+  if (!q) {
+    ++stats_.unpaired;
+    return;
+  }
+  add(local_time(t, now_ns), Eigen::Vector3d(p.x, p.y, p.z), *q, Eigen::Vector3d(p.vx, p.vy, p.vz));
+}
+
+void AutopilotPose::on_odometry(const mav::Odometry& o, int64_t now_ns) {
+  const auto q = rotation(o.q[0], o.q[1], o.q[2], o.q[3]);
+  const bool velocity_frame_known =
+      o.child_frame_id == kFrameBodyFrd || o.child_frame_id == kFrameLocalNed;
+  if (o.frame_id != kFrameLocalNed || !velocity_frame_known || !q ||
+      !finite({o.x, o.y, o.z, o.vx, o.vy, o.vz})) {
+    ++stats_.refused;
+    return;
+  }
+  Eigen::Vector3d v(o.vx, o.vy, o.vz);
+  if (o.child_frame_id == kFrameBodyFrd) v = *q * v;  // as PX4 sends it: in the body's axes
+  add(local_time(static_cast<int64_t>(o.time_usec) * 1000, now_ns), Eigen::Vector3d(o.x, o.y, o.z),
+      *q, v);
+}
+
+void AutopilotPose::add(int64_t time_ns, const Eigen::Vector3d& p_local,
+                        const Eigen::Quaterniond& q_local_body, const Eigen::Vector3d& v_local) {
+  hal::PoseSample s;
+  s.time_ns = time_ns;
+  s.p_world_body = world_from_local_ * p_local;
+  s.q_world_body = (world_from_local_ * q_local_body).normalized();
+  s.v_world_body = world_from_local_ * v_local;
+  s.velocity_valid = true;
+  // Kept for a taker that is late, not for one that never comes.
+  if (taken_.size() >= 256) taken_.erase(taken_.begin());
+  taken_.push_back(s);
+  latest_ = s;
+  ++stats_.poses;
+}
+
+}  // namespace alight::drone_app
