@@ -45,8 +45,6 @@ add_library(alight_ground
   mavlink/landing_target_link.cpp
   mavlink/mavlink_params.cpp
   mavlink/mavlink_port.cpp
-  mavlink/mavlink_transport.cpp
-  mavlink/output_address.cpp
   drone_sessions.cpp
   operator_console.cpp
   process_memory.cpp

@@ -145,7 +145,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   if (!setup.mavlink.output.empty()) {
     mavlink =
         std::make_unique<mav_out::MavlinkPort>(io, mav_out::link_config(setup.mavlink), clock);
-    if (const auto ec = mavlink->start(*mav_out::parse_output(setup.mavlink.output))) {
+    if (const auto ec = mavlink->start(*protocol::mavlink::parse_output(setup.mavlink.output))) {
       spdlog::critical("cannot send MAVLink to {}: {}", setup.mavlink.output, ec.message());
       return 1;
     }

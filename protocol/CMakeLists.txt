@@ -13,6 +13,8 @@ add_library(alight_protocol
   mavlink/frame.cpp
   mavlink/messages.cpp
   mavlink/timesync.cpp
+  mavlink/output_address.cpp
+  mavlink/transport.cpp
   vrpn/client_session.cpp
   vrpn/mocap_types.cpp
   vrpn/wire.cpp

@@ -1,7 +1,7 @@
 #include "ground_station/mavlink/mavlink_params.hpp"
 
-#include "ground_station/mavlink/output_address.hpp"
 #include "protocol/auth.hpp"
+#include "protocol/mavlink/output_address.hpp"
 
 namespace alight::ground_station::mavlink_out {
 
@@ -47,7 +47,7 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
     t.require(
         "output",
         [](const MavlinkConfig& c) {
-          return c.output.empty() || parse_output(c.output).has_value();
+          return c.output.empty() || protocol::mavlink::parse_output(c.output).has_value();
         },
         "empty, udp://HOST:PORT with a numeric host (udp://127.0.0.1:14540), or "
         "serial:///dev/DEVICE:BAUD "

@@ -7,7 +7,7 @@
 
 #include "common/clock.hpp"
 #include "ground_station/mavlink/landing_target_link.hpp"
-#include "ground_station/mavlink/mavlink_transport.hpp"
+#include "protocol/mavlink/transport.hpp"
 
 namespace alight::ground_station::mavlink_out {
 
@@ -18,7 +18,7 @@ class MavlinkPort {
  public:
   MavlinkPort(boost::asio::io_context& io, LinkConfig config, const common::Clock& steady);
   // An error where the address cannot be opened.
-  std::error_code start(const OutputAddress& to);
+  std::error_code start(const protocol::mavlink::OutputAddress& to);
   void stop();
   void send_answer(const protocol::TargetState& answer, const std::optional<DronePose>& drone,
                    const Eigen::Vector3d& t_body_cam, int64_t capture_steady_ns);
@@ -34,7 +34,7 @@ class MavlinkPort {
   boost::asio::io_context& io_;
   LandingTargetLink link_;
   const common::Clock& steady_;
-  std::unique_ptr<MavlinkTransport> transport_;
+  std::unique_ptr<protocol::mavlink::MavlinkTransport> transport_;
   boost::asio::steady_timer timer_;
   bool running_ = false;
 };

@@ -22,6 +22,9 @@ namespace {
 
 namespace mav = protocol::mavlink;
 using alight::testing::eventually;
+using mav::OutputAddress;
+using mav::SerialAddress;
+using mav::UdpAddress;
 
 protocol::TargetState seen_answer(double x) {
   protocol::TargetState a;
@@ -190,24 +193,6 @@ TEST(MavlinkPort, OverUdpTheTargetsGoToTheAddressAndAnswersComeBackFromIt) {
     const size_t n = autopilot.receive_from(boost::asio::buffer(buf), station);
     got.feed({buf.data(), n});
     for (const auto& ts : got.all<mav::Timesync>()) answered = answered || ts.ts1 == 77;
-  }
-}
-
-TEST(OutputAddress, UdpOrASerialDeviceAtAStandardRate) {
-  EXPECT_EQ(parse_output("udp://127.0.0.1:14540"), OutputAddress(UdpAddress{"127.0.0.1", 14540}));
-  EXPECT_EQ(parse_output("udp://::1:14550"), OutputAddress(UdpAddress{"::1", 14550}));
-  EXPECT_EQ(parse_output("serial:///dev/ttyUSB0:57600"),
-            OutputAddress(SerialAddress{"/dev/ttyUSB0", 57600}));
-  EXPECT_EQ(parse_output("serial:///dev/serial/by-id/usb-3DR_Radio:921600"),
-            OutputAddress(SerialAddress{"/dev/serial/by-id/usb-3DR_Radio", 921600}));
-  EXPECT_EQ(to_string(*parse_output("serial:///dev/ttyAMA0:115200")),
-            "serial:///dev/ttyAMA0:115200");
-  for (const char* bad :
-       {"", "127.0.0.1:14540", "udp://", "udp://:14540", "udp://localhost:14540", "udp://127.0.0.1",
-        "udp://127.0.0.1:0", "udp://127.0.0.1:70000", "udp://127.0.0.1:14x", "tcp://127.0.0.1:5760",
-        "serial:///dev/ttyUSB0", "serial://dev/ttyUSB0:57600", "serial:///dev/ttyUSB0:57601",
-        "serial:///dev/ttyUSB0:", "serial://:57600", "serial:///:57600"}) {
-    EXPECT_FALSE(parse_output(bad)) << bad;
   }
 }
 

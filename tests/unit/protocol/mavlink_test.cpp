@@ -1,7 +1,7 @@
 // MAVLink 2 framing and the messages alight speaks, against their definitions: the CRC's check
 // value, each field at the offset the definition puts it, trailing zeros cut and restored, and
 // a stream of frames with garbage, false starts and foreign messages in it, fed in pieces of
-// every size.
+// every size; and the addresses a link to an autopilot is opened on.
 #include <gtest/gtest.h>
 
 #include <cstring>
@@ -9,6 +9,7 @@
 
 #include "protocol/mavlink/frame.hpp"
 #include "protocol/mavlink/messages.hpp"
+#include "protocol/mavlink/output_address.hpp"
 #include "protocol/mavlink/timesync.hpp"
 
 namespace alight::protocol::mavlink {
@@ -286,6 +287,24 @@ TEST(Mavlink, AFalseStartLongerThanItsMessageIsSkipped) {
   parser.feed(stream, [&](const Frame&) { ++n; });
   EXPECT_EQ(n, 1);
   EXPECT_EQ(parser.stats().too_long, 1u);
+}
+
+TEST(OutputAddress, UdpOrASerialDeviceAtAStandardRate) {
+  EXPECT_EQ(parse_output("udp://127.0.0.1:14540"), OutputAddress(UdpAddress{"127.0.0.1", 14540}));
+  EXPECT_EQ(parse_output("udp://::1:14550"), OutputAddress(UdpAddress{"::1", 14550}));
+  EXPECT_EQ(parse_output("serial:///dev/ttyUSB0:57600"),
+            OutputAddress(SerialAddress{"/dev/ttyUSB0", 57600}));
+  EXPECT_EQ(parse_output("serial:///dev/serial/by-id/usb-3DR_Radio:921600"),
+            OutputAddress(SerialAddress{"/dev/serial/by-id/usb-3DR_Radio", 921600}));
+  EXPECT_EQ(to_string(*parse_output("serial:///dev/ttyAMA0:115200")),
+            "serial:///dev/ttyAMA0:115200");
+  for (const char* bad :
+       {"", "127.0.0.1:14540", "udp://", "udp://:14540", "udp://localhost:14540", "udp://127.0.0.1",
+        "udp://127.0.0.1:0", "udp://127.0.0.1:70000", "udp://127.0.0.1:14x", "tcp://127.0.0.1:5760",
+        "serial:///dev/ttyUSB0", "serial://dev/ttyUSB0:57600", "serial:///dev/ttyUSB0:57601",
+        "serial:///dev/ttyUSB0:", "serial://:57600", "serial:///:57600"}) {
+    EXPECT_FALSE(parse_output(bad)) << bad;
+  }
 }
 
 }  // namespace

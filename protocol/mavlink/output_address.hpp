@@ -5,7 +5,7 @@
 #include <string>
 #include <variant>
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 // Where the station's MAVLink goes, written as MAVSDK and QGroundControl users write it:
 // udp://HOST:PORT (a numeric host: the autopilot's MAVLink UDP port, or a router's) or
@@ -32,4 +32,4 @@ inline constexpr unsigned kSerialBauds[] = {9600,   19200,  38400,  57600,
 std::optional<OutputAddress> parse_output(const std::string& url);
 std::string to_string(const OutputAddress& a);
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

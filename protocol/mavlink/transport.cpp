@@ -1,4 +1,4 @@
-#include "ground_station/mavlink/mavlink_transport.hpp"
+#include "protocol/mavlink/transport.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -12,7 +12,7 @@
 #include <deque>
 #include <utility>
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 namespace asio = boost::asio;
 
@@ -194,4 +194,4 @@ std::unique_ptr<MavlinkTransport> make_transport(asio::io_context& io, const Out
   return std::make_unique<SerialTransport>(io, std::get<SerialAddress>(to));
 }
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

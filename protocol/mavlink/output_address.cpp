@@ -1,4 +1,4 @@
-#include "ground_station/mavlink/output_address.hpp"
+#include "protocol/mavlink/output_address.hpp"
 
 #include <algorithm>
 #include <boost/asio/ip/address.hpp>
@@ -6,7 +6,7 @@
 #include <iterator>
 #include <string_view>
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 namespace {
 
@@ -53,4 +53,4 @@ std::string to_string(const OutputAddress& a) {
   return "serial://" + s.device + ":" + std::to_string(s.baud);
 }
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

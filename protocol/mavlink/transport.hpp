@@ -8,11 +8,11 @@
 #include <system_error>
 #include <vector>
 
-#include "ground_station/mavlink/output_address.hpp"
+#include "protocol/mavlink/output_address.hpp"
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
-// The bytes of the station's MAVLink to and from the autopilot, on the io_context's thread.
+// The bytes of a MAVLink link to and from an autopilot, on the io_context's thread.
 // Nothing is ever waited for: bytes that cannot go now (nobody listening, a radio unplugged,
 // a line slower than the answers) are counted and dropped, since a landing target a moment old
 // is worth nothing later.
@@ -36,4 +36,4 @@ class MavlinkTransport {
 std::unique_ptr<MavlinkTransport> make_transport(boost::asio::io_context& io,
                                                  const OutputAddress& to);
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink
