@@ -388,8 +388,7 @@ int run_sim(common::Config& cfg, const SimArgs& args, const std::string& control
     const auto& m = autopilot->mavlink();
     spdlog::info(
         "sim: the autopilot took {} LANDING_TARGETs and refused {} (not a position in "
-        "MAV_FRAME_LOCAL_NED); "
-        "{} bytes were not MAVLink",
+        "MAV_FRAME_LOCAL_NED); {} bytes were not MAVLink",
         m.taken(), m.refused(), m.parser_stats().garbage_bytes + m.parser_stats().bad_crc);
   }
   asio::post(io, [&] {
@@ -456,8 +455,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--autopilot-port", sim.autopilot_port,
                  "sim, lockstep: fly as a PX4 vehicle's precision landing does, on the "
-                 "LANDING_TARGETs that the "
-                 "station's --mavlink sends to 127.0.0.1:PORT, not on drone_app's own flight core")
+                 "LANDING_TARGETs that the station's --mavlink sends to 127.0.0.1:PORT, not on "
+                 "drone_app's own flight core")
       ->check(CLI::Range(1, 65535))
       ->needs(lockstep);
   app.add_option("--render-threads", sim.render_threads,

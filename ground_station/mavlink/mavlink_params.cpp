@@ -14,15 +14,13 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
         .add_choice("flavour", &MavlinkConfig::flavour, Flavour::kPx4,
                     {{"px4", Flavour::kPx4}, {"ardupilot", Flavour::kArduPilot}},
                     "px4: the target's position in the local NED frame; ardupilot: the vector to "
-                    "it from the "
-                    "camera in the body frame at capture")
+                    "it from the camera in the body frame at capture")
         .add_choice("target", &MavlinkConfig::target, TargetSource::kPredicted,
                     {{"predicted", TargetSource::kPredicted},
                      {"filtered", TargetSource::kFiltered},
                      {"measured", TargetSource::kMeasured}},
                     "the state sent: the filter's N-step prediction, its state at the image, or "
-                    "the image's "
-                    "own measurement")
+                    "the image's own measurement")
         .add("system_id", &MavlinkConfig::system_id, 1, "",
              "the drone's MAVLink system id (its autopilot's)", {1, 255})
         .add("component_id", &MavlinkConfig::component_id, 191, "",
@@ -35,13 +33,11 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
              {-180.0, 180.0})
         .add("lead_s", &MavlinkConfig::lead_s, 0.0, "s",
              "predicted: this much further ahead, on the filter's motion model (an autopilot's "
-             "tracking lag; "
-             "see docs/px4-ardupilot.md)",
+             "tracking lag; see docs/px4-ardupilot.md)",
              {0.0, 5.0})
         .add("signing_key_file", &MavlinkConfig::signing_key_file, std::string(""), "",
              "MAVLink 2 signing: a file of the 32-byte secret (ground_station keygen makes one), "
-             "or empty for "
-             "unsigned")
+             "or empty for unsigned")
         .add("link_id", &MavlinkConfig::link_id, 0, "", "the link id signed frames carry",
              {0, 255});
     t.require(
@@ -50,9 +46,8 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
           return c.output.empty() || protocol::mavlink::parse_output(c.output).has_value();
         },
         "empty, udp://HOST:PORT with a numeric host (udp://127.0.0.1:14540), or "
-        "serial:///dev/DEVICE:BAUD "
-        "with a baud of 9600, 19200, 38400, 57600, 115200, 230400, 460800 or 921600 "
-        "(serial:///dev/ttyUSB0:57600)");
+        "serial:///dev/DEVICE:BAUD with a baud of 9600, 19200, 38400, 57600, 115200, 230400, "
+        "460800 or 921600 (serial:///dev/ttyUSB0:57600)");
     return t;
   }();
   return table;
