@@ -313,8 +313,7 @@ std::optional<Eigen::Vector3d> SimFlight::landing_target_of_answer() {
     if (landing_targets_missing_++ == 0) {
       spdlog::warn(
           "sim: an answer that saw the marker came without its LANDING_TARGET (is the station's "
-          "--mavlink "
-          "pointed at the autopilot's port?)");
+          "--mavlink pointed at the autopilot's port?)");
     }
     return std::nullopt;
   }
