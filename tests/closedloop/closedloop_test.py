@@ -837,6 +837,8 @@ class Autopilot(unittest.TestCase):
         self.assertEqual(counts, (0, seen))
         self.assertNotIn("HorizontalApproach", steps)
         self.assertEqual(steps[-2:], ["Fallback", "Landed"])
+        with open(os.path.join(WORK, "autopilot_refused", "drone_app.log")) as f:
+            self.assertIn("the autopilot refused a LANDING_TARGET: it takes PX4's form only", f.read())
 
 
 class LabLink(unittest.TestCase):

@@ -319,6 +319,11 @@ std::optional<Eigen::Vector3d> SimFlight::landing_target_of_answer() {
   }
   const auto p = queue.front();
   queue.pop_front();
+  if (!p && !std::exchange(landing_target_refused_told_, true)) {
+    spdlog::warn(
+        "sim: the autopilot refused a LANDING_TARGET: it takes PX4's form only, a position in "
+        "MAV_FRAME_LOCAL_NED (the station's mavlink.flavour px4)");
+  }
   return p;
 }
 

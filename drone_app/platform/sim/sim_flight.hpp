@@ -222,6 +222,7 @@ class SimFlight {
   std::optional<PreclandAutopilot> autopilot_;
   std::optional<Eigen::Vector3d> landing_target_;  // applied this control cycle (autopilot mode)
   uint64_t landing_targets_missing_ = 0;
+  bool landing_target_refused_told_ = false;
   std::deque<HeldSample> held_mocap_;
 
   std::mutex mu_;
