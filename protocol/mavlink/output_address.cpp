@@ -46,11 +46,4 @@ std::optional<OutputAddress> parse_output(const std::string& url) {
   return std::nullopt;
 }
 
-std::string to_string(const OutputAddress& a) {
-  if (const auto* u = std::get_if<UdpAddress>(&a))
-    return "udp://" + u->host + ":" + std::to_string(u->port);
-  const auto& s = std::get<SerialAddress>(a);
-  return "serial://" + s.device + ":" + std::to_string(s.baud);
-}
-
 }  // namespace alight::protocol::mavlink

@@ -14,6 +14,9 @@ namespace alight::protocol::mavlink {
 struct UdpAddress {
   std::string host;
   uint16_t port = 0;
+  // The vehicle's side (the simulator's autopilot): bound to host:port, it answers whoever
+  // sent to it last. Never parsed from text.
+  bool listen = false;
   bool operator==(const UdpAddress&) const = default;
 };
 struct SerialAddress {
@@ -30,6 +33,5 @@ inline constexpr unsigned kSerialBauds[] = {9600,   19200,  38400,  57600,
 
 // None where the text is neither form.
 std::optional<OutputAddress> parse_output(const std::string& url);
-std::string to_string(const OutputAddress& a);
 
 }  // namespace alight::protocol::mavlink

@@ -10,6 +10,7 @@
 #include <boost/asio/write.hpp>
 #include <chrono>
 #include <deque>
+#include <optional>
 #include <utility>
 
 namespace alight::protocol::mavlink {
@@ -24,10 +25,11 @@ class UdpTransport final : public MavlinkTransport {
 
   std::error_code open(OnBytes on_bytes) override {
     boost::system::error_code ec;
-    to_ = asio::ip::udp::endpoint(asio::ip::make_address(address_.host, ec), address_.port);
-    if (!ec) socket_.open(to_.protocol(), ec);
-    if (!ec) socket_.bind(asio::ip::udp::endpoint(to_.protocol(), 0), ec);
+    const asio::ip::udp::endpoint at(asio::ip::make_address(address_.host, ec), address_.port);
+    if (!ec) socket_.open(at.protocol(), ec);
+    if (!ec) socket_.bind(address_.listen ? at : asio::ip::udp::endpoint(at.protocol(), 0), ec);
     if (ec) return ec;
+    if (!address_.listen) to_ = at;
     on_bytes_ = std::move(on_bytes);
     running_ = true;
     receive_more();
@@ -40,8 +42,12 @@ class UdpTransport final : public MavlinkTransport {
   }
   void send(std::vector<uint8_t> bytes) override {
     if (bytes.empty() || !running_) return;
+    if (!to_) {  // listening, and nobody has sent yet
+      ++failures_;
+      return;
+    }
     boost::system::error_code ec;
-    socket_.send_to(asio::buffer(bytes), to_, 0, ec);
+    socket_.send_to(asio::buffer(bytes), *to_, 0, ec);
     if (ec) ++failures_;
   }
   uint64_t failures() const override { return failures_; }
@@ -53,14 +59,18 @@ class UdpTransport final : public MavlinkTransport {
                                  if (!running_ || ec == asio::error::operation_aborted) return;
                                  // An ICMP "port unreachable" of an earlier send reads as an error
                                  // here: the next read goes on.
-                                 if (!ec) on_bytes_(std::span<const uint8_t>(buf_.data(), n));
+                                 if (!ec) {
+                                   if (address_.listen) to_ = from_;
+                                   on_bytes_(std::span<const uint8_t>(buf_.data(), n));
+                                 }
                                  receive_more();
                                });
   }
 
   asio::ip::udp::socket socket_;
   UdpAddress address_;
-  asio::ip::udp::endpoint to_, from_;
+  std::optional<asio::ip::udp::endpoint> to_;
+  asio::ip::udp::endpoint from_;
   OnBytes on_bytes_;
   std::array<uint8_t, 2048> buf_{};
   uint64_t failures_ = 0;

@@ -30,9 +30,10 @@ class MavlinkTransport {
 };
 
 // UDP: to one address from a port of its own; whatever comes back to that port, from
-// anywhere, is read. A serial device: 8N1 at its baud rate, no flow control; what waits for
-// the line is kept to a tenth of a second of it (the oldest dropped first), and a device that
-// fails (a USB radio pulled out) is closed and opened again every second until it is back.
+// anywhere, is read (listening: on that address, to whoever sent last). A serial device: 8N1 at its
+// baud rate, no flow control; what waits for the line is kept to a tenth of a second of it (the
+// oldest dropped first), and a device that fails (a USB radio pulled out) is closed and opened
+// again every second until it is back.
 std::unique_ptr<MavlinkTransport> make_transport(boost::asio::io_context& io,
                                                  const OutputAddress& to);
 

@@ -143,9 +143,19 @@ TEST(MavlinkPort, ARadioPulledOutIsCountedAndOpenedAgainWhenItIsBack) {
     pty->drain(got);
     return got.all<mav::LandingTarget>().size() == 1;
   }));
-  pty.reset();  // pulled out: its reads fail, and the station's answers cannot go
-  std::filesystem::remove(link);
+  // Nobody reads the radio for a while: the terminal fills, a write waits on the line and
+  // those behind it are dropped. Then it is pulled out with that write still on its way: its
+  // reads and that write fail together.
   std::atomic<uint64_t> failures = 0;
+  ASSERT_TRUE(eventually([&] {
+    for (int k = 0; k < 20; ++k) r.answer(1.5);
+    boost::asio::post(r.io, [&] { failures = r.port.send_failures(); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return failures > 0;
+  }));
+  pty.reset();
+  std::filesystem::remove(link);
+  failures = 0;
   ASSERT_TRUE(eventually([&] {
     r.answer(2.0);
     boost::asio::post(r.io, [&] { failures = r.port.send_failures(); });
@@ -170,6 +180,35 @@ TEST(MavlinkPort, ARadioPulledOutIsCountedAndOpenedAgainWhenItIsBack) {
 TEST(MavlinkPort, ADeviceThatCannotBeOpenedIsAnErrorAtStart) {
   Running r;
   EXPECT_TRUE(r.start(SerialAddress{"/dev/no-such-radio", 57600}));
+}
+
+// The vehicle's side, as the simulator's autopilot has it: nothing can go before anyone has
+// sent; then each reply goes to the last sender.
+TEST(MavlinkTransport, ListeningOnUdpItAnswersWhoeverSentLast) {
+  boost::asio::io_context io;
+  boost::asio::ip::udp::socket probe(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
+  const uint16_t port = probe.local_endpoint().port();
+  probe.close();  // a free port, for the listener
+  auto listener = mav::make_transport(io, UdpAddress{"127.0.0.1", port, true});
+  std::vector<uint8_t> heard;
+  ASSERT_FALSE(listener->open([&](std::span<const uint8_t> b) {
+    heard.assign(b.begin(), b.end());
+    listener->send({0x42, static_cast<uint8_t>(b.size())});
+  }));
+  listener->send({1, 2, 3});
+  EXPECT_EQ(listener->failures(), 1u);  // nobody to send to yet
+  for (int k = 0; k < 2; ++k) {
+    boost::asio::ip::udp::socket peer(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
+    const std::vector<uint8_t> hello(3 + k, 0x11);
+    peer.send_to(boost::asio::buffer(hello), {boost::asio::ip::make_address("127.0.0.1"), port});
+    while (heard.size() != hello.size()) io.run_one();
+    std::array<uint8_t, 16> buf{};
+    boost::asio::ip::udp::endpoint from;
+    ASSERT_EQ(peer.receive_from(boost::asio::buffer(buf), from), 2u);
+    EXPECT_EQ(buf[0], 0x42);
+    EXPECT_EQ(buf[1], hello.size());
+  }
+  listener->close();
 }
 
 TEST(MavlinkPort, OverUdpTheTargetsGoToTheAddressAndAnswersComeBackFromIt) {

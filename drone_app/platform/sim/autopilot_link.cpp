@@ -1,6 +1,5 @@
 #include "drone_app/platform/sim/autopilot_link.hpp"
 
-#include <boost/asio/ip/address.hpp>
 #include <chrono>
 #include <utility>
 
@@ -57,16 +56,17 @@ std::vector<uint8_t> AutopilotMavlink::heartbeat() {
 }
 
 AutopilotUdp::AutopilotUdp(asio::io_context& io, const common::Clock& clock)
-    : clock_(clock), socket_(io), timer_(io) {}
+    : io_(io), clock_(clock), timer_(io) {}
 
 std::error_code AutopilotUdp::start(uint16_t port) {
-  boost::system::error_code ec;
-  const asio::ip::udp::endpoint at(asio::ip::make_address("127.0.0.1"), port);
-  socket_.open(at.protocol(), ec);
-  if (!ec) socket_.bind(at, ec);
+  transport_ = mav::make_transport(io_, mav::UdpAddress{"127.0.0.1", port, true});
+  const auto ec = transport_->open([this](std::span<const uint8_t> bytes) {
+    // Heard at once by a new peer: a lockstep flight can be over before the first tick.
+    if (!std::exchange(heard_, true)) transport_->send(mavlink_.heartbeat());
+    transport_->send(mavlink_.receive(bytes, clock_.now().count()));
+  });
   if (ec) return ec;
   running_ = true;
-  receive_more();
   tick();
   return {};
 }
@@ -74,33 +74,12 @@ std::error_code AutopilotUdp::start(uint16_t port) {
 void AutopilotUdp::stop() {
   running_ = false;
   timer_.cancel();
-  boost::system::error_code ec;
-  socket_.close(ec);
-}
-
-void AutopilotUdp::send(const std::vector<uint8_t>& bytes) {
-  if (bytes.empty() || !have_peer_ || !running_) return;
-  boost::system::error_code ec;
-  socket_.send_to(asio::buffer(bytes), peer_, 0, ec);
-}
-
-void AutopilotUdp::receive_more() {
-  socket_.async_receive_from(
-      asio::buffer(buf_), from_, [this](const boost::system::error_code& ec, size_t n) {
-        if (!running_ || ec == asio::error::operation_aborted) return;
-        if (!ec) {
-          peer_ = from_;
-          // Heard at once by a new peer: a lockstep flight can be over before the first tick.
-          if (!std::exchange(have_peer_, true)) send(mavlink_.heartbeat());
-          send(mavlink_.receive(std::span<const uint8_t>(buf_.data(), n), clock_.now().count()));
-        }
-        receive_more();
-      });
+  if (transport_) transport_->close();
 }
 
 void AutopilotUdp::tick() {
   if (!running_) return;
-  send(mavlink_.heartbeat());
+  if (heard_) transport_->send(mavlink_.heartbeat());
   timer_.expires_after(std::chrono::seconds(1));
   timer_.async_wait([this](const boost::system::error_code& ec) {
     if (!ec) tick();

@@ -1,12 +1,11 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <array>
 #include <boost/asio/io_context.hpp>
-#include <boost/asio/ip/udp.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <cstdint>
 #include <deque>
+#include <memory>
 #include <optional>
 #include <span>
 #include <system_error>
@@ -15,6 +14,7 @@
 #include "common/clock.hpp"
 #include "protocol/mavlink/frame.hpp"
 #include "protocol/mavlink/timesync.hpp"
+#include "protocol/mavlink/transport.hpp"
 
 namespace alight::drone_app::sim_platform {
 
@@ -57,17 +57,14 @@ class AutopilotUdp {
   AutopilotMavlink& mavlink() { return mavlink_; }
 
  private:
-  void receive_more();
   void tick();
-  void send(const std::vector<uint8_t>& bytes);
 
+  boost::asio::io_context& io_;
   AutopilotMavlink mavlink_;
   const common::Clock& clock_;
-  boost::asio::ip::udp::socket socket_;
-  boost::asio::ip::udp::endpoint from_, peer_;
-  bool have_peer_ = false, running_ = false;
+  std::unique_ptr<protocol::mavlink::MavlinkTransport> transport_;
   boost::asio::steady_timer timer_;
-  std::array<uint8_t, 2048> buf_{};
+  bool heard_ = false, running_ = false;
 };
 
 }  // namespace alight::drone_app::sim_platform

@@ -63,7 +63,7 @@ void PreclandAutopilot::go(PreclandState s, std::string_view why, double t_s,
   out.transition = why;
 }
 
-PreclandOutputs PreclandAutopilot::step(const PreclandInputs& in, double /*dt*/) {
+PreclandOutputs PreclandAutopilot::step(const PreclandInputs& in) {
   PreclandOutputs out;
   const double t = in.t_s;
   const bool fresh = in.target.has_value();

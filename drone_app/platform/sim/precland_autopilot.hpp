@@ -79,7 +79,7 @@ struct PreclandOutputs {
 class PreclandAutopilot {
  public:
   PreclandAutopilot(const control::ControlConfig& control, const PreclandParams& params);
-  PreclandOutputs step(const PreclandInputs& in, double dt);
+  PreclandOutputs step(const PreclandInputs& in);
   PreclandState state() const { return state_; }
 
  private:

@@ -515,7 +515,7 @@ Summary SimFlight::run(const std::atomic<bool>& stop) {
           started = true;
           report_.set_start(t);
         }
-        const auto out = autopilot_->step(pin, control_dt);
+        const auto out = autopilot_->step(pin);
         state = report_state(out.state);
         p_d = out.p_sp;
         motors_on = out.motors_on;

@@ -61,7 +61,7 @@ struct Vehicle {
       sent.head<2>() += lead_s * target_v;
       in.target = sent;
     }
-    last = autopilot->step(in, 0.005);
+    last = autopilot->step(in);
     if (last.transition) log.emplace_back(last.state, std::string(*last.transition));
     for (int k = 0; k < 5; ++k) {
       const bool in_air = !plant.contact;

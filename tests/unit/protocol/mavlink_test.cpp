@@ -296,8 +296,6 @@ TEST(OutputAddress, UdpOrASerialDeviceAtAStandardRate) {
             OutputAddress(SerialAddress{"/dev/ttyUSB0", 57600}));
   EXPECT_EQ(parse_output("serial:///dev/serial/by-id/usb-3DR_Radio:921600"),
             OutputAddress(SerialAddress{"/dev/serial/by-id/usb-3DR_Radio", 921600}));
-  EXPECT_EQ(to_string(*parse_output("serial:///dev/ttyAMA0:115200")),
-            "serial:///dev/ttyAMA0:115200");
   for (const char* bad :
        {"", "127.0.0.1:14540", "udp://", "udp://:14540", "udp://localhost:14540", "udp://127.0.0.1",
         "udp://127.0.0.1:0", "udp://127.0.0.1:70000", "udp://127.0.0.1:14x", "tcp://127.0.0.1:5760",
