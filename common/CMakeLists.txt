@@ -4,6 +4,7 @@ add_library(alight_common
   cli.cpp
   clock.cpp
   config.cpp
+  coordinated_turn.cpp
   csv_field.cpp
   fixed_rate_loop.cpp
   histogram.cpp

@@ -15,6 +15,14 @@ constexpr uint8_t kFrameLocalNed = 1;  // MAV_FRAME_LOCAL_NED
 constexpr uint8_t kFrameBodyFrd = 12;  // MAV_FRAME_BODY_FRD
 constexpr int64_t kAttitudesKeptNs = 1'000'000'000;
 
+// The autopilot's boot time (ns) on our clock; arrival until the clock is known, and never
+// later than arrival: a clock estimate a little off must not put a pose ahead of the moment it
+// came.
+int64_t local_time(int64_t autopilot_ns, int64_t now_ns, const protocol::ClockSync& clock) {
+  if (!clock.valid()) return now_ns;
+  return std::min(now_ns, clock.to_local_time(autopilot_ns));
+}
+
 bool finite(std::initializer_list<float> v) {
   return std::all_of(v.begin(), v.end(), [](float x) { return std::isfinite(x); });
 }
@@ -32,50 +40,24 @@ std::optional<Eigen::Quaterniond> rotation(float w, float x, float y, float z) {
 AutopilotPose::AutopilotPose(const AutopilotPoseConfig& config)
     : config_(config),
       world_from_local_(
-          Eigen::AngleAxisd(-config.world_yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ())),
-      parser_(mav::definition),
-      timesync_(config.system_id, config.component_id) {}
+          Eigen::AngleAxisd(-config.world_yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ())) {}
 
-std::vector<uint8_t> AutopilotPose::receive(std::span<const uint8_t> bytes, int64_t now_ns) {
-  std::vector<uint8_t> out;
-  parser_.feed(bytes, [&](const mav::Frame& f) {
-    if (f.system_id != config_.autopilot_system_id ||
-        f.component_id != config_.autopilot_component_id) {
-      ++stats_.other_senders;
-      return;
-    }
-    const auto m = mav::message_of(f);
-    if (!m) return;
-    if (const auto* a = std::get_if<mav::AttitudeQuaternion>(&*m)) {
-      on_attitude(*a);
-    } else if (const auto* p = std::get_if<mav::LocalPositionNed>(&*m)) {
-      on_position(*p, now_ns);
-    } else if (const auto* o = std::get_if<mav::Odometry>(&*m)) {
-      on_odometry(*o, now_ns);
-    } else if (const auto* ts = std::get_if<mav::Timesync>(&*m)) {
-      if (const auto reply = timesync_.receive(*ts, f.system_id, f.component_id, now_ns))
-        mav::append_message(*reply, sequence_++, config_.system_id, config_.component_id, out);
-    }
-  });
-  return out;
-}
-
-std::vector<uint8_t> AutopilotPose::timesync_request(int64_t now_ns) {
-  std::vector<uint8_t> out;
-  mav::append_message(
-      timesync_.request(now_ns, config_.autopilot_system_id, config_.autopilot_component_id),
-      sequence_++, config_.system_id, config_.component_id, out);
-  return out;
+bool AutopilotPose::on_frame(const mav::Frame& f, const mav::Message& m, int64_t now_ns,
+                             const protocol::ClockSync& autopilot_clock) {
+  if (f.component_id != config_.autopilot_component_id) return false;
+  if (const auto* a = std::get_if<mav::AttitudeQuaternion>(&m)) {
+    on_attitude(*a);
+  } else if (const auto* p = std::get_if<mav::LocalPositionNed>(&m)) {
+    on_position(*p, now_ns, autopilot_clock);
+  } else if (const auto* o = std::get_if<mav::Odometry>(&m)) {
+    on_odometry(*o, now_ns, autopilot_clock);
+  } else {
+    return false;
+  }
+  return true;
 }
 
 std::vector<hal::PoseSample> AutopilotPose::take() { return std::exchange(taken_, {}); }
-
-int64_t AutopilotPose::local_time(int64_t autopilot_ns, int64_t now_ns) const {
-  if (!timesync_.clock().valid()) return now_ns;
-  // Never later than its arrival: a clock estimate a little off must not put a pose ahead of
-  // the moment it came.
-  return std::min(now_ns, timesync_.clock().to_local_time(autopilot_ns));
-}
 
 void AutopilotPose::on_attitude(const mav::AttitudeQuaternion& a) {
   const auto q = rotation(a.q1, a.q2, a.q3, a.q4);
@@ -90,7 +72,8 @@ void AutopilotPose::on_attitude(const mav::AttitudeQuaternion& a) {
   while (attitudes_.front().t_ns < t - kAttitudesKeptNs) attitudes_.pop_front();
 }
 
-void AutopilotPose::on_position(const mav::LocalPositionNed& p, int64_t now_ns) {
+void AutopilotPose::on_position(const mav::LocalPositionNed& p, int64_t now_ns,
+                                const protocol::ClockSync& clock) {
   if (!finite({p.x, p.y, p.z, p.vx, p.vy, p.vz})) {
     ++stats_.refused;
     return;
@@ -118,10 +101,12 @@ void AutopilotPose::on_position(const mav::LocalPositionNed& p, int64_t now_ns) 
     ++stats_.unpaired;
     return;
   }
-  add(local_time(t, now_ns), Eigen::Vector3d(p.x, p.y, p.z), *q, Eigen::Vector3d(p.vx, p.vy, p.vz));
+  add(local_time(t, now_ns, clock), Eigen::Vector3d(p.x, p.y, p.z), *q,
+      Eigen::Vector3d(p.vx, p.vy, p.vz));
 }
 
-void AutopilotPose::on_odometry(const mav::Odometry& o, int64_t now_ns) {
+void AutopilotPose::on_odometry(const mav::Odometry& o, int64_t now_ns,
+                                const protocol::ClockSync& clock) {
   const auto q = rotation(o.q[0], o.q[1], o.q[2], o.q[3]);
   const bool velocity_frame_known =
       o.child_frame_id == kFrameBodyFrd || o.child_frame_id == kFrameLocalNed;
@@ -132,8 +117,8 @@ void AutopilotPose::on_odometry(const mav::Odometry& o, int64_t now_ns) {
   }
   Eigen::Vector3d v(o.vx, o.vy, o.vz);
   if (o.child_frame_id == kFrameBodyFrd) v = *q * v;  // as PX4 sends it: in the body's axes
-  add(local_time(static_cast<int64_t>(o.time_usec) * 1000, now_ns), Eigen::Vector3d(o.x, o.y, o.z),
-      *q, v);
+  add(local_time(static_cast<int64_t>(o.time_usec) * 1000, now_ns, clock),
+      Eigen::Vector3d(o.x, o.y, o.z), *q, v);
 }
 
 void AutopilotPose::add(int64_t time_ns, const Eigen::Vector3d& p_local,

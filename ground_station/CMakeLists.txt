@@ -41,10 +41,6 @@ add_library(alight_ground
   session_pipeline.cpp
   video_sink.cpp
   mocap_command.cpp
-  mavlink/landing_target.cpp
-  mavlink/landing_target_link.cpp
-  mavlink/mavlink_params.cpp
-  mavlink/mavlink_port.cpp
   drone_sessions.cpp
   operator_console.cpp
   process_memory.cpp

@@ -16,7 +16,7 @@ GroundSetup load_ground_setup(common::Config cfg, common::Config kf_cfg, const s
   s.link = cfg.get(protocol::server_param_table());
   s.mocap = cfg.get(protocol::vrpn::mocap_param_table());
   s.camera_cfg = cfg.get(common::camera_param_table());
-  s.mavlink = cfg.get(mavlink_out::mavlink_param_table());
+  s.mavlink = cfg.get(protocol::mavlink::mavlink_param_table());
   cfg.check_all_used();
   s.filter = kf_cfg.get(estimation::filter_param_table());
   kf_cfg.check_all_used();

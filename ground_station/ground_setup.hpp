@@ -8,8 +8,8 @@
 #include "common/config.hpp"
 #include "common/marker_layout.hpp"
 #include "ground_station/estimation/target_filter.hpp"
-#include "ground_station/mavlink/mavlink_params.hpp"
 #include "protocol/link/link_params.hpp"
+#include "protocol/mavlink/mavlink_params.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
 
 namespace alight::ground_station {
@@ -19,7 +19,7 @@ namespace alight::ground_station {
 struct GroundSetup {
   protocol::ServerParams link;
   protocol::vrpn::MocapConfig mocap;
-  mavlink_out::MavlinkConfig mavlink;
+  protocol::mavlink::MavlinkConfig mavlink;
   common::CameraConfig camera_cfg;
   common::CameraModel camera;
   common::MarkerLayout layout;

@@ -37,7 +37,6 @@
 #include "ground_station/log_commands.hpp"
 #include "ground_station/log_images.hpp"
 #include "ground_station/log_mcap.hpp"
-#include "ground_station/mavlink/mavlink_port.hpp"
 #include "ground_station/mocap_command.hpp"
 #include "ground_station/operator_console.hpp"
 #include "ground_station/process_memory.hpp"
@@ -51,6 +50,7 @@
 #include "protocol/auth.hpp"
 #include "protocol/link/link_server.hpp"
 #include "protocol/log/recorder.hpp"
+#include "protocol/mavlink/mavlink_port.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
 
@@ -140,21 +140,20 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     truth->start();
   }
   // Each answer as a LANDING_TARGET to an autopilot, where asked.
-  namespace mav_out = ground_station::mavlink_out;
-  std::unique_ptr<mav_out::MavlinkPort> mavlink;
+  namespace mav = protocol::mavlink;
+  std::unique_ptr<mav::MavlinkPort> mavlink;
   if (!setup.mavlink.output.empty()) {
-    mavlink =
-        std::make_unique<mav_out::MavlinkPort>(io, mav_out::link_config(setup.mavlink), clock);
+    mavlink = std::make_unique<mav::MavlinkPort>(io, mav::link_config(setup.mavlink), clock);
     if (const auto ec = mavlink->start(*protocol::mavlink::parse_output(setup.mavlink.output))) {
       spdlog::critical("cannot send MAVLink to {}: {}", setup.mavlink.output, ec.message());
       return 1;
     }
     spdlog::info("LANDING_TARGET of every answer to {} ({} form, {} state, system {}){}",
                  setup.mavlink.output,
-                 setup.mavlink.flavour == mav_out::Flavour::kPx4 ? "PX4's" : "ArduPilot's",
-                 setup.mavlink.target == mav_out::TargetSource::kPredicted  ? "predicted"
-                 : setup.mavlink.target == mav_out::TargetSource::kFiltered ? "filtered"
-                                                                            : "measured",
+                 setup.mavlink.flavour == mav::Flavour::kPx4 ? "PX4's" : "ArduPilot's",
+                 setup.mavlink.target == mav::TargetSource::kPredicted  ? "predicted"
+                 : setup.mavlink.target == mav::TargetSource::kFiltered ? "filtered"
+                                                                        : "measured",
                  setup.mavlink.system_id,
                  setup.mavlink.signing_key_file.empty() ? ", unsigned" : ", signed");
   }
@@ -247,8 +246,8 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     pipelines[id] = std::make_unique<ground_station::SessionPipeline>(
         std::move(handler), clock,
         [&, id](protocol::TargetState&& a, const protocol::ImageFrame& f) {
-          std::optional<mav_out::DronePose> pose;
-          if (f.pose_valid) pose = mav_out::DronePose{f.p_world_body, f.q_world_body};
+          std::optional<mav::DronePose> pose;
+          if (f.pose_valid) pose = mav::DronePose{f.p_world_body, f.q_world_body};
           asio::post(io, [&, id, a = std::move(a), pose] {
             second.add(a);
             ++answered_total;
@@ -669,7 +668,7 @@ int main(int argc, char** argv) {
                   protocol::vrpn::mocap_param_table().describe().c_str(),
                   common::camera_param_table().describe().c_str(),
                   ground_station::estimation::filter_param_table().describe().c_str(),
-                  ground_station::mavlink_out::mavlink_param_table().describe().c_str());
+                  protocol::mavlink::mavlink_param_table().describe().c_str());
       return 0;
     }
     if (mocap_cmd->parsed()) return ground_station::run_mocap_command(opts, mocap_opts);

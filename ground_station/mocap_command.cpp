@@ -8,9 +8,9 @@
 
 #include "common/config.hpp"
 #include "common/service_loop.hpp"
-#include "ground_station/mavlink/mavlink_params.hpp"
 #include "ground_station/vision/target_measurement.hpp"
 #include "protocol/link/link_params.hpp"
+#include "protocol/mavlink/mavlink_params.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
 
@@ -27,7 +27,7 @@ int run_mocap_command(const common::CommonOptions& common, const MocapCommandOpt
   // Read so that the file's other sections are checked too.
   cfg.get(protocol::server_param_table());
   cfg.get(common::camera_param_table());
-  cfg.get(mavlink_out::mavlink_param_table());
+  cfg.get(protocol::mavlink::mavlink_param_table());
   cfg.check_all_used();
 
   std::vector<protocol::vrpn::BodySpec> bodies;

@@ -11,6 +11,10 @@ add_library(alight_protocol
   log/flight_log.cpp
   log/recorder.cpp
   mavlink/frame.cpp
+  mavlink/landing_target.cpp
+  mavlink/landing_target_link.cpp
+  mavlink/mavlink_params.cpp
+  mavlink/mavlink_port.cpp
   mavlink/messages.cpp
   mavlink/timesync.cpp
   mavlink/output_address.cpp

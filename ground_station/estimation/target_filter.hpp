@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "common/coordinated_turn.hpp"
 #include "common/params.hpp"
 
 namespace alight::ground_station::estimation {
@@ -49,10 +50,7 @@ struct FilterParams {
   double dt_max_s = 0.5;
 };
 
-// The coordinated-turn model: s moved on by dt at its own speed and turn rate, the turn
-// exact for a constant omega (so that steps compose: dt at once or in parts agree); with F,
-// its Jacobian at s.
-Vector8d coordinated_turn(const Vector8d& s, double dt, Matrix8d* F = nullptr);
+using common::coordinated_turn;  // the coordinated-turn model
 
 // The "kf" section, and the paper's presets in config/kf_paper_*.yaml.
 const common::ParamTable<FilterParams>& filter_param_table();

@@ -26,7 +26,7 @@ endif()
 target_compile_options(flight_runner_test PRIVATE -Wno-mismatched-new-delete)
 
 if(ALIGHT_BUILD_GROUND)
-  alight_test(mavlink_port_test SOURCES mavlink_port_test.cpp LIBS alight::ground util)
+  alight_test(mavlink_port_test SOURCES mavlink_port_test.cpp LIBS alight::protocol util)
 endif()
 
 if(ALIGHT_BUILD_GROUND)

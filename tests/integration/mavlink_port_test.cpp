@@ -1,7 +1,7 @@
 // The station's MAVLink port on its two transports: a serial device (a pseudo-terminal standing
 // in for a telemetry radio, which can also be pulled out) and UDP, with what goes out read by
 // our parser and what comes in answered.
-#include "ground_station/mavlink/mavlink_port.hpp"
+#include "protocol/mavlink/mavlink_port.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -17,7 +17,7 @@
 #include "eventually.hpp"
 #include "protocol/mavlink/messages.hpp"
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 namespace {
 
 namespace mav = protocol::mavlink;
@@ -236,4 +236,4 @@ TEST(MavlinkPort, OverUdpTheTargetsGoToTheAddressAndAnswersComeBackFromIt) {
 }
 
 }  // namespace
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

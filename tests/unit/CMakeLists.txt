@@ -19,6 +19,7 @@ alight_test(protocol_test
     protocol/crc32c_test.cpp
     protocol/flight_log_test.cpp
     protocol/auth_test.cpp
+    protocol/landing_target_test.cpp
   LIBS alight::protocol)
 
 alight_test(vrpn_test
@@ -77,9 +78,6 @@ if(ALIGHT_BUILD_GROUND)
     SOURCES drone_app/autopilot_pose_test.cpp
     LIBS alight_drone nlohmann_json::nlohmann_json)
   target_compile_definitions(autopilot_pose_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  alight_test(landing_target_test
-    SOURCES ground_station/landing_target_test.cpp
-    LIBS alight::ground)
   alight_test(operator_console_test
     SOURCES ground_station/operator_console_test.cpp ground_station/drone_sessions_test.cpp
     LIBS alight::ground util)

@@ -1,6 +1,7 @@
 // The drone's pose from its autopilot's MAVLink stream, on frames that node-mavlink (from the
 // npm registry, generated from MAVLink's XML; pinned in tests/tools/package-lock.json) wrote as
-// PX4 streams them, so that no byte the pose is read from is of our own encoder.
+// PX4 streams them, so that no byte the pose is read from is of our own encoder. It listens on
+// the link that carries the LANDING_TARGETs, as the companion wires it.
 #include "drone_app/autopilot_pose.hpp"
 
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../python_reads.hpp"
+#include "protocol/mavlink/landing_target_link.hpp"
 
 namespace alight::drone_app {
 namespace {
@@ -79,12 +81,34 @@ json odometry(uint64_t us, const Eigen::Vector3d& p, const Eigen::Quaterniond& q
             {"child_frame_id", child}}}};
 }
 
+// The pose input on the companion's link to its autopilot.
+struct Listening {
+  explicit Listening(const AutopilotPoseConfig& c = {}) : ap(c) {
+    link.listen([this](const mav::Frame& f, const mav::Message& m, int64_t now_ns) {
+      return ap.on_frame(f, m, now_ns, link.autopilot_clock());
+    });
+  }
+  std::vector<uint8_t> receive(std::span<const uint8_t> bytes, int64_t now_ns) {
+    return link.receive(bytes, mav::Instant{now_ns, 0});
+  }
+  std::vector<uint8_t> timesync_request(int64_t now_ns) {
+    return link.timesync_request(mav::Instant{now_ns, 0});
+  }
+  std::vector<hal::PoseSample> take() { return ap.take(); }
+  std::optional<hal::PoseSample> latest() const { return ap.latest(); }
+  bool clock_known() const { return link.autopilot_clock().valid(); }
+  const AutopilotPoseStats& stats() const { return ap.stats(); }
+
+  AutopilotPose ap;
+  mav::LandingTargetLink link{mav::LinkConfig{}};
+};
+
 Eigen::Quaterniond yaw(double rad) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(rad, Eigen::Vector3d::UnitZ()));
 }
 
 TEST(AutopilotPose, EachPositionTakesTheAttitudeOfItsInstant) {
-  AutopilotPose ap({});
+  Listening ap;
   // PX4's streams: attitudes at 50 Hz, positions at 30 Hz, each on its own instants.
   const auto bytes = node_writes(json::array({attitude(1000, yaw(0.2)), attitude(1020, yaw(0.4)),
                                               position(1015, {1.5, -0.5, -1.2}, {0.3, 0.1, -0.05}),
@@ -109,7 +133,7 @@ TEST(AutopilotPose, EachPositionTakesTheAttitudeOfItsInstant) {
 }
 
 TEST(AutopilotPose, OdometryAloneInLocalNedWithItsVelocityInTheBodysAxes) {
-  AutopilotPose ap({});
+  Listening ap;
   ap.receive(
       node_writes(json::array({odometry(2'000'000, {0.5, 0.25, -1}, yaw(M_PI / 2), {1, 0, 0})})),
       7);
@@ -129,7 +153,7 @@ TEST(AutopilotPose, OdometryAloneInLocalNedWithItsVelocityInTheBodysAxes) {
 }
 
 TEST(AutopilotPose, OnceTimesyncIsAnsweredPosesAreStampedAtTheirInstantOnOurClock) {
-  AutopilotPose ap({});
+  Listening ap;
   // Our request at 10 s on our clock, answered by an autopilot 3 s into its boot; the round
   // trip 2 ms.
   const auto request = ap.timesync_request(10'000'000'000);
@@ -179,7 +203,7 @@ TEST(AutopilotPose, OnceTimesyncIsAnsweredPosesAreStampedAtTheirInstantOnOurCloc
 TEST(AutopilotPose, TheLocalFrameTurnedFromTheWorldsIsTurnedBack) {
   AutopilotPoseConfig c;
   c.world_yaw_deg = 90;  // the world's x axis points east in the autopilot's frame
-  AutopilotPose ap(c);
+  Listening ap(c);
   ap.receive(node_writes(
                  json::array({attitude(100, yaw(M_PI / 2)), position(100, {0, 2, -1}, {0, 1, 0})})),
              1);
@@ -192,7 +216,7 @@ TEST(AutopilotPose, TheLocalFrameTurnedFromTheWorldsIsTurnedBack) {
 }
 
 TEST(AutopilotPose, OtherSendersBrokenValuesAndLonePositionsAreCountedNotTaken) {
-  AutopilotPose ap({});
+  Listening ap;
   const double nan = std::nan("");
   const auto bytes = node_writes(json::array({
       attitude(1000, yaw(0), 2),                         // another vehicle
@@ -209,10 +233,10 @@ TEST(AutopilotPose, OtherSendersBrokenValuesAndLonePositionsAreCountedNotTaken) 
   noisy.insert(noisy.end(), bytes.begin(), bytes.begin() + 7);
   ap.receive(noisy, 1);
   EXPECT_TRUE(ap.take().empty());
-  EXPECT_EQ(ap.stats().other_senders, 2u);
+  EXPECT_EQ(ap.link.stats().foreign, 2u);
   EXPECT_EQ(ap.stats().unpaired, 2u);
   EXPECT_EQ(ap.stats().refused, 1u);
-  EXPECT_GT(ap.parser_stats().garbage_bytes, 0u);
+  EXPECT_GT(ap.link.parser_stats().garbage_bytes, 0u);
   // NaN in a position (PX4's "unknown"), written by our encoder since JSON has no NaN.
   std::vector<uint8_t> ours;
   mav::append_message(mav::AttitudeQuaternion{4000}, 0, 1, 1, ours);

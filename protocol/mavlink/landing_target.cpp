@@ -1,10 +1,10 @@
-#include "ground_station/mavlink/landing_target.hpp"
+#include "protocol/mavlink/landing_target.hpp"
 
 #include <cmath>
 
-#include "ground_station/estimation/target_filter.hpp"
+#include "common/coordinated_turn.hpp"
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 namespace {
 
@@ -23,7 +23,7 @@ std::optional<Eigen::Vector4d> target_pose(const protocol::TargetState& a, Targe
   if (!a.filter_valid) return std::nullopt;
   if (source == TargetSource::kFiltered) return a.filtered.head<4>();
   if (lead_s <= 0) return a.predicted.head<4>();
-  return Eigen::Vector4d(estimation::coordinated_turn(a.predicted, lead_s).head<4>());
+  return Eigen::Vector4d(common::coordinated_turn(a.predicted, lead_s).head<4>());
 }
 
 std::optional<protocol::mavlink::LandingTarget> landing_target(
@@ -65,4 +65,4 @@ std::optional<protocol::mavlink::LandingTarget> landing_target(
   return m;
 }
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

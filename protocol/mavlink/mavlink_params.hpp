@@ -3,9 +3,9 @@
 #include <string>
 
 #include "common/params.hpp"
-#include "ground_station/mavlink/landing_target_link.hpp"
+#include "protocol/mavlink/landing_target_link.hpp"
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 // The "mavlink" section of ground_station's configuration: where its LANDING_TARGETs go, and
 // in which autopilot's form.
@@ -28,4 +28,4 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table();
 // where the file cannot be read or holds no key.
 LinkConfig link_config(const MavlinkConfig& c);
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

@@ -22,7 +22,7 @@
 //    own attitude of the measurement's instant (its PLND_LAG before arrival), so the vector must
 //    be the body frame's at capture. Both forms are filled, so that versions that read either
 //    take the same vector.
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 enum class Flavour { kPx4, kArduPilot };
 // Which of the answer's target states is sent: the filter's N-step prediction (the target
@@ -65,4 +65,4 @@ std::optional<protocol::mavlink::LandingTarget> landing_target(
     const protocol::TargetState& answer, const std::optional<DronePose>& drone,
     const Eigen::Vector3d& t_body_cam, uint64_t time_usec, const LandingTargetConfig& config);
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

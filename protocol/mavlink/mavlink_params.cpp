@@ -1,9 +1,9 @@
-#include "ground_station/mavlink/mavlink_params.hpp"
+#include "protocol/mavlink/mavlink_params.hpp"
 
 #include "protocol/auth.hpp"
 #include "protocol/mavlink/output_address.hpp"
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
   static const auto table = [] {
@@ -69,4 +69,4 @@ LinkConfig link_config(const MavlinkConfig& c) {
   return l;
 }
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

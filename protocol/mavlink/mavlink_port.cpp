@@ -1,8 +1,8 @@
-#include "ground_station/mavlink/mavlink_port.hpp"
+#include "protocol/mavlink/mavlink_port.hpp"
 
 #include <chrono>
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 MavlinkPort::MavlinkPort(boost::asio::io_context& io, LinkConfig config,
                          const common::Clock& steady)
@@ -51,4 +51,4 @@ void MavlinkPort::tick() {
   });
 }
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

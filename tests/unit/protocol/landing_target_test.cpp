@@ -1,14 +1,14 @@
-// The station's answers as LANDING_TARGETs in each autopilot's form, and the link that carries
+// Target states as LANDING_TARGETs in each autopilot's form, and the link that carries
 // them: what it sends, what it answers, what it ignores.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "common/config.hpp"
-#include "ground_station/mavlink/landing_target_link.hpp"
-#include "ground_station/mavlink/mavlink_params.hpp"
+#include "protocol/mavlink/landing_target_link.hpp"
+#include "protocol/mavlink/mavlink_params.hpp"
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 namespace {
 
 namespace mav = protocol::mavlink;
@@ -281,4 +281,4 @@ TEST(MavlinkParams, ABadOutputOrKeyFileIsAConfigError) {
 }
 
 }  // namespace
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

@@ -2,21 +2,24 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
-#include "ground_station/mavlink/landing_target.hpp"
 #include "protocol/mavlink/frame.hpp"
+#include "protocol/mavlink/landing_target.hpp"
 #include "protocol/mavlink/timesync.hpp"
 
-// The station's side of a MAVLink link to an autopilot: the bytes of a LANDING_TARGET for each
-// answer, a HEARTBEAT as an onboard controller, TIMESYNC requests, and what it makes of the
-// bytes it hears back (answers to the autopilot's TIMESYNC requests, samples from the answers
-// to its own; everything else counted and ignored). Its frames carry the drone's system id, as
-// a companion computer's do. Pure: the caller passes the times and moves the bytes.
-namespace alight::ground_station::mavlink_out {
+// The landing-target side of a MAVLink link to an autopilot (the ground station's, or the
+// companion computer's on the drone): the bytes of a LANDING_TARGET for each answer, a
+// HEARTBEAT as an onboard controller, TIMESYNC requests, and what it makes of the bytes it
+// hears back (answers to the autopilot's TIMESYNC requests, samples from the answers to its
+// own, the rest of the drone's frames to a listener; everything else counted and ignored). Its
+// frames carry the drone's system id, as a companion computer's do. Pure: the caller passes
+// the times and moves the bytes.
+namespace alight::protocol::mavlink {
 
 struct LinkConfig {
   uint8_t system_id = 1;               // the drone's (its autopilot's) system id
@@ -57,6 +60,10 @@ class LandingTargetLink {
   // Bytes from the autopilot's side, in pieces of any size: what to send back (answers to
   // TIMESYNC requests), possibly nothing.
   std::vector<uint8_t> receive(std::span<const uint8_t> bytes, Instant now);
+  // Each whole frame of the drone's system other than TIMESYNC and HEARTBEAT, with the steady
+  // time it came at: true where the listener used it, else it is counted foreign.
+  using Listener = std::function<bool(const Frame&, const Message&, int64_t steady_ns)>;
+  void listen(Listener listener) { listener_ = std::move(listener); }
 
   const LinkStats& stats() const { return stats_; }
   const protocol::mavlink::ParserStats& parser_stats() const { return parser_.stats(); }
@@ -72,6 +79,7 @@ class LandingTargetLink {
   uint8_t sequence_ = 0;
   uint64_t last_signing_timestamp_ = 0;
   LinkStats stats_;
+  Listener listener_;
 };
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

@@ -6,10 +6,10 @@
 #include <system_error>
 
 #include "common/clock.hpp"
-#include "ground_station/mavlink/landing_target_link.hpp"
+#include "protocol/mavlink/landing_target_link.hpp"
 #include "protocol/mavlink/transport.hpp"
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 // LandingTargetLink on a transport (UDP or a serial device), on the io_context's thread: a
 // LANDING_TARGET for each answer, what comes back read as the autopilot's side, and a
@@ -20,6 +20,8 @@ class MavlinkPort {
   // An error where the address cannot be opened.
   std::error_code start(const protocol::mavlink::OutputAddress& to);
   void stop();
+  // Set before start(): see LandingTargetLink::listen.
+  void listen(LandingTargetLink::Listener listener) { link_.listen(std::move(listener)); }
   void send_answer(const protocol::TargetState& answer, const std::optional<DronePose>& drone,
                    const Eigen::Vector3d& t_body_cam, int64_t capture_steady_ns);
 
@@ -39,4 +41,4 @@ class MavlinkPort {
   bool running_ = false;
 };
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink

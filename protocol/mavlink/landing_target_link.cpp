@@ -1,6 +1,6 @@
-#include "ground_station/mavlink/landing_target_link.hpp"
+#include "protocol/mavlink/landing_target_link.hpp"
 
-namespace alight::ground_station::mavlink_out {
+namespace alight::protocol::mavlink {
 
 namespace mav = protocol::mavlink;
 
@@ -80,11 +80,11 @@ std::vector<uint8_t> LandingTargetLink::receive(std::span<const uint8_t> bytes, 
       }
     } else if (std::holds_alternative<mav::Heartbeat>(*m)) {
       ++stats_.heartbeats_heard;
-    } else {
+    } else if (!listener_ || !listener_(f, *m, now.steady_ns)) {
       ++stats_.foreign;
     }
   });
   return out;
 }
 
-}  // namespace alight::ground_station::mavlink_out
+}  // namespace alight::protocol::mavlink
