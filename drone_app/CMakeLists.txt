@@ -19,12 +19,18 @@ target_link_libraries(alight_drone
   PUBLIC alight::common alight::protocol alight::link
   PRIVATE alight_warnings)
 
+# A V4L2 camera: the AR.Drone 2's bottom one, a companion computer's.
+add_library(alight_v4l2
+  platform/v4l2/camera_format.cpp
+  platform/v4l2/v4l2_camera.cpp
+)
+target_link_libraries(alight_v4l2 PUBLIC alight_drone PRIVATE alight_warnings)
+
 # The AR.Drone 2's devices. Built on the host as well, where its unit tests run against
 # pseudo-terminals and fakes; the device nodes exist only on the drone.
 add_library(alight_ardrone2
   platform/ardrone2/ardrone2_params.cpp
   platform/ardrone2/battery_adc.cpp
-  platform/ardrone2/camera_format.cpp
   platform/ardrone2/gpio.cpp
   platform/ardrone2/imu_calibration.cpp
   platform/ardrone2/motor_board.cpp
@@ -34,9 +40,8 @@ add_library(alight_ardrone2
   platform/ardrone2/navboard_protocol.cpp
   platform/ardrone2/serial_port.cpp
   platform/ardrone2/twl4030_battery.cpp
-  platform/ardrone2/v4l2_camera.cpp
 )
-target_link_libraries(alight_ardrone2 PUBLIC alight_drone PRIVATE alight_warnings)
+target_link_libraries(alight_ardrone2 PUBLIC alight_drone alight_v4l2 PRIVATE alight_warnings)
 
 add_executable(drone_app main.cpp)
 target_link_libraries(drone_app PRIVATE alight_drone alight_ardrone2 alight::link alight::vrpn alight_warnings)

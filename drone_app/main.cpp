@@ -164,7 +164,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
   a2::DevGpio gpio;
   a2::Navboard nav(hw.navboard, clock, gpio);
   a2::MotorBoard motors(hw.motors, clock, gpio, nav.imu());
-  a2::V4l2Camera camera(hw.camera, clock);
+  drone_app::v4l2::V4l2Camera camera(hw.camera, clock);
   a2::Twl4030Battery battery(hw.battery, clock);
   const auto fail = [&](const std::string& why) {
     spdlog::critical("ardrone2: {}", why);

@@ -40,12 +40,19 @@ class ImageDecoder {
   // The frame's pixels as GRAY8 (width*height bytes) in out. A JPEG whose header disagrees
   // with the frame's width and height, or whose data is corrupt, is Errc::kCorruptJpeg.
   std::error_code to_gray(const ImageFrame& frame, std::vector<uint8_t>& out);
+  // A JPEG of width x height as GRAY8 in out; Errc::kCorruptJpeg as to_gray's.
+  std::error_code jpeg_to_gray(std::span<const uint8_t> jpeg, int width, int height,
+                               std::vector<uint8_t>& out);
 
  private:
   void* handle_;
 };
 
-// The luma bytes of a UYVY (U0 Y0 V0 Y1) image.
-void uyvy_to_gray(std::span<const uint8_t> uyvy, std::vector<uint8_t>& gray);
+// The luma of a YUV image whose luma bytes lie `step` apart from `first` in each of its rows,
+// the rows bytes_per_line apart (a packed 4:2:2 image: step 2, first 0 or 1; the luma plane of
+// a planar one: step 1): GRAY8, rows packed, into gray (width * height bytes). False, and
+// nothing written, where src is too short for that or gray too small.
+bool luma_to_gray(std::span<const uint8_t> src, int width, int height, size_t bytes_per_line,
+                  size_t first, size_t step, std::span<uint8_t> gray);
 
 }  // namespace alight::protocol

@@ -97,9 +97,11 @@ alight_test(drone_control_test
   LIBS alight_drone)
 
 alight_test(ardrone2_test SOURCES drone_app/ardrone2_test.cpp LIBS alight_ardrone2 SERIAL "MotorBoard.NoSpeedFrame*")
+alight_test(v4l2_camera_test SOURCES drone_app/v4l2_camera_test.cpp LIBS alight_v4l2)
 
 if(ALIGHT_BUILD_GROUND)
   alight_test(sim_test SOURCES sim/sim_test.cpp sim/lab_errors_test.cpp LIBS alight::sim)
   alight_test(sim_platform_test SOURCES drone_app/sim_platform_test.cpp LIBS alight_drone_sim)
   alight_test(precland_autopilot_test SOURCES drone_app/precland_autopilot_test.cpp LIBS alight_drone_sim)
+  alight_test(v4l2_mjpeg_test SOURCES drone_app/v4l2_mjpeg_test.cpp LIBS alight_v4l2)
 endif()

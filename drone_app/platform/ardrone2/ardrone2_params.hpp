@@ -7,7 +7,7 @@
 #include "drone_app/platform/ardrone2/motor_board.hpp"
 #include "drone_app/platform/ardrone2/navboard.hpp"
 #include "drone_app/platform/ardrone2/twl4030_battery.hpp"
-#include "drone_app/platform/ardrone2/v4l2_camera.hpp"
+#include "drone_app/platform/v4l2/v4l2_camera.hpp"
 
 namespace alight::drone_app::ardrone2 {
 
@@ -38,7 +38,7 @@ struct Ardrone2Config {
   std::string gpio_device;
   NavboardParams navboard;
   MotorBoardParams motors;
-  V4l2CameraParams camera;
+  v4l2::V4l2CameraParams camera;
   BatteryParams battery;
 };
 

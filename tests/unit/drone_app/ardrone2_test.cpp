@@ -20,7 +20,6 @@
 #include "common/config.hpp"
 #include "drone_app/platform/ardrone2/ardrone2_params.hpp"
 #include "drone_app/platform/ardrone2/battery_adc.hpp"
-#include "drone_app/platform/ardrone2/camera_format.hpp"
 #include "drone_app/platform/ardrone2/imu_calibration.hpp"
 #include "drone_app/platform/ardrone2/motor_board.hpp"
 #include "drone_app/platform/ardrone2/motor_protocol.hpp"
@@ -284,19 +283,7 @@ TEST(MotorSafety, ArmingAndTheWatchdogRules) {
   EXPECT_EQ(s.stop_reason(in), "the control loop missed its deadline");
 }
 
-// ---- camera, battery ------------------------------------------------------------------------
-
-TEST(CameraFormat, UyvyLumaAndTimestamps) {
-  const std::vector<uint8_t> uyvy = {10, 1, 20, 2, 30, 3, 40, 4, 50, 5, 60, 6, 70, 7, 80, 8};  // 4x2
-  std::vector<uint8_t> gray(8, 0);
-  ASSERT_TRUE(uyvy_to_gray(uyvy, 4, 2, gray));
-  EXPECT_EQ(gray, (std::vector<uint8_t>{1, 2, 3, 4, 5, 6, 7, 8}));
-  EXPECT_FALSE(uyvy_to_gray(std::span(uyvy).first(15), 4, 2, gray));  // short
-  EXPECT_FALSE(uyvy_to_gray(uyvy, 3, 2, gray));                       // odd width
-  EXPECT_FALSE(uyvy_to_gray(uyvy, 4, 2, std::span(gray).first(7)));
-  EXPECT_EQ(v4l2_capture_time_ns(5, 250, true, 123), 5'000'250'000);
-  EXPECT_EQ(v4l2_capture_time_ns(1'700'000'005, 0, false, 1'700'000'000'000'000'000), 5'000'000'000);
-}
+// ---- battery ------------------------------------------------------------------------
 
 TEST(BatteryAdc, CountsAndVolts) {
   EXPECT_EQ(madc_counts(0xc0, 0xff), 1023);

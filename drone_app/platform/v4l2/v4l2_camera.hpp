@@ -7,17 +7,21 @@
 
 #include "common/clock.hpp"
 #include "drone_app/hal/hal.hpp"
+#include "drone_app/platform/v4l2/camera_format.hpp"
 
-namespace alight::drone_app::ardrone2 {
+namespace alight::drone_app::v4l2 {
 
 struct V4l2CameraParams {
   std::string device = "/dev/video2";
   int width = 320;
   int height = 240;
+  PixelFormat format = PixelFormat::kUyvy;
+  double fps = 0;  // frames a second asked of the driver; 0: its own rate
   int buffers = 4;
 };
 
-// The bottom camera through V4L2: UYVY frames by mmap streaming, each converted to GRAY8 and
+// A camera through V4L2 (the AR.Drone 2's bottom camera, a companion computer's USB or CSI
+// camera): frames by mmap streaming in the format asked for, each converted to GRAY8 and
 // stamped on the drone's monotonic clock from its kernel timestamp.
 class V4l2Camera final : public hal::Camera {
  public:
@@ -26,12 +30,17 @@ class V4l2Camera final : public hal::Camera {
   V4l2Camera(const V4l2Camera&) = delete;
   V4l2Camera& operator=(const V4l2Camera&) = delete;
 
-  // Opens the device, sets the format, maps the buffers and starts streaming. Empty on success.
+  // Opens the device, sets the format (and the rate, where asked), maps the buffers and starts
+  // streaming. Empty on success; else what failed, with what the driver offers instead where
+  // it would not take the format.
   std::string open();
   // next_frame returns nullopt from here on (the runner's camera thread then ends).
   void stop() { stopping_ = true; }
   std::optional<hal::CameraImage> next_frame() override;
+  // Frames that could not be dequeued or converted.
   uint64_t dropped() const { return dropped_; }
+  // The rate the driver set (0 where it says none).
+  double fps() const { return fps_; }
 
  private:
   struct Buffer {
@@ -44,9 +53,11 @@ class V4l2Camera final : public hal::Camera {
   common::Clock& clock_;
   int fd_ = -1;
   std::vector<Buffer> buffers_;
+  std::optional<GrayConverter> converter_;
   std::atomic<bool> stopping_{false};
   uint32_t seq_ = 0;
-  uint64_t dropped_ = 0;
+  std::atomic<uint64_t> dropped_{0};
+  double fps_ = 0;
 };
 
-}  // namespace alight::drone_app::ardrone2
+}  // namespace alight::drone_app::v4l2
