@@ -38,6 +38,14 @@ class Config {
     table.validate(s, overridden ? name_ + " with the command line's --set" : name_);
     return s;
   }
+  // Where a section's values came from, for an error about them: the file, "with the command
+  // line's --set" where an override of the section was given.
+  std::string origin(const std::string& section) const {
+    for (const auto& o : overrides_)
+      if (o.key.substr(0, o.key.find('.')) == section)
+        return name_ + " with the command line's --set";
+    return name_;
+  }
 
   void check_all_used() const;
   const std::string& name() const { return name_; }

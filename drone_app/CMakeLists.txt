@@ -43,8 +43,16 @@ add_library(alight_ardrone2
 )
 target_link_libraries(alight_ardrone2 PUBLIC alight_drone alight_v4l2 PRIVATE alight_warnings)
 
+# A PX4 or ArduPilot vehicle's companion computer.
+add_library(alight_companion
+  platform/companion/companion_params.cpp
+  platform/companion/companion_runner.cpp
+)
+target_link_libraries(alight_companion PUBLIC alight_drone alight_v4l2 PRIVATE alight_warnings)
+
 add_executable(drone_app main.cpp)
-target_link_libraries(drone_app PRIVATE alight_drone alight_ardrone2 alight::link alight::vrpn alight_warnings)
+target_link_libraries(drone_app PRIVATE alight_drone alight_ardrone2 alight_companion alight::link alight::vrpn
+                      alight_warnings)
 set_target_properties(drone_app PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS drone_app)
 

@@ -1,7 +1,8 @@
 // drone_app: the flight application. `--platform none` runs the link alone (a bench check of
 // the network); `--platform sim` flies the whole landing in the simulated world against an
 // ordinary ground station; `--platform ardrone2` flies the real drone
-// on the lab's motion capture.
+// on the lab's motion capture; `--platform companion` runs on a PX4 or ArduPilot vehicle's
+// companion computer, which streams the camera and hands the answers to the autopilot.
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -21,6 +22,7 @@
 #include "common/logging.hpp"
 #include "common/service_loop.hpp"
 #include "common/shipped_files.hpp"
+#include "drone_app/autopilot_pose.hpp"
 #include "drone_app/control/control_params.hpp"
 #include "drone_app/drone_params.hpp"
 #include "drone_app/flight_runner.hpp"
@@ -28,10 +30,14 @@
 #include "drone_app/mocap_pose_source.hpp"
 #include "drone_app/platform/ardrone2/ardrone2_params.hpp"
 #include "drone_app/platform/ardrone2/gpio.hpp"
+#include "drone_app/platform/companion/companion_params.hpp"
+#include "drone_app/platform/companion/companion_runner.hpp"
 #include "drone_app/runner_params.hpp"
 #include "protocol/auth.hpp"
 #include "protocol/link/link_client.hpp"
 #include "protocol/log/recorder.hpp"
+#include "protocol/mavlink/mavlink_params.hpp"
+#include "protocol/mavlink/mavlink_port.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
 #ifdef ALIGHT_HAVE_SIM
 #include <opencv2/core/utility.hpp>
@@ -71,6 +77,8 @@ protocol::Hello our_hello(const drone_app::DroneParams& drone) {
 void validate_hardware_sections(common::Config& cfg) {
   cfg.get(drone_app::runner_param_table());
   cfg.get(drone_app::ardrone2::ardrone2_param_table());
+  cfg.get(drone_app::companion::companion_param_table());
+  cfg.get(protocol::mavlink::mavlink_param_table());
 }
 
 // --record DIR: the drone's side of the flight recorder, started before the link so that the
@@ -230,6 +238,145 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
   const auto ns = nav.stats();
   spdlog::info("navboard: {} frames, {} checksum errors, {} bytes skipped, {} read errors", ns.stream.frames,
                ns.stream.checksum_errors, ns.stream.bytes_skipped, ns.read_errors);
+  return 0;
+}
+
+// A companion computer on a PX4 or ArduPilot vehicle: the camera streamed with the drone's
+// pose (the autopilot's estimate, or the mocap), each answer handed to the autopilot as a
+// LANDING_TARGET on the mavlink section's link. Nothing here flies: the autopilot lands.
+int run_companion(common::Config& cfg, const common::CommonOptions& opts,
+                  const std::string& record_dir) {
+  namespace cp = drone_app::companion;
+  namespace mav = protocol::mavlink;
+  const auto drone = cfg.get(drone_app::drone_param_table());
+  const auto link_params = cfg.get(protocol::client_param_table());
+  const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
+  const auto runner = cfg.get(drone_app::runner_param_table());
+  const auto comp = cfg.get(cp::companion_param_table());
+  const auto mavlink = cfg.get(mav::mavlink_param_table());
+  cfg.get(drone_app::mission_param_table());
+  cfg.get(drone_app::ardrone2::ardrone2_param_table());
+  cfg.check_all_used();
+  if (mavlink.output.empty()) {
+    throw common::ConfigError(cfg.origin("mavlink"), "mavlink.output",
+                              "the autopilot's link (udp://HOST:PORT or serial:///dev/DEVICE:BAUD) "
+                              "with --platform companion: the answers go to it");
+  }
+  if (comp.pose == cp::PoseInput::kMocap && !mocap.enabled) {
+    throw common::ConfigError(cfg.origin("mocap"), "mocap.enabled",
+                              "true with companion.pose: mocap");
+  }
+  const auto link_cfg = mav::link_config(mavlink);
+  const auto key = protocol::auth::key_from_options(opts.key_file, opts.insecure, link_params.host);
+
+  common::SteadyClock clock;
+  protocol::log::Recorder recorder;
+  if (!open_recorder(recorder, record_dir, clock, {{"config", opts.config_file}}, opts.overrides))
+    return 1;
+  drone_app::v4l2::V4l2Camera camera(cp::camera_params(comp), clock);
+  if (const auto why = camera.open(); !why.empty()) {
+    spdlog::critical("companion: {}", why);
+    return 1;
+  }
+  asio::io_context io;
+  mav::MavlinkPort autopilot(io, link_cfg, clock);
+  cp::CompanionRunner* runner_ptr = nullptr;
+  drone_app::AutopilotPose autopilot_pose(
+      {static_cast<uint8_t>(mavlink.autopilot_component_id), mavlink.world_yaw_deg});
+  if (comp.pose == cp::PoseInput::kAutopilot) {
+    autopilot.listen([&](const mav::Frame& f, const mav::Message& m, int64_t now_ns) {
+      const bool used = autopilot_pose.on_frame(f, m, now_ns, autopilot.link().autopilot_clock());
+      for (const auto& p : autopilot_pose.take()) runner_ptr->on_pose(p);
+      return used;
+    });
+  }
+  std::unique_ptr<protocol::vrpn::MocapClient> mocap_client;
+  if (mocap.enabled) {
+    auto bodies = {*protocol::vrpn::parse_body_spec(mocap.drone_body),
+                   *protocol::vrpn::parse_body_spec(mocap.target_body)};
+    auto record = recorder.pose_handler();
+    mocap_client = std::make_unique<protocol::vrpn::MocapClient>(
+        io, protocol::vrpn::client_params(mocap, bodies), clock,
+        [&, record](const protocol::vrpn::BodyPose& p) {
+          if (record) record(p);
+          if (p.body == 1) {
+            runner_ptr->on_target_pose(drone_app::to_pose_sample(p));
+          } else if (comp.pose == cp::PoseInput::kMocap) {
+            runner_ptr->on_pose(drone_app::to_pose_sample(p));
+          }
+        });
+  }
+  protocol::LinkClient::Handlers h;
+  if (recorder.is_open())
+    h.on_traffic = [&](bool sent, const protocol::Message& m) { recorder.message(0, sent, m); };
+  h.on_message = [&](protocol::Message&& m) {
+    if (const auto* t = std::get_if<protocol::TargetState>(&m)) {
+      runner_ptr->on_answer(*t);
+    } else if (const auto* c = std::get_if<protocol::Command>(&m)) {
+      runner_ptr->on_command(*c);
+    }
+  };
+  protocol::LinkClient link(io, link_params, clock, our_hello(drone), h);
+  if (key) link.set_key(*key);
+  cp::CompanionParams params;
+  params.jpeg = runner.jpeg;
+  params.jpeg_quality = runner.jpeg_quality;
+  params.pose_at_stamp = runner.pose_at_stamp;
+  params.stamp_offset_s = runner.stamp_offset_s;
+  params.t_body_cam = Eigen::Vector3d(comp.camera_position_m[0], comp.camera_position_m[1],
+                                      comp.camera_position_m[2]);
+  cp::CompanionRunner runner_(camera, link, autopilot, params);
+  runner_ptr = &runner_;
+  if (const auto ec = autopilot.start(*mav::parse_output(mavlink.output))) {
+    spdlog::critical("companion: cannot open the autopilot's link {}: {}", mavlink.output,
+                     ec.message());
+    return 1;
+  }
+  spdlog::info("companion: {}", mav::describe(mavlink));
+  spdlog::info(
+      "companion: camera {} {}x{} at {:.1f} fps; the drone's pose from {}; ground station at {}:{}",
+      comp.camera_device, comp.camera_width, comp.camera_height, camera.fps(),
+      comp.pose == cp::PoseInput::kAutopilot ? "the autopilot's estimate" : "mocap " + mocap.server,
+      link_params.host, link_params.port);
+  runner_.start();
+  link.start();
+  if (mocap_client) mocap_client->start();
+  common::run_until_signal(
+      io, std::chrono::seconds(1),
+      [&] {
+        const auto s = runner_.stats();
+        const auto last = runner_.last_pose_ns();
+        const double pose_age_s = last ? common::to_seconds(clock.now() - common::Nanos(last)) : -1;
+        spdlog::info(
+            "status: link {}, {} images sent ({} without a pose, {} dropped by the camera), {} "
+            "answers; {}; "
+            "pose {}",
+            link.connected() ? "up" : "down", s.frames_sent, s.frames_without_pose,
+            camera.dropped(), s.answers, autopilot.status(),
+            pose_age_s < 0 ? std::string("never received")
+                           : fmt::format("{:.2f} s old", pose_age_s));
+        if (comp.pose == cp::PoseInput::kAutopilot && (pose_age_s < 0 || pose_age_s > 0.5)) {
+          spdlog::warn(
+              "companion: no recent pose from the autopilot: it must stream LOCAL_POSITION_NED "
+              "with "
+              "ATTITUDE_QUATERNION, or ODOMETRY, to this link (docs/px4-ardupilot.md)");
+        }
+        protocol::Telemetry t;
+        t.time_ns = clock.now().count();
+        t.phase_name = "companion";
+        t.last_transition = "the autopilot flies and lands";
+        if (const auto conn = link.connection(); conn && link.connected())
+          t.link_rtt_ms = static_cast<float>(conn->stats().last_rtt_ns / 1e6);
+        link.post(std::move(t));
+        recorder.flush();
+      },
+      [&] {
+        camera.stop();
+        runner_.stop();
+        link.stop();
+        autopilot.stop();
+        if (mocap_client) mocap_client->stop();
+      });
   return 0;
 }
 
@@ -428,11 +575,15 @@ int main(int argc, char** argv) {
   common::CommonOptions opts;
   common::add_common_options(app, opts, common::config_dir() + "/drone_app.yaml");
   std::string platform = "none";
-  std::vector<std::string> platforms{"none", "ardrone2"};
+  std::vector<std::string> platforms{"none", "ardrone2", "companion"};
 #ifdef ALIGHT_HAVE_SIM
   platforms.push_back("sim");
 #endif
-  app.add_option("--platform", platform, "hardware to fly: none (link only), ardrone2 (the drone itself), sim (the simulated world)")
+  app.add_option(
+         "--platform", platform,
+         "hardware to fly: none (link only), ardrone2 (the drone itself), companion (a PX4 or "
+         "ArduPilot vehicle's companion computer; its default --config is "
+         "config/drone_companion.yaml), sim (the simulated world)")
       ->check(CLI::IsMember(platforms))
       ->capture_default_str();
   std::string control_file = "drone_ardrone2.yaml";
@@ -467,6 +618,8 @@ int main(int argc, char** argv) {
   bool help_params = false;
   app.add_flag("--help-params", help_params, "list every configuration key with its default, unit and range");
   if (const auto code = common::parse_command_line(app, argc, argv)) return *code;
+  if (platform == "companion" && app.get_option("--config")->count() == 0)
+    opts.config_file = common::config_dir() + "/drone_companion.yaml";
 
   try {
     common::setup_logging("drone", opts.log_level, opts.log_file);
@@ -498,6 +651,7 @@ int main(int argc, char** argv) {
 #endif
     cfg.add_overrides(opts.overrides);
     if (platform == "ardrone2") return run_ardrone2(cfg, control_file, opts, sim.record_dir);
+    if (platform == "companion") return run_companion(cfg, opts, sim.record_dir);
     return run_link_only(cfg, opts);
   } catch (const common::ConfigError& e) {
     spdlog::critical("configuration error: {}", e.what());

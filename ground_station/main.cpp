@@ -148,23 +148,10 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
       spdlog::critical("cannot send MAVLink to {}: {}", setup.mavlink.output, ec.message());
       return 1;
     }
-    spdlog::info("LANDING_TARGET of every answer to {} ({} form, {} state, system {}){}",
-                 setup.mavlink.output,
-                 setup.mavlink.flavour == mav::Flavour::kPx4 ? "PX4's" : "ArduPilot's",
-                 setup.mavlink.target == mav::TargetSource::kPredicted  ? "predicted"
-                 : setup.mavlink.target == mav::TargetSource::kFiltered ? "filtered"
-                                                                        : "measured",
-                 setup.mavlink.system_id,
-                 setup.mavlink.signing_key_file.empty() ? ", unsigned" : ", signed");
+    spdlog::info("{}", mav::describe(setup.mavlink));
   }
   const auto mavlink_status = [&]() -> std::string {
-    if (!mavlink) return "";
-    const auto& s = mavlink->link().stats();
-    const uint64_t failed = mavlink->send_failures();
-    return fmt::format(", MAVLink {} targets sent{}, autopilot {}, {} TIMESYNC answered",
-                       s.landing_targets,
-                       failed ? fmt::format(" ({} messages could not go out)", failed) : "",
-                       s.heartbeats_heard ? "heard" : "not heard", s.timesync_answered);
+    return mavlink ? ", " + mavlink->status() : std::string();
   };
   auto mocap_status = [&]() -> std::string {
     if (!truth) return "mocap off";

@@ -69,4 +69,14 @@ LinkConfig link_config(const MavlinkConfig& c) {
   return l;
 }
 
+std::string describe(const MavlinkConfig& c) {
+  const char* target = c.target == TargetSource::kPredicted  ? "predicted"
+                       : c.target == TargetSource::kFiltered ? "filtered"
+                                                             : "measured";
+  return "LANDING_TARGET of every answer to " + c.output + " (" +
+         (c.flavour == Flavour::kPx4 ? "PX4's" : "ArduPilot's") + " form, " + target +
+         " state, system " + std::to_string(c.system_id) + ")" +
+         (c.signing_key_file.empty() ? ", unsigned" : ", signed");
+}
+
 }  // namespace alight::protocol::mavlink

@@ -27,5 +27,8 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table();
 // The link's configuration, the signing key read from its file. Throws common::ConfigError
 // where the file cannot be read or holds no key.
 LinkConfig link_config(const MavlinkConfig& c);
+// What the section sends where, for the log: "LANDING_TARGET of every answer to udp://... (PX4's
+// form, predicted state, system 1), unsigned".
+std::string describe(const MavlinkConfig& c);
 
 }  // namespace alight::protocol::mavlink

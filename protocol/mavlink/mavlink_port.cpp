@@ -40,6 +40,15 @@ void MavlinkPort::send_answer(const protocol::TargetState& answer,
   send(link_.answer(answer, drone, t_body_cam, capture_steady_ns, now()));
 }
 
+std::string MavlinkPort::status() const {
+  const auto& s = link_.stats();
+  const uint64_t failed = send_failures();
+  return "MAVLink " + std::to_string(s.landing_targets) + " targets sent" +
+         (failed ? " (" + std::to_string(failed) + " messages could not go out)" : "") +
+         ", autopilot " + (s.heartbeats_heard ? "heard" : "not heard") + ", " +
+         std::to_string(s.timesync_answered) + " TIMESYNC answered";
+}
+
 void MavlinkPort::tick() {
   if (!running_) return;
   const auto t = now();

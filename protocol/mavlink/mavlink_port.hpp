@@ -3,6 +3,7 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <memory>
+#include <string>
 #include <system_error>
 
 #include "common/clock.hpp"
@@ -26,6 +27,8 @@ class MavlinkPort {
                    const Eigen::Vector3d& t_body_cam, int64_t capture_steady_ns);
 
   const LandingTargetLink& link() const { return link_; }
+  // For a status line: "MAVLink 12 targets sent, autopilot heard, 3 TIMESYNC answered".
+  std::string status() const;
   uint64_t send_failures() const { return transport_ ? transport_->failures() : 0; }
 
  private:

@@ -25,6 +25,8 @@ endif()
 # that the matching delete frees what "another" new returned, which is the point.
 target_compile_options(flight_runner_test PRIVATE -Wno-mismatched-new-delete)
 
+alight_test(companion_test SOURCES companion_test.cpp LIBS alight_companion alight::link)
+
 if(ALIGHT_BUILD_GROUND)
   alight_test(mavlink_port_test SOURCES mavlink_port_test.cpp LIBS alight::protocol util)
 endif()

@@ -160,6 +160,19 @@ expect_config_error "key 'mavlink.flavour': expected one of: px4, ardupilot, got
 expect_config_error "key 'mavlink.signing_key_file': /no/mavlink.key: No such file or directory" \
   "$bin/ground_station" --set link.bind_address=127.0.0.1 --mavlink udp://127.0.0.1:14540 \
   --set mavlink.signing_key_file=/no/mavlink.key
+# The companion: its own shipped config, checked before the camera is opened; a camera that is
+# not there stops the start (exit 1) with the device and why.
+expect_config_error "drone_companion.yaml with the command line's --set: key 'mavlink.output': the autopilot's link" \
+  "$bin/drone_app" --platform companion --set mavlink.output=
+expect_config_error "key 'companion.camera_format': expected one of: uyvy, yuyv" \
+  "$bin/drone_app" --platform companion --set companion.camera_format=h264
+expect_config_error "key 'mocap.enabled': true with companion.pose: mocap" \
+  "$bin/drone_app" --platform companion --set companion.pose=mocap
+"$bin/drone_app" --platform companion --set companion.camera_device=/no/video9 \
+  --set mavlink.output=udp://127.0.0.1:14540 > "$work/companion.log" 2>&1; rc=$?
+[ $rc -eq 1 ] || fail "the companion without its camera exited $rc, expected 1"
+grep -q "camera: /no/video9: open: No such file or directory" "$work/companion.log" ||
+  fail "the companion without its camera did not say so"
 # The sim platform's scenario, its overrides and its control file are checked before anything flies.
 if "$bin/drone_app" --help | grep -q "sim (the simulated world)"; then
   expect_config_error "scenarios/nope.yaml: cannot open" "$bin/drone_app" --platform sim --scenario nope
