@@ -45,6 +45,7 @@ target_link_libraries(alight_ardrone2 PUBLIC alight_drone alight_v4l2 PRIVATE al
 
 # A PX4 or ArduPilot vehicle's companion computer.
 add_library(alight_companion
+  platform/companion/autopilot_pose_input.cpp
   platform/companion/companion_params.cpp
   platform/companion/companion_runner.cpp
 )

@@ -14,6 +14,15 @@ namespace {
 constexpr uint8_t kFrameLocalNed = 1;  // MAV_FRAME_LOCAL_NED
 constexpr uint8_t kFrameBodyFrd = 12;  // MAV_FRAME_BODY_FRD
 constexpr int64_t kAttitudesKeptNs = 1'000'000'000;
+constexpr uint16_t kCmdSetMessageInterval = 511;  // MAV_CMD_SET_MESSAGE_INTERVAL
+
+// MAV_RESULT's names (common.xml), for the refusal said to the operator.
+std::string result_name(uint8_t r) {
+  static const char* names[] = {"ACCEPTED", "TEMPORARILY_REJECTED", "DENIED",   "UNSUPPORTED",
+                                "FAILED",   "IN_PROGRESS",          "CANCELLED"};
+  return r < std::size(names) ? std::string("MAV_RESULT_") + names[r]
+                              : "MAV_RESULT " + std::to_string(r);
+}
 
 // The autopilot's boot time (ns) on our clock; arrival until the clock is known, and never
 // later than arrival: a clock estimate a little off must not put a pose ahead of the moment it
@@ -45,19 +54,58 @@ AutopilotPose::AutopilotPose(const AutopilotPoseConfig& config)
 bool AutopilotPose::on_frame(const mav::Frame& f, const mav::Message& m, int64_t now_ns,
                              const protocol::ClockSync& autopilot_clock) {
   if (f.component_id != config_.autopilot_component_id) return false;
+  const uint64_t poses = stats_.poses;
   if (const auto* a = std::get_if<mav::AttitudeQuaternion>(&m)) {
     on_attitude(*a);
   } else if (const auto* p = std::get_if<mav::LocalPositionNed>(&m)) {
     on_position(*p, now_ns, autopilot_clock);
   } else if (const auto* o = std::get_if<mav::Odometry>(&m)) {
     on_odometry(*o, now_ns, autopilot_clock);
+  } else if (const auto* k = std::get_if<mav::CommandAck>(&m);
+             k && k->command == kCmdSetMessageInterval) {
+    on_ack(*k);
   } else {
     return false;
   }
+  if (stats_.poses != poses) last_pose_arrival_ns_ = now_ns;
   return true;
 }
 
 std::vector<hal::PoseSample> AutopilotPose::take() { return std::exchange(taken_, {}); }
+
+std::vector<mav::CommandLong> AutopilotPose::stream_requests(int64_t now_ns,
+                                                             uint8_t target_system) {
+  if (first_asked_ns_ < 0) first_asked_ns_ = now_ns;
+  const int64_t every = static_cast<int64_t>(config_.request_every_s * 1e9);
+  const int64_t quiet_since = last_pose_arrival_ns_ >= 0 ? last_pose_arrival_ns_ : first_asked_ns_;
+  if (!refusal_.empty() || now_ns - quiet_since < every ||
+      (last_request_ns_ >= 0 && now_ns - last_request_ns_ < every)) {
+    return {};
+  }
+  last_request_ns_ = now_ns;
+  std::vector<mav::CommandLong> out;
+  for (const auto [id, hz] : {std::pair{mav::LocalPositionNed::kId, 30.0},
+                              std::pair{mav::AttitudeQuaternion::kId, 50.0}}) {
+    mav::CommandLong c;
+    c.command = kCmdSetMessageInterval;
+    c.param[0] = static_cast<float>(id);
+    c.param[1] = static_cast<float>(1e6 / hz);  // the interval, us
+    c.target_system = target_system;
+    c.target_component = config_.autopilot_component_id;
+    out.push_back(c);
+    ++stats_.stream_requests;
+  }
+  return out;
+}
+
+void AutopilotPose::on_ack(const mav::CommandAck& a) {
+  constexpr uint8_t kAccepted = 0, kTemporarilyRejected = 1, kInProgress = 5;
+  if (a.result == kAccepted) {
+    ++stats_.streams_accepted;
+  } else if (a.result != kTemporarilyRejected && a.result != kInProgress) {
+    refusal_ = result_name(a.result);
+  }
+}
 
 void AutopilotPose::on_attitude(const mav::AttitudeQuaternion& a) {
   const auto q = rotation(a.q1, a.q2, a.q3, a.q4);

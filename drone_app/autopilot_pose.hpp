@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <deque>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "drone_app/hal/hal.hpp"
@@ -27,12 +28,17 @@ struct AutopilotPoseConfig {
   double world_yaw_deg = 0;
   // A position is paired with attitudes at most this far from its instant.
   double max_attitude_gap_s = 0.05;
+  // No pose for this long: the autopilot is asked to stream what is needed, and again at this
+  // interval while none comes.
+  double request_every_s = 2.0;
 };
 
 struct AutopilotPoseStats {
   uint64_t poses = 0;
   uint64_t refused = 0;        // not finite, not a rotation, or ODOMETRY in a frame not LOCAL_NED
   uint64_t unpaired = 0;       // a position with no attitude near its instant
+  uint64_t stream_requests = 0;   // MAV_CMD_SET_MESSAGE_INTERVAL sent
+  uint64_t streams_accepted = 0;  // and acknowledged MAV_RESULT_ACCEPTED
 };
 
 class AutopilotPose {
@@ -45,6 +51,17 @@ class AutopilotPose {
   bool on_frame(const protocol::mavlink::Frame& f, const protocol::mavlink::Message& m,
                 int64_t now_ns, const protocol::ClockSync& autopilot_clock);
 
+  // What to send the autopilot (target_system's autopilot component) at now_ns: where no pose
+  // has come for request_every_s, MAV_CMD_SET_MESSAGE_INTERVAL for LOCAL_POSITION_NED at 30 Hz
+  // and ATTITUDE_QUATERNION at 50 Hz (the rates of PX4's onboard mode; ArduPilot streams no
+  // ATTITUDE_QUATERNION unless asked), again at that interval while none comes; nothing once
+  // the autopilot has refused.
+  std::vector<protocol::mavlink::CommandLong> stream_requests(int64_t now_ns,
+                                                              uint8_t target_system);
+  // The autopilot's refusal of those requests, as its MAV_RESULT ("MAV_RESULT_UNSUPPORTED");
+  // empty where it has not refused.
+  const std::string& refusal() const { return refusal_; }
+
   // The poses that came since the last take, oldest first.
   std::vector<hal::PoseSample> take();
   std::optional<hal::PoseSample> latest() const { return latest_; }
@@ -52,6 +69,7 @@ class AutopilotPose {
 
  private:
   void on_attitude(const protocol::mavlink::AttitudeQuaternion& a);
+  void on_ack(const protocol::mavlink::CommandAck& a);
   void on_position(const protocol::mavlink::LocalPositionNed& p, int64_t now_ns,
                    const protocol::ClockSync& clock);
   void on_odometry(const protocol::mavlink::Odometry& o, int64_t now_ns,
@@ -69,6 +87,10 @@ class AutopilotPose {
   std::vector<hal::PoseSample> taken_;
   std::optional<hal::PoseSample> latest_;
   AutopilotPoseStats stats_;
+  int64_t last_pose_arrival_ns_ = -1;  // -1: none yet
+  int64_t first_asked_ns_ = -1;        // stream_requests' first call
+  int64_t last_request_ns_ = -1;
+  std::string refusal_;
 };
 
 }  // namespace alight::drone_app

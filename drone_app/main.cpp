@@ -22,7 +22,6 @@
 #include "common/logging.hpp"
 #include "common/service_loop.hpp"
 #include "common/shipped_files.hpp"
-#include "drone_app/autopilot_pose.hpp"
 #include "drone_app/control/control_params.hpp"
 #include "drone_app/drone_params.hpp"
 #include "drone_app/flight_runner.hpp"
@@ -30,6 +29,7 @@
 #include "drone_app/mocap_pose_source.hpp"
 #include "drone_app/platform/ardrone2/ardrone2_params.hpp"
 #include "drone_app/platform/ardrone2/gpio.hpp"
+#include "drone_app/platform/companion/autopilot_pose_input.hpp"
 #include "drone_app/platform/companion/companion_params.hpp"
 #include "drone_app/platform/companion/companion_runner.hpp"
 #include "drone_app/runner_params.hpp"
@@ -281,15 +281,6 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
   asio::io_context io;
   mav::MavlinkPort autopilot(io, link_cfg, clock);
   cp::CompanionRunner* runner_ptr = nullptr;
-  drone_app::AutopilotPose autopilot_pose(
-      {static_cast<uint8_t>(mavlink.autopilot_component_id), mavlink.world_yaw_deg});
-  if (comp.pose == cp::PoseInput::kAutopilot) {
-    autopilot.listen([&](const mav::Frame& f, const mav::Message& m, int64_t now_ns) {
-      const bool used = autopilot_pose.on_frame(f, m, now_ns, autopilot.link().autopilot_clock());
-      for (const auto& p : autopilot_pose.take()) runner_ptr->on_pose(p);
-      return used;
-    });
-  }
   std::unique_ptr<protocol::vrpn::MocapClient> mocap_client;
   if (mocap.enabled) {
     auto bodies = {*protocol::vrpn::parse_body_spec(mocap.drone_body),
@@ -327,6 +318,14 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
                                       comp.camera_position_m[2]);
   cp::CompanionRunner runner_(camera, link, autopilot, params);
   runner_ptr = &runner_;
+  std::unique_ptr<cp::AutopilotPoseInput> pose_input;
+  if (comp.pose == cp::PoseInput::kAutopilot) {
+    drone_app::AutopilotPoseConfig pc;
+    pc.autopilot_component_id = static_cast<uint8_t>(mavlink.autopilot_component_id);
+    pc.world_yaw_deg = mavlink.world_yaw_deg;
+    pose_input = std::make_unique<cp::AutopilotPoseInput>(io, autopilot, runner_, clock, pc,
+                                                          static_cast<uint8_t>(mavlink.system_id));
+  }
   if (const auto ec = autopilot.start(*mav::parse_output(mavlink.output))) {
     spdlog::critical("companion: cannot open the autopilot's link {}: {}", mavlink.output,
                      ec.message());
@@ -340,6 +339,7 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
       link_params.host, link_params.port);
   runner_.start();
   link.start();
+  if (pose_input) pose_input->start();
   if (mocap_client) mocap_client->start();
   common::run_until_signal(
       io, std::chrono::seconds(1),
@@ -355,11 +355,18 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
             camera.dropped(), s.answers, autopilot.status(),
             pose_age_s < 0 ? std::string("never received")
                            : fmt::format("{:.2f} s old", pose_age_s));
-        if (comp.pose == cp::PoseInput::kAutopilot && (pose_age_s < 0 || pose_age_s > 0.5)) {
+        if (pose_input && (pose_age_s < 0 || pose_age_s > 0.5)) {
+          const auto& ap = pose_input->pose();
+          const std::string asked =
+              !ap.refusal().empty() ? "it refused to stream them when asked (" + ap.refusal() + ")"
+              : ap.stats().stream_requests
+                  ? fmt::format("asked {} times to stream them", ap.stats().stream_requests / 2)
+                  : std::string("it will be asked to stream them");
           spdlog::warn(
-              "companion: no recent pose from the autopilot: it must stream LOCAL_POSITION_NED "
-              "with "
-              "ATTITUDE_QUATERNION, or ODOMETRY, to this link (docs/px4-ardupilot.md)");
+              "companion: no recent pose from the autopilot: it must stream "
+              "LOCAL_POSITION_NED with ATTITUDE_QUATERNION, or ODOMETRY, to this link "
+              "(docs/px4-ardupilot.md); {}",
+              asked);
         }
         protocol::Telemetry t;
         t.time_ns = clock.now().count();
@@ -374,6 +381,7 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
         camera.stop();
         runner_.stop();
         link.stop();
+        if (pose_input) pose_input->stop();
         autopilot.stop();
         if (mocap_client) mocap_client->stop();
       });

@@ -57,6 +57,12 @@ std::vector<uint8_t> LandingTargetLink::heartbeat(Instant now) {
   return out;
 }
 
+std::vector<uint8_t> LandingTargetLink::message(const mav::Message& m, Instant now) {
+  std::vector<uint8_t> out;
+  append(m, now, out);
+  return out;
+}
+
 std::vector<uint8_t> LandingTargetLink::timesync_request(Instant now) {
   std::vector<uint8_t> out;
   append(timesync_.request(now.steady_ns, config_.system_id, config_.autopilot_component_id), now,

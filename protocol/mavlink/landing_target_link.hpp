@@ -56,6 +56,8 @@ class LandingTargetLink {
                               const Eigen::Vector3d& t_body_cam, int64_t capture_steady_ns,
                               Instant now);
   std::vector<uint8_t> heartbeat(Instant now);
+  // Any other message of ours to the autopilot (a request for its streams), framed as the rest.
+  std::vector<uint8_t> message(const Message& m, Instant now);
   std::vector<uint8_t> timesync_request(Instant now);
   // Bytes from the autopilot's side, in pieces of any size: what to send back (answers to
   // TIMESYNC requests), possibly nothing.

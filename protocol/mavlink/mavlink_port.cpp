@@ -34,6 +34,8 @@ void MavlinkPort::send(std::vector<uint8_t> bytes) {
   if (running_) transport_->send(std::move(bytes));
 }
 
+void MavlinkPort::send_message(const Message& m) { send(link_.message(m, now())); }
+
 void MavlinkPort::send_answer(const protocol::TargetState& answer,
                               const std::optional<DronePose>& drone,
                               const Eigen::Vector3d& t_body_cam, int64_t capture_steady_ns) {

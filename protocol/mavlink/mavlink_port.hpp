@@ -23,6 +23,7 @@ class MavlinkPort {
   void stop();
   // Set before start(): see LandingTargetLink::listen.
   void listen(LandingTargetLink::Listener listener) { link_.listen(std::move(listener)); }
+  void send_message(const Message& m);
   void send_answer(const protocol::TargetState& answer, const std::optional<DronePose>& drone,
                    const Eigen::Vector3d& t_body_cam, int64_t capture_steady_ns);
 

@@ -114,6 +114,39 @@ void read(ByteReader& r, Odometry& m) {
   m.quality = static_cast<int8_t>(r.u8());
 }
 
+void write(ByteWriter& w, const CommandLong& m) {
+  floats(w, m.param);
+  w.u16(m.command);
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+  w.u8(m.confirmation);
+}
+void read(ByteReader& r, CommandLong& m) {
+  floats(r, m.param);
+  m.command = r.u16();
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+  m.confirmation = r.u8();
+}
+
+// The extension fields follow the two of MAVLink 1 in the definition's order, not by size.
+void write(ByteWriter& w, const CommandAck& m) {
+  w.u16(m.command);
+  w.u8(m.result);
+  w.u8(m.progress);
+  w.u32(static_cast<uint32_t>(m.result_param2));
+  w.u8(m.target_system);
+  w.u8(m.target_component);
+}
+void read(ByteReader& r, CommandAck& m) {
+  m.command = r.u16();
+  m.result = r.u8();
+  m.progress = r.u8();
+  m.result_param2 = static_cast<int32_t>(r.u32());
+  m.target_system = r.u8();
+  m.target_component = r.u8();
+}
+
 template <typename T>
 std::optional<Message> read_as(std::span<const uint8_t> payload) {
   ByteReader r(payload);
@@ -140,6 +173,10 @@ std::optional<Definition> definition(uint32_t message_id) {
       return Definition{60, 200};
     case Odometry::kId:
       return Definition{233, 91};
+    case CommandLong::kId:
+      return Definition{33, 152};
+    case CommandAck::kId:
+      return Definition{10, 143};
     default:
       return std::nullopt;
   }
@@ -172,6 +209,10 @@ std::optional<Message> message_of(const Frame& f) {
       return read_as<LandingTarget>(f.payload);
     case Odometry::kId:
       return read_as<Odometry>(f.payload);
+    case CommandLong::kId:
+      return read_as<CommandLong>(f.payload);
+    case CommandAck::kId:
+      return read_as<CommandAck>(f.payload);
     default:
       return std::nullopt;
   }

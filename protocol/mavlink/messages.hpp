@@ -84,8 +84,29 @@ struct Odometry {  // id 331
   bool operator==(const Odometry&) const = default;
 };
 
+struct CommandLong {  // id 76
+  static constexpr uint32_t kId = 76;
+  std::array<float, 7> param{};  // param1 .. param7
+  uint16_t command = 0;          // MAV_CMD
+  uint8_t target_system = 0;
+  uint8_t target_component = 0;
+  uint8_t confirmation = 0;
+  bool operator==(const CommandLong&) const = default;
+};
+
+struct CommandAck {  // id 77
+  static constexpr uint32_t kId = 77;
+  uint16_t command = 0;  // MAV_CMD
+  uint8_t result = 0;    // MAV_RESULT
+  uint8_t progress = 0;
+  int32_t result_param2 = 0;
+  uint8_t target_system = 0;
+  uint8_t target_component = 0;
+  bool operator==(const CommandAck&) const = default;
+};
+
 using Message = std::variant<Heartbeat, Timesync, AttitudeQuaternion, LocalPositionNed,
-                             LandingTarget, Odometry>;
+                             LandingTarget, Odometry, CommandLong, CommandAck>;
 
 // The definition (payload length with the extensions, CRC_EXTRA) of the ids above; none else.
 std::optional<Definition> definition(uint32_t message_id);

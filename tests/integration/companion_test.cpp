@@ -12,7 +12,7 @@
 #include <mutex>
 #include <thread>
 
-#include "drone_app/autopilot_pose.hpp"
+#include "drone_app/platform/companion/autopilot_pose_input.hpp"
 #include "drone_app/platform/companion/companion_runner.hpp"
 #include "eventually.hpp"
 #include "protocol/link/link_server.hpp"
@@ -52,7 +52,9 @@ struct FakeCamera final : hal::Camera {
 };
 
 // PX4 as the companion hears it on its TELEM port: ATTITUDE_QUATERNION and LOCAL_POSITION_NED
-// at 50 Hz, TIMESYNC answered on its boot clock, and every LANDING_TARGET kept.
+// at 50 Hz, TIMESYNC answered on its boot clock, and every LANDING_TARGET kept. Or an
+// autopilot that streams them only once asked (MAV_CMD_SET_MESSAGE_INTERVAL), as ArduPilot
+// does ATTITUDE_QUATERNION, or that refuses.
 struct FakeAutopilot {
   common::SteadyClock& clock;
   int64_t boot0_ns;  // our clock's time at the autopilot's boot
@@ -61,7 +63,9 @@ struct FakeAutopilot {
   std::mutex mu;
   std::optional<asio::ip::udp::endpoint> companion;
   std::vector<mav::LandingTarget> targets;
+  std::vector<mav::CommandLong> commands;
   int heartbeats = 0;
+  std::optional<uint8_t> answer_requests;  // the MAV_RESULT it answers them with; none: ignored
   std::atomic<bool> streaming{true}, running{true};
   std::thread thread;
   uint8_t sequence = 0;
@@ -99,6 +103,14 @@ struct FakeAutopilot {
           if (!m) return;
           if (const auto* t = std::get_if<mav::LandingTarget>(&*m)) targets.push_back(*t);
           if (std::holds_alternative<mav::Heartbeat>(*m)) ++heartbeats;
+          if (const auto* c = std::get_if<mav::CommandLong>(&*m)) {
+            commands.push_back(*c);
+            if (answer_requests) {
+              send(mav::CommandAck{c->command, *answer_requests, 0, 0, f.system_id, f.component_id},
+                   from);
+              if (*answer_requests == 0) streaming = true;
+            }
+          }
           if (const auto* ts = std::get_if<mav::Timesync>(&*m); ts && ts->tc1 == 0)
             send(
                 mav::Timesync{clock.now().count() - boot0_ns, ts->ts1, f.system_id, f.component_id},
@@ -147,11 +159,15 @@ struct Rig {
   std::vector<protocol::CommandAck> acks;
   std::thread gthread, dthread;
   std::unique_ptr<mav::MavlinkPort> port;
-  AutopilotPose pose{{}};
   std::unique_ptr<protocol::LinkClient> client;
   std::unique_ptr<CompanionRunner> runner;
+  std::unique_ptr<AutopilotPoseInput> input;
 
-  explicit Rig(mav::Flavour flavour, const CompanionParams& params = {}) {
+  // streaming: whether the autopilot streams from the start; answer_requests as FakeAutopilot's.
+  explicit Rig(mav::Flavour flavour, const CompanionParams& params = {}, bool streaming = true,
+               std::optional<uint8_t> answer_requests = std::nullopt) {
+    autopilot.streaming = streaming;
+    autopilot.answer_requests = answer_requests;
     protocol::LinkServer::Handlers sh;
     sh.on_connected = [this](protocol::SessionId id, const protocol::Hello&) { session = id; };
     sh.on_message = [this](protocol::SessionId id, protocol::Message&& m) {
@@ -186,11 +202,6 @@ struct Rig {
     mav::LinkConfig lc;
     lc.target.flavour = flavour;
     port = std::make_unique<mav::MavlinkPort>(dio, lc, clock);
-    port->listen([this](const mav::Frame& f, const mav::Message& m, int64_t now_ns) {
-      const bool used = pose.on_frame(f, m, now_ns, port->link().autopilot_clock());
-      for (const auto& p : pose.take()) runner->on_pose(p);
-      return used;
-    });
     protocol::ClientParams cp;
     cp.port = server->port();
     protocol::LinkClient::Handlers ch;
@@ -200,9 +211,13 @@ struct Rig {
     };
     client = std::make_unique<protocol::LinkClient>(dio, cp, clock, protocol::Hello{}, ch);
     runner = std::make_unique<CompanionRunner>(camera, *client, *port, params);
+    AutopilotPoseConfig pc;
+    pc.request_every_s = 0.3;
+    input = std::make_unique<AutopilotPoseInput>(dio, *port, *runner, clock, pc, 1);
     EXPECT_FALSE(port->start(mav::UdpAddress{"127.0.0.1", autopilot.port()}));
     client->start();
     runner->start();
+    input->start();
     dthread = std::thread([this] { dio.run(); });
     EXPECT_TRUE(eventually([&] { return session != 0 && client->connected(); }));
   }
@@ -211,6 +226,7 @@ struct Rig {
     runner->stop();
     asio::post(dio, [this] {
       client->stop();
+      input->stop();
       port->stop();
     });
     dguard.reset();
@@ -327,6 +343,27 @@ TEST(Companion, CommandsAreRefusedWithTheReasonAndUnknownAnswersCounted) {
   stray.detected = stray.filter_valid = true;
   rig.server->post(rig.session, stray);
   EXPECT_TRUE(eventually([&] { return rig.runner->stats().answers_unmatched == 1; }));
+}
+
+TEST(Companion, AnAutopilotThatStreamsOnlyWhenAskedIsAskedAndThenPosesCome) {
+  Rig rig(mav::Flavour::kPx4, {}, false, uint8_t{0});
+  ASSERT_TRUE(eventually([&] { return rig.targets() >= 5; }, 10s));
+  std::lock_guard a(rig.autopilot.mu);
+  ASSERT_GE(rig.autopilot.commands.size(), 2u);
+  EXPECT_EQ(rig.autopilot.commands[0].command, 511);
+  EXPECT_EQ(rig.autopilot.commands[0].param[0], 32.0f);
+  EXPECT_EQ(rig.autopilot.commands[1].param[0], 31.0f);
+  EXPECT_EQ(rig.input->pose().stats().streams_accepted, rig.autopilot.commands.size());
+}
+
+TEST(Companion, AnAutopilotThatRefusesToStreamIsAskedOnceAndItsAnswerKept) {
+  Rig rig(mav::Flavour::kPx4, {}, false, uint8_t{3});  // MAV_RESULT_UNSUPPORTED
+  ASSERT_TRUE(eventually([&] { return !rig.input->pose().refusal().empty(); }, 10s));
+  EXPECT_EQ(rig.input->pose().refusal(), "MAV_RESULT_UNSUPPORTED");
+  std::this_thread::sleep_for(1s);  // three request intervals
+  std::lock_guard a(rig.autopilot.mu);
+  EXPECT_EQ(rig.autopilot.commands.size(), 2u);
+  EXPECT_TRUE(rig.autopilot.targets.empty());
 }
 
 }  // namespace

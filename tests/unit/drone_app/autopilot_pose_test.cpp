@@ -246,5 +246,47 @@ TEST(AutopilotPose, OtherSendersBrokenValuesAndLonePositionsAreCountedNotTaken) 
   EXPECT_EQ(ap.stats().refused, 2u);
 }
 
+TEST(AutopilotPose, WhileNoPoseComesTheStreamsAreAskedForUntilRefused) {
+  Listening ap;
+  // Not before request_every_s (2 s) without a pose.
+  EXPECT_TRUE(ap.ap.stream_requests(1'000'000'000, 1).empty());
+  EXPECT_TRUE(ap.ap.stream_requests(2'900'000'000, 1).empty());
+  const auto asked = ap.ap.stream_requests(3'000'000'000, 1);
+  ASSERT_EQ(asked.size(), 2u);
+  EXPECT_EQ(asked[0].command, 511);     // MAV_CMD_SET_MESSAGE_INTERVAL
+  EXPECT_EQ(asked[0].param[0], 32.0f);  // LOCAL_POSITION_NED, every 33333 us
+  EXPECT_NEAR(asked[0].param[1], 33333.3f, 0.1f);
+  EXPECT_EQ(asked[1].param[0], 31.0f);  // ATTITUDE_QUATERNION, every 20000 us
+  EXPECT_EQ(asked[1].param[1], 20000.0f);
+  EXPECT_EQ(asked[1].target_system, 1);
+  EXPECT_EQ(asked[1].target_component, 1);
+  // Then again only after the interval.
+  EXPECT_TRUE(ap.ap.stream_requests(4'000'000'000, 1).empty());
+  EXPECT_EQ(ap.ap.stream_requests(5'000'000'000, 1).size(), 2u);
+  // Poses coming: nothing asked while they do.
+  ap.receive(
+      node_writes(json::array({attitude(100, yaw(0)), position(100, {0, 0, -1}, {0, 0, 0})})),
+      5'500'000'000);
+  EXPECT_TRUE(ap.ap.stream_requests(7'400'000'000, 1).empty());
+  // Gone again; the autopilot, asked, says it cannot (ArduPilot with the message left out of
+  // its build, say): said, and not asked again.
+  EXPECT_EQ(ap.ap.stream_requests(7'600'000'000, 1).size(), 2u);
+  const json unsupported = {
+      {"sysid", 1},
+      {"compid", 1},
+      {"name", "COMMAND_ACK"},
+      {"fields",
+       {{"command", 511}, {"result", 3}, {"target_system", 1}, {"target_component", 191}}}};
+  const json accepted = {{"sysid", 1},
+                         {"compid", 1},
+                         {"name", "COMMAND_ACK"},
+                         {"fields", {{"command", 511}, {"result", 0}}}};
+  ap.receive(node_writes(json::array({accepted, unsupported})), 7'700'000'000);
+  EXPECT_EQ(ap.stats().streams_accepted, 1u);
+  EXPECT_EQ(ap.ap.refusal(), "MAV_RESULT_UNSUPPORTED");
+  EXPECT_TRUE(ap.ap.stream_requests(20'000'000'000, 1).empty());
+  EXPECT_EQ(ap.stats().stream_requests, 6u);
+}
+
 }  // namespace
 }  // namespace alight::drone_app

@@ -95,7 +95,14 @@ TEST(MavlinkInterop, NodeMavlinkReadsEveryFieldOfEveryMessageWeWrite) {
   o.reset_counter = 3;
   o.estimator_type = 4;
   o.quality = -1;
-  const std::vector<Message> sent = {h, ts, a, l, t, o};
+  CommandLong c;
+  c.param = {31, 20000, -1.5f, 0.25f, 5, 6, 7};
+  c.command = 511;
+  c.target_system = 1;
+  c.target_component = 1;
+  c.confirmation = 2;
+  CommandAck k{511, 3, 90, -123456, 7, 191};
+  const std::vector<Message> sent = {h, ts, a, l, t, o, c, k};
   std::vector<uint8_t> bytes;
   for (size_t k = 0; k < sent.size(); ++k)
     append_message(sent[k], static_cast<uint8_t>(200 + k), 7, 191, bytes);
@@ -156,6 +163,19 @@ TEST(MavlinkInterop, NodeMavlinkReadsEveryFieldOfEveryMessageWeWrite) {
   EXPECT_EQ(F(5)["reset_counter"], 3);
   EXPECT_EQ(F(5)["estimator_type"], 4);
   EXPECT_EQ(F(5)["quality"], -1);
+  expect_floats(json::array({F(6)["param1"], F(6)["param2"], F(6)["param3"], F(6)["param4"],
+                             F(6)["param5"], F(6)["param6"], F(6)["param7"]}),
+                {31, 20000, -1.5f, 0.25f, 5, 6, 7}, "command_long");
+  EXPECT_EQ(F(6)["command"], 511);
+  EXPECT_EQ(F(6)["target_system"], 1);
+  EXPECT_EQ(F(6)["target_component"], 1);
+  EXPECT_EQ(F(6)["confirmation"], 2);
+  EXPECT_EQ(F(7)["command"], 511);
+  EXPECT_EQ(F(7)["result"], 3);
+  EXPECT_EQ(F(7)["progress"], 90);
+  EXPECT_EQ(F(7)["result_param2"], -123456);
+  EXPECT_EQ(F(7)["target_system"], 7);
+  EXPECT_EQ(F(7)["target_component"], 191);
 }
 
 // Signed frames: node-mavlink finds each signature right for the key (and wrong for another),

@@ -1,0 +1,45 @@
+#include "drone_app/platform/companion/autopilot_pose_input.hpp"
+
+#include <chrono>
+
+namespace alight::drone_app::companion {
+
+namespace mav = protocol::mavlink;
+
+AutopilotPoseInput::AutopilotPoseInput(boost::asio::io_context& io, mav::MavlinkPort& port,
+                                       CompanionRunner& runner, const common::Clock& clock,
+                                       const AutopilotPoseConfig& config, uint8_t system_id)
+    : port_(port),
+      runner_(runner),
+      pose_(config),
+      clock_(clock),
+      system_id_(system_id),
+      timer_(io) {
+  port_.listen([this](const mav::Frame& f, const mav::Message& m, int64_t now_ns) {
+    const bool used = pose_.on_frame(f, m, now_ns, port_.link().autopilot_clock());
+    for (const auto& p : pose_.take()) runner_.on_pose(p);
+    return used;
+  });
+}
+
+void AutopilotPoseInput::start() {
+  running_ = true;
+  tick();
+}
+
+void AutopilotPoseInput::stop() {
+  running_ = false;
+  timer_.cancel();
+}
+
+void AutopilotPoseInput::tick() {
+  if (!running_) return;
+  for (const auto& c : pose_.stream_requests(clock_.now().count(), system_id_))
+    port_.send_message(c);
+  timer_.expires_after(std::chrono::milliseconds(250));
+  timer_.async_wait([this](const boost::system::error_code& ec) {
+    if (!ec) tick();
+  });
+}
+
+}  // namespace alight::drone_app::companion

@@ -1,0 +1,38 @@
+#pragma once
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <cstdint>
+
+#include "drone_app/autopilot_pose.hpp"
+#include "drone_app/platform/companion/companion_runner.hpp"
+#include "protocol/mavlink/mavlink_port.hpp"
+
+namespace alight::drone_app::companion {
+
+// The drone's pose from its autopilot, on the companion's MAVLink port: the frames the port
+// hears go to AutopilotPose and its poses to the runner, and while none comes the streams it
+// needs are asked for (AutopilotPose::stream_requests, looked at four times a second). On the
+// io_context's thread, the port's; made before the port starts, since it listens on it.
+class AutopilotPoseInput {
+ public:
+  AutopilotPoseInput(boost::asio::io_context& io, protocol::mavlink::MavlinkPort& port,
+                     CompanionRunner& runner, const common::Clock& clock,
+                     const AutopilotPoseConfig& config, uint8_t system_id);
+  void start();
+  void stop();
+  const AutopilotPose& pose() const { return pose_; }
+
+ private:
+  void tick();
+
+  protocol::mavlink::MavlinkPort& port_;
+  CompanionRunner& runner_;
+  AutopilotPose pose_;
+  const common::Clock& clock_;
+  uint8_t system_id_;
+  boost::asio::steady_timer timer_;
+  bool running_ = false;
+};
+
+}  // namespace alight::drone_app::companion
