@@ -636,8 +636,10 @@ int main(int argc, char** argv) {
                   protocol::client_param_table().describe().c_str(), drone_app::mission_param_table().describe().c_str(),
                   protocol::vrpn::mocap_param_table().describe().c_str(),
                   drone_app::control::control_param_table().describe().c_str());
-      std::printf("%s%s", drone_app::runner_param_table().describe().c_str(),
-                  drone_app::ardrone2::ardrone2_param_table().describe().c_str());
+      std::printf("%s%s%s%s", drone_app::runner_param_table().describe().c_str(),
+                  drone_app::ardrone2::ardrone2_param_table().describe().c_str(),
+                  drone_app::companion::companion_param_table().describe().c_str(),
+                  protocol::mavlink::mavlink_param_table().describe().c_str());
 #ifdef ALIGHT_HAVE_SIM
       std::printf("%s", sim::describe_scenario_params().c_str());
 #endif

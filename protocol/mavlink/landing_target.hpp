@@ -8,7 +8,7 @@
 #include "protocol/mavlink/messages.hpp"
 #include "protocol/messages.hpp"
 
-// The station's answer as the LANDING_TARGET an autopilot's precision landing takes, in the
+// The ground station's answer as the LANDING_TARGET an autopilot's precision landing takes, in the
 // form each autopilot's own source reads it:
 //  - PX4 (src/modules/mavlink/mavlink_receiver.cpp) takes only position_valid = 1 in
 //    MAV_FRAME_LOCAL_NED, as the target's absolute position in its local frame (x_abs, y_abs,

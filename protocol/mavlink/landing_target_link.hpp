@@ -29,7 +29,7 @@ struct LinkConfig {
   std::optional<protocol::mavlink::SigningKey> key;  // signs every frame, accepts only signed ones
 };
 
-// Both of the station's clocks at one instant: the steady one, which every stamp and TIMESYNC
+// Both of the sender's clocks at one instant: the steady one, which every stamp and TIMESYNC
 // answer is on, and the system's, from which signing timestamps are made.
 struct Instant {
   int64_t steady_ns = 0;

@@ -24,7 +24,7 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
         .add("system_id", &MavlinkConfig::system_id, 1, "",
              "the drone's MAVLink system id (its autopilot's)", {1, 255})
         .add("component_id", &MavlinkConfig::component_id, 191, "",
-             "the station's component id (191: MAV_COMP_ID_ONBOARD_COMPUTER)", {1, 255})
+             "the sender's component id (191: MAV_COMP_ID_ONBOARD_COMPUTER)", {1, 255})
         .add("autopilot_component_id", &MavlinkConfig::autopilot_component_id, 1, "",
              "the autopilot's component id, where TIMESYNC requests go", {1, 255})
         .add("world_yaw_deg", &MavlinkConfig::world_yaw_deg, 0.0, "deg",

@@ -7,8 +7,8 @@
 
 namespace alight::protocol::mavlink {
 
-// The "mavlink" section of ground_station's configuration: where its LANDING_TARGETs go, and
-// in which autopilot's form.
+// The "mavlink" section of ground_station's configuration, and of drone_app's on a companion
+// computer: where the LANDING_TARGETs go, and in which autopilot's form.
 struct MavlinkConfig {
   std::string output;  // "" (none), or an OutputAddress as text
   Flavour flavour = Flavour::kPx4;
