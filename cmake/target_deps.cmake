@@ -1,13 +1,14 @@
 # Dependencies of a cross build, as imported targets under the names the host build's
 # find_package calls give, so the rest of the tree does not know which build it is in.
-# Static archives come from Debian's armhf -dev packages unpacked by toolchain/fetch-target-deps;
-# spdlog and fmt are used header-only (Debian ships them for armhf as shared libraries only).
-if(NOT EXISTS "${ALIGHT_TARGET_DEPS}/usr/lib/arm-linux-gnueabihf/libyaml-cpp.a")
+# Static archives come from Debian's armhf or arm64 -dev packages unpacked by
+# toolchain/fetch-target-deps (the toolchain file names the triplet); spdlog and fmt are used
+# header-only (Debian ships them for those architectures as shared libraries only).
+if(NOT EXISTS "${ALIGHT_TARGET_DEPS}/usr/lib/${ALIGHT_TARGET_TRIPLET}/libyaml-cpp.a")
   message(FATAL_ERROR "no target libraries in ALIGHT_TARGET_DEPS='${ALIGHT_TARGET_DEPS}': "
                       "run ./alight cross (it runs toolchain/fetch-target-deps)")
 endif()
 set(_alight_dep_include "${ALIGHT_TARGET_DEPS}/usr/include")
-set(_alight_dep_lib "${ALIGHT_TARGET_DEPS}/usr/lib/arm-linux-gnueabihf")
+set(_alight_dep_lib "${ALIGHT_TARGET_DEPS}/usr/lib/${ALIGHT_TARGET_TRIPLET}")
 
 function(alight_static_dep name archive)
   add_library(${name} STATIC IMPORTED GLOBAL)

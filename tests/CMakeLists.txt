@@ -62,6 +62,15 @@ if(CMAKE_CROSSCOMPILING AND ALIGHT_QEMU_ARM)
   set_tests_properties(syscall_audit.rejects_accept4 PROPERTIES
     PASS_REGULAR_EXPRESSION "FAIL: syscall_probe: accept4 \\(Linux 2.6.36\\) has no fallback")
 endif()
+# The cross-built binary itself, under the emulator: the companion platform reads its shipped
+# configuration and stops at the missing camera, saying so.
+if(CMAKE_CROSSCOMPILING)
+  add_test(NAME drone_app.companion_reads_its_config_and_names_a_missing_camera
+    COMMAND drone_app --platform companion --set companion.camera_device=/no/video9
+            --set mavlink.output=udp://127.0.0.1:14540)
+  set_tests_properties(drone_app.companion_reads_its_config_and_names_a_missing_camera PROPERTIES
+    PASS_REGULAR_EXPRESSION "companion: camera: /no/video9: open: No such file or directory")
+endif()
 if(ALIGHT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()

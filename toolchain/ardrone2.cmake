@@ -4,6 +4,7 @@
 # packages, unpacked by toolchain/fetch-target-deps into ALIGHT_TARGET_DEPS (cmake/target_deps.cmake).
 set(CMAKE_SYSTEM_NAME Linux)
 set(CMAKE_SYSTEM_PROCESSOR armv7l)
+set(ALIGHT_TARGET_TRIPLET arm-linux-gnueabihf)
 
 set(CMAKE_CXX_COMPILER arm-linux-gnueabihf-g++)
 set(CMAKE_C_COMPILER arm-linux-gnueabihf-gcc)
