@@ -7,6 +7,7 @@ add_library(alight_common
   coordinated_turn.cpp
   csv_field.cpp
   fixed_rate_loop.cpp
+  frame_check.cpp
   histogram.cpp
   logging.cpp
   marker_layout.cpp

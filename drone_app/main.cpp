@@ -19,6 +19,7 @@
 #include "common/camera_config.hpp"
 #include "common/cli.hpp"
 #include "common/config.hpp"
+#include "common/frame_check.hpp"
 #include "common/logging.hpp"
 #include "common/service_loop.hpp"
 #include "common/shipped_files.hpp"
@@ -281,6 +282,8 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
   asio::io_context io;
   mav::MavlinkPort autopilot(io, link_cfg, clock);
   cp::CompanionRunner* runner_ptr = nullptr;
+  // With the mocap too, the autopilot's poses are checked against it (on the io thread).
+  common::FrameCheck frame_check;
   std::unique_ptr<protocol::vrpn::MocapClient> mocap_client;
   if (mocap.enabled) {
     auto bodies = {*protocol::vrpn::parse_body_spec(mocap.drone_body),
@@ -292,9 +295,10 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
           if (record) record(p);
           if (p.body == 1) {
             runner_ptr->on_target_pose(drone_app::to_pose_sample(p));
-          } else if (comp.pose == cp::PoseInput::kMocap) {
-            runner_ptr->on_pose(drone_app::to_pose_sample(p));
+            return;
           }
+          frame_check.mocap(p.receive_time_ns, p.p_world, p.q_world_body);
+          if (comp.pose == cp::PoseInput::kMocap) runner_ptr->on_pose(drone_app::to_pose_sample(p));
         });
   }
   protocol::LinkClient::Handlers h;
@@ -318,14 +322,19 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
                                       comp.camera_position_m[2]);
   cp::CompanionRunner runner_(camera, link, autopilot, params);
   runner_ptr = &runner_;
-  std::unique_ptr<cp::AutopilotPoseInput> pose_input;
-  if (comp.pose == cp::PoseInput::kAutopilot) {
-    drone_app::AutopilotPoseConfig pc;
-    pc.autopilot_component_id = static_cast<uint8_t>(mavlink.autopilot_component_id);
-    pc.world_yaw_deg = mavlink.world_yaw_deg;
-    pose_input = std::make_unique<cp::AutopilotPoseInput>(io, autopilot, runner_, clock, pc,
-                                                          static_cast<uint8_t>(mavlink.system_id));
-  }
+  // The autopilot's poses: the images' (companion.pose: autopilot; then its streams are asked
+  // for where they do not come), and what the mocap is checked against where both come.
+  drone_app::AutopilotPoseConfig pc;
+  pc.autopilot_component_id = static_cast<uint8_t>(mavlink.autopilot_component_id);
+  pc.world_yaw_deg = mavlink.world_yaw_deg;
+  const bool pose_from_autopilot = comp.pose == cp::PoseInput::kAutopilot;
+  cp::AutopilotPoseInput pose_input(
+      io, autopilot, clock, pc, static_cast<uint8_t>(mavlink.system_id),
+      [&](const drone_app::hal::PoseSample& s) {
+        frame_check.autopilot(s.time_ns, s.p_world_body, s.q_world_body);
+        if (pose_from_autopilot) runner_ptr->on_pose(s);
+      },
+      pose_from_autopilot);
   if (const auto ec = autopilot.start(*mav::parse_output(mavlink.output))) {
     spdlog::critical("companion: cannot open the autopilot's link {}: {}", mavlink.output,
                      ec.message());
@@ -339,7 +348,7 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
       link_params.host, link_params.port);
   runner_.start();
   link.start();
-  if (pose_input) pose_input->start();
+  pose_input.start();
   if (mocap_client) mocap_client->start();
   common::run_until_signal(
       io, std::chrono::seconds(1),
@@ -347,16 +356,27 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
         const auto s = runner_.stats();
         const auto last = runner_.last_pose_ns();
         const double pose_age_s = last ? common::to_seconds(clock.now() - common::Nanos(last)) : -1;
+        const auto frames = frame_check.agreement();
         spdlog::info(
             "status: link {}, {} images sent ({} without a pose, {} dropped by the camera), {} "
-            "answers; {}; "
-            "pose {}",
+            "answers; {}; pose {}{}",
             link.connected() ? "up" : "down", s.frames_sent, s.frames_without_pose,
             camera.dropped(), s.answers, autopilot.status(),
             pose_age_s < 0 ? std::string("never received")
-                           : fmt::format("{:.2f} s old", pose_age_s));
-        if (pose_input && (pose_age_s < 0 || pose_age_s > 0.5)) {
-          const auto& ap = pose_input->pose();
+                           : fmt::format("{:.2f} s old", pose_age_s),
+            mocap_client ? "; the autopilot's frame and the mocap's " + frames.text()
+                         : std::string());
+        // The mistake that sends a PX4 vehicle to the wrong place: said every second it lasts.
+        if (frames.known && !frames.agree) {
+          spdlog::warn(
+              "companion: the autopilot's local frame is not the mocap's ({}): PX4 flies to a "
+              "LANDING_TARGET's position in its own frame, so it would land that far off. Feed "
+              "the mocap to its estimator in the world's axes and origin, or set "
+              "mavlink.world_yaw_deg",
+              frames.text());
+        }
+        if (pose_from_autopilot && (pose_age_s < 0 || pose_age_s > 0.5)) {
+          const auto& ap = pose_input.pose();
           const std::string asked =
               !ap.refusal().empty() ? "it refused to stream them when asked (" + ap.refusal() + ")"
               : ap.stats().stream_requests
@@ -381,7 +401,7 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
         camera.stop();
         runner_.stop();
         link.stop();
-        if (pose_input) pose_input->stop();
+        pose_input.stop();
         autopilot.stop();
         if (mocap_client) mocap_client->stop();
       });

@@ -8,6 +8,7 @@
 #include <unsupported/Eigen/NonLinearOptimization>
 #include <unsupported/Eigen/NumericalDiff>
 
+#include "common/median.hpp"
 #include "common/quaternion.hpp"
 
 namespace alight::ground_station::rig {
@@ -290,10 +291,7 @@ std::variant<RigSolution, Refusal> calibrate(const common::CameraModel& camera,
   Params x = solve(full, best);
   // A view fitting far worse than the others is a wrong detection: dropped, once.
   const auto errors = view_errors(full, x);
-  std::vector<double> sorted = errors;
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2),
-                   sorted.end());
-  const double limit = std::max(1.0, 3 * sorted[sorted.size() / 2]);
+  const double limit = std::max(1.0, 3 * common::median(errors));
   std::vector<const View*> kept;
   for (size_t i = 0; i < usable.size(); ++i) {
     if (errors[i] <= limit) kept.push_back(usable[i]);

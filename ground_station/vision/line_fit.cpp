@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/median.hpp"
+
 namespace alight::ground_station::vision {
 
 namespace {
@@ -36,9 +38,7 @@ cv::Vec4f median_line(const std::vector<cv::Point2f>& points, const cv::Point2f&
   std::vector<float> across;
   across.reserve(points.size());
   for (const auto& p : points) across.push_back(p.dot(normal));
-  const auto mid = across.begin() + static_cast<std::ptrdiff_t>(across.size() / 2);
-  std::nth_element(across.begin(), mid, across.end());
-  const cv::Point2f on = normal * *mid;
+  const cv::Point2f on = normal * common::median(std::move(across));
   return {dir.x, dir.y, on.x, on.y};
 }
 

@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "common/median.hpp"
 #include "ground_station/vision/line_fit.hpp"
 #include "ground_station/vision/marker_reader.hpp"
 
@@ -478,9 +479,7 @@ bool MarkerDetector::refine_edges(const cv::Mat& gray, DetectedMarker& m, float 
       for (const auto& e : edge)
         off.push_back(
             std::abs((e.x - lines[k][2]) * lines[k][1] - (e.y - lines[k][3]) * lines[k][0]));
-      std::nth_element(off.begin(), off.begin() + static_cast<std::ptrdiff_t>(off.size() / 2),
-                       off.end());
-      if (off[off.size() / 2] > 1.0f) return false;
+      if (common::median(std::move(off)) > 1.0f) return false;
     }
   }
   std::array<cv::Point2f, 4> refined;

@@ -213,7 +213,8 @@ struct Rig {
     runner = std::make_unique<CompanionRunner>(camera, *client, *port, params);
     AutopilotPoseConfig pc;
     pc.request_every_s = 0.3;
-    input = std::make_unique<AutopilotPoseInput>(dio, *port, *runner, clock, pc, 1);
+    input = std::make_unique<AutopilotPoseInput>(
+        dio, *port, clock, pc, 1, [this](const hal::PoseSample& s) { runner->on_pose(s); }, true);
     EXPECT_FALSE(port->start(mav::UdpAddress{"127.0.0.1", autopilot.port()}));
     client->start();
     runner->start();

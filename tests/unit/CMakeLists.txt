@@ -7,6 +7,7 @@ alight_test(common_test
     common/logging_test.cpp
     common/config_path_test.cpp
     common/csv_field_test.cpp
+    common/frame_check_test.cpp
   LIBS alight::common)
 
 alight_test(protocol_test

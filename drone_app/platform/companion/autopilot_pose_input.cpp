@@ -7,23 +7,25 @@ namespace alight::drone_app::companion {
 namespace mav = protocol::mavlink;
 
 AutopilotPoseInput::AutopilotPoseInput(boost::asio::io_context& io, mav::MavlinkPort& port,
-                                       CompanionRunner& runner, const common::Clock& clock,
-                                       const AutopilotPoseConfig& config, uint8_t system_id)
+                                       const common::Clock& clock,
+                                       const AutopilotPoseConfig& config, uint8_t system_id,
+                                       OnPose on_pose, bool ask_for_streams)
     : port_(port),
-      runner_(runner),
+      on_pose_(std::move(on_pose)),
+      ask_for_streams_(ask_for_streams),
       pose_(config),
       clock_(clock),
       system_id_(system_id),
       timer_(io) {
   port_.listen([this](const mav::Frame& f, const mav::Message& m, int64_t now_ns) {
     const bool used = pose_.on_frame(f, m, now_ns, port_.link().autopilot_clock());
-    for (const auto& p : pose_.take()) runner_.on_pose(p);
+    for (const auto& p : pose_.take()) on_pose_(p);
     return used;
   });
 }
 
 void AutopilotPoseInput::start() {
-  running_ = true;
+  running_ = ask_for_streams_;
   tick();
 }
 

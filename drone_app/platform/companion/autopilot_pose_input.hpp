@@ -3,22 +3,24 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <cstdint>
+#include <functional>
 
 #include "drone_app/autopilot_pose.hpp"
-#include "drone_app/platform/companion/companion_runner.hpp"
 #include "protocol/mavlink/mavlink_port.hpp"
 
 namespace alight::drone_app::companion {
 
 // The drone's pose from its autopilot, on the companion's MAVLink port: the frames the port
-// hears go to AutopilotPose and its poses to the runner, and while none comes the streams it
-// needs are asked for (AutopilotPose::stream_requests, looked at four times a second). On the
-// io_context's thread, the port's; made before the port starts, since it listens on it.
+// hears go to AutopilotPose and its poses to on_pose, and, where asked, while none comes the
+// streams it needs are asked for (AutopilotPose::stream_requests, looked at four times a
+// second). On the io_context's thread, the port's; made before the port starts, since it
+// listens on it.
 class AutopilotPoseInput {
  public:
+  using OnPose = std::function<void(const hal::PoseSample&)>;
   AutopilotPoseInput(boost::asio::io_context& io, protocol::mavlink::MavlinkPort& port,
-                     CompanionRunner& runner, const common::Clock& clock,
-                     const AutopilotPoseConfig& config, uint8_t system_id);
+                     const common::Clock& clock, const AutopilotPoseConfig& config,
+                     uint8_t system_id, OnPose on_pose, bool ask_for_streams);
   void start();
   void stop();
   const AutopilotPose& pose() const { return pose_; }
@@ -27,7 +29,8 @@ class AutopilotPoseInput {
   void tick();
 
   protocol::mavlink::MavlinkPort& port_;
-  CompanionRunner& runner_;
+  OnPose on_pose_;
+  bool ask_for_streams_;
   AutopilotPose pose_;
   const common::Clock& clock_;
   uint8_t system_id_;

@@ -1,0 +1,62 @@
+#include "common/frame_check.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "common/median.hpp"
+#include "common/quaternion.hpp"
+
+namespace alight::common {
+
+std::string FrameAgreement::text() const {
+  char buf[160];
+  if (!known) {
+    std::snprintf(buf, sizeof buf, "not known yet (%zu poses of both)", pairs);
+  } else {
+    std::snprintf(buf, sizeof buf,
+                  "%.2f m (x %+.2f, y %+.2f, z %+.2f) and %.0f deg apart over %zu poses",
+                  offset_m.norm(), offset_m.x(), offset_m.y(), offset_m.z(), yaw_deg, pairs);
+  }
+  return buf;
+}
+
+void FrameCheck::mocap(int64_t t_ns, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  if (!mocap_.empty() && t_ns <= mocap_.back().t_ns) return;
+  mocap_.push_back({t_ns, p, yaw_of(q)});
+  const int64_t keep = static_cast<int64_t>(config_.window_s * 1e9);
+  while (mocap_.front().t_ns < t_ns - keep) mocap_.pop_front();
+}
+
+void FrameCheck::autopilot(int64_t t_ns, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
+  const Sample* nearest = nullptr;
+  for (const auto& s : mocap_) {
+    if (!nearest || std::abs(s.t_ns - t_ns) < std::abs(nearest->t_ns - t_ns)) nearest = &s;
+  }
+  if (!nearest ||
+      std::abs(nearest->t_ns - t_ns) > static_cast<int64_t>(config_.max_pair_gap_s * 1e9))
+    return;
+  pairs_.push_back({t_ns, p - nearest->p, wrap_angle(yaw_of(q) - nearest->yaw)});
+  const int64_t keep = static_cast<int64_t>(config_.window_s * 1e9);
+  while (pairs_.front().t_ns < t_ns - keep) pairs_.pop_front();
+}
+
+FrameAgreement FrameCheck::agreement() const {
+  FrameAgreement a;
+  a.pairs = pairs_.size();
+  if (pairs_.size() < config_.min_pairs) return a;
+  std::vector<double> dx, dy, dz, dyaw;
+  for (const auto& p : pairs_) {
+    dx.push_back(p.dp.x());
+    dy.push_back(p.dp.y());
+    dz.push_back(p.dp.z());
+    dyaw.push_back(p.dyaw);
+  }
+  a.offset_m = Eigen::Vector3d(median(std::move(dx)), median(std::move(dy)), median(std::move(dz)));
+  a.yaw_deg = median(std::move(dyaw)) * 180 / M_PI;
+  a.known = true;
+  a.agree = a.offset_m.norm() <= config_.max_offset_m && std::abs(a.yaw_deg) <= config_.max_yaw_deg;
+  return a;
+}
+
+}  // namespace alight::common
