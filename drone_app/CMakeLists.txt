@@ -1,5 +1,4 @@
 add_library(alight_drone
-  autopilot_pose.cpp
   drone_params.cpp
   mission_params.cpp
   control/attitude_estimator.cpp

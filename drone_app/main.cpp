@@ -324,7 +324,7 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
   runner_ptr = &runner_;
   // The autopilot's poses: the images' (companion.pose: autopilot; then its streams are asked
   // for where they do not come), and what the mocap is checked against where both come.
-  drone_app::AutopilotPoseConfig pc;
+  mav::AutopilotPoseConfig pc;
   pc.autopilot_component_id = static_cast<uint8_t>(mavlink.autopilot_component_id);
   pc.world_yaw_deg = mavlink.world_yaw_deg;
   const bool pose_from_autopilot = comp.pose == cp::PoseInput::kAutopilot;

@@ -21,6 +21,7 @@
 
 #include "common/cli.hpp"
 #include "common/config.hpp"
+#include "common/frame_check.hpp"
 #include "common/histogram.hpp"
 #include "common/log_limiter.hpp"
 #include "common/logging.hpp"
@@ -50,6 +51,7 @@
 #include "protocol/auth.hpp"
 #include "protocol/link/link_server.hpp"
 #include "protocol/log/recorder.hpp"
+#include "protocol/mavlink/autopilot_pose.hpp"
 #include "protocol/mavlink/mavlink_port.hpp"
 #include "protocol/vrpn/mocap_client.hpp"
 #include "protocol/vrpn/mocap_params.hpp"
@@ -142,8 +144,20 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
   // Each answer as a LANDING_TARGET to an autopilot, where asked.
   namespace mav = protocol::mavlink;
   std::unique_ptr<mav::MavlinkPort> mavlink;
+  // Where the autopilot streams its pose to the station too, it is checked against the images'
+  // (the mocap's): a local frame that is not the mocap's sends PX4 to the wrong place. A radio
+  // link may carry a position a second: a window of 10 s.
+  mav::AutopilotPose autopilot_pose(
+      {static_cast<uint8_t>(setup.mavlink.autopilot_component_id), setup.mavlink.world_yaw_deg});
+  common::FrameCheck frame_check({.window_s = 10, .min_pairs = 10});
   if (!setup.mavlink.output.empty()) {
     mavlink = std::make_unique<mav::MavlinkPort>(io, mav::link_config(setup.mavlink), clock);
+    mavlink->listen([&](const mav::Frame& f, const mav::Message& m, int64_t now_ns) {
+      const bool used = autopilot_pose.on_frame(f, m, now_ns, mavlink->link().autopilot_clock());
+      for (const auto& s : autopilot_pose.take())
+        frame_check.autopilot(s.time_ns, s.p_world_body, s.q_world_body);
+      return used;
+    });
     if (const auto ec = mavlink->start(*protocol::mavlink::parse_output(setup.mavlink.output))) {
       spdlog::critical("cannot send MAVLink to {}: {}", setup.mavlink.output, ec.message());
       return 1;
@@ -151,7 +165,19 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
     spdlog::info("{}", mav::describe(setup.mavlink));
   }
   const auto mavlink_status = [&]() -> std::string {
-    return mavlink ? ", " + mavlink->status() : std::string();
+    if (!mavlink) return "";
+    if (!autopilot_pose.stats().poses) return ", " + mavlink->status();
+    return ", " + mavlink->status() + ", its frame and the mocap's " +
+           frame_check.agreement().text();
+  };
+  const auto warn_frames = [&] {
+    if (const auto a = frame_check.agreement(); a.known && !a.agree) {
+      spdlog::warn(
+          "MAVLink: the autopilot's local frame is not the mocap's ({}): PX4 flies to a "
+          "LANDING_TARGET's position in its own frame, so it would land that far off. Feed the "
+          "mocap to its estimator in the world's axes and origin, or set mavlink.world_yaw_deg",
+          a.text());
+    }
   };
   auto mocap_status = [&]() -> std::string {
     if (!truth) return "mocap off";
@@ -247,6 +273,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
                                            ? conn->clock_sync().to_local_time(a.capture_time_ns)
                                            : clock.now().count();
             mavlink->send_answer(a, pose, extrinsics.t_body_cam, capture_ns);
+            if (pose) frame_check.mocap(capture_ns, pose->p_world_body, pose->q_world_body);
           });
         },
         observer_for(peer.drone_id));
@@ -429,6 +456,7 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
             mavlink_status();
         // Logged in any case: a terminal's status area leaves these lines to the log file.
         spdlog::info("{}", station_line);
+        warn_frames();
         for (const auto& line : console.drone_lines(clock.now().count())) spdlog::info("status: drone {}", line);
         second = AnswerStats{};
         recorder.flush();

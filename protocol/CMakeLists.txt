@@ -10,6 +10,7 @@ add_library(alight_protocol
   auth.cpp
   log/flight_log.cpp
   log/recorder.cpp
+  mavlink/autopilot_pose.cpp
   mavlink/frame.cpp
   mavlink/landing_target.cpp
   mavlink/landing_target_link.cpp

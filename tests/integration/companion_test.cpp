@@ -211,7 +211,7 @@ struct Rig {
     };
     client = std::make_unique<protocol::LinkClient>(dio, cp, clock, protocol::Hello{}, ch);
     runner = std::make_unique<CompanionRunner>(camera, *client, *port, params);
-    AutopilotPoseConfig pc;
+    mav::AutopilotPoseConfig pc;
     pc.request_every_s = 0.3;
     input = std::make_unique<AutopilotPoseInput>(
         dio, *port, clock, pc, 1, [this](const hal::PoseSample& s) { runner->on_pose(s); }, true);

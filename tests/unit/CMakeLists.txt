@@ -76,8 +76,8 @@ if(ALIGHT_BUILD_GROUND)
     LIBS alight::protocol nlohmann_json::nlohmann_json)
   target_compile_definitions(mavlink_interop_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   alight_test(autopilot_pose_test
-    SOURCES drone_app/autopilot_pose_test.cpp
-    LIBS alight_drone nlohmann_json::nlohmann_json)
+    SOURCES protocol/autopilot_pose_test.cpp
+    LIBS alight::protocol nlohmann_json::nlohmann_json)
   target_compile_definitions(autopilot_pose_test PRIVATE ALIGHT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   alight_test(operator_console_test
     SOURCES ground_station/operator_console_test.cpp ground_station/drone_sessions_test.cpp

@@ -8,7 +8,7 @@ namespace mav = protocol::mavlink;
 
 AutopilotPoseInput::AutopilotPoseInput(boost::asio::io_context& io, mav::MavlinkPort& port,
                                        const common::Clock& clock,
-                                       const AutopilotPoseConfig& config, uint8_t system_id,
+                                       const mav::AutopilotPoseConfig& config, uint8_t system_id,
                                        OnPose on_pose, bool ask_for_streams)
     : port_(port),
       on_pose_(std::move(on_pose)),
@@ -19,7 +19,8 @@ AutopilotPoseInput::AutopilotPoseInput(boost::asio::io_context& io, mav::Mavlink
       timer_(io) {
   port_.listen([this](const mav::Frame& f, const mav::Message& m, int64_t now_ns) {
     const bool used = pose_.on_frame(f, m, now_ns, port_.link().autopilot_clock());
-    for (const auto& p : pose_.take()) on_pose_(p);
+    for (const auto& p : pose_.take())
+      on_pose_(hal::PoseSample{p.time_ns, p.p_world_body, p.q_world_body, p.v_world_body, true});
     return used;
   });
 }

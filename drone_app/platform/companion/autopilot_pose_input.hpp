@@ -5,7 +5,8 @@
 #include <cstdint>
 #include <functional>
 
-#include "drone_app/autopilot_pose.hpp"
+#include "drone_app/hal/hal.hpp"
+#include "protocol/mavlink/autopilot_pose.hpp"
 #include "protocol/mavlink/mavlink_port.hpp"
 
 namespace alight::drone_app::companion {
@@ -19,11 +20,12 @@ class AutopilotPoseInput {
  public:
   using OnPose = std::function<void(const hal::PoseSample&)>;
   AutopilotPoseInput(boost::asio::io_context& io, protocol::mavlink::MavlinkPort& port,
-                     const common::Clock& clock, const AutopilotPoseConfig& config,
-                     uint8_t system_id, OnPose on_pose, bool ask_for_streams);
+                     const common::Clock& clock,
+                     const protocol::mavlink::AutopilotPoseConfig& config, uint8_t system_id,
+                     OnPose on_pose, bool ask_for_streams);
   void start();
   void stop();
-  const AutopilotPose& pose() const { return pose_; }
+  const protocol::mavlink::AutopilotPose& pose() const { return pose_; }
 
  private:
   void tick();
@@ -31,7 +33,7 @@ class AutopilotPoseInput {
   protocol::mavlink::MavlinkPort& port_;
   OnPose on_pose_;
   bool ask_for_streams_;
-  AutopilotPose pose_;
+  protocol::mavlink::AutopilotPose pose_;
   const common::Clock& clock_;
   uint8_t system_id_;
   boost::asio::steady_timer timer_;

@@ -1,13 +1,11 @@
-#include "drone_app/autopilot_pose.hpp"
+#include "protocol/mavlink/autopilot_pose.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <iterator>
 #include <utility>
 
-namespace alight::drone_app {
-
-namespace mav = protocol::mavlink;
+namespace alight::protocol::mavlink {
 
 namespace {
 
@@ -27,7 +25,7 @@ std::string result_name(uint8_t r) {
 // The autopilot's boot time (ns) on our clock; arrival until the clock is known, and never
 // later than arrival: a clock estimate a little off must not put a pose ahead of the moment it
 // came.
-int64_t local_time(int64_t autopilot_ns, int64_t now_ns, const protocol::ClockSync& clock) {
+int64_t local_time(int64_t autopilot_ns, int64_t now_ns, const ClockSync& clock) {
   if (!clock.valid()) return now_ns;
   return std::min(now_ns, clock.to_local_time(autopilot_ns));
 }
@@ -51,17 +49,17 @@ AutopilotPose::AutopilotPose(const AutopilotPoseConfig& config)
       world_from_local_(
           Eigen::AngleAxisd(-config.world_yaw_deg * M_PI / 180, Eigen::Vector3d::UnitZ())) {}
 
-bool AutopilotPose::on_frame(const mav::Frame& f, const mav::Message& m, int64_t now_ns,
-                             const protocol::ClockSync& autopilot_clock) {
+bool AutopilotPose::on_frame(const Frame& f, const Message& m, int64_t now_ns,
+                             const ClockSync& autopilot_clock) {
   if (f.component_id != config_.autopilot_component_id) return false;
   const uint64_t poses = stats_.poses;
-  if (const auto* a = std::get_if<mav::AttitudeQuaternion>(&m)) {
+  if (const auto* a = std::get_if<AttitudeQuaternion>(&m)) {
     on_attitude(*a);
-  } else if (const auto* p = std::get_if<mav::LocalPositionNed>(&m)) {
+  } else if (const auto* p = std::get_if<LocalPositionNed>(&m)) {
     on_position(*p, now_ns, autopilot_clock);
-  } else if (const auto* o = std::get_if<mav::Odometry>(&m)) {
+  } else if (const auto* o = std::get_if<Odometry>(&m)) {
     on_odometry(*o, now_ns, autopilot_clock);
-  } else if (const auto* k = std::get_if<mav::CommandAck>(&m);
+  } else if (const auto* k = std::get_if<CommandAck>(&m);
              k && k->command == kCmdSetMessageInterval) {
     on_ack(*k);
   } else {
@@ -71,10 +69,9 @@ bool AutopilotPose::on_frame(const mav::Frame& f, const mav::Message& m, int64_t
   return true;
 }
 
-std::vector<hal::PoseSample> AutopilotPose::take() { return std::exchange(taken_, {}); }
+std::vector<AutopilotPoseSample> AutopilotPose::take() { return std::exchange(taken_, {}); }
 
-std::vector<mav::CommandLong> AutopilotPose::stream_requests(int64_t now_ns,
-                                                             uint8_t target_system) {
+std::vector<CommandLong> AutopilotPose::stream_requests(int64_t now_ns, uint8_t target_system) {
   if (first_asked_ns_ < 0) first_asked_ns_ = now_ns;
   const int64_t every = static_cast<int64_t>(config_.request_every_s * 1e9);
   const int64_t quiet_since = last_pose_arrival_ns_ >= 0 ? last_pose_arrival_ns_ : first_asked_ns_;
@@ -83,10 +80,10 @@ std::vector<mav::CommandLong> AutopilotPose::stream_requests(int64_t now_ns,
     return {};
   }
   last_request_ns_ = now_ns;
-  std::vector<mav::CommandLong> out;
-  for (const auto [id, hz] : {std::pair{mav::LocalPositionNed::kId, 30.0},
-                              std::pair{mav::AttitudeQuaternion::kId, 50.0}}) {
-    mav::CommandLong c;
+  std::vector<CommandLong> out;
+  for (const auto [id, hz] :
+       {std::pair{LocalPositionNed::kId, 30.0}, std::pair{AttitudeQuaternion::kId, 50.0}}) {
+    CommandLong c;
     c.command = kCmdSetMessageInterval;
     c.param[0] = static_cast<float>(id);
     c.param[1] = static_cast<float>(1e6 / hz);  // the interval, us
@@ -98,7 +95,7 @@ std::vector<mav::CommandLong> AutopilotPose::stream_requests(int64_t now_ns,
   return out;
 }
 
-void AutopilotPose::on_ack(const mav::CommandAck& a) {
+void AutopilotPose::on_ack(const CommandAck& a) {
   constexpr uint8_t kAccepted = 0, kTemporarilyRejected = 1, kInProgress = 5;
   if (a.result == kAccepted) {
     ++stats_.streams_accepted;
@@ -107,7 +104,7 @@ void AutopilotPose::on_ack(const mav::CommandAck& a) {
   }
 }
 
-void AutopilotPose::on_attitude(const mav::AttitudeQuaternion& a) {
+void AutopilotPose::on_attitude(const AttitudeQuaternion& a) {
   const auto q = rotation(a.q1, a.q2, a.q3, a.q4);
   if (!q) {
     ++stats_.refused;
@@ -120,8 +117,7 @@ void AutopilotPose::on_attitude(const mav::AttitudeQuaternion& a) {
   while (attitudes_.front().t_ns < t - kAttitudesKeptNs) attitudes_.pop_front();
 }
 
-void AutopilotPose::on_position(const mav::LocalPositionNed& p, int64_t now_ns,
-                                const protocol::ClockSync& clock) {
+void AutopilotPose::on_position(const LocalPositionNed& p, int64_t now_ns, const ClockSync& clock) {
   if (!finite({p.x, p.y, p.z, p.vx, p.vy, p.vz})) {
     ++stats_.refused;
     return;
@@ -153,8 +149,7 @@ void AutopilotPose::on_position(const mav::LocalPositionNed& p, int64_t now_ns,
       Eigen::Vector3d(p.vx, p.vy, p.vz));
 }
 
-void AutopilotPose::on_odometry(const mav::Odometry& o, int64_t now_ns,
-                                const protocol::ClockSync& clock) {
+void AutopilotPose::on_odometry(const Odometry& o, int64_t now_ns, const ClockSync& clock) {
   const auto q = rotation(o.q[0], o.q[1], o.q[2], o.q[3]);
   const bool velocity_frame_known =
       o.child_frame_id == kFrameBodyFrd || o.child_frame_id == kFrameLocalNed;
@@ -171,12 +166,11 @@ void AutopilotPose::on_odometry(const mav::Odometry& o, int64_t now_ns,
 
 void AutopilotPose::add(int64_t time_ns, const Eigen::Vector3d& p_local,
                         const Eigen::Quaterniond& q_local_body, const Eigen::Vector3d& v_local) {
-  hal::PoseSample s;
+  AutopilotPoseSample s;
   s.time_ns = time_ns;
   s.p_world_body = world_from_local_ * p_local;
   s.q_world_body = (world_from_local_ * q_local_body).normalized();
   s.v_world_body = world_from_local_ * v_local;
-  s.velocity_valid = true;
   // Kept for a taker that is late, not for one that never comes.
   if (taken_.size() >= 256) taken_.erase(taken_.begin());
   taken_.push_back(s);
@@ -184,4 +178,4 @@ void AutopilotPose::add(int64_t time_ns, const Eigen::Vector3d& p_local,
   ++stats_.poses;
 }
 
-}  // namespace alight::drone_app
+}  // namespace alight::protocol::mavlink

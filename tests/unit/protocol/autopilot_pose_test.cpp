@@ -2,7 +2,7 @@
 // npm registry, generated from MAVLink's XML; pinned in tests/tools/package-lock.json) wrote as
 // PX4 streams them, so that no byte the pose is read from is of our own encoder. It listens on
 // the link that carries the LANDING_TARGETs, as the companion wires it.
-#include "drone_app/autopilot_pose.hpp"
+#include "protocol/mavlink/autopilot_pose.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -15,7 +15,7 @@
 #include "../python_reads.hpp"
 #include "protocol/mavlink/landing_target_link.hpp"
 
-namespace alight::drone_app {
+namespace alight::protocol::mavlink {
 namespace {
 
 using nlohmann::json;
@@ -94,8 +94,8 @@ struct Listening {
   std::vector<uint8_t> timesync_request(int64_t now_ns) {
     return link.timesync_request(mav::Instant{now_ns, 0});
   }
-  std::vector<hal::PoseSample> take() { return ap.take(); }
-  std::optional<hal::PoseSample> latest() const { return ap.latest(); }
+  std::vector<AutopilotPoseSample> take() { return ap.take(); }
+  std::optional<AutopilotPoseSample> latest() const { return ap.latest(); }
   bool clock_known() const { return link.autopilot_clock().valid(); }
   const AutopilotPoseStats& stats() const { return ap.stats(); }
 
@@ -122,7 +122,6 @@ TEST(AutopilotPose, EachPositionTakesTheAttitudeOfItsInstant) {
   EXPECT_NEAR(s.p_world_body.y(), -0.5, 1e-6);
   EXPECT_NEAR(s.p_world_body.z(), -1.2, 1e-6);
   EXPECT_NEAR(s.v_world_body.x(), 0.3, 1e-6);
-  EXPECT_TRUE(s.velocity_valid);
   // Three quarters of the way from 0.2 to 0.4 rad.
   EXPECT_NEAR(2 * std::atan2(s.q_world_body.z(), s.q_world_body.w()), 0.35, 1e-5);
   // No TIMESYNC yet: stamped with its arrival.
@@ -289,4 +288,4 @@ TEST(AutopilotPose, WhileNoPoseComesTheStreamsAreAskedForUntilRefused) {
 }
 
 }  // namespace
-}  // namespace alight::drone_app
+}  // namespace alight::protocol::mavlink
