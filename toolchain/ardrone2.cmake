@@ -2,7 +2,7 @@
 # 12's arm-linux-gnueabihf toolchain. Fully static: the drone's BusyBox userland and its old
 # uClibc/glibc offer nothing we can link against. Target libraries come from Debian's armhf
 # packages, unpacked by toolchain/fetch-target-deps into ALIGHT_TARGET_DEPS (cmake/target_deps.cmake).
-set(CMAKE_SYSTEM_NAME Linux)
+include("${CMAKE_CURRENT_LIST_DIR}/static-target.cmake")
 set(CMAKE_SYSTEM_PROCESSOR armv7l)
 set(ALIGHT_TARGET_TRIPLET arm-linux-gnueabihf)
 
@@ -11,15 +11,6 @@ set(CMAKE_C_COMPILER arm-linux-gnueabihf-gcc)
 # -Wno-psabi: GCC notes that passing some structs changed ABI in GCC 7.1; everything here is
 # linked statically from one compiler, so no object built by an older GCC can meet ours.
 set(CMAKE_CXX_FLAGS_INIT "-march=armv7-a -mtune=cortex-a8 -mfpu=neon -mfloat-abi=hard -Wno-psabi")
-set(CMAKE_EXE_LINKER_FLAGS_INIT "-static -pthread")
-
-# Only the unpacked armhf packages may provide libraries; host headers that are the same on every
-# architecture (Boost, Eigen, spdlog, fmt, CLI11) are used from /usr/include.
-set(CMAKE_FIND_ROOT_PATH "${ALIGHT_TARGET_DEPS}")
-set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
-set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
-set(CMAKE_FIND_ROOT_PATH_MODE_PACKAGE ONLY)
-set(CMAKE_FIND_ROOT_PATH_MODE_INCLUDE BOTH)
 
 # Tests run under user-mode QEMU reporting the drone's kernel release, so a code path that checks
 # uname sees what the drone will show it.
