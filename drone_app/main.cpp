@@ -252,9 +252,10 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
   const auto drone = cfg.get(drone_app::drone_param_table());
   const auto link_params = cfg.get(protocol::client_param_table());
   const auto mocap = cfg.get(protocol::vrpn::mocap_param_table());
-  const auto runner = cfg.get(drone_app::runner_param_table());
+  const auto runner_params = cfg.get(drone_app::runner_param_table());
   const auto comp = cfg.get(cp::companion_param_table());
   const auto mavlink = cfg.get(mav::mavlink_param_table());
+  // Read so that a file with the other platforms' sections is taken, and they are checked.
   cfg.get(drone_app::mission_param_table());
   cfg.get(drone_app::ardrone2::ardrone2_param_table());
   cfg.check_all_used();
@@ -314,14 +315,14 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
   protocol::LinkClient link(io, link_params, clock, our_hello(drone), h);
   if (key) link.set_key(*key);
   cp::CompanionParams params;
-  params.jpeg = runner.jpeg;
-  params.jpeg_quality = runner.jpeg_quality;
-  params.pose_at_stamp = runner.pose_at_stamp;
-  params.stamp_offset_s = runner.stamp_offset_s;
+  params.jpeg = runner_params.jpeg;
+  params.jpeg_quality = runner_params.jpeg_quality;
+  params.pose_at_stamp = runner_params.pose_at_stamp;
+  params.stamp_offset_s = runner_params.stamp_offset_s;
   params.t_body_cam = Eigen::Vector3d(comp.camera_position_m[0], comp.camera_position_m[1],
                                       comp.camera_position_m[2]);
-  cp::CompanionRunner runner_(camera, link, autopilot, params);
-  runner_ptr = &runner_;
+  cp::CompanionRunner runner(camera, link, autopilot, params);
+  runner_ptr = &runner;
   // The autopilot's poses: the images' (companion.pose: autopilot; then its streams are asked
   // for where they do not come), and what the mocap is checked against where both come.
   mav::AutopilotPoseConfig pc;
@@ -346,15 +347,15 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
       comp.camera_device, comp.camera_width, comp.camera_height, camera.fps(),
       comp.pose == cp::PoseInput::kAutopilot ? "the autopilot's estimate" : "mocap " + mocap.server,
       link_params.host, link_params.port);
-  runner_.start();
+  runner.start();
   link.start();
   pose_input.start();
   if (mocap_client) mocap_client->start();
   common::run_until_signal(
       io, std::chrono::seconds(1),
       [&] {
-        const auto s = runner_.stats();
-        const auto last = runner_.last_pose_ns();
+        const auto s = runner.stats();
+        const auto last = runner.last_pose_ns();
         const double pose_age_s = last ? common::to_seconds(clock.now() - common::Nanos(last)) : -1;
         const auto frames = frame_check.agreement();
         spdlog::info(
@@ -399,7 +400,7 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
       },
       [&] {
         camera.stop();
-        runner_.stop();
+        runner.stop();
         link.stop();
         pose_input.stop();
         autopilot.stop();

@@ -81,7 +81,7 @@ std::vector<CommandLong> AutopilotPose::stream_requests(int64_t now_ns, uint8_t 
   }
   last_request_ns_ = now_ns;
   std::vector<CommandLong> out;
-  for (const auto [id, hz] :
+  for (const auto& [id, hz] :
        {std::pair{LocalPositionNed::kId, 30.0}, std::pair{AttitudeQuaternion::kId, 50.0}}) {
     CommandLong c;
     c.command = kCmdSetMessageInterval;
