@@ -222,6 +222,7 @@ int run_ardrone2(common::Config& cfg, const std::string& control_file, const com
         const auto s = runner.loop_stats();
         const auto b = battery.latest();
         if (const auto conn = link.connection(); conn && link.connected()) runner.on_link_rtt(conn->stats().last_rtt_ns);
+        if (const auto lost = camera.status(); !lost.empty()) spdlog::warn("ardrone2: {}", lost);
         spdlog::info("status: {}, link {}, loop {:.1f} Hz (p99 jitter {:.0f} us, {} overruns), battery {}{}",
                      drone_app::mission::name(runner.state()), link.connected() ? "up" : "down", s.achieved_rate_hz,
                      s.jitter_p99_ns / 1e3, s.overruns, b ? fmt::format("{:.2f} V", b->volts) : std::string("unknown"),
@@ -357,6 +358,7 @@ int run_companion(common::Config& cfg, const common::CommonOptions& opts,
         const auto s = runner.stats();
         const auto last = runner.last_pose_ns();
         const double pose_age_s = last ? common::to_seconds(clock.now() - common::Nanos(last)) : -1;
+        if (const auto lost = camera.status(); !lost.empty()) spdlog::warn("companion: {}", lost);
         const auto frames = frame_check.agreement();
         spdlog::info(
             "status: link {}, {} images sent ({} without a pose, {} dropped by the camera), {} "

@@ -1,6 +1,10 @@
 #include "drone_app/platform/v4l2/camera_format.hpp"
 
 #include <linux/videodev2.h>
+#include <poll.h>
+
+#include <cerrno>
+#include <cstring>
 
 namespace alight::drone_app::v4l2 {
 
@@ -64,6 +68,18 @@ bool GrayConverter::convert(std::span<const uint8_t> buffer, std::vector<uint8_t
   if (step == 2 && l.width % 2 != 0) return false;
   gray.resize(static_cast<size_t>(l.width) * static_cast<size_t>(l.height));
   return protocol::luma_to_gray(buffer, l.width, l.height, l.bytes_per_line, first, step, gray);
+}
+
+std::string DeviceWatch::failed(short poll_revents, int err, int64_t now_ns) const {
+  if (poll_revents & (POLLERR | POLLHUP | POLLNVAL))
+    return "the device reports an error or hung up";
+  if (err == ENODEV || err == ENXIO || err == EBADF)
+    return std::string("VIDIOC_DQBUF: ") + std::strerror(err);
+  if (now_ns - last_frame_ns_ > max_silence_ns_) {
+    return "no frame for " + std::to_string((now_ns - last_frame_ns_) / 1'000'000) + " ms" +
+           (err ? std::string(" (VIDIOC_DQBUF: ") + std::strerror(err) + ")" : std::string());
+  }
+  return {};
 }
 
 int64_t v4l2_capture_time_ns(int64_t tv_sec, int64_t tv_usec, bool monotonic_flag,

@@ -42,6 +42,25 @@ class GrayConverter {
   std::optional<protocol::ImageDecoder> jpeg_;  // made at the first Motion-JPEG frame
 };
 
+// Whether the camera is still there, from its waits and dequeues: gone (the device removed, as
+// a USB camera pulled out: ENODEV, or the poll's POLLERR, POLLHUP or POLLNVAL) or silent or
+// failing for max_silence_ns since its last frame is lost, and is to be opened again; a frame
+// lost now and then is not.
+class DeviceWatch {
+ public:
+  // Three seconds: a USB camera may take one or two to give its first frame.
+  explicit DeviceWatch(int64_t max_silence_ns = 3'000'000'000) : max_silence_ns_(max_silence_ns) {}
+  void opened(int64_t now_ns) { last_frame_ns_ = now_ns; }
+  void frame(int64_t now_ns) { last_frame_ns_ = now_ns; }
+  // A wait that gave no frame (poll_revents its result, err 0) or a dequeue that failed (err its
+  // errno), at now_ns: why the device is to be taken as lost, or empty.
+  std::string failed(short poll_revents, int err, int64_t now_ns) const;
+
+ private:
+  int64_t max_silence_ns_;
+  int64_t last_frame_ns_ = 0;
+};
+
 // A V4L2 buffer's timestamp on CLOCK_MONOTONIC. Kernels before 3.10 (the AR.Drone's 2.6.32)
 // stamp buffers with the wall clock and do not set V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC; those
 // stamps are moved by realtime_minus_monotonic_ns, measured when the frame is dequeued.

@@ -110,6 +110,7 @@ std::string V4l2Camera::open() {
   }
   v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   if (xioctl(fd_, VIDIOC_STREAMON, &type) < 0) return fail("VIDIOC_STREAMON");
+  watch_.opened(clock_.now().count());
   return {};
 }
 
@@ -124,19 +125,53 @@ void V4l2Camera::close() {
   fd_ = -1;
 }
 
+std::string V4l2Camera::status() const {
+  std::lock_guard lock(status_mu_);
+  return lost_.empty()
+             ? lost_
+             : "camera " + p_.device + " lost (" + lost_ + "): opening it again every second";
+}
+
+bool V4l2Camera::reopen(const std::string& why) {
+  {
+    std::lock_guard lock(status_mu_);
+    lost_ = why;
+  }
+  close();
+  while (!stopping_) {
+    for (int i = 0; i < 10 && !stopping_; ++i) ::usleep(100'000);
+    if (stopping_) break;
+    if (open().empty()) {
+      std::lock_guard lock(status_mu_);
+      lost_.clear();
+      ++reopened_;
+      return true;
+    }
+  }
+  return false;
+}
+
 std::optional<hal::CameraImage> V4l2Camera::next_frame() {
   while (!stopping_ && fd_ >= 0) {
     pollfd p{fd_, POLLIN, 0};
     const int r = ::poll(&p, 1, 100);
-    if (r <= 0) continue;  // a timeout or a signal: look at stopping_ again
+    if (r <= 0 || !(p.revents & POLLIN)) {
+      // A timeout or a signal: look at stopping_ again, and whether the camera is still there.
+      const auto why = watch_.failed(r > 0 ? p.revents : 0, 0, clock_.now().count());
+      if (!why.empty() && !reopen(why)) break;
+      continue;
+    }
     v4l2_buffer b{};
     b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     b.memory = V4L2_MEMORY_MMAP;
     if (xioctl(fd_, VIDIOC_DQBUF, &b) < 0) {
-      if (errno == EAGAIN) continue;
-      ++dropped_;
+      const int err = errno;
+      if (err != EAGAIN) ++dropped_;
+      const auto why = watch_.failed(0, err == EAGAIN ? 0 : err, clock_.now().count());
+      if (!why.empty() && !reopen(why)) break;
       continue;
     }
+    watch_.frame(clock_.now().count());
     hal::CameraImage img;
     img.width = p_.width;
     img.height = p_.height;

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <atomic>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,7 +23,9 @@ struct V4l2CameraParams {
 
 // A camera through V4L2 (the AR.Drone 2's bottom camera, a companion computer's USB or CSI
 // camera): frames by mmap streaming in the format asked for, each converted to GRAY8 and
-// stamped on the drone's monotonic clock from its kernel timestamp.
+// stamped on the drone's monotonic clock from its kernel timestamp. A camera lost while it
+// streams (a USB camera pulled out, a driver that stops: DeviceWatch) is closed and opened
+// again every second until it is back; status() says so meanwhile.
 class V4l2Camera final : public hal::Camera {
  public:
   V4l2Camera(V4l2CameraParams p, common::Clock& clock) : p_(std::move(p)), clock_(clock) {}
@@ -41,6 +44,9 @@ class V4l2Camera final : public hal::Camera {
   uint64_t dropped() const { return dropped_; }
   // The rate the driver set (0 where it says none).
   double fps() const { return fps_; }
+  // Empty while it streams; else why it was lost, while it is being opened again (any thread).
+  std::string status() const;
+  uint64_t reopened() const { return reopened_; }
 
  private:
   struct Buffer {
@@ -48,12 +54,19 @@ class V4l2Camera final : public hal::Camera {
     size_t length = 0;
   };
   void close();
+  // Closes the lost device and opens it again every second until it is back (true) or the
+  // camera is stopped (false).
+  bool reopen(const std::string& why);
 
   V4l2CameraParams p_;
   common::Clock& clock_;
   int fd_ = -1;
   std::vector<Buffer> buffers_;
   std::optional<GrayConverter> converter_;
+  DeviceWatch watch_;
+  mutable std::mutex status_mu_;
+  std::string lost_;  // guarded by status_mu_
+  std::atomic<uint64_t> reopened_{0};
   std::atomic<bool> stopping_{false};
   uint32_t seq_ = 0;
   std::atomic<uint64_t> dropped_{0};

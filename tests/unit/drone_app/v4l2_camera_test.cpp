@@ -5,7 +5,10 @@
 
 #include <gtest/gtest.h>
 #include <linux/videodev2.h>
+#include <poll.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include "drone_app/platform/v4l2/camera_format.hpp"
 
@@ -83,6 +86,21 @@ TEST(CameraFormat, FourccsAreV4l2sAndTimestampsMonotonic) {
   EXPECT_EQ(v4l2_capture_time_ns(5, 250, true, 123), 5'000'250'000);
   EXPECT_EQ(v4l2_capture_time_ns(1'700'000'005, 0, false, 1'700'000'000'000'000'000),
             5'000'000'000);
+}
+
+TEST(DeviceWatch, AGoneOrSilentCameraIsLostAndALostFrameIsNot) {
+  DeviceWatch w;  // three seconds of silence
+  w.opened(0);
+  EXPECT_EQ(w.failed(0, 0, 2'500'000'000), "");  // a poll that timed out, 2.5 s in
+  EXPECT_EQ(w.failed(0, EIO, 600'000'000), "");  // one frame the driver could not give
+  EXPECT_EQ(w.failed(POLLERR, 0, 700'000'000), "the device reports an error or hung up");
+  EXPECT_EQ(w.failed(POLLHUP, 0, 700'000'000), "the device reports an error or hung up");
+  EXPECT_EQ(w.failed(0, ENODEV, 700'000'000), "VIDIOC_DQBUF: No such device");
+  EXPECT_EQ(w.failed(0, 0, 3'100'000'000), "no frame for 3100 ms");
+  EXPECT_EQ(w.failed(0, EIO, 3'100'000'000),
+            "no frame for 3100 ms (VIDIOC_DQBUF: Input/output error)");
+  w.frame(3'050'000'000);
+  EXPECT_EQ(w.failed(0, 0, 3'100'000'000), "");
 }
 
 TEST(V4l2Camera, ADeviceThatIsMissingOrNoCameraSaysSo) {
