@@ -10,13 +10,19 @@
 namespace alight::common {
 
 std::string FrameAgreement::text() const {
+  // To the centimetre and the degree shown, without a "-0.00" for what rounds to nothing.
+  const auto shown = [](double v, double unit) {
+    const double r = std::round(v / unit) * unit;
+    return r == 0 ? 0.0 : r;
+  };
   char buf[160];
   if (!known) {
     std::snprintf(buf, sizeof buf, "not known yet (%zu poses of both)", pairs);
   } else {
     std::snprintf(buf, sizeof buf,
                   "%.2f m (x %+.2f, y %+.2f, z %+.2f) and %.0f deg apart over %zu poses",
-                  offset_m.norm(), offset_m.x(), offset_m.y(), offset_m.z(), yaw_deg, pairs);
+                  shown(offset_m.norm(), 0.01), shown(offset_m.x(), 0.01),
+                  shown(offset_m.y(), 0.01), shown(offset_m.z(), 0.01), shown(yaw_deg, 1), pairs);
   }
   return buf;
 }

@@ -15,6 +15,7 @@
 #include "drone_app/platform/companion/autopilot_pose_input.hpp"
 #include "drone_app/platform/companion/companion_runner.hpp"
 #include "eventually.hpp"
+#include "fake_autopilot.hpp"
 #include "protocol/link/link_server.hpp"
 
 namespace alight::drone_app::companion {
@@ -23,6 +24,7 @@ namespace {
 namespace asio = boost::asio;
 namespace mav = protocol::mavlink;
 using alight::testing::eventually;
+using alight::testing::FakeAutopilot;
 using namespace std::chrono_literals;
 
 // The autopilot's flight: 2 m/s north at 1.5 m, turning at 0.5 rad/s, as a function of its
@@ -51,103 +53,13 @@ struct FakeCamera final : hal::Camera {
   }
 };
 
-// PX4 as the companion hears it on its TELEM port: ATTITUDE_QUATERNION and LOCAL_POSITION_NED
-// at 50 Hz, TIMESYNC answered on its boot clock, and every LANDING_TARGET kept. Or an
-// autopilot that streams them only once asked (MAV_CMD_SET_MESSAGE_INTERVAL), as ArduPilot
-// does ATTITUDE_QUATERNION, or that refuses.
-struct FakeAutopilot {
-  common::SteadyClock& clock;
-  int64_t boot0_ns;  // our clock's time at the autopilot's boot
-  asio::io_context io;
-  asio::ip::udp::socket socket{io, asio::ip::udp::endpoint(asio::ip::make_address("127.0.0.1"), 0)};
-  std::mutex mu;
-  std::optional<asio::ip::udp::endpoint> companion;
-  std::vector<mav::LandingTarget> targets;
-  std::vector<mav::CommandLong> commands;
-  int heartbeats = 0;
-  std::optional<uint8_t> answer_requests;  // the MAV_RESULT it answers them with; none: ignored
-  std::atomic<bool> streaming{true}, running{true};
-  std::thread thread;
-  uint8_t sequence = 0;
-  int64_t last_stream_ns = 0;
-
-  explicit FakeAutopilot(common::SteadyClock& c)
-      : clock(c), boot0_ns(c.now().count() - 3'000'000'000) {
-    socket.non_blocking(true);
-    thread = std::thread([this] { loop(); });
-  }
-  ~FakeAutopilot() {
-    running = false;
-    thread.join();
-  }
-  uint16_t port() const { return socket.local_endpoint().port(); }
-  void send(const mav::Message& m, const asio::ip::udp::endpoint& to) {
-    std::vector<uint8_t> bytes;
-    mav::append_message(m, sequence++, 1, 1, bytes);
-    boost::system::error_code ec;
-    socket.send_to(asio::buffer(bytes), to, 0, ec);
-  }
-  void loop() {
-    mav::Parser parser(mav::definition);
-    std::array<uint8_t, 2048> buf;
-    while (running) {
-      for (;;) {
-        asio::ip::udp::endpoint from;
-        boost::system::error_code ec;
-        const size_t n = socket.receive_from(asio::buffer(buf), from, 0, ec);
-        if (ec) break;
-        std::lock_guard l(mu);
-        companion = from;
-        parser.feed(std::span(buf.data(), n), [&](const mav::Frame& f) {
-          const auto m = mav::message_of(f);
-          if (!m) return;
-          if (const auto* t = std::get_if<mav::LandingTarget>(&*m)) targets.push_back(*t);
-          if (std::holds_alternative<mav::Heartbeat>(*m)) ++heartbeats;
-          if (const auto* c = std::get_if<mav::CommandLong>(&*m)) {
-            commands.push_back(*c);
-            if (answer_requests) {
-              send(mav::CommandAck{c->command, *answer_requests, 0, 0, f.system_id, f.component_id},
-                   from);
-              if (*answer_requests == 0) streaming = true;
-            }
-          }
-          if (const auto* ts = std::get_if<mav::Timesync>(&*m); ts && ts->tc1 == 0)
-            send(
-                mav::Timesync{clock.now().count() - boot0_ns, ts->ts1, f.system_id, f.component_id},
-                from);
-        });
-      }
-      std::optional<asio::ip::udp::endpoint> to;
-      {
-        std::lock_guard l(mu);
-        to = companion;
-      }
-      // A real autopilot answers TIMESYNC at once: read every millisecond, stream every 20.
-      const int64_t now = clock.now().count();
-      if (to && streaming && now - last_stream_ns >= 20'000'000) {
-        last_stream_ns = now;
-        const int64_t boot = now - boot0_ns;
-        const auto ms = static_cast<uint32_t>(boot / 1'000'000);
-        const int64_t at = int64_t{ms} * 1'000'000;
-        const auto p = position_at(at);
-        const auto q = attitude_at(at);
-        send(mav::AttitudeQuaternion{ms, static_cast<float>(q.w()), static_cast<float>(q.x()),
-                                     static_cast<float>(q.y()), static_cast<float>(q.z())},
-             *to);
-        send(mav::LocalPositionNed{ms, static_cast<float>(p.x()), static_cast<float>(p.y()),
-                                   static_cast<float>(p.z()), 2.0f},
-             *to);
-      }
-      std::this_thread::sleep_for(1ms);
-    }
-  }
-};
-
 // The ground station: each image answered with a target 1 m ahead of the drone at the
 // ground's height, and every image and acknowledgement kept.
 struct Rig {
   common::SteadyClock clock;
-  FakeAutopilot autopilot{clock};
+  FakeAutopilot autopilot{clock, [](int64_t boot_ns) {
+                            return std::pair{position_at(boot_ns), attitude_at(boot_ns)};
+                          }};
   FakeCamera camera{clock};
   asio::io_context gio, dio;
   asio::executor_work_guard<asio::io_context::executor_type> gguard = asio::make_work_guard(gio);

@@ -1,19 +1,20 @@
 // The real ground_station against hostile and broken peers over loopback: a drone's Hello
 // replayed from other connections, a flood of connections, and clients that send nothing
 // but bad frames while a drone flies. Each test states what it measured.
-#include <gtest/gtest.h>
 #include <dirent.h>
+#include <gtest/gtest.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include <boost/asio.hpp>
 #include <algorithm>
+#include <boost/asio.hpp>
 #include <mutex>
 #include <numeric>
 #include <sstream>
 
 #include "child_process.hpp"
 #include "eventually.hpp"
+#include "fake_autopilot.hpp"
 #include "protocol/auth.hpp"
 #include "protocol/codec.hpp"
 #include "protocol/link/link_client.hpp"
@@ -87,9 +88,14 @@ class TestDrone {
     thread_.join();
   }
   bool connected() const { return client_->connected(); }
-  // One 320x240 gray frame of nothing: the station answers it without a detection.
-  void post_frame() {
+  // One 320x240 gray frame of nothing: the station answers it without a detection. With a
+  // position, the frame carries it as the drone's mocap pose (level, heading north).
+  void post_frame(const std::optional<Eigen::Vector3d>& p_world = std::nullopt) {
     protocol::ImageFrame f;
+    if (p_world) {
+      f.pose_valid = true;
+      f.p_world_body = *p_world;
+    }
     f.frame_seq = seq_++;
     f.width = 320;
     f.height = 240;
@@ -396,6 +402,40 @@ TEST(StationHardening, AFloodOfBadFramesIsDroppedAndBarelyLogged) {
     // here reconnects thousands of times a second from this process, on the same two cores as
     // the station and the drone: the drone's p99 is held to one frame period at 30 Hz.
     EXPECT_LT(p99(loaded), 33.0) << "the flood slowed the drone's replies";
+  }
+}
+
+// The station's check of the autopilot's local frame, with `--mavlink` to a stand-in PX4 that
+// streams its pose: images whose mocap pose is where the autopilot says it is agree (the status
+// line says so, no warning); an autopilot whose frame has its origin 2 m away is named in a
+// warning with the offset, which a PX4 vehicle would otherwise land off by.
+TEST(StationMavlink, AnAutopilotFrameAwayFromTheMocapsIsWarnedOfWithItsOffset) {
+  common::SteadyClock clock;
+  const Eigen::Vector3d at(0.5, 0.2, -1.2);
+  for (const double off : {0.0, 2.0}) {
+    testing::FakeAutopilot ap(clock, [&](int64_t) {
+      return std::pair{Eigen::Vector3d(at + Eigen::Vector3d(off, 0, 0)),
+                       Eigen::Quaterniond::Identity()};
+    });
+    const std::string name = off > 0 ? "frames_off" : "frames_agree";
+    testing::Station gs(kBin, kOut + "/" + name + ".log",
+                        {"--mavlink", "udp://127.0.0.1:" + std::to_string(ap.port())});
+    TestDrone drone(gs.port, nullptr, name);
+    ASSERT_TRUE(eventually([&] { return drone.connected(); }));
+    const std::string want =
+        off > 0
+            ? "the autopilot's local frame is not the mocap's (2.00 m (x +2.00, y +0.00, z +0.00)"
+            : "its frame and the mocap's 0.00 m (x +0.00, y +0.00, z +0.00) and 0 deg apart";
+    EXPECT_TRUE(eventually(
+        [&] {
+          drone.post_frame(at);
+          std::this_thread::sleep_for(30ms);
+          return read_file(gs.log).find(want) != std::string::npos;
+        },
+        10s))
+        << read_file(gs.log);
+    EXPECT_EQ(gs.stop(), 0);
+    if (off == 0) EXPECT_EQ(read_file(gs.log).find("is not the mocap's"), std::string::npos);
   }
 }
 
