@@ -191,7 +191,9 @@ TEST(AutopilotPose, OnceTimesyncIsAnsweredPosesAreStampedAtTheirInstantOnOurCloc
   const auto reply = ap.receive(node_writes(json::array({its_request})), 10'700'000'000);
   int answers = 0;
   parser.feed(reply, [&](const mav::Frame& f) {
-    const auto& ts = std::get<mav::Timesync>(*mav::message_of(f));
+    const auto m = mav::message_of(f);
+    ASSERT_TRUE(m && std::holds_alternative<mav::Timesync>(*m));
+    const auto& ts = std::get<mav::Timesync>(*m);
     EXPECT_EQ(ts.tc1, 10'700'000'000);
     EXPECT_EQ(ts.ts1, 3'600'000'000);
     ++answers;
