@@ -28,14 +28,13 @@ class Config {
   S get(const ParamTable<S>& table) {
     used_.insert(table.section());
     S s = table.load(root_[table.section()], name_, false);
-    bool overridden = false;
     for (auto& [key, value, used] : overrides_) {
       const auto dot = key.find('.');
       if (key.substr(0, dot) != table.section()) continue;
       table.set(s, key.substr(dot + 1), value, "command line --set " + key + "=" + value);
-      used = overridden = true;
+      used = true;
     }
-    table.validate(s, overridden ? name_ + " with the command line's --set" : name_);
+    table.validate(s, origin(table.section()));
     return s;
   }
   // Where a section's values came from, for an error about them: the file, "with the command

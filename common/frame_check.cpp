@@ -1,5 +1,6 @@
 #include "common/frame_check.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -35,10 +36,12 @@ void FrameCheck::mocap(int64_t t_ns, const Eigen::Vector3d& p, const Eigen::Quat
 }
 
 void FrameCheck::autopilot(int64_t t_ns, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
-  const Sample* nearest = nullptr;
-  for (const auto& s : mocap_) {
-    if (!nearest || std::abs(s.t_ns - t_ns) < std::abs(nearest->t_ns - t_ns)) nearest = &s;
-  }
+  // The mocap's are in time order: the nearest is the first at or after t_ns, or the one before.
+  const auto after = std::lower_bound(mocap_.begin(), mocap_.end(), t_ns,
+                                      [](const Sample& s, int64_t t) { return s.t_ns < t; });
+  const Sample* nearest = after != mocap_.end() ? &*after : nullptr;
+  if (after != mocap_.begin() && (!nearest || t_ns - std::prev(after)->t_ns < nearest->t_ns - t_ns))
+    nearest = &*std::prev(after);
   if (!nearest ||
       std::abs(nearest->t_ns - t_ns) > static_cast<int64_t>(config_.max_pair_gap_s * 1e9))
     return;

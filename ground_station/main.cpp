@@ -442,12 +442,10 @@ int serve(const common::CommonOptions& opts, const ServeOptions& serve_opts) {
                                  : (a.joint ? "joint" : (a.inner >= a.outer ? "inner" : "outer"));
         station_line =
             fmt::format(
-                "status: {} drone(s), {} frames/s, detected {:.0f}%, marker {}, latency p50 {:.2f} "
-                "ms "
-                "p99 {:.2f} ms "
+                "status: {} drone(s), {} frames/s, detected {:.0f}%, marker {}, "
+                "latency p50 {:.2f} ms p99 {:.2f} ms "
                 "(decode {:.2f}, detect {:.2f}, pose {:.2f}, filter {:.3f} ms p50), {} dropped, "
-                "filter "
-                "sigma_xy {:.3f} m, {}{}",
+                "filter sigma_xy {:.3f} m, {}{}",
                 drones.size(), a.answers, a.answers ? 100.0 * a.detected / a.answers : 0.0, marker,
                 a.total.quantile(0.5) / 1e6, a.total.quantile(0.99) / 1e6,
                 a.decode.quantile(0.5) / 1e6, a.detect.quantile(0.5) / 1e6,

@@ -26,13 +26,14 @@ std::optional<Eigen::Vector4d> target_pose(const protocol::TargetState& a, Targe
   return Eigen::Vector4d(common::coordinated_turn(a.predicted, lead_s).head<4>());
 }
 
-std::optional<protocol::mavlink::LandingTarget> landing_target(
-    const protocol::TargetState& a, const std::optional<DronePose>& drone,
-    const Eigen::Vector3d& t_body_cam, uint64_t time_usec, const LandingTargetConfig& config) {
+std::optional<LandingTarget> landing_target(const protocol::TargetState& a,
+                                            const std::optional<DronePose>& drone,
+                                            const Eigen::Vector3d& t_body_cam, uint64_t time_usec,
+                                            const LandingTargetConfig& config) {
   const auto pose = target_pose(a, config.target, config.lead_s);
   if (!pose) return std::nullopt;
   const Eigen::Vector3d target = pose->head<3>();
-  protocol::mavlink::LandingTarget m;
+  LandingTarget m;
   m.time_usec = time_usec;
   m.type = kTypeVisionFiducial;
   m.position_valid = 1;

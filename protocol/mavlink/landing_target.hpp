@@ -61,8 +61,9 @@ struct DronePose {
 // (ArduPilot) without the drone's pose, or with the target not below the camera's plane.
 // t_body_cam: the camera's centre in the body frame (the vector starts there, as ArduPilot's
 // PLND_CAM_POS expects).
-std::optional<protocol::mavlink::LandingTarget> landing_target(
-    const protocol::TargetState& answer, const std::optional<DronePose>& drone,
-    const Eigen::Vector3d& t_body_cam, uint64_t time_usec, const LandingTargetConfig& config);
+std::optional<LandingTarget> landing_target(const protocol::TargetState& answer,
+                                            const std::optional<DronePose>& drone,
+                                            const Eigen::Vector3d& t_body_cam, uint64_t time_usec,
+                                            const LandingTargetConfig& config);
 
 }  // namespace alight::protocol::mavlink

@@ -2,8 +2,6 @@
 
 namespace alight::protocol::mavlink {
 
-namespace mav = protocol::mavlink;
-
 namespace {
 
 // HEARTBEAT of an onboard computer that flies nothing itself (minimal.xml's values).
@@ -15,18 +13,18 @@ constexpr uint8_t kStateActive = 4;             // MAV_STATE_ACTIVE
 
 LandingTargetLink::LandingTargetLink(LinkConfig config)
     : config_(std::move(config)),
-      parser_(mav::definition, config_.key),
+      parser_(definition, config_.key),
       timesync_(config_.system_id, config_.component_id) {}
 
-void LandingTargetLink::append(const mav::Message& m, Instant now, std::vector<uint8_t>& out) {
-  const mav::SigningKey* key = config_.key ? &*config_.key : nullptr;
+void LandingTargetLink::append(const Message& m, Instant now, std::vector<uint8_t>& out) {
+  const SigningKey* key = config_.key ? &*config_.key : nullptr;
   uint64_t timestamp = 0;
   if (key) {
     // Strictly increasing on the link, however close together two frames are.
-    timestamp = std::max(mav::signing_timestamp(now.unix_ns), last_signing_timestamp_ + 1);
+    timestamp = std::max(signing_timestamp(now.unix_ns), last_signing_timestamp_ + 1);
     last_signing_timestamp_ = timestamp;
   }
-  mav::append_message(m, sequence_++, config_.system_id, config_.component_id, out, key, timestamp);
+  append_message(m, sequence_++, config_.system_id, config_.component_id, out, key, timestamp);
 }
 
 std::vector<uint8_t> LandingTargetLink::answer(const protocol::TargetState& a,
@@ -49,7 +47,7 @@ std::vector<uint8_t> LandingTargetLink::answer(const protocol::TargetState& a,
 
 std::vector<uint8_t> LandingTargetLink::heartbeat(Instant now) {
   std::vector<uint8_t> out;
-  mav::Heartbeat hb;
+  Heartbeat hb;
   hb.type = kTypeOnboardController;
   hb.autopilot = kAutopilotInvalid;
   hb.system_status = kStateActive;
@@ -57,7 +55,7 @@ std::vector<uint8_t> LandingTargetLink::heartbeat(Instant now) {
   return out;
 }
 
-std::vector<uint8_t> LandingTargetLink::message(const mav::Message& m, Instant now) {
+std::vector<uint8_t> LandingTargetLink::message(const Message& m, Instant now) {
   std::vector<uint8_t> out;
   append(m, now, out);
   return out;
@@ -72,19 +70,19 @@ std::vector<uint8_t> LandingTargetLink::timesync_request(Instant now) {
 
 std::vector<uint8_t> LandingTargetLink::receive(std::span<const uint8_t> bytes, Instant now) {
   std::vector<uint8_t> out;
-  parser_.feed(bytes, [&](const mav::Frame& f) {
-    const auto m = mav::message_of(f);
+  parser_.feed(bytes, [&](const Frame& f) {
+    const auto m = message_of(f);
     // Another system's, or our own sent back to us by a router.
     if (!m || f.system_id != config_.system_id || f.component_id == config_.component_id) {
       ++stats_.foreign;
       return;
     }
-    if (const auto* ts = std::get_if<mav::Timesync>(&*m)) {
+    if (const auto* ts = std::get_if<Timesync>(&*m)) {
       if (const auto reply = timesync_.receive(*ts, f.system_id, f.component_id, now.steady_ns)) {
         append(*reply, now, out);
         ++stats_.timesync_answered;
       }
-    } else if (std::holds_alternative<mav::Heartbeat>(*m)) {
+    } else if (std::holds_alternative<Heartbeat>(*m)) {
       ++stats_.heartbeats_heard;
     } else if (!listener_ || !listener_(f, *m, now.steady_ns)) {
       ++stats_.foreign;

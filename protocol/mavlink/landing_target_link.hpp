@@ -26,7 +26,7 @@ struct LinkConfig {
   uint8_t component_id = 191;          // MAV_COMP_ID_ONBOARD_COMPUTER
   uint8_t autopilot_component_id = 1;  // MAV_COMP_ID_AUTOPILOT1: where TIMESYNC requests go
   LandingTargetConfig target;
-  std::optional<protocol::mavlink::SigningKey> key;  // signs every frame, accepts only signed ones
+  std::optional<SigningKey> key;  // signs every frame, accepts only signed ones
 };
 
 // Both of the sender's clocks at one instant: the steady one, which every stamp and TIMESYNC
@@ -68,16 +68,16 @@ class LandingTargetLink {
   void listen(Listener listener) { listener_ = std::move(listener); }
 
   const LinkStats& stats() const { return stats_; }
-  const protocol::mavlink::ParserStats& parser_stats() const { return parser_.stats(); }
+  const ParserStats& parser_stats() const { return parser_.stats(); }
   // The autopilot's clock from the answers to our requests (valid once one came).
   const protocol::ClockSync& autopilot_clock() const { return timesync_.clock(); }
 
  private:
-  void append(const protocol::mavlink::Message& m, Instant now, std::vector<uint8_t>& out);
+  void append(const Message& m, Instant now, std::vector<uint8_t>& out);
 
   LinkConfig config_;
-  protocol::mavlink::Parser parser_;
-  protocol::mavlink::TimesyncExchange timesync_;
+  Parser parser_;
+  TimesyncExchange timesync_;
   uint8_t sequence_ = 0;
   uint64_t last_signing_timestamp_ = 0;
   LinkStats stats_;

@@ -43,7 +43,7 @@ const common::ParamTable<MavlinkConfig>& mavlink_param_table() {
     t.require(
         "output",
         [](const MavlinkConfig& c) {
-          return c.output.empty() || protocol::mavlink::parse_output(c.output).has_value();
+          return c.output.empty() || parse_output(c.output).has_value();
         },
         "empty, udp://HOST:PORT with a numeric host (udp://127.0.0.1:14540), or "
         "serial:///dev/DEVICE:BAUD with a baud of 9600, 19200, 38400, 57600, 115200, 230400, "
@@ -64,7 +64,7 @@ LinkConfig link_config(const MavlinkConfig& c) {
     if (const auto why = protocol::auth::load_key_file(c.signing_key_file, secret); !why.empty()) {
       throw common::ConfigError("the mavlink section", "mavlink.signing_key_file", why);
     }
-    l.key = protocol::mavlink::SigningKey{secret, static_cast<uint8_t>(c.link_id)};
+    l.key = SigningKey{secret, static_cast<uint8_t>(c.link_id)};
   }
   return l;
 }

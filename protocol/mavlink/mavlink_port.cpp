@@ -8,8 +8,8 @@ MavlinkPort::MavlinkPort(boost::asio::io_context& io, LinkConfig config,
                          const common::Clock& steady)
     : io_(io), link_(std::move(config)), steady_(steady), timer_(io) {}
 
-std::error_code MavlinkPort::start(const protocol::mavlink::OutputAddress& to) {
-  transport_ = protocol::mavlink::make_transport(io_, to);
+std::error_code MavlinkPort::start(const OutputAddress& to) {
+  transport_ = make_transport(io_, to);
   if (const auto ec = transport_->open(
           [this](std::span<const uint8_t> bytes) { send(link_.receive(bytes, now())); }))
     return ec;

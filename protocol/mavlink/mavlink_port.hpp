@@ -19,7 +19,7 @@ class MavlinkPort {
  public:
   MavlinkPort(boost::asio::io_context& io, LinkConfig config, const common::Clock& steady);
   // An error where the address cannot be opened.
-  std::error_code start(const protocol::mavlink::OutputAddress& to);
+  std::error_code start(const OutputAddress& to);
   void stop();
   // Set before start(): see LandingTargetLink::listen.
   void listen(LandingTargetLink::Listener listener) { link_.listen(std::move(listener)); }
@@ -40,7 +40,7 @@ class MavlinkPort {
   boost::asio::io_context& io_;
   LandingTargetLink link_;
   const common::Clock& steady_;
-  std::unique_ptr<protocol::mavlink::MavlinkTransport> transport_;
+  std::unique_ptr<MavlinkTransport> transport_;
   boost::asio::steady_timer timer_;
   bool running_ = false;
 };

@@ -66,8 +66,10 @@ bool GrayConverter::convert(std::span<const uint8_t> buffer, std::vector<uint8_t
       break;
   }
   if (step == 2 && l.width % 2 != 0) return false;
-  gray.resize(static_cast<size_t>(l.width) * static_cast<size_t>(l.height));
-  return protocol::luma_to_gray(buffer, l.width, l.height, l.bytes_per_line, first, step, gray);
+  const size_t w = static_cast<size_t>(l.width);
+  gray.resize(w * static_cast<size_t>(l.height));
+  return protocol::luma_to_gray(buffer, l.width, l.height,
+                                l.bytes_per_line ? l.bytes_per_line : w * step, first, step, gray);
 }
 
 std::string DeviceWatch::failed(short poll_revents, int err, int64_t now_ns) const {

@@ -26,7 +26,9 @@ std::string fourcc_text(uint32_t code);
 struct FrameLayout {
   PixelFormat format = PixelFormat::kUyvy;
   int width = 0, height = 0;
-  size_t bytes_per_line = 0;  // of the luma rows (0 for Motion-JPEG)
+  // Of the luma rows, as the driver says; 0 (Motion-JPEG, or a driver that leaves it unset):
+  // rows packed.
+  size_t bytes_per_line = 0;
 };
 
 // Each buffer of a layout to GRAY8, rows packed.

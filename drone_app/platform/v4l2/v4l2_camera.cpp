@@ -71,14 +71,7 @@ std::string V4l2Camera::open() {
                 fourcc_text(fmt.fmt.pix.pixelformat) + " (its formats: " + formats_offered(fd_) +
                 ")");
   }
-  FrameLayout layout{p_.format, p_.width, p_.height, fmt.fmt.pix.bytesperline};
-  // Drivers that leave bytesperline 0 pack their rows.
-  if (layout.bytes_per_line == 0 && p_.format != PixelFormat::kMjpeg) {
-    const bool packed422 = p_.format == PixelFormat::kUyvy || p_.format == PixelFormat::kYuyv ||
-                           p_.format == PixelFormat::kYvyu || p_.format == PixelFormat::kVyuy;
-    layout.bytes_per_line = static_cast<size_t>(p_.width) * (packed422 ? 2 : 1);
-  }
-  converter_.emplace(layout);
+  converter_.emplace(FrameLayout{p_.format, p_.width, p_.height, fmt.fmt.pix.bytesperline});
   if (p_.fps > 0) {
     v4l2_streamparm parm{};
     parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;

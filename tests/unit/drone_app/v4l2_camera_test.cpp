@@ -51,6 +51,18 @@ TEST(CameraFormat, EachPacked422OrderGivesItsLumaWithPaddedRows) {
   }
 }
 
+TEST(CameraFormat, RowsWithNoBytesPerLineArePacked) {
+  // A driver that leaves bytesperline 0: UYVY rows of 2 bytes a pixel, a luma plane of 1.
+  const std::vector<uint8_t> uyvy = {200, 1, 100, 2, 200, 3, 100, 4,
+                                     200, 5, 100, 6, 200, 7, 100, 8};
+  std::vector<uint8_t> gray;
+  ASSERT_TRUE(GrayConverter({PixelFormat::kUyvy, 4, 2, 0}).convert(uyvy, gray));
+  EXPECT_EQ(gray, (std::vector<uint8_t>{1, 2, 3, 4, 5, 6, 7, 8}));
+  const std::vector<uint8_t> grey = {1, 2, 3, 4, 5, 6, 7, 8};
+  ASSERT_TRUE(GrayConverter({PixelFormat::kGrey, 4, 2, 0}).convert(grey, gray));
+  EXPECT_EQ(gray, grey);
+}
+
 TEST(CameraFormat, PlanarFormatsGiveTheirLumaPlane) {
   // 4x2 with rows of 6 bytes, then the chroma, which must not be read as luma.
   const std::vector<uint8_t> nv12 = {1, 2, 3, 4, 0, 0, 5, 6, 7, 8, 0, 0, 128, 128, 128, 128};
